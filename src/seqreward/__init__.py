@@ -1,0 +1,13 @@
+"""seqreward: dense, temporally consistent rewards from a single demonstration.
+
+Data flows one way: distance (frames -> cost (T, M)) -> matching (cost -> alignment) -> rewards
+(alignment -> per-step reward) -> training -> evaluation. The reward library needs only numpy,
+numba and POT; training pulls in torch and Stable-Baselines3 lazily.
+"""
+
+from seqreward.matching import dtw, ot_plan, soft_dtw
+from seqreward.rewards import METHODS, coupling, sequence_reward
+
+__version__ = "0.1.0"
+
+__all__ = ["METHODS", "__version__", "coupling", "dtw", "ot_plan", "sequence_reward", "soft_dtw"]

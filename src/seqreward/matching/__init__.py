@@ -1,0 +1,7 @@
+"""Matching: cost matrix (T, M) -> coupling or alignment (T, M)."""
+
+from seqreward.matching.coverage import ordered_coverage
+from seqreward.matching.time_warping import dtw, soft_dtw
+from seqreward.matching.transport import diagonal_band, ot_plan
+
+__all__ = ["diagonal_band", "dtw", "ordered_coverage", "ot_plan", "soft_dtw"]

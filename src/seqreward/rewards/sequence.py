@@ -1,0 +1,255 @@
+r"""Per-step sequence-matching rewards: cost matrix + coupling -> reward for every learner step.
+
+Every method follows the same three stages (ORCA skips the first two, see below):
+
+1. **Coupling.** The method's alignment or transport plan ``A`` (T, M), each row normalised to sum
+   to 1: ``Abar[t] = A[t] / A[t].sum()``.
+2. **Matching reward.** ``raw[t] = -sum_j cost[t, j] * Abar[t, j]``, made non-negative by the
+   ``transform``: ``"exp"`` gives ``exp(raw / tau)``, ``"linear"`` gives ``(max_cost + raw) /
+   max_cost``.
+3. **Progress bonus** ("+" methods, the paper's Algorithm 1). Step ``i >= 1`` *makes progress* when
+   ``argmax_j A[i, j]`` is later than every demo frame matched before (``bonus="forward"``, the
+   paper) or differs from step ``i-1``'s (``bonus="any-change"``, the authors' release). The bonus
+   ``B[t]`` adds up ``r[i-1]`` over the progress steps ``i <= t``, and the reward is
+   ``r[t] + B[t]`` (divided by M with ``bonus_normalize=True``, the release's humanoid setting).
+
+ORCA's reward is the ordered coverage ``covered[t, M-1]`` of the per-cell similarities
+``transform(-cost)`` (already in [0, 1]).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from seqreward._validation import (
+    as_cost_batch,
+    check_choice,
+    check_non_negative,
+    check_positive,
+)
+from seqreward.matching import diagonal_band, ordered_coverage, ot_plan, soft_dtw
+
+__all__ = [
+    "METHODS",
+    "RewardMethod",
+    "coupling",
+    "positive_transform",
+    "progress_bonus",
+    "sequence_reward",
+]
+
+TRANSFORMS = ("exp", "linear")
+BONUS_MODES = ("forward", "any-change")
+
+
+@dataclass(frozen=True)
+class RewardMethod:
+    """A sequence-matching reward chosen by name.
+
+    Attributes:
+        name: the id used by ``sequence_reward`` and the CLI.
+        coupling: ``(cost (B, T, M) float64, options) -> (B, T, M)`` coupling or alignment;
+            ``options`` holds every resolved option (common ones and ``params``).
+        params: the method's own options and their defaults.
+        progress_bonus: whether the "+" bonus is added.
+        summary: one line for help texts.
+    """
+
+    name: str
+    coupling: Callable[..., np.ndarray]
+    params: dict[str, Any] = field(default_factory=dict)
+    progress_bonus: bool = False
+    summary: str = ""
+
+
+def _ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    return ot_plan(cost, reg=opts["reg"])
+
+
+def _soft_dtw(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    return soft_dtw(cost, check_non_negative(opts["gamma"], "gamma"))[1]
+
+
+def _dtw(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    return soft_dtw(cost, 0.0)[1]
+
+
+def _temporal_ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    mask = diagonal_band(cost.shape[1], cost.shape[2], opts["width"])
+    return ot_plan(cost, reg=check_positive(opts["eps"], "eps"), mask=mask)
+
+
+def _orca(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    similarity = positive_transform(-cost, opts["transform"], opts["tau"], opts["max_cost"])
+    return ordered_coverage(similarity)
+
+
+METHODS: dict[str, RewardMethod] = {
+    m.name: m
+    for m in (
+        RewardMethod("ot", _ot, {"reg": 0.0}, summary="optimal transport (exact EMD)"),
+        RewardMethod("dtw", _dtw, summary="dynamic time warping"),
+        RewardMethod("sdtw", _soft_dtw, {"gamma": 5.0}, summary="soft-DTW expected alignment"),
+        RewardMethod("dtw+", _dtw, progress_bonus=True, summary="DTW + progress bonus"),
+        RewardMethod(
+            "sdtw+", _soft_dtw, {"gamma": 5.0}, True, summary="soft-DTW + progress bonus (paper)"
+        ),
+        RewardMethod(
+            "temporal-ot",
+            _temporal_ot,
+            {"width": 10.0, "eps": 0.01},
+            summary="entropic OT in a diagonal band (Fu et al. 2024)",
+        ),
+        RewardMethod("orca", _orca, summary="ordered coverage (Hung et al. 2025)"),
+    )
+}
+
+_COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None}
+_BONUS = {"bonus": "forward", "bonus_normalize": False}
+
+
+def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[str, Any]]:
+    spec = METHODS.get(method) if isinstance(method, str) else None
+    if spec is None:
+        valid = ", ".join(repr(m) for m in METHODS)
+        raise ValueError(f"unknown method {method!r}; valid methods are {valid}.")
+    defaults = {**_COMMON, **(_BONUS if spec.progress_bonus else {}), **spec.params}
+    unknown = sorted(set(options) - set(defaults))
+    if unknown:
+        raise ValueError(
+            f"method {method!r} does not take option(s) {', '.join(unknown)}; "
+            f"its options are {', '.join(sorted(defaults))}."
+        )
+    resolved = {**defaults, **options}
+    check_choice(resolved["transform"], "transform", TRANSFORMS)
+    check_positive(resolved["tau"], "tau")
+    if resolved["transform"] == "linear":
+        if resolved["max_cost"] is None:
+            raise ValueError(
+                "transform='linear' needs max_cost, the largest cost a step can have "
+                "(e.g. max_cost=6 on the 2D-navigation grid)."
+            )
+        check_positive(resolved["max_cost"], "max_cost")
+    if spec.progress_bonus:
+        check_choice(resolved["bonus"], "bonus", BONUS_MODES)
+    return spec, resolved
+
+
+def positive_transform(
+    raw: np.ndarray, transform: str = "exp", tau: float = 1.0, max_cost: float | None = None
+) -> np.ndarray:
+    """Map non-positive matching rewards (negated costs) to non-negative rewards.
+
+    Args:
+        raw: array of any shape, typically ``-cost`` averaged under a coupling.
+        transform: ``"exp"`` -> ``exp(raw / tau)``; ``"linear"`` -> ``(max_cost + raw) / max_cost``.
+
+    Returns:
+        Array of the shape of ``raw``; in (0, 1] for raw <= 0 (linear: when ``-raw <= max_cost``).
+    """
+    if transform == "exp":
+        return np.exp(raw / tau)
+    return (max_cost + raw) / max_cost
+
+
+def progress_bonus(step_rewards: np.ndarray, alignment: np.ndarray, mode: str) -> np.ndarray:
+    """The cumulative progress bonus of the paper's Algorithm 1.
+
+    Args:
+        step_rewards: (B, T) non-negative matching rewards r.
+        alignment: (B, T, M) coupling whose row-wise argmax is the demo frame each step matches.
+        mode: ``"forward"`` (progress = a strictly later demo frame than any matched so far) or
+            ``"any-change"`` (progress = a different frame than the previous step's).
+
+    Returns:
+        (B, T) bonus ``B[t] = sum_{1 <= i <= t, progress at i} r[i-1]``; ``B[0] = 0``.
+    """
+    matched = np.argmax(alignment, axis=-1)  # (B, T)
+    progress = np.zeros(matched.shape, dtype=bool)
+    if mode == "forward":
+        best_so_far = matched.copy()
+        best_so_far[:, 0] = 0  # step 0 is matched to demo frame 0 by the alignment's constraint
+        best_so_far = np.maximum.accumulate(best_so_far, axis=1)
+        progress[:, 1:] = matched[:, 1:] > best_so_far[:, :-1]
+    else:
+        progress[:, 1:] = matched[:, 1:] != matched[:, :-1]
+    gains = np.zeros_like(step_rewards)
+    gains[:, 1:] = np.where(progress[:, 1:], step_rewards[:, :-1], 0.0)
+    return np.cumsum(gains, axis=1)
+
+
+def _check_linear_range(batch: np.ndarray, opts: dict[str, Any]) -> None:
+    if opts["transform"] == "linear" and batch.max() > opts["max_cost"]:
+        raise ValueError(
+            f"cost reaches {float(batch.max()):g} but max_cost={opts['max_cost']:g}: the linear "
+            "transform would give negative rewards; pass max_cost >= the largest cost."
+        )
+
+
+def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
+    """The coupling or alignment a method matches with, before row normalisation.
+
+    Args:
+        cost: (T, M) or (B, T, M) costs.
+        method: a name in :data:`METHODS`.
+        **options: the method's options (see :func:`sequence_reward`).
+
+    Returns:
+        Array of the shape of ``cost`` (float64): the transport plan (``ot``, ``temporal-ot``),
+        the (expected) alignment (``dtw``, ``sdtw`` and their "+" variants) or the ordered
+        coverage table (``orca``).
+    """
+    spec, opts = _resolve(method, options)
+    batch, single = as_cost_batch(cost)
+    _check_linear_range(batch, opts)
+    result = spec.coupling(batch.astype(np.float64, copy=False), opts)
+    return result[0] if single else result
+
+
+def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
+    """Per-step rewards of learner episodes against one demonstration.
+
+    Args:
+        cost: (T, M) or (B, T, M) pairwise costs, float32 or float64: ``cost[t, j]`` is the
+            distance between learner frame t and demonstration frame j.
+        method: one of ``"ot"``, ``"dtw"``, ``"sdtw"``, ``"dtw+"``, ``"sdtw+"``,
+            ``"temporal-ot"``, ``"orca"`` (:data:`METHODS`).
+        **options:
+            transform: ``"exp"`` (default) or ``"linear"``; tau: exp temperature (1);
+            max_cost: the linear transform's scale (required for ``"linear"``);
+            gamma: soft-DTW temperature (``sdtw``, ``sdtw+``; 5);
+            reg: OT entropic regularisation (``ot``; 0 = exact EMD);
+            width, eps: TemporalOT band width in frames (10) and regularisation (0.01);
+            bonus: ``"forward"`` (default) or ``"any-change"``; bonus_normalize: divide the "+"
+            reward by M (``dtw+``, ``sdtw+``).
+
+    Returns:
+        (T,) or (B, T) rewards in the dtype of ``cost``.
+
+    Example:
+        >>> import numpy as np
+        >>> cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
+        >>> sequence_reward(cost, "dtw", transform="linear", max_cost=3).round(3).tolist()
+        [0.667, 1.0, 0.667, 1.0]
+    """
+    spec, opts = _resolve(method, options)
+    batch, single = as_cost_batch(cost)
+    _check_linear_range(batch, opts)
+    cost64 = batch.astype(np.float64, copy=False)
+    plan = spec.coupling(cost64, opts)
+    if spec.name == "orca":
+        rewards = plan[:, :, -1]
+    else:
+        weights = plan / plan.sum(axis=-1, keepdims=True)
+        raw = -np.einsum("btm,btm->bt", cost64, weights)
+        rewards = positive_transform(raw, opts["transform"], opts["tau"], opts["max_cost"])
+        if spec.progress_bonus:
+            rewards = rewards + progress_bonus(rewards, plan, opts["bonus"])
+            if opts["bonus_normalize"]:
+                rewards = rewards / cost64.shape[-1]
+    rewards = rewards.astype(batch.dtype, copy=False)
+    return rewards[0] if single else rewards

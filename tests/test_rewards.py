@@ -1,0 +1,186 @@
+"""sequence_reward: hand-computed cases, the paper's Propositions 1-3, validation."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from conftest import grid_paths
+from seqreward import METHODS, coupling, dtw, sequence_reward
+from seqreward.rewards import progress_bonus
+
+
+def manhattan_cost(cells, demo):
+    cells = np.asarray(cells, dtype=float)
+    demo = np.asarray(demo, dtype=float)
+    return np.abs(cells[..., :, None, :] - demo[None, :, :]).sum(-1)
+
+
+def test_dtw_reward_by_hand():
+    # learner 0,1,2,3 vs demo 1,3: DTW path (0,0),(1,0),(2,1),(3,1); costs 1,0,1,0
+    cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
+    np.testing.assert_allclose(dtw(cost)[0], 2.0)
+    rewards = sequence_reward(cost, "dtw", transform="linear", max_cost=3)
+    np.testing.assert_allclose(rewards, [2 / 3, 1, 2 / 3, 1])
+    np.testing.assert_allclose(sequence_reward(cost, "dtw"), np.exp([-1, 0, -1, 0]))
+
+
+def test_dtw_plus_bonus_by_hand():
+    # learner 0, 1, 2.6, 3 vs demo 1, 3: path (0,0),(1,0),(2,1),(3,1), so the matched demo frames
+    # are 0, 0, 1, 1 and the progress at step 2 adds r[1] from step 2 on
+    cost = np.abs(np.array([0.0, 1.0, 2.6, 3.0])[:, None] - np.array([1.0, 3.0])[None, :])
+    r = np.array([2 / 3, 1, 2.6 / 3, 1])
+    plus = sequence_reward(cost, "dtw+", transform="linear", max_cost=3)
+    np.testing.assert_allclose(plus, r + np.array([0, 0, r[1], r[1]]))
+    normalised = sequence_reward(cost, "dtw+", transform="linear", max_cost=3, bonus_normalize=True)
+    np.testing.assert_allclose(normalised, plus / 2)
+
+
+def test_forward_and_any_change_bonus_differ_on_backward_moves():
+    r = np.array([[1.0, 2.0, 3.0, 4.0, 5.0]])
+    matched = np.array([0, 2, 1, 2, 3])  # forward: progress at 1 and 4; any-change: at 1, 2, 3, 4
+    alignment = np.eye(4)[matched][None]
+    np.testing.assert_allclose(progress_bonus(r, alignment, "forward")[0], [0, 1, 1, 1, 5])
+    np.testing.assert_allclose(progress_bonus(r, alignment, "any-change")[0], [0, 1, 3, 6, 10])
+
+
+def test_orca_coverage_by_hand():
+    # similarity = exp(-cost): frame 0 is matched at step 0 (0.5), frame 1 at step 2 (0.8)
+    similarity = np.array([[0.5, 0.1], [0.2, 0.3], [0.2, 0.8]])
+    rewards = sequence_reward(-np.log(similarity), "orca")
+    np.testing.assert_allclose(rewards, [0.05, 0.15, 0.4])
+
+
+def test_temporal_ot_with_a_wide_band_is_entropic_ot():
+    rng = np.random.default_rng(0)
+    cost = rng.random((12, 4))
+    wide = coupling(cost, "temporal-ot", width=100, eps=0.05)
+    free = coupling(cost, "ot", reg=0.05)
+    np.testing.assert_allclose(wide, free, atol=1e-8)
+    narrow = coupling(cost, "temporal-ot", width=0, eps=0.05)
+    assert (narrow[:3, 1:] < 1e-12).all() and (narrow[-3:, :-1] < 1e-12).all()
+
+
+# --- Proposition 2: OT cannot tell a trajectory from its reversal -------------------------------
+
+
+def test_prop2_ot_gives_a_trajectory_and_its_reversal_the_same_total_reward():
+    # Fig. 2: clockwise visits (0,3) then (2,3); counter-clockwise the same cells reversed.
+    demo = [(0, 3), (2, 3)]
+    clockwise = [(0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (1, 4), (2, 4), (2, 3)]
+    cost = manhattan_cost(clockwise, demo)
+    forward = sequence_reward(cost, "ot", transform="linear", max_cost=6)
+    backward = sequence_reward(cost[::-1], "ot", transform="linear", max_cost=6)
+    np.testing.assert_allclose(forward.sum(), backward.sum())
+    sdtw_forward = sequence_reward(cost, "sdtw", transform="linear", max_cost=6)
+    sdtw_backward = sequence_reward(cost[::-1], "sdtw", transform="linear", max_cost=6)
+    assert sdtw_forward.sum() > sdtw_backward.sum() + 0.1
+
+
+def test_prop2_holds_for_any_permutation_of_the_learner_frames():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        cost = rng.random((9, 4))
+        order = rng.permutation(9)
+        rewards = sequence_reward(cost, "ot")
+        # costs are continuous, so the plan is unique and rewards permute with the frames
+        np.testing.assert_allclose(sequence_reward(cost[order], "ot"), rewards[order], atol=1e-12)
+
+
+# --- Proposition 3: DTW has optimal trajectories that never reach the last demo state -----------
+
+
+def test_prop3_dtw_optimum_that_misses_the_last_demo_state():
+    """Every two-frame demonstration on the open 3x5 grid, learner of 5 steps from (1, 0).
+
+    Wherever the proposition's assumption holds (some DTW-optimal trajectory visits every demo
+    state) and the last two demo states are at least 2 apart, a DTW-optimal trajectory that never
+    reaches the last state exists. The proof needs that distance >= 2 (its adversary ends
+    d_rem - 1 cells from the goal); with d_rem == 1 we measured counterexamples, kept below.
+    """
+    paths = np.array(list(grid_paths((1, 0), 5, 3, 5)))
+    cells = [(r, c) for r in range(3) for c in range(5)]
+    checked = 0
+    for demo in itertools.permutations(cells, 2):
+        values, _ = dtw(manhattan_cost(paths, demo))
+        optimal = np.isclose(values, values.min())
+        visits = [(paths == np.array(cell)).all(-1).any(-1) for cell in demo]
+        if not (optimal & visits[0] & visits[1]).any():
+            continue
+        d_rem = abs(demo[0][0] - demo[1][0]) + abs(demo[0][1] - demo[1][1])
+        misses_last = (optimal & ~visits[1]).any()
+        if d_rem >= 2:
+            assert misses_last, demo
+            checked += 1
+        elif demo == ((2, 1), (2, 2)):
+            assert not misses_last  # one such case, pinned
+    assert checked >= 30
+
+
+# --- Proposition 1: the bonus ranks progress above lingering ------------------------------------
+
+
+@pytest.mark.parametrize("method", ["sdtw+", "dtw+"])
+@pytest.mark.parametrize("transform", ["linear", "exp"])
+def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
+    """Demo 0 -> 10 on a line; the learner lingers at 0 for two steps, then at step t = 2 either
+    stays (o-) or moves to 6 (o+), and both continue to 10."""
+    demo = np.array([0.0, 10.0])
+    t = 2
+    options = {"transform": transform, "max_cost": 10.0} if transform == "linear" else {}
+    plain = method.rstrip("+")
+    results = {}
+    for name, frame in (("linger", 0.0), ("progress", 6.0)):
+        learner = np.array([0.0, 0.0, frame, 10.0, 10.0])
+        cost = np.abs(learner[:, None] - demo[None, :])
+        matched = coupling(cost, method, **options).argmax(axis=1)
+        results[name] = (
+            matched,
+            sequence_reward(cost, plain, **options),
+            sequence_reward(cost, method, **options),
+        )
+    linger_match, linger_plain, linger_plus = results["linger"]
+    progress_match, progress_plain, progress_plus = results["progress"]
+    # the proposition's setup: same match before t; (8) and (10) at t; (9) for the lingering frame
+    assert linger_match[t - 1] == progress_match[t - 1] == 0
+    assert linger_match[t] == 0 and progress_match[t] == 1
+    assert linger_plain[t] <= linger_plain[t - 1]
+    # the plain reward prefers lingering; the "+" reward prefers progress
+    assert progress_plain[t] < linger_plain[t]
+    assert progress_plus[t] > linger_plus[t]
+
+
+# --- options and validation ---------------------------------------------------------------------
+
+
+def test_every_method_is_registered_with_a_summary():
+    assert set(METHODS) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"}
+    assert all(m.summary for m in METHODS.values())
+
+
+def test_float32_in_float32_out_and_batches():
+    rng = np.random.default_rng(5)
+    cost = rng.random((3, 10, 4)).astype(np.float32)
+    for method in METHODS:
+        rewards = sequence_reward(cost, method)
+        assert rewards.shape == (3, 10) and rewards.dtype == np.float32
+
+
+@pytest.mark.parametrize(
+    ("method", "options", "message"),
+    [
+        ("sdtw++", {}, "valid methods are 'ot', 'dtw'"),
+        ("ot", {"gamma": 1.0}, "does not take option"),
+        ("sdtw", {"transform": "linear"}, "needs max_cost"),
+        ("sdtw", {"transform": "log"}, "unknown transform 'log'"),
+        ("sdtw", {"gamma": -1.0}, "gamma must be"),
+        ("sdtw", {"tau": 0.0}, "tau must be"),
+        ("sdtw+", {"bonus": "backward"}, "unknown bonus"),
+        ("dtw", {"transform": "linear", "max_cost": 0.5}, "linear transform would give negative"),
+        ("temporal-ot", {"eps": 0.0}, "eps must be"),
+    ],
+)
+def test_bad_options_are_rejected_with_a_clear_error(method, options, message):
+    cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
+    with pytest.raises(ValueError, match=message):
+        sequence_reward(cost, method, **options)
