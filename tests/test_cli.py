@@ -32,3 +32,60 @@ def test_methods_lists_every_method():
 def test_bad_arguments_fail_with_a_message():
     result = run_cli("showcase", "--frames", "1", check=False)
     assert result.returncode == 2 and "--frames must be >= 2" in result.stderr
+
+
+def test_train_nav_writes_a_complete_run_directory(tmp_path):
+    out = tmp_path / "run"
+    result = run_cli(
+        "train",
+        "nav",
+        "--demo",
+        "variable-pace",
+        "--reward",
+        "sdtw+",
+        "--steps",
+        "640",
+        "--seed",
+        "3",
+        "--out",
+        str(out),
+        "--no-progress",
+    )
+    assert "final ordered success" in result.stdout
+    for name in ("config.json", "metrics.csv", "model.zip", "trajectory.png", "policy.gif"):
+        assert (out / name).is_file(), name
+    assert list((out / "tb").rglob("events.out.tfevents.*"))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == 640 and 0 <= summary["final_success"] <= 1
+    header = (out / "metrics.csv").read_text().splitlines()[0]
+    assert header.startswith("step,success,sequence_return")
+
+
+def test_same_seed_same_metrics(tmp_path):
+    for name in ("a", "b"):
+        run_cli(
+            "train",
+            "nav",
+            "--reward",
+            "dtw+",
+            "--steps",
+            "320",
+            "--seed",
+            "5",
+            "--out",
+            str(tmp_path / name),
+            "--no-progress",
+        )
+    metrics = [(tmp_path / n / "metrics.csv").read_text().splitlines() for n in ("a", "b")]
+    strip = [[",".join(line.split(",")[:-1]) for line in m] for m in metrics]  # drop wall time
+    assert strip[0] == strip[1]
+
+
+def test_audit_shows_the_propositions(tmp_path):
+    out = run_cli("audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path)).stdout
+    assert "6561 distinct paths" in out
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:] if line.strip()}
+    assert rows["sdtw+"][3] == "1.00"  # the return-maximiser follows the demo in order
+    assert rows["dtw"][3] == "0.00"  # DTW's optimum stalls (Prop. 3)
+    assert rows["ot"][2] == "2" and rows["ot"][3] == "0.50-1.00"  # OT ties the reversal
+    assert (tmp_path / "audit.csv").is_file()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 
 def _cmd_showcase(args: argparse.Namespace) -> int:
@@ -20,6 +21,111 @@ def _cmd_showcase(args: argparse.Namespace) -> int:
         flag = "yes" if best == "in-order" and values[0] > values[1] + 1e-9 else "no"
         print(f"{method:<13}" + "".join(f"{v:12.3f}" for v in values) + f"   {flag}")
     print(f"wrote {args.out}/rewards.csv, totals.json, showcase.png")
+    return 0
+
+
+def _reward_options(pairs: list[str]) -> dict:
+    options = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep:
+            raise ValueError(f"--reward-option expects KEY=VALUE, got {pair!r}.")
+        try:
+            options[key] = float(value)
+        except ValueError:
+            options[key] = {"true": True, "false": False}.get(value.lower(), value)
+    return options
+
+
+def _nav_config(args: argparse.Namespace):
+    from seqreward.training.nav import NavConfig
+
+    return NavConfig(
+        demo=args.demo,
+        reward=args.reward,
+        seed=args.seed,
+        steps=args.steps,
+        episode_length=args.episode_length,
+        transform=args.transform,
+        max_cost=args.max_cost,
+        reward_options=_reward_options(args.reward_option),
+        block_revisits=args.block_revisits,
+    )
+
+
+def _cmd_train_nav(args: argparse.Namespace) -> int:
+    from seqreward.training.nav import train_nav
+
+    config = _nav_config(args)
+    out = args.out or f"runs/nav/{config.demo}/{config.reward}/seed{config.seed}"
+    summary = train_nav(config, out, progress=not args.no_progress)
+    print(
+        f"{config.reward} on {config.demo}, seed {config.seed}: final ordered success "
+        f"{summary['final_success']:.2f} after {summary['steps']} steps "
+        f"({summary['wall_seconds']:.0f} s, rewards {100 * summary['reward_share']:.1f}% of it)"
+    )
+    print(f"final path: {summary['final_cells']}")
+    print(f"wrote {out}/ (metrics.csv, tb/, model.zip, trajectory.png, policy.gif, summary.json)")
+    return 0
+
+
+def _cmd_audit_nav(args: argparse.Namespace) -> int:
+    from seqreward import METHODS
+    from seqreward.envs.gridnav import parse_demo
+    from seqreward.evaluation.audit import audit
+    from seqreward.io import write_csv
+    from seqreward.training.nav import sequence_reward_fn
+
+    base = _nav_config(args)
+    methods = args.methods or list(METHODS)
+
+    def reward_fn(method: str):
+        from dataclasses import replace
+
+        return sequence_reward_fn(replace(base, reward=method))
+
+    n_paths, rows = audit(
+        reward_fn,
+        parse_demo(base.demo),
+        methods,
+        episode_length=base.episode_length,
+        discount=args.discount,
+        block_revisits=base.block_revisits,
+    )
+    print(
+        f"{n_paths} distinct paths of {base.episode_length} steps; demo {base.demo} "
+        f"{parse_demo(base.demo)}; discounted return (gamma {args.discount}), {base.transform} "
+        "transform"
+    )
+    print(
+        f"{'method':<13}{'best return':>12}{'#tied':>7}{'success of best':>17}"
+        f"{'correct ranks':>15}  a best path"
+    )
+    for r in rows:
+        success = (
+            f"{r.best_success_min:.2f}"
+            if r.best_success_min == r.best_success_max
+            else f"{r.best_success_min:.2f}-{r.best_success_max:.2f}"
+        )
+        print(
+            f"{r.method:<13}{r.best_return:>12.3f}{r.n_best:>7}{success:>17}"
+            f"{r.correct_path_rank:>15}  {r.example_path}"
+        )
+    if args.out:
+        from dataclasses import asdict
+
+        write_csv(f"{args.out}/audit.csv", [asdict(r) for r in rows], list(asdict(rows[0])))
+        print(f"wrote {args.out}/audit.csv")
+    return 0
+
+
+def _cmd_main(args: argparse.Namespace) -> int:
+    from seqreward.experiments.figure6 import run_figure6
+
+    seeds = [int(s) for s in args.seeds.split(",")]
+    run_figure6(args.out, seeds=seeds, steps=args.steps, workers=args.workers)
+    print((Path(args.out) / "results.md").read_text())
+    print(f"wrote {args.out}/ (learning_curves.png, trajectories.png, results.csv, results.md)")
     return 0
 
 
@@ -39,14 +145,69 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    for name, help_text in (
-        ("main", "the README's main job (currently: the reward-library showcase)"),
-        ("showcase", "score in-order, reversed and lingering learners with every method"),
-    ):
-        p = sub.add_parser(name, help=help_text, description=help_text)
-        p.add_argument("--out", default="runs/showcase", help="output directory")
-        p.add_argument("--frames", type=int, default=24, help="learner frames per trajectory")
-        p.set_defaults(func=_cmd_showcase)
+    p = sub.add_parser(
+        "main",
+        help="the README's main job: the paper's Figure 6 (both demos x all methods)",
+        description="Train PPO on both 2D-navigation demos with every reward; resumable.",
+    )
+    p.add_argument("--out", default="runs/figure6", help="output directory")
+    p.add_argument("--seeds", default="9", help="comma-separated seeds (paper: 9)")
+    p.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
+    p.add_argument("--workers", type=int, default=2, help="runs trained in parallel")
+    p.set_defaults(func=_cmd_main)
+
+    help_text = "score in-order, reversed and lingering learners with every method"
+    p = sub.add_parser("showcase", help=help_text, description=help_text)
+    p.add_argument("--out", default="runs/showcase", help="output directory")
+    p.add_argument("--frames", type=int, default=24, help="learner frames per trajectory")
+    p.set_defaults(func=_cmd_showcase)
+
+    def nav_options(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--demo",
+            default="constant-pace",
+            help="constant-pace, variable-pace, cells like '0,3 2,3', or a file",
+        )
+        p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
+        p.add_argument("--seed", type=int, default=9)
+        p.add_argument("--steps", type=int, default=100_000)
+        p.add_argument("--episode-length", type=int, default=8)
+        p.add_argument("--transform", default="linear", choices=["linear", "exp"])
+        p.add_argument(
+            "--max-cost",
+            type=float,
+            default=None,
+            help="linear transform scale (default: the grid's largest distance, 6)",
+        )
+        p.add_argument(
+            "--reward-option",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="extra sequence_reward option, e.g. gamma=1 or bonus=any-change",
+        )
+        p.add_argument(
+            "--block-revisits",
+            action="store_true",
+            help="the release's rule: moves into visited cells are blocked",
+        )
+
+    train = sub.add_parser("train", help="train a policy with a sequence reward")
+    train_sub = train.add_subparsers(dest="env", required=True, metavar="ENV")
+    p = train_sub.add_parser("nav", help="PPO on 2D-Navigation")
+    nav_options(p)
+    p.add_argument("--out", default=None, help="run directory (default runs/nav/DEMO/REWARD/seedN)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_train_nav)
+
+    audit = sub.add_parser("audit", help="exhaustive check of what each reward makes optimal")
+    audit_sub = audit.add_subparsers(dest="env", required=True, metavar="ENV")
+    p = audit_sub.add_parser("nav", help="every path of 2D-Navigation, every method")
+    nav_options(p)
+    p.add_argument("--methods", nargs="+", default=None, help="methods to audit (default: all)")
+    p.add_argument("--discount", type=float, default=0.99)
+    p.add_argument("--out", default=None, help="also write OUT/audit.csv")
+    p.set_defaults(func=_cmd_audit_nav)
 
     p = sub.add_parser("methods", help="list the reward methods and their options")
     p.set_defaults(func=_cmd_methods)

@@ -1,0 +1,161 @@
+"""The paper's Figure 6: PPO on both navigation demos with every reward (the main job).
+
+``run_figure6`` trains every (demo, method, seed) run that has no ``summary.json`` yet, so an
+interrupted job picks up where it stopped, then writes into ``out``::
+
+    runs/<demo>/<method>/seed<k>/   one run directory each (see seqreward.training.nav)
+    learning_curves.png             ordered success over steps, one panel per demo (Fig. 6)
+    trajectories.png                final trajectory per method and demo, seed 9 (Fig. 12)
+    results.csv, results.md         final success per run and per (demo, method) over seeds
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.envs.gridnav import DEMOS
+from seqreward.io import save_figure, write_csv, write_text
+from seqreward.rewards import METHODS
+from seqreward.training.nav import NavConfig, load_metrics, load_summary, train_nav
+
+
+def run_dir(out: Path, demo: str, method: str, seed: int) -> Path:
+    return out / "runs" / demo / method / f"seed{seed}"
+
+
+def _train(config: NavConfig, path: str) -> dict[str, Any]:
+    return train_nav(config, path, progress=False)
+
+
+def run_figure6(
+    out: str | Path,
+    demos: list[str] | None = None,
+    methods: list[str] | None = None,
+    seeds: list[int] | None = None,
+    steps: int = 100_000,
+    workers: int = 2,
+) -> list[dict[str, Any]]:
+    """Train what is missing, then write the figures and tables. Returns one summary per run."""
+    from tqdm.auto import tqdm
+
+    out = Path(out)
+    demos = demos or list(DEMOS)
+    methods = methods or list(METHODS)
+    seeds = seeds or [9]
+    jobs = [
+        (NavConfig(demo=d, reward=m, seed=s, steps=steps), run_dir(out, d, m, s))
+        for s in seeds
+        for d in demos
+        for m in methods
+    ]
+    todo = [(c, p) for c, p in jobs if load_summary(p) is None or load_summary(p)["steps"] < steps]
+    if todo:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(_train, c, str(p)): c for c, p in todo}
+            bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="figure 6", unit="run")
+            for future in as_completed(futures):
+                summary = future.result()
+                bar.set_postfix_str(
+                    f"{summary['demo']} {summary['reward']}: {summary['final_success']:.2f}"
+                )
+                bar.update()
+            bar.close()
+    summaries = [load_summary(p) for _, p in jobs]
+    write_reports(out, demos, methods, seeds, summaries)
+    return summaries
+
+
+def write_reports(
+    out: Path, demos: list[str], methods: list[str], seeds: list[int], summaries: list[dict]
+) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fields = ["demo", "reward", "seed", "steps", "final_success", "final_cells"]
+    fields += ["wall_seconds", "reward_share"]
+    write_csv(out / "results.csv", summaries, fields)
+
+    by_key: dict[tuple[str, str], list[float]] = {}
+    for s in summaries:
+        by_key.setdefault((s["demo"], s["reward"]), []).append(s["final_success"])
+    lines = ["| method | " + " | ".join(demos) + " |", "|---|" + "---|" * len(demos)]
+    for m in methods:
+        cells = []
+        for d in demos:
+            values = by_key[(d, m)]
+            seed9 = next(
+                (
+                    s["final_success"]
+                    for s in summaries
+                    if s["demo"] == d and s["reward"] == m and s["seed"] == 9
+                ),
+                None,
+            )
+            text = f"{seed9:.2f}" if seed9 is not None else "-"
+            if len(values) > 1:
+                text += f" (mean {np.mean(values):.2f} over {len(values)} seeds)"
+            cells.append(text)
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    shares = [s["reward_share"] for s in summaries]
+    walls = [s["wall_seconds"] for s in summaries]
+    lines += [
+        "",
+        f"Final ordered success at {summaries[0]['steps']} steps, seed 9"
+        + (f" (and the mean over seeds {seeds})" if len(seeds) > 1 else "")
+        + f". Wall time per run {np.median(walls):.0f} s (median), reward computation "
+        f"{100 * np.median(shares):.1f}% of it.",
+    ]
+    write_text(out / "results.md", "\n".join(lines) + "\n")
+
+    fig, axes = plt.subplots(1, len(demos), figsize=(6 * len(demos), 4), squeeze=False)
+    for ax, d in zip(axes[0], demos, strict=True):
+        for k, m in enumerate(methods):
+            curves = [load_metrics(run_dir(out, d, m, s)) for s in seeds]
+            steps = np.array([r["step"] for r in curves[0]])
+            success = np.array([[r["success"] for r in c][: len(steps)] for c in curves])
+            ax.plot(steps, success.mean(axis=0), label=m, color=f"C{k}", lw=1.6)
+            if len(seeds) > 1:
+                ax.fill_between(steps, success.min(0), success.max(0), color=f"C{k}", alpha=0.12)
+        ax.set_title(f"2D-Navigation, {d} demo")
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("ordered success")
+        ax.set_ylim(-0.05, 1.05)
+    axes[0, -1].legend(fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    fig.tight_layout()
+    save_figure(out / "learning_curves.png", fig, dpi=110)
+    plt.close(fig)
+
+    from seqreward.envs.gridnav import START, render_grid
+
+    seed = 9 if 9 in seeds else seeds[0]
+    fig, axes = plt.subplots(
+        len(demos), len(methods), figsize=(2.2 * len(methods), 1.9 * len(demos)), squeeze=False
+    )
+    for i, d in enumerate(demos):
+        for j, m in enumerate(methods):
+            s = load_summary(run_dir(out, d, m, seed))
+            cells = [tuple(int(v) for v in c.split(",")) for c in s["final_cells"].split()]
+            axes[i, j].imshow(render_grid([START, *cells], DEMOS.get(d, ()), cell_px=40))
+            axes[i, j].set_title(f"{m}: {s['final_success']:.2f}", fontsize=8)
+            axes[i, j].set_axis_off()
+        axes[i, 0].text(
+            -0.1,
+            0.5,
+            d,
+            transform=axes[i, 0].transAxes,
+            rotation=90,
+            ha="right",
+            va="center",
+            fontsize=8,
+        )
+    fig.tight_layout()
+    save_figure(out / "trajectories.png", fig, dpi=110)
+    plt.close(fig)

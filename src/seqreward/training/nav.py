@@ -1,0 +1,274 @@
+"""Train PPO on 2D-Navigation with a sequence reward: ``seqreward train nav``.
+
+A run directory holds everything needed to read, reproduce and plot the run::
+
+    config.json      resolved NavConfig, command line, package versions
+    metrics.csv      one row per evaluation: step, success, sequence_return, cells, ...
+    tb/              TensorBoard events (SB3's losses + eval/success, eval/sequence_return)
+    model.zip        the final PPO model
+    trajectory.png   the final deterministic trajectory on the grid
+    policy.gif       the same trajectory, step by step
+    summary.json     final success, wall time, share of time spent computing rewards
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.io import save_figure, write_csv, write_json
+
+METRIC_FIELDS = ["step", "success", "sequence_return", "cells", "wall_seconds"]
+
+
+@dataclass
+class NavConfig:
+    """Everything that defines a navigation run (the paper's Table 1 and REFERENCE-FACTS).
+
+    Attributes:
+        demo: demo name (``constant-pace``, ``variable-pace``), cells ``"0,3 2,3"`` or a file.
+        reward: a :data:`seqreward.METHODS` name.
+        seed: RNG seed of PPO, torch and numpy (9 in the paper).
+        steps: total environment steps (100k).
+        episode_length: steps per episode (8).
+        n_envs: parallel envs (8); PPO's ``n_steps`` equals ``episode_length``.
+        learning_rate, n_epochs, batch_size, gamma, ent_coef, vf_coef: PPO settings.
+        eval_every: environment steps between deterministic evaluation episodes (2,000).
+        transform: reward transform; ``linear`` with ``max_cost`` = the grid's largest
+            shortest-path distance (6) by default.
+        max_cost: the linear transform's scale; None = the grid's largest distance.
+        reward_options: further :func:`seqreward.sequence_reward` options (e.g. ``gamma``).
+        block_revisits: the release's rule that blocks moves into visited cells.
+        torch_threads: torch intra-op threads (1 keeps small nets fast and runs reproducible).
+    """
+
+    demo: str = "constant-pace"
+    reward: str = "sdtw+"
+    seed: int = 9
+    steps: int = 100_000
+    episode_length: int = 8
+    n_envs: int = 8
+    learning_rate: float = 2.5e-4
+    n_epochs: int = 10
+    batch_size: int = 64
+    gamma: float = 0.99
+    ent_coef: float = 0.25
+    vf_coef: float = 1.0
+    eval_every: int = 2_000
+    transform: str = "linear"
+    max_cost: float | None = None
+    reward_options: dict[str, Any] = field(default_factory=dict)
+    block_revisits: bool = False
+    torch_threads: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        if self.steps < self.episode_length * self.n_envs:
+            raise ValueError(
+                f"steps={self.steps} is less than one rollout "
+                f"(episode_length * n_envs = {self.episode_length * self.n_envs})."
+            )
+
+
+def sequence_reward_fn(config: NavConfig):
+    """The run's :class:`~seqreward.integration.SequenceReward` over grid cells."""
+    from seqreward.envs.gridnav import grid_distance, parse_demo
+    from seqreward.integration import SequenceReward
+
+    distance = grid_distance()
+    max_cost = config.max_cost if config.max_cost is not None else distance.max_cost
+    options = dict(config.reward_options)
+    options["transform"] = config.transform
+    if config.transform == "linear":
+        options["max_cost"] = max_cost
+    return SequenceReward(parse_demo(config.demo), distance, config.reward, **options)
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    import seqreward
+
+    return {
+        "seqreward": seqreward.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "gymnasium": gymnasium.__version__,
+        "torch": torch.__version__,
+        "numpy": np.__version__,
+        "python": sys.version.split()[0],
+    }
+
+
+def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
+    """Train one PPO policy and write the run directory ``out``. Returns the summary dict."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import DummyVecEnv
+    from tqdm.auto import tqdm
+
+    from seqreward.envs.gridnav import GridNavEnv, ordered_success, parse_demo
+    from seqreward.integration import EpisodeRewardVecEnv, SequenceRolloutBuffer
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    demo = parse_demo(config.demo)
+    reward_fn = sequence_reward_fn(config)
+    torch.set_num_threads(config.torch_threads)
+    set_random_seed(config.seed)
+    write_json(
+        out / "config.json",
+        {"config": dataclasses.asdict(config), "argv": sys.argv, "versions": _versions()},
+    )
+
+    def make_env() -> GridNavEnv:
+        return GridNavEnv(config.episode_length, config.block_revisits, demo)
+
+    venv = EpisodeRewardVecEnv(DummyVecEnv([make_env] * config.n_envs), reward_fn, frame_key="cell")
+    venv.seed(config.seed)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        learning_rate=config.learning_rate,
+        n_steps=config.episode_length,
+        batch_size=config.batch_size,
+        n_epochs=config.n_epochs,
+        gamma=config.gamma,
+        ent_coef=config.ent_coef,
+        vf_coef=config.vf_coef,
+        rollout_buffer_class=SequenceRolloutBuffer,
+        rollout_buffer_kwargs={"episode_rewards": venv.queue},
+        tensorboard_log=str(out / "tb"),
+        seed=config.seed,
+        device="cpu",
+        verbose=0,
+    )
+    eval_env = make_env()
+    rows: list[dict[str, Any]] = []
+    started = time.perf_counter()
+
+    def evaluate(step: int) -> dict[str, Any]:
+        obs, _ = eval_env.reset()
+        cells = []
+        for _ in range(config.episode_length):
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = eval_env.step(int(action))
+            cells.append(info["cell"])
+            if terminated or truncated:
+                break
+        row = {
+            "step": step,
+            "success": ordered_success(cells, demo),
+            "sequence_return": float(reward_fn(np.array([cells]))[0].sum()),
+            "cells": " ".join(f"{r},{c}" for r, c in cells),
+            "wall_seconds": round(time.perf_counter() - started, 3),
+        }
+        rows.append(row)
+        return row
+
+    class Evaluate(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next_eval = config.eval_every
+            self.bar = tqdm(
+                total=config.steps,
+                disable=not progress,
+                desc=f"{config.demo} {config.reward} s{config.seed}",
+                unit="step",
+                leave=False,
+            )
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            if self.num_timesteps >= self.next_eval:
+                row = evaluate(self.num_timesteps)
+                self.logger.record("eval/success", row["success"])
+                self.logger.record("eval/sequence_return", row["sequence_return"])
+                self.bar.set_postfix(success=f"{row['success']:.2f}")
+                self.next_eval += config.eval_every
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    callback = Evaluate()
+    model.learn(total_timesteps=config.steps, callback=callback, tb_log_name="ppo")
+    if not rows or rows[-1]["step"] != model.num_timesteps:
+        evaluate(model.num_timesteps)
+    wall = time.perf_counter() - started
+
+    model.save(out / "model.zip")
+    write_csv(out / "metrics.csv", rows, METRIC_FIELDS)
+    final_cells = [tuple(int(v) for v in c.split(",")) for c in rows[-1]["cells"].split()]
+    write_trajectory_media(out, final_cells, demo, title=f"{config.reward} on {config.demo}")
+    summary = {
+        "demo": config.demo,
+        "reward": config.reward,
+        "seed": config.seed,
+        "steps": int(model.num_timesteps),
+        "final_success": rows[-1]["success"],
+        "final_cells": rows[-1]["cells"],
+        "wall_seconds": round(wall, 2),
+        "reward_seconds": round(venv.queue.seconds, 3),
+        "reward_share": round(venv.queue.seconds / wall, 4),
+        "steps_per_second": round(model.num_timesteps / wall, 1),
+    }
+    write_json(out / "summary.json", summary)
+    venv.close()
+    return summary
+
+
+def write_trajectory_media(
+    out: Path, cells: list[tuple[int, int]], demo: tuple, title: str = ""
+) -> None:
+    """``trajectory.png`` (the whole path) and ``policy.gif`` (one frame per step)."""
+    import imageio.v3 as iio
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seqreward.envs.gridnav import START, render_grid
+
+    path = [START, *cells]
+    fig, ax = plt.subplots(figsize=(4, 2.8))
+    ax.imshow(render_grid(path, demo, cell_px=64))
+    ax.set_axis_off()
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    save_figure(out / "trajectory.png", fig, dpi=100)
+    plt.close(fig)
+    frames = [render_grid(path[: k + 1], demo) for k in range(len(path))]
+    from seqreward.io import atomic_write
+
+    atomic_write(out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=400, loop=0))
+
+
+def load_metrics(run_dir: str | Path) -> list[dict[str, Any]]:
+    """The rows of a run's ``metrics.csv``, numbers parsed."""
+    import csv
+
+    with (Path(run_dir) / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    for row in rows:
+        row["step"] = int(row["step"])
+        row["success"] = float(row["success"])
+        row["sequence_return"] = float(row["sequence_return"])
+    return rows
+
+
+def load_summary(run_dir: str | Path) -> dict[str, Any] | None:
+    path = Path(run_dir) / "summary.json"
+    return json.loads(path.read_text()) if path.is_file() else None

@@ -1,0 +1,76 @@
+"""The 2D-Navigation env, its demonstrations, distance and success metric."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import seqreward.envs  # noqa: F401  (registers the env)
+from seqreward.envs.gridnav import (
+    DEMOS,
+    GridNavEnv,
+    grid_distance,
+    ordered_success,
+    parse_demo,
+)
+
+CLOCKWISE = [(0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (1, 4), (2, 4), (2, 3)]
+
+
+def test_registered_env_passes_the_gymnasium_checker():
+    env = gym.make("seqreward/GridNav-v0", render_mode="rgb_array")
+    check_env(env.unwrapped)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (3 * 48, 5 * 48, 3) and frame.dtype == np.uint8
+
+
+def test_moves_walls_and_obstacles():
+    env = GridNavEnv()
+    env.reset()
+    cells = [env.step(a)[4]["cell"] for a in (1, 2, 2, 1, 1, 1)]  # right into obstacle, up, up
+    assert cells == [(1, 0), (0, 0), (0, 0), (0, 1), (0, 2), (0, 3)]
+
+
+def test_episode_terminates_after_episode_length_with_time_in_the_observation():
+    env = GridNavEnv(episode_length=3)
+    obs, _ = env.reset()
+    assert obs[2] == 0
+    for t in range(3):
+        obs, reward, terminated, truncated, _ = env.step(4)
+        assert reward == 0 and not truncated and terminated == (t == 2)
+    np.testing.assert_allclose(obs, [0.5, 0.0, 1.0])
+
+
+def test_block_revisits_is_the_release_rule():
+    env = GridNavEnv(block_revisits=True)
+    env.reset()
+    env.step(2)  # up to (0, 0)
+    assert env.step(0)[4]["cell"] == (0, 0)  # back down to the visited start is blocked
+
+
+def test_shortest_path_distance_goes_around_the_wall():
+    distance = grid_distance()
+    assert distance.max_cost == 6
+    cost = distance(np.array([[1, 0], [1, 4], [0, 3]]), np.array(DEMOS["constant-pace"]))
+    np.testing.assert_array_equal(cost, [[4, 4], [2, 2], [0, 4]])
+
+
+def test_ordered_success_counts_demo_cells_in_order():
+    assert ordered_success(CLOCKWISE, DEMOS["constant-pace"]) == 1.0
+    assert ordered_success(CLOCKWISE[::-1], DEMOS["constant-pace"]) == 0.5
+    assert ordered_success(CLOCKWISE, DEMOS["variable-pace"]) == 1.0
+    assert ordered_success([(2, 3)] * 8, DEMOS["constant-pace"]) == 0.0
+
+
+def test_demos_by_name_cells_and_file(tmp_path):
+    assert parse_demo("variable-pace") == ((0, 3), (1, 4), (2, 3))
+    assert parse_demo("0,3 2,3") == ((0, 3), (2, 3))
+    assert parse_demo("0,3; 1,4") == ((0, 3), (1, 4))
+    path = tmp_path / "demo.json"
+    path.write_text("[[0, 4], [2, 4]]")
+    assert parse_demo(str(path)) == ((0, 4), (2, 4))
+    with pytest.raises(ValueError, match="obstacle"):
+        parse_demo("1,2")
+    with pytest.raises(ValueError, match="neither a known demo"):
+        parse_demo("fast")
