@@ -10,8 +10,8 @@ from seqreward.envs.gridnav import (
     DEMOS,
     GridNavEnv,
     grid_distance,
-    ordered_success,
     parse_demo,
+    visited_in_order,
 )
 
 CLOCKWISE = [(0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (1, 4), (2, 4), (2, 3)]
@@ -57,10 +57,10 @@ def test_shortest_path_distance_goes_around_the_wall():
 
 
 def test_ordered_success_counts_demo_cells_in_order():
-    assert ordered_success(CLOCKWISE, DEMOS["constant-pace"]) == 1.0
-    assert ordered_success(CLOCKWISE[::-1], DEMOS["constant-pace"]) == 0.5
-    assert ordered_success(CLOCKWISE, DEMOS["variable-pace"]) == 1.0
-    assert ordered_success([(2, 3)] * 8, DEMOS["constant-pace"]) == 0.0
+    assert visited_in_order(CLOCKWISE, DEMOS["constant-pace"]) == 1.0
+    assert visited_in_order(CLOCKWISE[::-1], DEMOS["constant-pace"]) == 0.5
+    assert visited_in_order(CLOCKWISE, DEMOS["variable-pace"]) == 1.0
+    assert visited_in_order([(2, 3)] * 8, DEMOS["constant-pace"]) == 0.0
 
 
 def test_demos_by_name_cells_and_file(tmp_path):

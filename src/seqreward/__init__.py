@@ -5,9 +5,19 @@ Data flows one way: distance (frames -> cost (T, M)) -> matching (cost -> alignm
 numba and POT; training pulls in torch and Stable-Baselines3 lazily.
 """
 
+from seqreward.evaluation.ordered import ordered_success
 from seqreward.matching import dtw, ot_plan, soft_dtw
 from seqreward.rewards import METHODS, coupling, sequence_reward
 
 __version__ = "0.1.0"
 
-__all__ = ["METHODS", "__version__", "coupling", "dtw", "ot_plan", "sequence_reward", "soft_dtw"]
+__all__ = [
+    "METHODS",
+    "__version__",
+    "coupling",
+    "dtw",
+    "ordered_success",
+    "ot_plan",
+    "sequence_reward",
+    "soft_dtw",
+]

@@ -50,6 +50,10 @@ def _nav_config(args: argparse.Namespace):
         max_cost=args.max_cost,
         reward_options=_reward_options(args.reward_option),
         block_revisits=args.block_revisits,
+        ent_coef=args.ent_coef,
+        observe_time=not args.no_time,
+        learning_rate=args.learning_rate,
+        n_envs=args.n_envs,
     )
 
 
@@ -191,6 +195,14 @@ def build_parser() -> argparse.ArgumentParser:
             action="store_true",
             help="the release's rule: moves into visited cells are blocked",
         )
+        p.add_argument(
+            "--no-time",
+            action="store_true",
+            help="observe the cell only, not the time step (the release's setting)",
+        )
+        p.add_argument("--ent-coef", type=float, default=0.25, help="PPO entropy coefficient")
+        p.add_argument("--learning-rate", type=float, default=2.5e-4, help="PPO learning rate")
+        p.add_argument("--n-envs", type=int, default=8, help="parallel envs")
 
     train = sub.add_parser("train", help="train a policy with a sequence reward")
     train_sub = train.add_subparsers(dest="env", required=True, metavar="ENV")

@@ -2,9 +2,9 @@
 
 import gymnasium as gym
 
-from seqreward.envs.gridnav import DEMOS, GridNavEnv, ordered_success, parse_demo
+from seqreward.envs.gridnav import DEMOS, GridNavEnv, parse_demo, visited_in_order
 
 if "seqreward/GridNav-v0" not in gym.registry:
     gym.register(id="seqreward/GridNav-v0", entry_point="seqreward.envs.gridnav:GridNavEnv")
 
-__all__ = ["DEMOS", "GridNavEnv", "ordered_success", "parse_demo"]
+__all__ = ["DEMOS", "GridNavEnv", "parse_demo", "visited_in_order"]

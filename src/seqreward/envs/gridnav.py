@@ -78,7 +78,7 @@ def parse_demo(spec: str) -> tuple[tuple[int, int], ...]:
     return cells
 
 
-def ordered_success(cells: Sequence[tuple[int, int]], demo: Sequence[tuple[int, int]]) -> float:
+def visited_in_order(cells: Sequence[tuple[int, int]], demo: Sequence[tuple[int, int]]) -> float:
     """Fraction of demo cells the learner visits in the demonstration's order.
 
     Scans the learner's cells once, advancing to the next demo cell whenever the current one is
@@ -94,7 +94,8 @@ def ordered_success(cells: Sequence[tuple[int, int]], demo: Sequence[tuple[int, 
 class GridNavEnv(gym.Env):
     """The paper's 2D-Navigation gridworld.
 
-    Observation: float32 ``[row / 2, col / 4, t / episode_length]``. Action: ``Discrete(5)``.
+    Observation: float32 ``[row / 2, col / 4, t / episode_length]`` (``observe_time=False``:
+    ``[row / 2, col / 4]``, as in the authors' release). Action: ``Discrete(5)``.
     The environment's own reward is 0: the task is defined by a demonstration, and the sequence
     reward is computed from ``info["cell"]`` at episode end.
 
@@ -104,6 +105,7 @@ class GridNavEnv(gym.Env):
             episode; off by default (the paper does not mention it).
         demo: cells drawn and numbered by ``render`` (optional).
         render_mode: ``"rgb_array"`` or None.
+        observe_time: include the normalised time step in the observation (True).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -114,6 +116,7 @@ class GridNavEnv(gym.Env):
         block_revisits: bool = False,
         demo: Sequence[tuple[int, int]] | str | None = None,
         render_mode: str | None = None,
+        observe_time: bool = True,
     ) -> None:
         if int(episode_length) < 1:
             raise ValueError(f"episode_length must be >= 1, got {episode_length}.")
@@ -124,7 +127,9 @@ class GridNavEnv(gym.Env):
         self.demo = parse_demo(demo) if isinstance(demo, str) else tuple(demo or ())
         self.render_mode = render_mode
         self.free = free_cells()
-        self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(3,), dtype=np.float32)
+        self.observe_time = bool(observe_time)
+        size = 3 if self.observe_time else 2
+        self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(size,), dtype=np.float32)
         self.action_space = gym.spaces.Discrete(len(ACTIONS))
         self.cell = START
         self.t = 0
@@ -133,9 +138,10 @@ class GridNavEnv(gym.Env):
 
     def _obs(self) -> np.ndarray:
         r, c = self.cell
-        return np.array(
-            [r / (N_ROWS - 1), c / (N_COLS - 1), self.t / self.episode_length], dtype=np.float32
-        )
+        features = [r / (N_ROWS - 1), c / (N_COLS - 1)]
+        if self.observe_time:
+            features.append(self.t / self.episode_length)
+        return np.array(features, dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

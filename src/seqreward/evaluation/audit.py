@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seqreward.envs.gridnav import ACTIONS, N_COLS, N_ROWS, START, free_cells, ordered_success
+from seqreward.envs.gridnav import ACTIONS, N_COLS, N_ROWS, START, free_cells, visited_in_order
 
 
 def all_paths(
@@ -80,7 +80,7 @@ def audit(
         paths with a strictly higher return than the best fully successful path.
     """
     paths = all_paths(episode_length, block_revisits)
-    success = np.array([ordered_success(map(tuple, p), demo) for p in paths])
+    success = np.array([visited_in_order(map(tuple, p), demo) for p in paths])
     weights = discount ** np.arange(episode_length)
     rows = []
     for method in methods:

@@ -79,9 +79,7 @@ def write_reports(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fields = ["demo", "reward", "seed", "steps", "final_success", "final_cells"]
-    fields += ["wall_seconds", "reward_share"]
-    write_csv(out / "results.csv", summaries, fields)
+    write_csv(out / "results.csv", summaries, list(summaries[0]))
 
     by_key: dict[tuple[str, str], list[float]] = {}
     for s in summaries:

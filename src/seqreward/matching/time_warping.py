@@ -33,6 +33,7 @@ __all__ = ["dtw", "soft_dtw"]
 # every V stays inside the float64 range: paths have < T + M cells, each contributing a factor in
 # [exp(-|c|/gamma), 3 exp(|c|/gamma)].
 _EXP_DOMAIN_LIMIT = 600.0
+_PARALLEL_MIN_CELLS = 50_000
 
 
 @numba.njit(cache=True, nogil=True, fastmath=True)
@@ -175,7 +176,10 @@ def _run(cost: np.ndarray, gamma: float) -> tuple[np.ndarray | float, np.ndarray
     n_batch, n_rows, n_cols = batch.shape
     values = np.empty(n_batch)
     alignments = np.empty((n_batch, n_rows, n_cols))
-    kernel = _batch_soft_dtw if n_batch > 1 else _single_soft_dtw  # threads cost ~us to start
+    # Threads pay off only for big batches; small ones (an RL step's few episodes) run serially.
+    kernel = (
+        _batch_soft_dtw if n_batch > 1 and batch.size >= _PARALLEL_MIN_CELLS else _single_soft_dtw
+    )
     kernel(batch, gamma, values, alignments)
     if batch.dtype == np.float32:
         values = values.astype(np.float32)

@@ -46,7 +46,9 @@ class NavConfig:
         max_cost: the linear transform's scale; None = the grid's largest distance.
         reward_options: further :func:`seqreward.sequence_reward` options (e.g. ``gamma``).
         block_revisits: the release's rule that blocks moves into visited cells.
-        torch_threads: torch intra-op threads (1 keeps small nets fast and runs reproducible).
+        observe_time: the normalised time step is part of the observation (the release: no).
+        threads: torch and numba threads (1 keeps small nets fast, runs reproducible, and lets
+            parallel runs share the cores).
     """
 
     demo: str = "constant-pace"
@@ -66,7 +68,8 @@ class NavConfig:
     max_cost: float | None = None
     reward_options: dict[str, Any] = field(default_factory=dict)
     block_revisits: bool = False
-    torch_threads: int = 1
+    observe_time: bool = True
+    threads: int = 1
 
     def __post_init__(self) -> None:
         for name in ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every"):
@@ -119,14 +122,17 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
     from stable_baselines3.common.vec_env import DummyVecEnv
     from tqdm.auto import tqdm
 
-    from seqreward.envs.gridnav import GridNavEnv, ordered_success, parse_demo
+    from seqreward.envs.gridnav import GridNavEnv, parse_demo, visited_in_order
     from seqreward.integration import EpisodeRewardVecEnv, SequenceRolloutBuffer
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     demo = parse_demo(config.demo)
     reward_fn = sequence_reward_fn(config)
-    torch.set_num_threads(config.torch_threads)
+    import numba
+
+    torch.set_num_threads(config.threads)
+    numba.set_num_threads(min(config.threads, numba.config.NUMBA_NUM_THREADS))
     set_random_seed(config.seed)
     write_json(
         out / "config.json",
@@ -134,7 +140,9 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
     )
 
     def make_env() -> GridNavEnv:
-        return GridNavEnv(config.episode_length, config.block_revisits, demo)
+        return GridNavEnv(
+            config.episode_length, config.block_revisits, demo, observe_time=config.observe_time
+        )
 
     venv = EpisodeRewardVecEnv(DummyVecEnv([make_env] * config.n_envs), reward_fn, frame_key="cell")
     venv.seed(config.seed)
@@ -170,7 +178,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
                 break
         row = {
             "step": step,
-            "success": ordered_success(cells, demo),
+            "success": visited_in_order(cells, demo),
             "sequence_return": float(reward_fn(np.array([cells]))[0].sum()),
             "cells": " ".join(f"{r},{c}" for r, c in cells),
             "wall_seconds": round(time.perf_counter() - started, 3),

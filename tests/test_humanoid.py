@@ -1,0 +1,125 @@
+"""Humanoid env, tasks, shipped demonstrations and the ordered-success metric."""
+
+import os
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from gymnasium.utils.env_checker import check_env
+
+from seqreward import ordered_success
+from seqreward.distance import pose_distance
+from seqreward.envs.demos import load_demo_geoms, write_demo
+from seqreward.envs.humanoid import (
+    SPAWN_HEIGHT,
+    HumanoidSequenceEnv,
+    demo_qpos,
+    get_task,
+    load_tasks,
+)
+
+TASKS = list(load_tasks())
+
+
+@pytest.fixture(scope="module")
+def env():
+    environment = HumanoidSequenceEnv(render_mode="rgb_array", width=64, height=64)
+    yield environment
+    environment.close()
+
+
+def test_env_passes_the_checker_and_follows_the_paper(env):
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (377,) and obs[-1] == 0
+    assert abs(obs[0] - SPAWN_HEIGHT) < 0.02  # observation[0] is the torso height
+    assert info == {} or "geom_xpos" not in info
+    for t in range(120):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
+        assert terminated == (t == 119) and not truncated  # falls never end an episode early
+    z = info["torso_height"]
+    assert reward == pytest.approx(np.exp(-((z - 1.3) ** 2)))  # zero control: no control cost
+    assert info["geom_xpos"].shape == (18, 3)
+    np.testing.assert_allclose(info["geom_xpos"][1], 0.0)
+    assert env.render().shape == (64, 64, 3)
+
+
+def test_six_tasks_with_their_target_angles():
+    assert TASKS == [
+        "left-arm-up",
+        "right-arm-up",
+        "left-arm-out",
+        "right-arm-out",
+        "both-arms-out",
+        "both-arms-down",
+    ]
+    np.testing.assert_allclose(
+        get_task("left-arm-up").arm_qpos,
+        np.pi * np.array([3 / 16, -3 / 16, -5 / 8, 5 / 8, -1 / 12, -5 / 8]),
+    )
+    with pytest.raises(ValueError, match="valid tasks are"):
+        get_task("wave")
+
+
+def test_user_tasks_from_a_file(tmp_path):
+    path = tmp_path / "tasks.yaml"
+    path.write_text("salute: [1/2, 0, -1/2, 0, 0, 0]\n")
+    assert get_task("salute", path).arm_qpos[0] == pytest.approx(np.pi / 2)
+
+
+def test_demo_interpolates_to_the_target(env):
+    qpos = demo_qpos(env, get_task("both-arms-out"))
+    assert qpos.shape == (10, env.model.nq)
+    np.testing.assert_allclose(qpos[-1, 18:24], get_task("both-arms-out").arm_qpos)
+    steps = np.diff(qpos[:, 18:24], axis=0)
+    np.testing.assert_allclose(steps, np.broadcast_to(steps[0], steps.shape), atol=1e-12)
+    np.testing.assert_allclose(qpos[:, 2], SPAWN_HEIGHT)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_shipped_demos_regenerate_bit_identically(task, tmp_path):
+    write_demo(task, tmp_path)
+    fresh = np.load(tmp_path / "geom_xpos.npy")
+    assert fresh.shape == (10, 18, 3)
+    np.testing.assert_array_equal(fresh, load_demo_geoms(task))
+
+
+def replay(demo, hold=3):
+    """Kinematic replay: each demo frame held `hold` steps, standing."""
+    geoms = np.repeat(demo, hold, axis=0)
+    return geoms, np.full(len(geoms), SPAWN_HEIGHT)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_ordered_success_of_replays(task):
+    demo = load_demo_geoms(task)
+    geoms, height = replay(demo)
+    assert ordered_success(geoms, demo, height) == 1.0
+    assert ordered_success(geoms[::-1], demo, height) < 1.0
+    assert ordered_success(geoms, demo, np.full(len(geoms), 0.3)) == 0.0  # fallen
+    short, h = replay(demo, hold=2)  # frames held 2 steps: only runs of similar frames count
+    assert ordered_success(short, demo, h) <= 1.0
+
+
+def test_ordered_success_by_hand():
+    demo = np.zeros((2, 18, 3))
+    demo[1, 12:] = 5.0
+    learner = np.zeros((8, 18, 3))
+    learner[4:7, 12:] = 5.0  # frame 0 for steps 0-3, frame 1 for steps 4-6
+    height = np.full(8, 1.3)
+    assert ordered_success(learner, demo, height) == 1.0
+    assert ordered_success(learner, demo, height, run_length=4) == 0.5
+    height[5] = 1.0  # a stumble breaks the run for frame 1
+    assert ordered_success(learner, demo, height) == 0.5
+    with pytest.raises(ValueError, match="torso_height"):
+        ordered_success(learner, demo, height[:3])
+
+
+def test_pose_distance_is_the_frobenius_norm_of_arm_geoms(rng):
+    a = rng.normal(size=(4, 18, 3))
+    b = rng.normal(size=(3, 18, 3))
+    cost = pose_distance(a, b)
+    assert cost.shape == (4, 3)
+    assert cost[2, 1] == pytest.approx(np.linalg.norm(a[2, 12:] - b[1, 12:]))
