@@ -133,6 +133,48 @@ def _cmd_main(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_demo_humanoid(args: argparse.Namespace) -> int:
+    from seqreward.envs.demos import write_demo
+
+    out = write_demo(args.task, args.out, size=args.size, tasks_file=args.tasks_file)
+    print(f"wrote {out}/ (geom_xpos.npy, frames.npz, demo.gif, demo.mp4, demo.json)")
+    return 0
+
+
+def _cmd_train_humanoid(args: argparse.Namespace) -> int:
+    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+
+    if args.resume:
+        config = HumanoidConfig(steps=args.steps)
+        out = args.resume
+    else:
+        config = HumanoidConfig(
+            task=args.task,
+            reward=args.reward,
+            algo=args.algo,
+            steps=args.steps,
+            seed=args.seed,
+            n_envs=args.n_envs,
+            learning_starts=args.learning_starts,
+            gradient_steps=args.gradient_steps,
+            eval_every=args.eval_every,
+            eval_episodes=args.eval_episodes,
+            checkpoint_every=args.checkpoint_every,
+            transform=args.transform,
+            geoms=args.geoms,
+            reward_options=_reward_options(args.reward_option),
+        )
+        out = args.out or f"runs/humanoid/{config.task}/{config.reward}/seed{config.seed}"
+    summary = train_humanoid(config, out, resume=bool(args.resume), progress=not args.no_progress)
+    print(
+        f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
+        f"ordered success {summary['final_success']:.2f} after {summary['steps']} steps "
+        f"({summary['steps_per_second']:.0f} steps/s, rewards {100 * summary['reward_share']:.1f}%)"
+    )
+    print(f"wrote {out}/ (metrics.csv, tb/, model.zip, policy.gif, checkpoint/, summary.json)")
+    return 0
+
+
 def _cmd_methods(args: argparse.Namespace) -> int:
     from seqreward import METHODS
 
@@ -211,6 +253,40 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="run directory (default runs/nav/DEMO/REWARD/seedN)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train_nav)
+
+    p = train_sub.add_parser("humanoid", help="SAC on humanoid sequence following")
+    p.add_argument("--task", default="left-arm-out", help="task id or a `seqreward demo` directory")
+    p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
+    p.add_argument("--algo", default="sac", choices=["sac"])
+    p.add_argument("--steps", type=int, default=2_000_000)
+    p.add_argument("--seed", type=int, default=9)
+    p.add_argument("--n-envs", type=int, default=8)
+    p.add_argument("--learning-starts", type=int, default=5_000)
+    p.add_argument("--gradient-steps", type=int, default=120, help="updates per rollout")
+    p.add_argument("--eval-every", type=int, default=20_000)
+    p.add_argument("--eval-episodes", type=int, default=8)
+    p.add_argument("--checkpoint-every", type=int, default=20_000)
+    p.add_argument("--transform", default="exp", choices=["exp", "linear"])
+    p.add_argument("--geoms", default="arms", choices=["arms", "all"])
+    p.add_argument("--reward-option", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--out", default=None, help="run directory")
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="RUN_DIR",
+        help="continue RUN_DIR from its last checkpoint up to --steps",
+    )
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_train_humanoid)
+
+    demo = sub.add_parser("demo", help="generate a demonstration")
+    demo_sub = demo.add_subparsers(dest="env", required=True, metavar="ENV")
+    p = demo_sub.add_parser("humanoid", help="kinematic humanoid demonstration of a task")
+    p.add_argument("--task", required=True, help="task id")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--size", type=int, default=128, help="frame size in pixels")
+    p.add_argument("--tasks-file", default=None, help="YAML file of user tasks")
+    p.set_defaults(func=_cmd_demo_humanoid)
 
     audit = sub.add_parser("audit", help="exhaustive check of what each reward makes optimal")
     audit_sub = audit.add_subparsers(dest="env", required=True, metavar="ENV")

@@ -1,0 +1,406 @@
+"""Train SAC on humanoid sequence following: ``seqreward train humanoid``.
+
+The run directory has the navigation layout (``config.json``, ``metrics.csv``, ``tb/``,
+``model.zip``, ``summary.json``) plus ``policy.gif`` (the final policy beside the
+demonstration) and ``checkpoint/`` (model, replay buffer, RNG states), written atomically every
+``checkpoint_every`` steps at a rollout boundary. ``--resume RUN_DIR`` continues from the last
+checkpoint with no lost or repeated environment steps: every rollout is one whole 120-step
+episode per env, so a checkpoint never splits an episode.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import pickle
+import random
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.io import atomic_write, write_csv, write_json
+
+METRIC_FIELDS = [
+    "step",
+    "success",
+    "success_std",
+    "torso_height",
+    "return",
+    "sequence_return",
+    "wall_seconds",
+    "steps_per_second",
+]
+
+
+@dataclass
+class HumanoidConfig:
+    """Everything that defines a humanoid run (REFERENCE-FACTS' SAC settings by default).
+
+    Attributes:
+        task: task id (``left-arm-out``, ...) or a directory written by ``seqreward demo``.
+        reward: a :data:`seqreward.METHODS` name.
+        algo: ``sac`` (Stable-Baselines3).
+        steps: total environment steps (2M in the paper).
+        seed: RNG seed (9).
+        n_envs: parallel envs (8); one episode per env per rollout.
+        episode_length: steps per episode (120).
+        learning_rate, batch_size, tau, gamma, net_arch: SAC settings.
+        learning_starts: steps collected before the first update (5,000).
+        gradient_steps: updates per rollout (120, i.e. one per 8 env steps).
+        buffer_size: replay capacity; None = min(1e6, steps), which changes nothing (the buffer
+            never holds more than ``steps`` transitions) and keeps checkpoints small.
+        eval_every, eval_episodes: evaluation period in env steps and episodes (20k, 8).
+        checkpoint_every: env steps between checkpoints (rounded up to whole rollouts).
+        transform, bonus_normalize: the release's humanoid reward (exp; "+" reward / M).
+        geoms: ``arms`` (default) or ``all`` geoms in the state distance.
+        reward_scale: multiplies the sequence reward before it is added to the stability reward.
+        reward_options: further :func:`seqreward.sequence_reward` options.
+        threads: torch and numba threads.
+    """
+
+    task: str = "left-arm-out"
+    reward: str = "sdtw+"
+    algo: str = "sac"
+    steps: int = 2_000_000
+    seed: int = 9
+    n_envs: int = 8
+    episode_length: int = 120
+    learning_rate: float = 1e-3
+    batch_size: int = 256
+    tau: float = 0.005
+    gamma: float = 0.99
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+    learning_starts: int = 5_000
+    gradient_steps: int = 120
+    buffer_size: int | None = None
+    eval_every: int = 20_000
+    eval_episodes: int = 8
+    checkpoint_every: int = 20_000
+    transform: str = "exp"
+    bonus_normalize: bool = True
+    geoms: str = "arms"
+    reward_scale: float = 1.0
+    reward_options: dict[str, Any] = field(default_factory=dict)
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        if self.algo != "sac":
+            raise ValueError(f"algo must be 'sac', got {self.algo!r}.")
+        if self.geoms not in ("arms", "all"):
+            raise ValueError(f"geoms must be 'arms' or 'all', got {self.geoms!r}.")
+        for name in ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+
+    @property
+    def rollout_steps(self) -> int:
+        return self.n_envs * self.episode_length
+
+
+def _demo(config: HumanoidConfig) -> np.ndarray:
+    from seqreward.envs.demos import load_demo_geoms
+
+    return load_demo_geoms(config.task)
+
+
+def sequence_reward_fn(config: HumanoidConfig):
+    """The run's :class:`~seqreward.integration.SequenceReward` over geom positions."""
+    from functools import partial
+
+    from seqreward.distance import ALL_GEOMS, ARM_GEOMS, pose_distance
+    from seqreward.integration import SequenceReward
+    from seqreward.rewards import METHODS
+
+    options = {"transform": config.transform, **config.reward_options}
+    if METHODS[config.reward].progress_bonus:
+        options.setdefault("bonus_normalize", config.bonus_normalize)
+    geoms = ARM_GEOMS if config.geoms == "arms" else ALL_GEOMS
+    distance = partial(pose_distance, geoms=geoms)
+    return SequenceReward(_demo(config), distance, config.reward, config.reward_scale, **options)
+
+
+def _make_env(config: HumanoidConfig, render: bool = False):
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    def make():
+        return HumanoidSequenceEnv(
+            config.episode_length, render_mode="rgb_array" if render else None
+        )
+
+    return make
+
+
+def _rng_state() -> dict[str, Any]:
+    import torch
+
+    return {
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+        "torch": torch.get_rng_state(),
+    }
+
+
+def _set_rng_state(state: dict[str, Any]) -> None:
+    import torch
+
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+    torch.set_rng_state(state["torch"])
+
+
+class HumanoidRun:
+    """One training run, resumable. ``run()`` trains to ``config.steps`` and writes the outputs."""
+
+    def __init__(self, config: HumanoidConfig, out: str | Path, progress: bool = True) -> None:
+        self.config = config
+        self.out = Path(out)
+        self.progress = progress
+        self.rows: list[dict[str, Any]] = []
+        self.started = time.perf_counter()
+        self.elapsed_before = 0.0
+
+    # -- building blocks ------------------------------------------------------------------------
+
+    def _venv(self):
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        from seqreward.integration import EpisodeRewardVecEnv
+
+        venv = DummyVecEnv([_make_env(self.config)] * self.config.n_envs)
+        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="geom_xpos")
+
+    def _new_model(self, venv):
+        from stable_baselines3 import SAC
+
+        from seqreward.integration import SequenceReplayBuffer
+
+        c = self.config
+        return SAC(
+            "MlpPolicy",
+            venv,
+            learning_rate=c.learning_rate,
+            buffer_size=int(c.buffer_size or min(1_000_000, c.steps)),
+            learning_starts=c.learning_starts,
+            batch_size=c.batch_size,
+            tau=c.tau,
+            gamma=c.gamma,
+            train_freq=(c.episode_length, "step"),
+            gradient_steps=c.gradient_steps,
+            replay_buffer_class=SequenceReplayBuffer,
+            replay_buffer_kwargs={"episode_rewards": venv.queue},
+            policy_kwargs={"net_arch": list(c.net_arch)},
+            tensorboard_log=str(self.out / "tb"),
+            seed=c.seed,
+            device="cpu",
+            verbose=0,
+        )
+
+    def evaluate(self, model, step: int) -> dict[str, Any]:
+        """Deterministic episodes on fresh envs: ordered success, torso height, returns."""
+        from seqreward.evaluation import ordered_success
+
+        c = self.config
+        envs = [_make_env(c)() for _ in range(c.eval_episodes)]
+        obs = np.stack([e.reset(seed=10_000 + k)[0] for k, e in enumerate(envs)])
+        geoms = np.zeros((c.eval_episodes, c.episode_length, 18, 3))
+        heights = np.zeros((c.eval_episodes, c.episode_length))
+        stability = np.zeros(c.eval_episodes)
+        for t in range(c.episode_length):
+            actions, _ = model.predict(obs, deterministic=True)
+            for k, env in enumerate(envs):
+                obs[k], reward, _, _, info = env.step(actions[k])
+                geoms[k, t] = info["geom_xpos"]
+                heights[k, t] = info["torso_height"]
+                stability[k] += reward
+        sequence = self.reward_fn(geoms).sum(axis=1)
+        success = np.array(
+            [ordered_success(geoms[k], self.demo, heights[k]) for k in range(c.eval_episodes)]
+        )
+        wall = self.elapsed_before + time.perf_counter() - self.started
+        row = {
+            "step": step,
+            "success": float(success.mean()),
+            "success_std": float(success.std()),
+            "torso_height": float(heights[:, -1].mean()),
+            "return": float((stability + sequence).mean()),
+            "sequence_return": float(sequence.mean()),
+            "wall_seconds": round(wall, 2),
+            "steps_per_second": round(step / wall, 1) if wall > 0 else 0.0,
+        }
+        self.rows.append(row)
+        self.last_geoms = geoms[0]
+        return row
+
+    # -- checkpoints ----------------------------------------------------------------------------
+
+    @property
+    def checkpoint_dir(self) -> Path:
+        return self.out / "checkpoint"
+
+    def save_checkpoint(self, model, venv) -> None:
+        """Model, replay buffer, RNG states and metrics, swapped in as one directory."""
+        tmp = self.out / ".checkpoint.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        model.save(tmp / "model.zip")
+        model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        state = {
+            "rng": _rng_state(),
+            "rows": self.rows,
+            "elapsed": self.elapsed_before + time.perf_counter() - self.started,
+            "reward_seconds": venv.queue.seconds,
+            "num_timesteps": model.num_timesteps,
+        }
+        (tmp / "state.pkl").write_bytes(pickle.dumps(state))
+        old = self.out / ".checkpoint.old"
+        shutil.rmtree(old, ignore_errors=True)
+        if self.checkpoint_dir.exists():
+            self.checkpoint_dir.rename(old)
+        tmp.rename(self.checkpoint_dir)
+        shutil.rmtree(old, ignore_errors=True)
+        write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
+
+    def load_checkpoint(self, venv):
+        from stable_baselines3 import SAC
+
+        model = SAC.load(self.checkpoint_dir / "model.zip", env=venv, device="cpu")
+        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
+        model.replay_buffer.episode_rewards = venv.queue
+        model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
+        state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
+        _set_rng_state(state["rng"])
+        self.rows = state["rows"]
+        self.elapsed_before = state["elapsed"]
+        venv.queue.seconds = state["reward_seconds"]
+        return model
+
+    # -- the run --------------------------------------------------------------------------------
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        import numba
+        import torch
+        from stable_baselines3.common.utils import set_random_seed
+        from tqdm.auto import tqdm
+
+        c = self.config
+        torch.set_num_threads(c.threads)
+        numba.set_num_threads(min(c.threads, numba.config.NUMBA_NUM_THREADS))
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.demo = _demo(c)
+        self.reward_fn = sequence_reward_fn(c)
+        venv = self._venv()
+        if resume and self.checkpoint_dir.is_dir():
+            model = self.load_checkpoint(venv)
+            venv.seed(c.seed + model.num_timesteps)
+        else:
+            set_random_seed(c.seed)
+            venv.seed(c.seed)
+            model = self._new_model(venv)
+            write_json(
+                self.out / "config.json",
+                {"config": dataclasses.asdict(c), "argv": sys.argv, "versions": _versions()},
+            )
+        self.started = time.perf_counter()
+        rollout = c.rollout_steps
+        chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
+        next_eval = (model.num_timesteps // c.eval_every + 1) * c.eval_every
+        bar = tqdm(
+            total=c.steps,
+            initial=model.num_timesteps,
+            disable=not self.progress,
+            desc=f"{c.task} {c.reward} s{c.seed}",
+            unit="step",
+        )
+        while model.num_timesteps < c.steps:
+            target = min(c.steps, model.num_timesteps + chunk)
+            while model.num_timesteps < target:
+                before = model.num_timesteps
+                model.learn(
+                    total_timesteps=min(target, next_eval) - model.num_timesteps,
+                    reset_num_timesteps=False,
+                    tb_log_name="sac",
+                )
+                bar.update(model.num_timesteps - before)
+                if model.num_timesteps >= next_eval:
+                    row = self.evaluate(model, model.num_timesteps)
+                    model.logger.record("eval/success", row["success"])
+                    model.logger.record("eval/torso_height", row["torso_height"])
+                    model.logger.dump(model.num_timesteps)
+                    bar.set_postfix(success=f"{row['success']:.2f}")
+                    next_eval += c.eval_every
+            self.save_checkpoint(model, venv)
+        bar.close()
+        if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
+            self.evaluate(model, model.num_timesteps)
+        write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
+        model.save(self.out / "model.zip")
+        wall = self.elapsed_before + time.perf_counter() - self.started
+        self.write_video(model)
+        summary = {
+            "task": c.task,
+            "reward": c.reward,
+            "algo": c.algo,
+            "seed": c.seed,
+            "steps": int(model.num_timesteps),
+            "final_success": self.rows[-1]["success"],
+            "best_success": max(r["success"] for r in self.rows),
+            "final_torso_height": self.rows[-1]["torso_height"],
+            "wall_seconds": round(wall, 1),
+            "steps_per_second": round(model.num_timesteps / wall, 1),
+            "reward_seconds": round(venv.queue.seconds, 2),
+            "reward_share": round(venv.queue.seconds / wall, 4),
+        }
+        write_json(self.out / "summary.json", summary)
+        venv.close()
+        return summary
+
+    def write_video(self, model, size: int = 128) -> None:
+        """``policy.gif``: one deterministic episode, the demonstration frame beside it."""
+        import imageio.v3 as iio
+
+        from seqreward.envs.humanoid import make_demo
+
+        c = self.config
+        demo_frames = None
+        if (Path(c.task) / "frames.npz").is_file():
+            demo_frames = np.load(Path(c.task) / "frames.npz")["frames"]
+        else:
+            from seqreward.envs.humanoid import get_task
+
+            _, demo_frames = make_demo(get_task(c.task), size=size)
+        env = _make_env(c, render=True)()
+        obs, _ = env.reset(seed=10_000)
+        frames = []
+        for t in range(c.episode_length):
+            action, _ = model.predict(obs, deterministic=True)
+            obs, *_ = env.step(action)
+            if t % 2 == 1:
+                shown = demo_frames[
+                    min(t * len(demo_frames) // c.episode_length, len(demo_frames) - 1)
+                ]
+                frames.append(np.concatenate([env.render(), shown], axis=1))
+        env.close()
+        atomic_write(
+            self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=80, loop=0)
+        )
+
+
+def _versions() -> dict[str, str]:
+    from seqreward.training.nav import _versions as versions
+
+    return versions()
+
+
+def train_humanoid(
+    config: HumanoidConfig, out: str | Path, resume: bool = False, progress: bool = True
+) -> dict[str, Any]:
+    """Train (or, with ``resume``, continue) one run into ``out``; returns its summary."""
+    if resume:
+        saved = json.loads((Path(out) / "config.json").read_text())["config"]
+        config = dataclasses.replace(HumanoidConfig(**saved), steps=config.steps)
+    return HumanoidRun(config, out, progress).run(resume=resume)
