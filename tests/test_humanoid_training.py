@@ -70,3 +70,16 @@ def test_killed_run_resumes_without_lost_or_repeated_steps(tmp_path):
     assert config["task"] == "left-arm-out" and config["gradient_steps"] == 5
     for name in ("model.zip", "policy.gif", "metrics.csv"):
         assert (run / name).is_file()
+
+
+@pytest.mark.slow
+def test_crossq_trains_with_episode_end_rewards(tmp_path):
+    pytest.importorskip("sbx")
+    run = tmp_path / "crossq"
+    args = ["--algo", "crossq", "--steps", "1920", "--learning-starts", "960"]
+    args += ["--gradient-steps", "5", "--eval-every", "960", "--eval-episodes", "1"]
+    process = train("--out", str(run), *args, "--no-progress")
+    _, err = process.communicate(timeout=600)
+    assert process.returncode == 0, err.decode()[-2000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["algo"] == "crossq" and summary["steps"] == 1920

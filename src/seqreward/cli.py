@@ -152,6 +152,7 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
             task=args.task,
             reward=args.reward,
             algo=args.algo,
+            crossq_critic_width=args.crossq_critic_width,
             steps=args.steps,
             seed=args.seed,
             n_envs=args.n_envs,
@@ -257,7 +258,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = train_sub.add_parser("humanoid", help="SAC on humanoid sequence following")
     p.add_argument("--task", default="left-arm-out", help="task id or a `seqreward demo` directory")
     p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
-    p.add_argument("--algo", default="sac", choices=["sac"])
+    p.add_argument("--algo", default="sac", choices=["sac", "crossq"])
+    p.add_argument(
+        "--crossq-critic-width",
+        type=int,
+        default=256,
+        help="CrossQ critic hidden width (SBX default 2048)",
+    )
     p.add_argument("--steps", type=int, default=2_000_000)
     p.add_argument("--seed", type=int, default=9)
     p.add_argument("--n-envs", type=int, default=8)

@@ -25,6 +25,8 @@ import numpy as np
 
 from seqreward.io import atomic_write, write_csv, write_json
 
+ALGOS = ("sac", "crossq")
+
 METRIC_FIELDS = [
     "step",
     "success",
@@ -44,7 +46,8 @@ class HumanoidConfig:
     Attributes:
         task: task id (``left-arm-out``, ...) or a directory written by ``seqreward demo``.
         reward: a :data:`seqreward.METHODS` name.
-        algo: ``sac`` (Stable-Baselines3).
+        algo: ``sac`` (Stable-Baselines3) or ``crossq`` (SBX, CPU JAX; ``pip install sbx-rl``).
+        crossq_critic_width: hidden width of CrossQ's critic (the SBX default is 2048).
         steps: total environment steps (2M in the paper).
         seed: RNG seed (9).
         n_envs: parallel envs (8); one episode per env per rollout.
@@ -66,6 +69,7 @@ class HumanoidConfig:
     task: str = "left-arm-out"
     reward: str = "sdtw+"
     algo: str = "sac"
+    crossq_critic_width: int = 256
     steps: int = 2_000_000
     seed: int = 9
     n_envs: int = 8
@@ -89,8 +93,8 @@ class HumanoidConfig:
     threads: int = 1
 
     def __post_init__(self) -> None:
-        if self.algo != "sac":
-            raise ValueError(f"algo must be 'sac', got {self.algo!r}.")
+        if self.algo not in ALGOS:
+            raise ValueError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.geoms not in ("arms", "all"):
             raise ValueError(f"geoms must be 'arms' or 'all', got {self.geoms!r}.")
         for name in ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes"):
@@ -174,31 +178,43 @@ class HumanoidRun:
         venv = DummyVecEnv([_make_env(self.config)] * self.config.n_envs)
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="geom_xpos")
 
-    def _new_model(self, venv):
+    def _algorithm(self):
+        if self.config.algo == "crossq":
+            try:
+                from sbx import CrossQ
+            except ImportError as error:
+                raise ValueError("--algo crossq needs SBX: pip install sbx-rl") from error
+            return CrossQ
         from stable_baselines3 import SAC
 
+        return SAC
+
+    def _new_model(self, venv):
         from seqreward.integration import SequenceReplayBuffer
 
         c = self.config
-        return SAC(
-            "MlpPolicy",
-            venv,
-            learning_rate=c.learning_rate,
-            buffer_size=int(c.buffer_size or min(1_000_000, c.steps)),
-            learning_starts=c.learning_starts,
-            batch_size=c.batch_size,
-            tau=c.tau,
-            gamma=c.gamma,
-            train_freq=(c.episode_length, "step"),
-            gradient_steps=c.gradient_steps,
-            replay_buffer_class=SequenceReplayBuffer,
-            replay_buffer_kwargs={"episode_rewards": venv.queue},
-            policy_kwargs={"net_arch": list(c.net_arch)},
-            tensorboard_log=str(self.out / "tb"),
-            seed=c.seed,
-            device="cpu",
-            verbose=0,
-        )
+        kwargs: dict[str, Any] = {
+            "learning_rate": c.learning_rate,
+            "buffer_size": int(c.buffer_size or min(1_000_000, c.steps)),
+            "learning_starts": c.learning_starts,
+            "batch_size": c.batch_size,
+            "gamma": c.gamma,
+            "train_freq": (c.episode_length, "step"),
+            "gradient_steps": c.gradient_steps,
+            "replay_buffer_class": SequenceReplayBuffer,
+            "replay_buffer_kwargs": {"episode_rewards": venv.queue},
+            "tensorboard_log": str(self.out / "tb"),
+            "seed": c.seed,
+            "device": "cpu",
+            "verbose": 0,
+        }
+        if c.algo == "crossq":  # no target network (tau unused); batch-normalised critic
+            width = c.crossq_critic_width
+            kwargs["policy_kwargs"] = {"net_arch": {"pi": list(c.net_arch), "qf": [width, width]}}
+        else:
+            kwargs["tau"] = c.tau
+            kwargs["policy_kwargs"] = {"net_arch": list(c.net_arch)}
+        return self._algorithm()("MlpPolicy", venv, **kwargs)
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """Deterministic episodes on fresh envs: ordered success, torso height, returns."""
@@ -266,9 +282,7 @@ class HumanoidRun:
         write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
 
     def load_checkpoint(self, venv):
-        from stable_baselines3 import SAC
-
-        model = SAC.load(self.checkpoint_dir / "model.zip", env=venv, device="cpu")
+        model = self._algorithm().load(self.checkpoint_dir / "model.zip", env=venv, device="cpu")
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
         model.replay_buffer.episode_rewards = venv.queue
         model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
@@ -323,7 +337,7 @@ class HumanoidRun:
                 model.learn(
                     total_timesteps=min(target, next_eval) - model.num_timesteps,
                     reset_num_timesteps=False,
-                    tb_log_name="sac",
+                    tb_log_name=c.algo,
                 )
                 bar.update(model.num_timesteps - before)
                 if model.num_timesteps >= next_eval:
