@@ -103,9 +103,4 @@ def audit(
     return len(paths), rows
 
 
-def path_count_by_actions(episode_length: int) -> int:
-    """Number of action sequences (5 ** T); many collapse onto the same cell sequence."""
-    return len(ACTIONS) ** episode_length
-
-
-__all__ = ["AuditRow", "all_paths", "audit", "path_count_by_actions"]
+__all__ = ["AuditRow", "all_paths", "audit"]

@@ -53,7 +53,7 @@ def run_figure6(
         for d in demos
         for m in methods
     ]
-    todo = [(c, p) for c, p in jobs if load_summary(p) is None or load_summary(p)["steps"] < steps]
+    todo = [(c, p) for c, p in jobs if (load_summary(p) or {}).get("steps", 0) < steps]
     if todo:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:

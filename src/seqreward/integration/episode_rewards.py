@@ -18,6 +18,7 @@ pieces cooperate, for any gymnasium env and any demonstration:
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Callable
 from typing import Any
@@ -124,8 +125,6 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         return self.venv.reset()
 
     def step_wait(self):
-        import time
-
         obs, rewards, dones, infos = self.venv.step_wait()
         for i, info in enumerate(infos):
             if self.frame_key not in info:

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.io import atomic_write, write_csv, write_json
+from seqreward.training.common import configure_threads, versions
 
 ALGOS = ("sac", "crossq")
 
@@ -296,14 +297,11 @@ class HumanoidRun:
     # -- the run --------------------------------------------------------------------------------
 
     def run(self, resume: bool = False) -> dict[str, Any]:
-        import numba
-        import torch
         from stable_baselines3.common.utils import set_random_seed
         from tqdm.auto import tqdm
 
         c = self.config
-        torch.set_num_threads(c.threads)
-        numba.set_num_threads(min(c.threads, numba.config.NUMBA_NUM_THREADS))
+        configure_threads(c.threads)
         self.out.mkdir(parents=True, exist_ok=True)
         self.demo = _demo(c)
         self.reward_fn = sequence_reward_fn(c)
@@ -317,7 +315,7 @@ class HumanoidRun:
             model = self._new_model(venv)
             write_json(
                 self.out / "config.json",
-                {"config": dataclasses.asdict(c), "argv": sys.argv, "versions": _versions()},
+                {"config": dataclasses.asdict(c), "argv": sys.argv, "versions": versions()},
             )
         self.started = time.perf_counter()
         rollout = c.rollout_steps
@@ -402,12 +400,6 @@ class HumanoidRun:
         atomic_write(
             self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=80, loop=0)
         )
-
-
-def _versions() -> dict[str, str]:
-    from seqreward.training.nav import _versions as versions
-
-    return versions()
 
 
 def train_humanoid(

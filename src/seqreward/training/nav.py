@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.io import save_figure, write_csv, write_json
+from seqreward.io import atomic_write, save_figure, write_csv, write_json
+from seqreward.training.common import configure_threads, versions
 
 METRIC_FIELDS = ["step", "success", "sequence_return", "cells", "wall_seconds"]
 
@@ -96,26 +97,8 @@ def sequence_reward_fn(config: NavConfig):
     return SequenceReward(parse_demo(config.demo), distance, config.reward, **options)
 
 
-def _versions() -> dict[str, str]:
-    import gymnasium
-    import stable_baselines3
-    import torch
-
-    import seqreward
-
-    return {
-        "seqreward": seqreward.__version__,
-        "stable_baselines3": stable_baselines3.__version__,
-        "gymnasium": gymnasium.__version__,
-        "torch": torch.__version__,
-        "numpy": np.__version__,
-        "python": sys.version.split()[0],
-    }
-
-
 def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
     """Train one PPO policy and write the run directory ``out``. Returns the summary dict."""
-    import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.utils import set_random_seed
@@ -129,14 +112,11 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
     out.mkdir(parents=True, exist_ok=True)
     demo = parse_demo(config.demo)
     reward_fn = sequence_reward_fn(config)
-    import numba
-
-    torch.set_num_threads(config.threads)
-    numba.set_num_threads(min(config.threads, numba.config.NUMBA_NUM_THREADS))
+    configure_threads(config.threads)
     set_random_seed(config.seed)
     write_json(
         out / "config.json",
-        {"config": dataclasses.asdict(config), "argv": sys.argv, "versions": _versions()},
+        {"config": dataclasses.asdict(config), "argv": sys.argv, "versions": versions()},
     )
 
     def make_env() -> GridNavEnv:
@@ -259,8 +239,6 @@ def write_trajectory_media(
     save_figure(out / "trajectory.png", fig, dpi=100)
     plt.close(fig)
     frames = [render_grid(path[: k + 1], demo) for k in range(len(path))]
-    from seqreward.io import atomic_write
-
     atomic_write(out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=400, loop=0))
 
 

@@ -1,0 +1,33 @@
+"""What every training run shares: thread settings and the versions recorded in its config."""
+
+from __future__ import annotations
+
+import sys
+
+
+def configure_threads(threads: int) -> None:
+    """Limit torch and numba to ``threads`` (small nets are fastest on one, runs reproducible)."""
+    import numba
+    import torch
+
+    torch.set_num_threads(threads)
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+def versions() -> dict[str, str]:
+    """Versions of the packages a run's numbers depend on."""
+    import gymnasium
+    import numpy
+    import stable_baselines3
+    import torch
+
+    import seqreward
+
+    return {
+        "seqreward": seqreward.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "gymnasium": gymnasium.__version__,
+        "torch": torch.__version__,
+        "numpy": numpy.__version__,
+        "python": sys.version.split()[0],
+    }
