@@ -89,3 +89,8 @@ def test_audit_shows_the_propositions(tmp_path):
     assert rows["dtw"][3] == "0.00"  # DTW's optimum stalls (Prop. 3)
     assert rows["ot"][2] == "2" and rows["ot"][3] == "0.50-1.00"  # OT ties the reversal
     assert (tmp_path / "audit.csv").is_file()
+
+
+def test_reward_library_imports_without_torch():
+    code = "import sys, seqreward; assert 'torch' not in sys.modules, 'torch imported'"
+    subprocess.run([sys.executable, "-c", code], check=True)

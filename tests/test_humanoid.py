@@ -123,3 +123,11 @@ def test_pose_distance_is_the_frobenius_norm_of_arm_geoms(rng):
     cost = pose_distance(a, b)
     assert cost.shape == (4, 3)
     assert cost[2, 1] == pytest.approx(np.linalg.norm(a[2, 12:] - b[1, 12:]))
+
+
+def test_still_standing_floor_is_well_above_zero():
+    from seqreward.training.humanoid import still_standing_floor
+
+    floors = {task: still_standing_floor(load_demo_geoms(task)) for task in TASKS}
+    # the first demo frames are close to the initial pose: standing still already matches some
+    assert all(0.3 <= f <= 0.6 for f in floors.values()), floors

@@ -362,6 +362,7 @@ class HumanoidRun:
             "final_success": self.rows[-1]["success"],
             "best_success": max(r["success"] for r in self.rows),
             "final_torso_height": self.rows[-1]["torso_height"],
+            "still_standing_floor": still_standing_floor(self.demo, c.episode_length),
             "wall_seconds": round(wall, 1),
             "steps_per_second": round(model.num_timesteps / wall, 1),
             "reward_seconds": round(venv.queue.seconds, 2),
@@ -400,6 +401,20 @@ class HumanoidRun:
         atomic_write(
             self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=80, loop=0)
         )
+
+
+def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
+    """Ordered success of a humanoid that holds its initial pose, upright, for a whole episode:
+    the score no policy needs to learn anything for (the first demo frames are near that pose)."""
+    from seqreward.envs.humanoid import SPAWN_HEIGHT, HumanoidSequenceEnv
+    from seqreward.evaluation import ordered_success
+
+    env = HumanoidSequenceEnv(episode_length)
+    env.reset(seed=0)
+    env.set_pose(env.init_qpos)
+    still = np.repeat(env.geom_positions()[None], episode_length, axis=0)
+    env.close()
+    return ordered_success(still, demo, np.full(episode_length, SPAWN_HEIGHT))
 
 
 def train_humanoid(
