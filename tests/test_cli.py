@@ -94,3 +94,27 @@ def test_audit_shows_the_propositions(tmp_path):
 def test_reward_library_imports_without_torch():
     code = "import sys, seqreward; assert 'torch' not in sys.modules, 'torch imported'"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_inspect_plots_and_tabulates_every_method(tmp_path):
+    import numpy as np
+
+    demo = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
+    rollout = np.repeat(demo, 4, axis=0)
+    np.save(tmp_path / "demo.npy", demo)
+    np.save(tmp_path / "rollout.npy", rollout)
+    out = tmp_path / "inspect"
+    run_cli(
+        "inspect",
+        "--demo",
+        str(tmp_path / "demo.npy"),
+        "--rollout",
+        str(tmp_path / "rollout.npy"),
+        "--out",
+        str(out),
+    )
+    lines = (out / "rewards.csv").read_text().splitlines()
+    assert lines[0] == "step,ot,dtw,sdtw,dtw+,sdtw+,temporal-ot,orca" and len(lines) == 13
+    assert (out / "inspect.png").stat().st_size > 10_000
+    bad = run_cli("inspect", "--demo", "demo.gif", "--rollout", "x.npy", check=False)
+    assert bad.returncode == 2 and "is a video" in bad.stderr

@@ -176,6 +176,21 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_inspect(args: argparse.Namespace) -> int:
+    from seqreward.experiments.inspect import inspect_rewards, load_states
+
+    if args.distance != "state":
+        raise ValueError("--distance visual needs the visual encoder, which is not available yet.")
+    options = _reward_options(args.reward_option)
+    rewards = inspect_rewards(
+        load_states(args.demo), load_states(args.rollout), args.out, args.methods, **options
+    )
+    for method, r in rewards.items():
+        print(f"{method:<13} return {r.sum():9.3f}   min {r.min():7.3f}   max {r.max():7.3f}")
+    print(f"wrote {args.out}/inspect.png and rewards.csv")
+    return 0
+
+
 def _cmd_methods(args: argparse.Namespace) -> int:
     from seqreward import METHODS
 
@@ -303,6 +318,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--discount", type=float, default=0.99)
     p.add_argument("--out", default=None, help="also write OUT/audit.csv")
     p.set_defaults(func=_cmd_audit_nav)
+
+    p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")
+    p.add_argument("--demo", required=True, help="demonstration states (.npy, frames on axis 0)")
+    p.add_argument("--rollout", required=True, help="rollout states (.npy)")
+    p.add_argument("--distance", default="state", choices=["state", "visual"])
+    p.add_argument("--methods", nargs="+", default=None, help="methods (default: all)")
+    p.add_argument(
+        "--reward-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="sequence_reward option for every method, e.g. transform=linear",
+    )
+    p.add_argument("--out", default="runs/inspect", help="output directory")
+    p.set_defaults(func=_cmd_inspect)
 
     p = sub.add_parser("methods", help="list the reward methods and their options")
     p.set_defaults(func=_cmd_methods)
