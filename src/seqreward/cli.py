@@ -127,7 +127,7 @@ def _cmd_main(args: argparse.Namespace) -> int:
     from seqreward.experiments.figure6 import run_figure6
 
     seeds = [int(s) for s in args.seeds.split(",")]
-    run_figure6(args.out, seeds=seeds, steps=args.steps, workers=args.workers)
+    run_figure6(args.out, methods=args.methods, seeds=seeds, steps=args.steps, workers=args.workers)
     print((Path(args.out) / "results.md").read_text())
     print(f"wrote {args.out}/ (learning_curves.png, trajectories.png, results.csv, results.md)")
     return 0
@@ -216,6 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seeds", default="9", help="comma-separated seeds (paper: 9)")
     p.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
     p.add_argument("--workers", type=int, default=2, help="runs trained in parallel")
+    p.add_argument("--methods", nargs="+", default=None, help="reward methods (default: all)")
     p.set_defaults(func=_cmd_main)
 
     help_text = "score in-order, reversed and lingering learners with every method"

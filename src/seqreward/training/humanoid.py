@@ -94,6 +94,12 @@ class HumanoidConfig:
     threads: int = 1
 
     def __post_init__(self) -> None:
+        from seqreward.rewards import METHODS
+
+        if self.reward not in METHODS:
+            raise ValueError(
+                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
+            )
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.geoms not in ("arms", "all"):

@@ -73,6 +73,12 @@ class NavConfig:
     threads: int = 1
 
     def __post_init__(self) -> None:
+        from seqreward.rewards import METHODS
+
+        if self.reward not in METHODS:
+            raise ValueError(
+                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
+            )
         for name in ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
