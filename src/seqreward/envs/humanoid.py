@@ -26,9 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.distance.pose import TORSO_GEOM
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede the mujoco import
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+from gymnasium.envs.mujoco.humanoid_v4 import HumanoidEnv
+
+from seqreward.distance.pose import TORSO_GEOM
 
 ARM_QPOS = slice(18, 24)
 SPAWN_HEIGHT = 1.3
@@ -81,13 +83,7 @@ def get_task(name: str, path: str | Path | None = None) -> HumanoidTask:
     return tasks[name]
 
 
-def _humanoid_base():
-    from gymnasium.envs.mujoco.humanoid_v4 import HumanoidEnv
-
-    return HumanoidEnv
-
-
-class HumanoidSequenceEnv(_humanoid_base()):  # type: ignore[misc]
+class HumanoidSequenceEnv(HumanoidEnv):
     """``Humanoid-v4`` for sequence following.
 
     Args:

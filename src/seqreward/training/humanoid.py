@@ -256,7 +256,6 @@ class HumanoidRun:
             "steps_per_second": round(step / wall, 1) if wall > 0 else 0.0,
         }
         self.rows.append(row)
-        self.last_geoms = geoms[0]
         return row
 
     # -- checkpoints ----------------------------------------------------------------------------
