@@ -182,12 +182,19 @@ def progress_bonus(step_rewards: np.ndarray, alignment: np.ndarray, mode: str) -
     return np.cumsum(gains, axis=1)
 
 
-def _check_linear_range(batch: np.ndarray, opts: dict[str, Any]) -> None:
+def _prepare(cost: np.ndarray, method: str, options: dict[str, Any]):
+    """Validate once for both public entry points.
+
+    Returns ``(spec, resolved options, cost as float64 (B, T, M), input dtype, was_single)``.
+    """
+    spec, opts = _resolve(method, options)
+    batch, single = as_cost_batch(cost)
     if opts["transform"] == "linear" and batch.max() > opts["max_cost"]:
         raise ValueError(
             f"cost reaches {float(batch.max()):g} but max_cost={opts['max_cost']:g}: the linear "
             "transform would give negative rewards; pass max_cost >= the largest cost."
         )
+    return spec, opts, batch.astype(np.float64, copy=False), batch.dtype, single
 
 
 def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
@@ -203,10 +210,8 @@ def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
         the (expected) alignment (``dtw``, ``sdtw`` and their "+" variants) or the ordered
         coverage table (``orca``).
     """
-    spec, opts = _resolve(method, options)
-    batch, single = as_cost_batch(cost)
-    _check_linear_range(batch, opts)
-    result = spec.coupling(batch.astype(np.float64, copy=False), opts)
+    spec, opts, cost64, _, single = _prepare(cost, method, options)
+    result = spec.coupling(cost64, opts)
     return result[0] if single else result
 
 
@@ -236,10 +241,7 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
         >>> sequence_reward(cost, "dtw", transform="linear", max_cost=3).round(3).tolist()
         [0.667, 1.0, 0.667, 1.0]
     """
-    spec, opts = _resolve(method, options)
-    batch, single = as_cost_batch(cost)
-    _check_linear_range(batch, opts)
-    cost64 = batch.astype(np.float64, copy=False)
+    spec, opts, cost64, dtype, single = _prepare(cost, method, options)
     plan = spec.coupling(cost64, opts)
     if spec.name == "orca":
         rewards = plan[:, :, -1]
@@ -251,5 +253,5 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
             rewards = rewards + progress_bonus(rewards, plan, opts["bonus"])
             if opts["bonus_normalize"]:
                 rewards = rewards / cost64.shape[-1]
-    rewards = rewards.astype(batch.dtype, copy=False)
+    rewards = rewards.astype(dtype, copy=False)
     return rewards[0] if single else rewards

@@ -384,7 +384,6 @@ class HumanoidRun:
         from seqreward.envs.humanoid import make_demo
 
         c = self.config
-        demo_frames = None
         if (Path(c.task) / "frames.npz").is_file():
             demo_frames = np.load(Path(c.task) / "frames.npz")["frames"]
         else:
