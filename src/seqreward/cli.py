@@ -163,9 +163,13 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
             checkpoint_every=args.checkpoint_every,
             transform=args.transform,
             geoms=args.geoms,
+            distance=args.distance,
+            encoder=args.encoder,
+            uncertainty=args.uncertainty,
             reward_options=_reward_options(args.reward_option),
         )
-        out = args.out or f"runs/humanoid/{config.task}/{config.reward}/seed{config.seed}"
+        suffix = "" if config.distance == "state" else "-visual"
+        out = args.out or f"runs/humanoid/{config.task}/{config.reward}{suffix}/seed{config.seed}"
     summary = train_humanoid(config, out, resume=bool(args.resume), progress=not args.no_progress)
     print(
         f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
@@ -188,6 +192,117 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     for method, r in rewards.items():
         print(f"{method:<13} return {r.sum():9.3f}   min {r.min():7.3f}   max {r.max():7.3f}")
     print(f"wrote {args.out}/inspect.png and rewards.csv")
+    return 0
+
+
+def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
+    from seqreward.visual.dataset import CollectConfig, collect
+
+    config = CollectConfig(samples=args.samples, size=args.size, seed=args.seed)
+    manifest = collect(config, args.out, workers=args.workers, progress=not args.no_progress)
+    splits = ", ".join(f"{k} {v}" for k, v in manifest["splits"].items())
+    print(f"{manifest['samples']} frames in {len(manifest['shards'])} shards ({splits})")
+    print(f"wrote {args.out}/ (shard-*.npz, manifest.json)")
+    return 0
+
+
+def _cmd_encoder_train(args: argparse.Namespace) -> int:
+    from seqreward.visual.train import EncoderTrainConfig, train_encoder
+
+    config = EncoderTrainConfig(
+        data=args.data,
+        backbone=args.backbone,
+        input_size=args.input_size,
+        crop=args.crop,
+        epochs=args.epochs,
+        ae_epochs=args.ae_epochs,
+        batch_size=args.batch_size,
+        learning_rate=args.learning_rate,
+        momentum=args.momentum,
+        pretrained=args.pretrained,
+        seed=args.seed,
+        threads=args.threads,
+    )
+    out = args.out or f"runs/encoders/{args.backbone}"
+    summary = train_encoder(config, out, progress=not args.no_progress)
+    print(
+        f"{summary['backbone']} ({summary['input_size']} px): best validation error "
+        f"{summary['val_error_cm']:.2f} cm at epoch {summary['best_epoch']}, "
+        f"{summary['train_seconds']:.0f} s"
+    )
+    print(f"wrote {out}/ (model.pt, encoder.json, metrics.csv, tb/, checkpoint.pt)")
+    return 0
+
+
+def _cmd_encoder_eval(args: argparse.Namespace) -> int:
+    from seqreward.io import write_json
+    from seqreward.visual.encoder import VisualEncoder
+    from seqreward.visual.train import evaluate_encoder
+
+    encoder = VisualEncoder.load(args.model, threads=args.threads)
+    result = evaluate_encoder(encoder, args.data)
+    for key, value in result.items():
+        print(f"{key:<28}{value}")
+    out = Path(args.out) if args.out else Path(args.model or "runs/encoders/default") / "eval.json"
+    write_json(out, result)
+    print(f"wrote {out}")
+    return 0
+
+
+def _cmd_encoder_fidelity(args: argparse.Namespace) -> int:
+    from seqreward.experiments.fidelity import reward_fidelity
+    from seqreward.visual.encoder import VisualEncoder
+
+    encoder = VisualEncoder.load(args.model, threads=args.threads)
+    summary = reward_fidelity(encoder, args.out, args.tasks, args.rollouts, seed=args.seed)
+    for key, value in summary.items():
+        if key.startswith("spearman"):
+            print(f"{key:<42}{value}")
+    print(f"wrote {args.out}/ (fidelity.csv, fidelity.json, fidelity.png)")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from seqreward.experiments.sweep import (
+        SweepFailed,
+        describe_plan,
+        load_sweep,
+        plan_sweep,
+        run_sweep,
+    )
+
+    sweep = load_sweep(args.file)
+    plan = plan_sweep(sweep, args.out)  # validates every config before anything starts
+    print(f"{args.file} ({sweep.env}): {describe_plan(plan)}")
+    if args.dry_run:
+        for run, status in plan:
+            print(f"{status:<7}{run.path}")
+        return 0
+    try:
+        results = run_sweep(
+            sweep,
+            args.out,
+            backend=args.backend,
+            workers=args.workers,
+            address=args.address,
+            progress=not args.no_progress,
+        )
+    except SweepFailed as error:
+        print(f"seqreward: error: {error}", file=sys.stderr)
+        return 1
+    counts = {s: sum(r.status == s for r in results) for s in ("skipped", "trained", "resumed")}
+    print(", ".join(f"{n} {s}" for s, n in counts.items()))
+    print(f"wrote {args.out}/runs/; next: seqreward report {args.out}")
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from seqreward.experiments.report import write_report
+
+    written = write_report(
+        args.dir, out=args.out, reps=args.reps, seed=args.seed, reference=args.reference
+    )
+    print("wrote " + ", ".join(str(path) for path in written.values()))
     return 0
 
 
@@ -291,6 +406,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint-every", type=int, default=20_000)
     p.add_argument("--transform", default="exp", choices=["exp", "linear"])
     p.add_argument("--geoms", default="arms", choices=["arms", "all"])
+    p.add_argument(
+        "--distance",
+        default="state",
+        choices=["state", "visual"],
+        help="state: privileged geom positions; visual: rendered frames through the encoder",
+    )
+    p.add_argument(
+        "--encoder", default=None, metavar="MODEL_DIR", help="visual encoder (default: shipped)"
+    )
+    p.add_argument(
+        "--uncertainty",
+        default="distance",
+        choices=["distance", "reward", "none"],
+        help="visual: scale distances (eq. 5), or rewards by confidence, or neither",
+    )
     p.add_argument("--reward-option", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--out", default=None, help="run directory")
     p.add_argument(
@@ -335,8 +465,91 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs/inspect", help="output directory")
     p.set_defaults(func=_cmd_inspect)
 
+    p = sub.add_parser(
+        "sweep",
+        help="train every run of an experiment file (tasks x rewards x seeds x algos); resumable",
+        description="Train the cross product of a sweep file's tasks, rewards, seeds and "
+        "algorithms into DIR/runs/. Finished runs are skipped and interrupted ones resumed, so "
+        "the same command continues a stopped sweep.",
+    )
+    p.add_argument("file", help="sweep file (YAML), e.g. experiments/nav.yaml")
+    p.add_argument("--out", required=True, metavar="DIR", help="sweep directory")
+    p.add_argument("--backend", default="local", choices=["local", "ray"])
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address (auto or HOST:PORT); default: start a local Ray instance",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="runs at once (default: cores / cpus_per_run)"
+    )
+    p.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "report",
+        help="tables, IQM / probability of improvement, learning curves, HTML page of runs",
+        description="Find every run under DIR and write DIR/summary.csv, report.md and a "
+        "self-contained report.html.",
+    )
+    p.add_argument("dir", metavar="DIR", help="a sweep directory (or any tree of run dirs)")
+    p.add_argument("--out", default=None, help="where to write the report (default: DIR)")
+    p.add_argument("--reps", type=int, default=2000, help="bootstrap resamples per CI")
+    p.add_argument("--seed", type=int, default=0, help="bootstrap RNG seed")
+    p.add_argument(
+        "--reference", default="sdtw+", help="method compared with each other (P of improvement)"
+    )
+    p.set_defaults(func=_cmd_report)
+
     p = sub.add_parser("methods", help="list the reward methods and their options")
     p.set_defaults(func=_cmd_methods)
+
+    collect = sub.add_parser("collect", help="render a play dataset for the visual encoder")
+    collect_sub = collect.add_subparsers(dest="env", required=True, metavar="ENV")
+    p = collect_sub.add_parser("humanoid", help="humanoid frames with their geom positions")
+    p.add_argument("--samples", type=int, default=9000, help="frames to collect (paper: 9,038)")
+    p.add_argument("--size", type=int, default=128, help="frame side in pixels")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=1, help="rendering processes")
+    p.add_argument("--out", default="data/humanoid-poses", help="dataset directory")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_collect_humanoid)
+
+    encoder = sub.add_parser("encoder", help="train or evaluate the visual encoder")
+    encoder_sub = encoder.add_subparsers(dest="action", required=True, metavar="ACTION")
+    p = encoder_sub.add_parser("train", help="joint predictor, then autoencoder, on a dataset")
+    p.add_argument("--data", required=True, help="dataset directory (`seqreward collect`)")
+    p.add_argument("--backbone", default="cnn", choices=["cnn", "resnet18", "resnet50"])
+    p.add_argument("--input-size", type=int, default=None, help="network input side (pixels)")
+    p.add_argument("--crop", type=float, default=0.75, help="centre-crop fraction")
+    p.add_argument("--epochs", type=int, default=30, help="joint-predictor epochs")
+    p.add_argument("--ae-epochs", type=int, default=20, help="autoencoder epochs")
+    p.add_argument("--batch-size", type=int, default=16)
+    p.add_argument("--learning-rate", type=float, default=0.008)
+    p.add_argument("--momentum", type=float, default=0.875)
+    p.add_argument("--pretrained", default=None, metavar="PATH", help="torchvision state dict")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default=None, help="model directory (default runs/encoders/BACKBONE)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_encoder_train)
+    p = encoder_sub.add_parser("eval", help="held-out error, OOD AUROC and speed")
+    p.add_argument("--data", required=True, help="dataset directory")
+    p.add_argument("--model", default=None, help="model directory (default: the shipped one)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default=None, help="JSON path (default MODEL/eval.json)")
+    p.set_defaults(func=_cmd_encoder_eval)
+    p = encoder_sub.add_parser(
+        "fidelity", help="Spearman of visual vs state SDTW+ rewards on held-out rollouts"
+    )
+    p.add_argument("--model", default=None, help="model directory (default: the shipped one)")
+    p.add_argument("--tasks", nargs="+", default=None, help="tasks (default: all six)")
+    p.add_argument("--rollouts", type=int, default=24, help="held-out rollouts")
+    p.add_argument("--seed", type=int, default=10_000, help="rollout seed (unseen by the data)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default="runs/fidelity", help="output directory")
+    p.set_defaults(func=_cmd_encoder_fidelity)
     return parser
 
 

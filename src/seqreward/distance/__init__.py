@@ -2,12 +2,16 @@
 
 from seqreward.distance.grid import GridDistance, shortest_path_lengths
 from seqreward.distance.pose import ALL_GEOMS, ARM_GEOMS, TORSO_GEOM, pose_distance
+from seqreward.distance.visual import encoding_confidence, uncertainty, visual_distance
 
 __all__ = [
     "ALL_GEOMS",
     "ARM_GEOMS",
     "TORSO_GEOM",
     "GridDistance",
+    "encoding_confidence",
     "pose_distance",
     "shortest_path_lengths",
+    "uncertainty",
+    "visual_distance",
 ]

@@ -91,6 +91,8 @@ class HumanoidSequenceEnv(HumanoidEnv):
         render_mode: ``"rgb_array"`` or None; ``width``/``height`` set the frame size.
         fast_render: shadows and multisampling off (about 10x faster with software rendering).
         reset_noise_scale: uniform noise on the initial qpos/qvel (v4's 1e-2).
+        frame_in_info: put each step's rendered frame in ``info["frame"]`` (needs
+            ``render_mode="rgb_array"``): what a visual reward sees.
     """
 
     def __init__(
@@ -101,11 +103,15 @@ class HumanoidSequenceEnv(HumanoidEnv):
         height: int = 128,
         fast_render: bool = True,
         reset_noise_scale: float = 1e-2,
+        frame_in_info: bool = False,
     ) -> None:
         import gymnasium as gym
 
         if int(episode_length) < 1:
             raise ValueError(f"episode_length must be >= 1, got {episode_length}.")
+        if frame_in_info and render_mode != "rgb_array":
+            raise ValueError('frame_in_info=True needs render_mode="rgb_array".')
+        self.frame_in_info = frame_in_info
         super().__init__(
             terminate_when_unhealthy=False,
             reset_noise_scale=reset_noise_scale,
@@ -138,7 +144,10 @@ class HumanoidSequenceEnv(HumanoidEnv):
         return super().reset_model()
 
     def _info(self) -> dict[str, Any]:
-        return {"geom_xpos": self.geom_positions(), "torso_height": float(self.data.qpos[2])}
+        info = {"geom_xpos": self.geom_positions(), "torso_height": float(self.data.qpos[2])}
+        if self.frame_in_info:
+            info["frame"] = self.render()
+        return info
 
     def step(self, action: np.ndarray):
         self.do_simulation(action, self.frame_skip)

@@ -11,25 +11,21 @@ interrupted job picks up where it stopped, then writes into ``out``::
 
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from seqreward.envs.gridnav import DEMOS
+from seqreward.experiments.plots import plot_nav_trajectories
+from seqreward.experiments.sweep import Sweep, run_path, run_sweep
 from seqreward.io import save_figure, write_csv, write_text
 from seqreward.rewards import METHODS
-from seqreward.training.nav import NavConfig, load_metrics, load_summary, train_nav
+from seqreward.training.nav import load_metrics
 
 
 def run_dir(out: Path, demo: str, method: str, seed: int) -> Path:
-    return out / "runs" / demo / method / f"seed{seed}"
-
-
-def _train(config: NavConfig, path: str) -> dict[str, Any]:
-    return train_nav(config, path, progress=False)
+    return run_path(out, "nav", demo, method, "ppo", seed)
 
 
 def run_figure6(
@@ -40,34 +36,15 @@ def run_figure6(
     steps: int = 100_000,
     workers: int = 2,
 ) -> list[dict[str, Any]]:
-    """Train what is missing, then write the figures and tables. Returns one summary per run."""
-    from tqdm.auto import tqdm
-
+    """Train what is missing (a nav :class:`~seqreward.experiments.sweep.Sweep`), then write
+    the figures and tables. Returns one summary per run."""
     out = Path(out)
     demos = demos or list(DEMOS)
     methods = methods or list(METHODS)
-    seeds = seeds or [9]
-    jobs = [
-        (NavConfig(demo=d, reward=m, seed=s, steps=steps), run_dir(out, d, m, s))
-        for s in seeds
-        for d in demos
-        for m in methods
-    ]
-    todo = [(c, p) for c, p in jobs if (load_summary(p) or {}).get("steps", 0) < steps]
-    if todo:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(_train, c, str(p)): c for c, p in todo}
-            bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc="figure 6", unit="run")
-            for future in as_completed(futures):
-                summary = future.result()
-                bar.set_postfix_str(
-                    f"{summary['demo']} {summary['reward']}: {summary['final_success']:.2f}"
-                )
-                bar.update()
-            bar.close()
-    summaries = [load_summary(p) for _, p in jobs]
-    write_reports(out, demos, methods, seeds, summaries)
+    sweep = Sweep(env="nav", tasks=demos, rewards=methods, seeds=seeds or [9], steps=steps)
+    results = run_sweep(sweep, out, workers=workers)
+    summaries = [r.summary for r in results]
+    write_reports(out, demos, methods, list(sweep.seeds), summaries)
     return summaries
 
 
@@ -131,29 +108,6 @@ def write_reports(
     save_figure(out / "learning_curves.png", fig, dpi=110)
     plt.close(fig)
 
-    from seqreward.envs.gridnav import START, render_grid
-
     seed = 9 if 9 in seeds else seeds[0]
-    fig, axes = plt.subplots(
-        len(demos), len(methods), figsize=(2.2 * len(methods), 1.9 * len(demos)), squeeze=False
-    )
-    for i, d in enumerate(demos):
-        for j, m in enumerate(methods):
-            s = load_summary(run_dir(out, d, m, seed))
-            cells = [tuple(int(v) for v in c.split(",")) for c in s["final_cells"].split()]
-            axes[i, j].imshow(render_grid([START, *cells], DEMOS.get(d, ()), cell_px=40))
-            axes[i, j].set_title(f"{m}: {s['final_success']:.2f}", fontsize=8)
-            axes[i, j].set_axis_off()
-        axes[i, 0].text(
-            -0.1,
-            0.5,
-            d,
-            transform=axes[i, 0].transAxes,
-            rotation=90,
-            ha="right",
-            va="center",
-            fontsize=8,
-        )
-    fig.tight_layout()
-    save_figure(out / "trajectories.png", fig, dpi=110)
-    plt.close(fig)
+    by_cell = {(s["demo"], s["reward"]): s for s in summaries if s["seed"] == seed}
+    plot_nav_trajectories(by_cell, demos, methods, out / "trajectories.png")

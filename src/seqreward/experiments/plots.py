@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import csv
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from seqreward.io import save_figure
 
@@ -56,6 +59,169 @@ def plot_learning_curves(
         if metric == "success":
             ax.set_ylim(-0.05, 1.05)
         ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = save_figure(out, fig, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_nav_trajectories(
+    summaries: Mapping[tuple[str, str], Mapping[str, Any]],
+    demos: Sequence[str],
+    methods: Sequence[str],
+    out: str | Path,
+) -> Path:
+    """The final path of every (demo, method) on the grid (the paper's Fig. 12).
+
+    Args:
+        summaries: ``{(demo, method): nav summary.json}``; a missing pair is drawn as an empty,
+            labelled panel (a sweep still running).
+        demos, methods: the rows and columns.
+        out: the PNG to write.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seqreward.envs.gridnav import START, parse_demo, render_grid
+
+    fig, axes = plt.subplots(
+        len(demos), len(methods), figsize=(2.2 * len(methods), 1.9 * len(demos)), squeeze=False
+    )
+    for i, d in enumerate(demos):
+        for j, m in enumerate(methods):
+            ax = axes[i, j]
+            ax.set_axis_off()
+            s = summaries.get((d, m))
+            if s is None:
+                ax.set_title(f"{m}: missing", fontsize=8)
+                continue
+            cells = [tuple(int(v) for v in c.split(",")) for c in s["final_cells"].split()]
+            ax.imshow(render_grid([START, *cells], parse_demo(d), cell_px=40))
+            ax.set_title(f"{m}: {s['final_success']:.2f}", fontsize=8)
+        axes[i, 0].text(
+            -0.1,
+            0.5,
+            d,
+            transform=axes[i, 0].transAxes,
+            rotation=90,
+            ha="right",
+            va="center",
+            fontsize=8,
+        )
+    fig.tight_layout()
+    path = save_figure(out, fig, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_success_bands(
+    panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]],
+    out: str | Path,
+    title: str = "",
+    floors: Mapping[str, float] | None = None,
+    columns: int = 3,
+    colors: Mapping[str, str] | None = None,
+) -> Path:
+    """Mean learning curve with its CI band, one panel per task (the paper's Fig. 8).
+
+    Args:
+        panels: ``{task: {method: (steps, mean, low, high)}}``, each array (S,); ``low`` and
+            ``high`` all NaN (a single seed) draw no band.
+        out: the PNG to write.
+        title: the figure title.
+        floors: ``{task: value}`` drawn as a dashed line (e.g. the still-standing floor).
+        columns: panels per row.
+        colors: ``{method: matplotlib color}`` (default: C0, C1, ... in order of appearance).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = max(1, len(panels))
+    n_cols = min(columns, n)
+    n_rows = -(-n // n_cols)
+    fig, axes = plt.subplots(
+        n_rows,
+        n_cols,
+        figsize=(4.6 * n_cols + 1.4, 3.4 * n_rows),
+        squeeze=False,
+        sharey=True,
+        layout="constrained",
+    )
+    methods = list(dict.fromkeys(m for curves in panels.values() for m in curves))
+    colors = {**{m: f"C{k}" for k, m in enumerate(methods)}, **(colors or {})}
+    for ax, (task, curves) in zip(axes.flat, panels.items(), strict=False):
+        for method, (steps, mean, low, high) in curves.items():
+            color = colors[method]
+            ax.plot(steps, mean, color=color, lw=1.6, label=method)
+            if np.isfinite(low).any():
+                ax.fill_between(steps, low, high, color=color, alpha=0.15, lw=0)
+        if floors and task in floors:
+            ax.axhline(floors[task], color="grey", ls="--", lw=1)
+        ax.set_title(task, fontsize=10)
+        ax.set_xlabel("environment steps")
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("ordered success")
+    for ax in list(axes.flat)[len(panels) :]:
+        ax.set_axis_off()
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right center", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    path = save_figure(out, fig, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def plot_intervals(
+    panels: Mapping[str, Mapping[str, tuple[float, float, float]]],
+    out: str | Path,
+    title: str = "",
+    reference: Mapping[str, float] | None = None,
+    colors: Mapping[str, str] | None = None,
+) -> Path:
+    """Point estimates with their CIs as horizontal intervals, one panel per metric (Fig. 7).
+
+    Args:
+        panels: ``{panel title: {row label: (point, low, high)}}``; a NaN interval (one run
+            per task) draws the point alone.
+        out: the PNG to write.
+        title: the figure title.
+        reference: ``{panel title: x}`` drawn as a dotted vertical line (e.g. 0.5 for a
+            probability of improvement).
+        colors: ``{row label: matplotlib color}`` (default: C0, C1, ... by row).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = max((len(v) for v in panels.values()), default=1)
+    fig, axes = plt.subplots(
+        1, len(panels), figsize=(4.4 * len(panels), 0.9 + 0.42 * rows), squeeze=False
+    )
+    for ax, (name, estimates) in zip(axes[0], panels.items(), strict=True):
+        labels = list(estimates)
+        for y, label in enumerate(labels):
+            point, low, high = estimates[label]
+            color = (colors or {}).get(label, f"C{y}")
+            if np.isfinite(low) and np.isfinite(high):
+                ax.barh(y, high - low, left=low, height=0.6, color=color, alpha=0.55)
+            ax.plot([point, point], [y - 0.3, y + 0.3], color="black", lw=2)
+        ax.set_yticks(range(len(labels)), labels)
+        ax.invert_yaxis()
+        ax.set_xlim(-0.02, 1.02)
+        ax.set_title(name, fontsize=10)
+        ax.grid(axis="x", alpha=0.3)
+        if reference and name in reference:
+            ax.axvline(reference[name], color="grey", ls=":", lw=1)
+    if title:
+        fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     path = save_figure(out, fig, dpi=110)
     plt.close(fig)

@@ -37,10 +37,15 @@ class SequenceReward:
     """Per-step rewards of whole episodes against one demonstration.
 
     Args:
-        demo: (M, ...) demonstration frames.
+        demo: (M, ...) demonstration frames, already in the space ``distance`` compares (for
+            a visual distance: the demonstration's encodings).
         distance: ``(learner (B, T, ...), demo (M, ...)) -> cost (B, T, M)``.
         method: a :data:`seqreward.METHODS` name.
         scale: multiplies the rewards (1).
+        featurize: optional ``frames (B, T, ...) -> (B, T, ...)`` applied to learner frames
+            before the distance (e.g. a visual encoder: images -> encodings).
+        step_weight: optional ``featurized (B, T, ...) -> (B, T)`` multiplying each step's
+            reward after matching (e.g. the visual encoder's confidence).
         **options: passed to :func:`seqreward.sequence_reward`.
     """
 
@@ -50,19 +55,29 @@ class SequenceReward:
         distance: Distance,
         method: str = "sdtw+",
         scale: float = 1.0,
+        featurize: Callable[[np.ndarray], np.ndarray] | None = None,
+        step_weight: Callable[[np.ndarray], np.ndarray] | None = None,
         **options: Any,
     ) -> None:
         self.demo = np.asarray(demo)
         self.distance = distance
         self.method = method
         self.scale = float(scale)
+        self.featurize = featurize
+        self.step_weight = step_weight
         self.options = options
         sequence_reward(np.zeros((2, len(self.demo))), method, **options)  # fail fast on options
 
     def __call__(self, frames: np.ndarray) -> np.ndarray:
         """frames (B, T, ...) -> rewards (B, T) float64."""
-        cost = self.distance(np.asarray(frames), self.demo)
-        return self.scale * sequence_reward(cost.astype(np.float64), self.method, **self.options)
+        learner = np.asarray(frames)
+        if self.featurize is not None:
+            learner = self.featurize(learner)
+        cost = self.distance(learner, self.demo)
+        rewards = sequence_reward(cost.astype(np.float64), self.method, **self.options)
+        if self.step_weight is not None:
+            rewards = rewards * self.step_weight(learner)
+        return self.scale * rewards
 
 
 class EpisodeRewardQueue:

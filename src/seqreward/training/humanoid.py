@@ -27,6 +27,7 @@ from seqreward.io import atomic_write, write_csv, write_json
 from seqreward.training.common import configure_threads, versions
 
 ALGOS = ("sac", "crossq")
+VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
 
 METRIC_FIELDS = [
     "step",
@@ -61,7 +62,13 @@ class HumanoidConfig:
         eval_every, eval_episodes: evaluation period in env steps and episodes (20k, 8).
         checkpoint_every: env steps between checkpoints (rounded up to whole rollouts).
         transform, bonus_normalize: the release's humanoid reward (exp; "+" reward / M).
-        geoms: ``arms`` (default) or ``all`` geoms in the state distance.
+        geoms: ``arms`` (default) or ``all`` geoms in the distance.
+        distance: ``state`` (privileged geom positions) or ``visual`` (rendered frames through
+            the visual encoder; the learner never sees the state).
+        encoder: visual encoder directory (``seqreward encoder train``); None = the shipped one.
+        uncertainty: visual only: ``distance`` scales the distance by both frames'
+            uncertainties before matching (eq. 5), ``reward`` multiplies each step's reward by
+            its confidence after matching (the release's default), ``none`` neither.
         reward_scale: multiplies the sequence reward before it is added to the stability reward.
         reward_options: further :func:`seqreward.sequence_reward` options.
         threads: torch and numba threads.
@@ -89,6 +96,9 @@ class HumanoidConfig:
     transform: str = "exp"
     bonus_normalize: bool = True
     geoms: str = "arms"
+    distance: str = "state"
+    encoder: str | None = None
+    uncertainty: str = "distance"
     reward_scale: float = 1.0
     reward_options: dict[str, Any] = field(default_factory=dict)
     threads: int = 1
@@ -96,9 +106,18 @@ class HumanoidConfig:
     def __post_init__(self) -> None:
         from seqreward.rewards import METHODS
 
-        if self.reward not in METHODS:
+        if self.reward not in (*METHODS, *VIDEO_REWARDS):
             raise ValueError(
-                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
+                f"unknown reward {self.reward!r}; valid rewards are "
+                f"{', '.join((*METHODS, *VIDEO_REWARDS))}."
+            )
+        if self.distance not in ("state", "visual"):
+            raise ValueError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
+        if self.reward in VIDEO_REWARDS and self.distance != "visual":
+            raise ValueError(f"--reward {self.reward} compares videos: add --distance visual.")
+        if self.uncertainty not in ("distance", "reward", "none"):
+            raise ValueError(
+                f"uncertainty must be 'distance', 'reward' or 'none', got {self.uncertainty!r}."
             )
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
@@ -119,28 +138,96 @@ def _demo(config: HumanoidConfig) -> np.ndarray:
     return load_demo_geoms(config.task)
 
 
-def sequence_reward_fn(config: HumanoidConfig):
-    """The run's :class:`~seqreward.integration.SequenceReward` over geom positions."""
+def sequence_reward_fn(config: HumanoidConfig, encoder=None):
+    """The run's episode reward: frames (B, T, ...) -> rewards (B, T).
+
+    State distance: frames are (18, 3) geom positions. Visual distance: frames are rendered
+    uint8 images, encoded in one batch per call; the demonstration is encoded once here.
+    """
     from functools import partial
 
     from seqreward.distance import ALL_GEOMS, ARM_GEOMS, pose_distance
     from seqreward.integration import SequenceReward
     from seqreward.rewards import METHODS
 
+    geoms = ARM_GEOMS if config.geoms == "arms" else ALL_GEOMS
+    if config.distance == "state":
+        options = _reward_options(config)
+        distance = partial(pose_distance, geoms=geoms)
+        return SequenceReward(
+            _demo(config), distance, config.reward, config.reward_scale, **options
+        )
+
+    from seqreward.distance import encoding_confidence, visual_distance
+
+    encoder = encoder or load_encoder(config)
+    demo_frames = demo_video(config.task, encoder.spec.frame_size)
+    if config.reward in VIDEO_REWARDS:
+        from seqreward.rewards.video import VideoSimilarityReward, time_pooled_features
+
+        return VideoSimilarityReward(
+            demo_frames, time_pooled_features(encoder), config.reward_scale
+        )
+    assert config.reward in METHODS
+    return SequenceReward(
+        encoder.encode(demo_frames),
+        partial(visual_distance, geoms=geoms, scale=config.uncertainty == "distance"),
+        config.reward,
+        config.reward_scale,
+        featurize=encoder.encode,
+        step_weight=encoding_confidence if config.uncertainty == "reward" else None,
+        **_reward_options(config),
+    )
+
+
+def _reward_options(config: HumanoidConfig) -> dict[str, Any]:
+    from seqreward.rewards import METHODS
+
     options = {"transform": config.transform, **config.reward_options}
     if METHODS[config.reward].progress_bonus:
         options.setdefault("bonus_normalize", config.bonus_normalize)
-    geoms = ARM_GEOMS if config.geoms == "arms" else ALL_GEOMS
-    distance = partial(pose_distance, geoms=geoms)
-    return SequenceReward(_demo(config), distance, config.reward, config.reward_scale, **options)
+    return options
 
 
-def _make_env(config: HumanoidConfig, render: bool = False):
+def load_encoder(config: HumanoidConfig):
+    from seqreward.visual.encoder import VisualEncoder
+
+    return VisualEncoder.load(config.encoder, threads=config.threads)
+
+
+def demo_video(task: str, size: int) -> np.ndarray:
+    """(M, size, size, 3) uint8 frames of a task's demonstration (shipped, or rendered)."""
+    from seqreward.envs.humanoid import get_task, make_demo
+
+    directory = Path(task)
+    if (directory / "frames.npz").is_file():
+        frames = np.load(directory / "frames.npz")["frames"]
+        if frames.shape[1] == size:
+            return frames
+    else:
+        from importlib import resources
+
+        shipped = resources.files("seqreward.envs").joinpath(f"data/demos/{task}/frames.npz")
+        if shipped.is_file():
+            with shipped.open("rb") as handle:
+                frames = np.load(handle)["frames"]
+            if frames.shape[1] == size:
+                return frames
+    return make_demo(get_task(task), size=size)[1]
+
+
+def _make_env(config: HumanoidConfig, render: bool = False, size: int = 128):
     from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    frames = config.distance == "visual"
 
     def make():
         return HumanoidSequenceEnv(
-            config.episode_length, render_mode="rgb_array" if render else None
+            config.episode_length,
+            render_mode="rgb_array" if render or frames else None,
+            width=size,
+            height=size,
+            frame_in_info=frames,
         )
 
     return make
@@ -174,6 +261,7 @@ class HumanoidRun:
         self.rows: list[dict[str, Any]] = []
         self.started = time.perf_counter()
         self.elapsed_before = 0.0
+        self.frame_size = 128
 
     # -- building blocks ------------------------------------------------------------------------
 
@@ -182,8 +270,10 @@ class HumanoidRun:
 
         from seqreward.integration import EpisodeRewardVecEnv
 
-        venv = DummyVecEnv([_make_env(self.config)] * self.config.n_envs)
-        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="geom_xpos")
+        c = self.config
+        venv = DummyVecEnv([_make_env(c, size=self.frame_size)] * c.n_envs)
+        key = "frame" if c.distance == "visual" else "geom_xpos"
+        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=key)
 
     def _algorithm(self):
         if self.config.algo == "crossq":
@@ -228,9 +318,10 @@ class HumanoidRun:
         from seqreward.evaluation import ordered_success
 
         c = self.config
-        envs = [_make_env(c)() for _ in range(c.eval_episodes)]
+        envs = [_make_env(c, size=self.frame_size)() for _ in range(c.eval_episodes)]
         obs = np.stack([e.reset(seed=10_000 + k)[0] for k, e in enumerate(envs)])
         geoms = np.zeros((c.eval_episodes, c.episode_length, 18, 3))
+        frames = []  # what the reward sees: geoms, or rendered frames for a visual distance
         heights = np.zeros((c.eval_episodes, c.episode_length))
         stability = np.zeros(c.eval_episodes)
         for t in range(c.episode_length):
@@ -240,7 +331,16 @@ class HumanoidRun:
                 geoms[k, t] = info["geom_xpos"]
                 heights[k, t] = info["torso_height"]
                 stability[k] += reward
-        sequence = self.reward_fn(geoms).sum(axis=1)
+                if "frame" in info:
+                    frames.append(info["frame"])
+        if frames:
+            size = frames[0].shape
+            frames = np.stack(frames).reshape(c.episode_length, c.eval_episodes, *size)
+            sequence = self.reward_fn(frames.swapaxes(0, 1)).sum(axis=1)
+        else:
+            sequence = self.reward_fn(geoms).sum(axis=1)
+        for env in envs:
+            env.close()
         success = np.array(
             [ordered_success(geoms[k], self.demo, heights[k]) for k in range(c.eval_episodes)]
         )
@@ -309,7 +409,9 @@ class HumanoidRun:
         configure_threads(c.threads)
         self.out.mkdir(parents=True, exist_ok=True)
         self.demo = _demo(c)
-        self.reward_fn = sequence_reward_fn(c)
+        encoder = load_encoder(c) if c.distance == "visual" else None
+        self.frame_size = encoder.spec.frame_size if encoder else 128
+        self.reward_fn = sequence_reward_fn(c, encoder)
         venv = self._venv()
         if resume and self.checkpoint_dir.is_dir():
             model = self.load_checkpoint(venv)

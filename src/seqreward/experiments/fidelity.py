@@ -1,0 +1,160 @@
+"""Does the visual reward rank steps like the state reward? (``seqreward encoder fidelity``)
+
+Fresh rollouts (a seed the dataset never used; every step rendered) are scored against each
+task's demonstration twice: SDTW+ on the privileged geom positions (the truth) and SDTW+ on the
+visual encodings of the rendered frames (with eq. 5's uncertainty scaling, with the release's
+confidence weighting after matching, and with neither). Per rollout and task, the Spearman
+correlation between the two per-step reward sequences measures fidelity. Writes
+``fidelity.csv`` (one row per rollout x task), ``fidelity.json`` (medians and means) and
+``fidelity.png`` (reward curves of a standing and a falling rollout, the paper's Figs. 5 and 11).
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.io import save_figure, write_csv, write_json
+
+VARIANTS = ("distance", "reward", "none")
+
+
+def heldout_rollouts(n_rollouts: int, size: int, seed: int = 10_000) -> dict[str, np.ndarray]:
+    """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered.
+
+    Returns ``images`` (R, 120, size, size, 3), ``geom_xpos`` (R, 120, 18, 3),
+    ``torso_height`` (R, 120) and ``kind`` (R,).
+    """
+    from seqreward.visual.dataset import CollectConfig, collect_shard
+
+    config = CollectConfig(
+        samples=1,
+        size=size,
+        seed=seed,
+        k=1,
+        first_keep=1.0,
+        rollouts_per_shard=n_rollouts,
+        val_fraction=0.0,
+        test_fraction=0.0,
+    )
+    shard = collect_shard(config, 0)
+    steps = config.episode_length
+    return {
+        "images": shard["images"].reshape(n_rollouts, steps, size, size, 3),
+        "geom_xpos": shard["geom_xpos"].reshape(n_rollouts, steps, 18, 3),
+        "torso_height": shard["torso_height"].reshape(n_rollouts, steps),
+        "kind": shard["kind"].reshape(n_rollouts, steps)[:, 0],
+    }
+
+
+def reward_fidelity(
+    encoder,
+    out: str | Path,
+    tasks: list[str] | None = None,
+    n_rollouts: int = 24,
+    method: str = "sdtw+",
+    seed: int = 10_000,
+) -> dict[str, Any]:
+    """Spearman correlations between visual and state rewards; writes the CSV, JSON and figure."""
+    from scipy.stats import spearmanr
+
+    from seqreward.distance import ARM_GEOMS, encoding_confidence, pose_distance, visual_distance
+    from seqreward.envs.demos import load_demo_geoms
+    from seqreward.envs.humanoid import load_tasks
+    from seqreward.integration import SequenceReward
+    from seqreward.training.humanoid import demo_video
+    from seqreward.visual.dataset import KINDS
+
+    tasks = tasks or list(load_tasks())
+    data = heldout_rollouts(n_rollouts, encoder.spec.frame_size, seed)
+    learner = encoder.encode(data["images"])
+    options = {"transform": "exp", "bonus_normalize": True}
+    rows, curves = [], {}
+    for task in tasks:
+        demo_enc = encoder.encode(demo_video(task, encoder.spec.frame_size))
+        truth = SequenceReward(load_demo_geoms(task), pose_distance, method, **options)
+        state = truth(data["geom_xpos"])
+        visual = {
+            "distance": SequenceReward(demo_enc, visual_distance, method, **options)(learner),
+            "reward": SequenceReward(
+                demo_enc,
+                partial(visual_distance, scale=False),
+                method,
+                step_weight=encoding_confidence,
+                **options,
+            )(learner),
+            "none": SequenceReward(
+                demo_enc, partial(visual_distance, scale=False), method, **options
+            )(learner),
+        }
+        curves[task] = (state, visual)
+        arm_error = 100 * np.linalg.norm(
+            learner[..., :54].reshape(*learner.shape[:2], 18, 3)[:, :, ARM_GEOMS]
+            - data["geom_xpos"][:, :, ARM_GEOMS],
+            axis=-1,
+        ).mean(axis=(1, 2))
+        for r in range(n_rollouts):
+            row = {
+                "task": task,
+                "rollout": r,
+                "kind": KINDS[int(data["kind"][r])],
+                "fell": bool(data["torso_height"][r].min() < 0.9),
+                "arm_error_cm": round(float(arm_error[r]), 2),
+                "mean_uncertainty": round(float(learner[r, :, 54].mean()), 4),
+            }
+            for name, rewards in visual.items():
+                rho = spearmanr(state[r], rewards[r]).statistic
+                row[f"spearman_{name}"] = round(float(rho), 4) if np.isfinite(rho) else ""
+            rows.append(row)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / "fidelity.csv", rows, list(rows[0]))
+    summary: dict[str, Any] = {"method": method, "rollouts": n_rollouts, "tasks": tasks}
+    for name in VARIANTS:
+        for subset, keep in (("all", None), ("standing", False), ("fell", True)):
+            values = [
+                r[f"spearman_{name}"]
+                for r in rows
+                if r[f"spearman_{name}"] != "" and (keep is None or r["fell"] == keep)
+            ]
+            if values:
+                summary[f"spearman_{name}_{subset}_median"] = round(float(np.median(values)), 4)
+                summary[f"spearman_{name}_{subset}_mean"] = round(float(np.mean(values)), 4)
+    write_json(out / "fidelity.json", summary)
+    _plot(out / "fidelity.png", data, learner, curves, tasks[0])
+    return summary
+
+
+def _plot(path: Path, data, learner, curves, task: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fell = data["torso_height"].min(axis=1) < 0.9
+    picks = [("standing", int(np.argmin(fell))), ("falling", int(np.argmax(fell)))]
+    state, visual = curves[task]
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7.5), gridspec_kw={"height_ratios": [1, 2, 1]})
+    for col, (label, r) in enumerate(picks):
+        strip = np.concatenate(list(data["images"][r, ::15]), axis=1)
+        axes[0, col].imshow(strip)
+        axes[0, col].set_axis_off()
+        axes[0, col].set_title(f"{label} rollout {r} (every 15th frame) vs {task}")
+        ax = axes[1, col]
+        ax.plot(state[r], color="black", lw=2, label="state distance (truth)")
+        ax.plot(visual["none"][r], label="visual, no uncertainty")
+        ax.plot(visual["distance"][r], label="visual, eq. 5 (scaled distance)")
+        ax.plot(visual["reward"][r], label="visual, confidence x reward")
+        ax.set_ylabel("SDTW+ reward per step")
+        ax.legend(fontsize=7)
+        ax2 = axes[2, col]
+        ax2.plot(learner[r, :, 54], color="tab:red", label="uncertainty u(z)")
+        ax2.plot(data["torso_height"][r], color="tab:gray", label="torso height (m)")
+        ax2.set_xlabel("step")
+        ax2.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(path, fig, dpi=110)
+    plt.close(fig)

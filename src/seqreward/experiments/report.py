@@ -1,0 +1,812 @@
+"""Reports over run directories: ``seqreward report DIR``.
+
+Finds every run under DIR (a directory holding ``summary.json`` and ``config.json``: nav or
+humanoid, from a sweep or not) and writes::
+
+    DIR/summary.csv          one row per run: task, reward, seed, algo, final success, compute
+    DIR/per_task.csv         per (setting, task, method): mean final success, 95% bootstrap CI
+    DIR/aggregate.csv        per (setting, method): IQM over tasks x seeds and P(reference >
+                             method), with rliable's stratified-bootstrap 95% CIs
+    DIR/report.md            the tables and figures (figures in DIR/report_figures/)
+    DIR/report.html          the same, self-contained: figures and policy.gif rollouts embedded
+
+A *setting* is an algorithm plus whatever config fields differ between runs of that algorithm
+(``crossq (crossq_critic_width=1024)``); seeds are pooled within a setting only. With one seed
+a CI is undefined and shown as ``n/a``; runs a sweep has not finished yet (``DIR/sweep.json``
+lists them) are counted and listed, not guessed.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import os
+import re
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import MISSING, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.experiments.plots import (
+    plot_intervals,
+    plot_nav_trajectories,
+    plot_success_bands,
+    read_metrics,
+)
+from seqreward.io import write_csv, write_text
+
+FIGURES = "report_figures"
+# Config fields that identify a run within a setting rather than define the setting.
+RUN_FIELDS = ("demo", "task", "reward", "seed", "steps", "algo", "threads")
+SUMMARY_FIELDS = [
+    "setting",
+    "env",
+    "algo",
+    "task",
+    "reward",
+    "seed",
+    "steps",
+    "final_success",
+    "best_success",
+    "wall_seconds",
+    "steps_per_second",
+    "reward_share",
+    "path",
+]
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One finished run, read from its directory.
+
+    Attributes:
+        path: the run directory.
+        env: ``nav`` or ``humanoid``.
+        setting: the algorithm plus the config fields that tell it from other runs of that
+            algorithm under the same report directory (see :func:`discover_runs`).
+        task: the nav demo or the humanoid task.
+        config: the run's resolved config (``config.json``'s ``config``).
+        floor: the still-standing floor of a humanoid task (NaN when unknown).
+    """
+
+    path: Path
+    env: str
+    algo: str
+    setting: str
+    task: str
+    reward: str
+    seed: int
+    steps: int
+    final_success: float
+    best_success: float
+    wall_seconds: float
+    steps_per_second: float
+    reward_share: float
+    floor: float
+    config: Mapping[str, Any]
+
+    def row(self, root: Path) -> dict[str, Any]:
+        """The record as a ``summary.csv`` row (``path`` relative to ``root``)."""
+        row = {f: getattr(self, f) for f in SUMMARY_FIELDS if f != "path"}
+        row["path"] = os.path.relpath(self.path, root)
+        return row
+
+
+# -- finding runs ----------------------------------------------------------------------------
+
+
+def _walk_runs(root: Path) -> tuple[list[Path], list[Path]]:
+    """Directories with ``summary.json`` + ``config.json`` (finished) and with ``config.json``
+    alone (started, not finished), sorted. Run directories do not nest."""
+    finished, started = [], []
+    for current, dirs, files in os.walk(root):
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and d not in ("tb", "checkpoint"))
+        if "config.json" in files:
+            (finished if "summary.json" in files else started).append(Path(current))
+            dirs[:] = []
+    return finished, started
+
+
+def _config_defaults(env: str) -> dict[str, Any]:
+    from seqreward.experiments.sweep import ENVS
+
+    defaults = {}
+    for f in fields(ENVS[env].config_class()):
+        if f.default is not MISSING:
+            defaults[f.name] = f.default
+        elif f.default_factory is not MISSING:
+            defaults[f.name] = f.default_factory()
+    return json.loads(json.dumps(defaults, default=str))
+
+
+def _read_run(path: Path) -> dict[str, Any] | None:
+    config = json.loads((path / "config.json").read_text()).get("config", {})
+    summary = json.loads((path / "summary.json").read_text())
+    if "demo" in config:
+        env, task, algo = "nav", config["demo"], "ppo"
+    elif "task" in config:
+        env, task, algo = "humanoid", config["task"], config.get("algo", "sac")
+    else:
+        return None
+    defaults = _config_defaults(env)  # fields a config file predates take their defaults;
+    config = {**defaults, **{k: v for k, v in config.items() if k in defaults}}  # renamed: gone
+    best = summary.get("best_success")
+    if best is None and (path / "metrics.csv").is_file():
+        best = max(read_metrics(path).get("success", [np.nan]))
+    wall = float(summary.get("wall_seconds", np.nan))
+    steps = int(summary.get("steps", config.get("steps", 0)))
+    return {
+        "path": path,
+        "env": env,
+        "algo": algo,
+        "task": str(task),
+        "reward": str(config["reward"]),
+        "seed": int(config["seed"]),
+        "steps": steps,
+        "final_success": float(summary["final_success"]),
+        "best_success": float(best if best is not None else np.nan),
+        "wall_seconds": wall,
+        "steps_per_second": float(summary.get("steps_per_second", steps / wall)),
+        "reward_share": float(summary.get("reward_share", np.nan)),
+        "floor": float(summary.get("still_standing_floor", np.nan)),
+        "config": config,
+    }
+
+
+def _setting_labels(runs: Sequence[Mapping[str, Any]]) -> list[str]:
+    """``algo`` plus ``field=value`` for each config field that varies among that algo's runs."""
+    labels = []
+    by_algo: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
+    for run in runs:
+        by_algo.setdefault((run["env"], run["algo"]), []).append(run)
+    varying = {}
+    for key, group in by_algo.items():
+        names = sorted({k for run in group for k in run["config"]} - set(RUN_FIELDS))
+        varying[key] = [
+            k for k in names if len({json.dumps(r["config"].get(k)) for r in group}) > 1
+        ]
+    for run in runs:
+        extra = [f"{k}={run['config'].get(k)}" for k in varying[(run["env"], run["algo"])]]
+        labels.append(run["algo"] + (f" ({', '.join(extra)})" if extra else ""))
+    return labels
+
+
+def discover_runs(root: str | Path) -> tuple[list[RunRecord], list[Path]]:
+    """Every finished run under ``root`` and every started but unfinished run directory.
+
+    Returns:
+        ``(records, unfinished)``: records sorted by (setting, task, method order, seed).
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise ValueError(f"report directory {str(root)!r} does not exist.")
+    finished, started = _walk_runs(root)
+    runs = [r for r in (_read_run(p) for p in finished) if r is not None]
+    records = [
+        RunRecord(setting=label, **run)
+        for run, label in zip(runs, _setting_labels(runs), strict=True)
+    ]
+    order = _method_order([r.reward for r in records])
+    records.sort(key=lambda r: (r.setting, r.task, order.index(r.reward), r.seed))
+    return records, started
+
+
+def _method_colors(names: Sequence[str]) -> dict[str, str]:
+    """One color per method, the same in every figure (its place in the METHODS registry)."""
+    from seqreward.rewards import METHODS
+
+    known = list(METHODS)
+    extra = sorted(set(names) - set(known))
+    return {m: f"C{(known + extra).index(m) % 10}" for m in names}
+
+
+def _method_order(names: Sequence[str]) -> list[str]:
+    from seqreward.rewards import METHODS
+
+    known = [m for m in METHODS if m in names]
+    return known + sorted(set(names) - set(known))
+
+
+def expected_runs(root: Path) -> list[Path]:
+    """The run directories ``root/sweep.json`` asks for (empty without a sweep file)."""
+    from seqreward.experiments.sweep import sweep_from_mapping
+
+    path = root / "sweep.json"
+    if not path.is_file():
+        return []
+    try:
+        sweep = sweep_from_mapping(json.loads(path.read_text()), source=str(path))
+        return [run.path for run in sweep.runs(root)]
+    except ValueError as error:
+        warnings.warn(f"ignoring {path}: {error}", stacklevel=2)
+        return []
+
+
+# -- statistics (pure functions) -------------------------------------------------------------
+
+
+def bootstrap_mean_ci(
+    values: Sequence[float] | np.ndarray, reps: int = 2000, confidence: float = 0.95, seed: int = 0
+) -> tuple[float, float]:
+    """Percentile-bootstrap CI of the mean of ``values`` (seeds); (NaN, NaN) for one value.
+
+    Args:
+        values: (n,) scores, one per seed.
+        reps: bootstrap resamples; confidence: the CI's coverage; seed: the resampling RNG.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.size < 2:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    means = values[rng.integers(0, values.size, (reps, values.size))].mean(axis=1)
+    tail = 100 * (1 - confidence) / 2
+    low, high = np.percentile(means, [tail, 100 - tail])
+    return float(low), float(high)
+
+
+def curve_band(
+    curves: Sequence[tuple[np.ndarray, np.ndarray]],
+    reps: int = 2000,
+    confidence: float = 0.95,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Mean learning curve over seeds and its pointwise bootstrap CI.
+
+    Args:
+        curves: one ``(steps (S_i,), success (S_i,))`` per seed; evaluated at the union of
+            their steps up to the shortest run's last step (linear interpolation between).
+
+    Returns:
+        ``(steps (S,), mean (S,), low (S,), high (S,))``; low/high NaN for a single seed.
+    """
+    end = min(float(steps[-1]) for steps, _ in curves)
+    grid = np.unique(np.concatenate([np.asarray(s, float) for s, _ in curves]))
+    grid = grid[grid <= end]
+    values = np.stack([np.interp(grid, s, v) for s, v in curves])  # (n, S)
+    mean = values.mean(axis=0)
+    if len(curves) < 2:
+        nan = np.full_like(mean, np.nan)
+        return grid, mean, nan, nan.copy()
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, len(curves), (reps, len(curves)))
+    means = values[idx].mean(axis=1)  # (reps, S)
+    tail = 100 * (1 - confidence) / 2
+    low, high = np.percentile(means, [tail, 100 - tail], axis=0)
+    return grid, mean, low, high
+
+
+def score_matrices(
+    records: Sequence[RunRecord], methods: Sequence[str]
+) -> tuple[dict[str, np.ndarray], list[str], str]:
+    """(runs, tasks) final-success matrices per method, as rliable wants them.
+
+    Only tasks every method has a run on are kept, and per method the first ``k`` seeds of
+    each task, ``k`` its smallest seed count over those tasks (a matrix needs equal columns).
+
+    Returns:
+        ``(matrices, tasks, note)``: ``{method: (k_method, n_tasks)}``, the tasks kept, and a
+        sentence on what was left out ("" when nothing was).
+    """
+    by_key: dict[tuple[str, str], list[RunRecord]] = {}
+    for r in records:
+        by_key.setdefault((r.reward, r.task), []).append(r)
+    all_tasks = sorted({r.task for r in records})
+    tasks = [t for t in all_tasks if all((m, t) in by_key for m in methods)]
+    notes = []
+    if len(tasks) < len(all_tasks):
+        left_out = ", ".join(sorted(set(all_tasks) - set(tasks)))
+        notes.append(f"tasks without a run of every method left out: {left_out}")
+    matrices = {}
+    for m in methods:
+        if not tasks:
+            continue
+        k = min(len(by_key[(m, t)]) for t in tasks)
+        counts = {len(by_key[(m, t)]) for t in tasks}
+        if len(counts) > 1:
+            notes.append(f"{m}: {k} seeds per task used (some tasks have more)")
+        columns = [
+            [r.final_success for r in sorted(by_key[(m, t)], key=lambda r: r.seed)][:k]
+            for t in tasks
+        ]
+        matrices[m] = np.array(columns, dtype=float).T
+    return matrices, tasks, "; ".join(notes)
+
+
+def _rliable_intervals(
+    score_dict: Mapping[str, Any], func: Any, reps: int, seed: int
+) -> dict[str, tuple[float, float, float]]:
+    from rliable import library
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)  # arch: random_state -> generator
+        points, intervals = library.get_interval_estimates(
+            score_dict, func, reps=reps, random_state=np.random.RandomState(seed)
+        )
+    return {
+        k: (float(points[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
+        for k in score_dict
+    }
+
+
+def iqm_estimates(
+    matrices: Mapping[str, np.ndarray], reps: int = 2000, seed: int = 0
+) -> dict[str, tuple[float, float, float]]:
+    """IQM over runs x tasks per method with rliable's stratified-bootstrap 95% CI.
+
+    Args:
+        matrices: ``{method: (runs, tasks)}`` final scores.
+
+    Returns:
+        ``{method: (iqm, low, high)}``; low/high NaN when a method has one run per task (the
+        bootstrap then has nothing to resample).
+    """
+    from rliable import metrics
+
+    estimates = _rliable_intervals(
+        dict(matrices), lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed
+    )
+    return {m: _undefined_if_single(matrices[m], est) for m, est in estimates.items()}
+
+
+def improvement_estimates(
+    matrices: Mapping[str, np.ndarray], reference: str, reps: int = 2000, seed: int = 0
+) -> dict[str, tuple[float, float, float]]:
+    """P(``reference`` > method) per other method, averaged over tasks, with rliable's CI.
+
+    Args:
+        matrices: ``{method: (runs, tasks)}``; the reference's and each method's have the same
+            tasks, runs may differ.
+
+    Returns:
+        ``{method: (probability, low, high)}``; low/high NaN when both have one run per task.
+    """
+    from rliable import metrics
+
+    if reference not in matrices:
+        raise ValueError(
+            f"reference method {reference!r} has no runs here; choose one of {', '.join(matrices)}."
+        )
+    pairs = {m: [matrices[reference], x] for m, x in matrices.items() if m != reference}
+    if not pairs:
+        return {}
+    estimates = _rliable_intervals(
+        pairs, lambda x, y: np.array([metrics.probability_of_improvement(x, y)]), reps, seed
+    )
+    single = matrices[reference].shape[0] < 2
+    return {
+        m: (est if not (single and matrices[m].shape[0] < 2) else (est[0], np.nan, np.nan))
+        for m, est in estimates.items()
+    }
+
+
+def _undefined_if_single(matrix: np.ndarray, est: tuple[float, float, float]):
+    return est if matrix.shape[0] >= 2 else (est[0], float("nan"), float("nan"))
+
+
+# -- the report ------------------------------------------------------------------------------
+
+
+def _fmt(x: float, digits: int = 2) -> str:
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def _fmt_ci(low: float, high: float, why: str = "1 seed") -> str:
+    if not (np.isfinite(low) and np.isfinite(high)):
+        return f"n/a ({why})"
+    return f"[{low:.2f}, {high:.2f}]"
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.")
+
+
+@dataclass
+class _Section:
+    """One setting's part of the report: tables (rows of cells) and figures (paths)."""
+
+    setting: str
+    env: str
+    blocks: list[tuple[str, Any]]  # ("h3" | "p" | "table" | "figure" | "gifs", payload)
+
+
+def _table(header: list[str], rows: list[list[Any]]) -> tuple[str, Any]:
+    return ("table", (header, rows))
+
+
+def _analyse_setting(
+    out: Path,
+    setting: str,
+    records: list[RunRecord],
+    reps: int,
+    seed: int,
+    reference: str,
+    gif_budget: list[int],
+) -> tuple[_Section, list[dict[str, Any]], list[dict[str, Any]]]:
+    env = records[0].env
+    methods = _method_order([r.reward for r in records])
+    tasks = sorted({r.task for r in records})
+    slug = _slug(setting)
+    figures = out / FIGURES
+    blocks: list[tuple[str, Any]] = []
+    task_rows, aggregate_rows = [], []
+
+    # per (task, method): final success over seeds
+    rows = []
+    for task in tasks:
+        for m in methods:
+            group = [r for r in records if r.task == task and r.reward == m]
+            if not group:
+                continue
+            values = [r.final_success for r in group]
+            low, high = bootstrap_mean_ci(values, reps=reps, seed=seed)
+            steps = sorted({r.steps for r in group})
+            steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
+            mean = float(np.mean(values))
+            rows.append(
+                [task, m, len(group), _fmt(mean), _fmt_ci(low, high), _fmt(max(values)), steps_text]
+            )
+            task_rows.append(
+                {
+                    "setting": setting,
+                    "task": task,
+                    "method": m,
+                    "n_seeds": len(group),
+                    "seeds": " ".join(str(r.seed) for r in group),
+                    "mean_final_success": round(mean, 4),
+                    "ci_low": round(low, 4) if np.isfinite(low) else "",
+                    "ci_high": round(high, 4) if np.isfinite(high) else "",
+                    "steps": steps_text,
+                }
+            )
+    blocks.append(("h3", "Final ordered success per task and method"))
+    blocks.append(
+        (
+            "p",
+            "Mean over seeds of the last evaluation's ordered success, with a 95% percentile "
+            f"bootstrap CI over seeds ({reps} resamples).",
+        )
+    )
+    blocks.append(_table(["task", "method", "seeds", "mean", "95% CI", "best seed", "steps"], rows))
+
+    # IQM and probability of improvement (rliable)
+    matrices, kept, note = score_matrices(records, methods)
+    if matrices:
+        iqm = iqm_estimates(matrices, reps=reps, seed=seed)
+        poi = (
+            improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
+        )
+        runs_per = {m: x.shape[0] for m, x in matrices.items()}
+        blocks.append(("h3", "Aggregate: IQM and probability of improvement (Fig. 7)"))
+        text = (
+            f"Interquartile mean of final ordered success over {len(kept)} task(s) x seeds, "
+            f"stratified-bootstrap 95% CIs (rliable, {reps} resamples)."
+        )
+        if note:
+            text += f" Note: {note}."
+        blocks.append(("p", text))
+        rows = []
+        for m in methods:
+            if m not in iqm:
+                continue
+            point, low, high = iqm[m]
+            p = poi.get(m)
+            why = "1 seed per task"
+            rows.append(
+                [
+                    m,
+                    runs_per[m],
+                    _fmt(point),
+                    _fmt_ci(low, high, why),
+                    _fmt(p[0]) if p else "-",
+                    _fmt_ci(p[1], p[2], why) if p else "-",
+                ]
+            )
+            aggregate_rows.append(
+                {
+                    "setting": setting,
+                    "method": m,
+                    "tasks": len(kept),
+                    "runs_per_task": runs_per[m],
+                    "iqm": round(point, 4),
+                    "iqm_low": round(low, 4) if np.isfinite(low) else "",
+                    "iqm_high": round(high, 4) if np.isfinite(high) else "",
+                    f"p_{reference}_better": round(p[0], 4) if p else "",
+                    "p_low": round(p[1], 4) if p and np.isfinite(p[1]) else "",
+                    "p_high": round(p[2], 4) if p and np.isfinite(p[2]) else "",
+                }
+            )
+        header = ["method", "seeds/task", "IQM", "95% CI", f"P({reference} > method)", "95% CI"]
+        blocks.append(_table(header, rows))
+        panels = {"IQM of final ordered success": {m: iqm[m] for m in methods if m in iqm}}
+        if poi:
+            panels[f"P({reference} > method)"] = {m: poi[m] for m in methods if m in poi}
+        path = plot_intervals(
+            panels,
+            figures / f"fig7_{slug}.png",
+            title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
+            reference={f"P({reference} > method)": 0.5},
+            colors=_method_colors(methods),
+        )
+        blocks.append(("figure", (path, "IQM and probability of improvement")))
+
+    # learning curves (Fig. 8; for nav also Fig. 6's)
+    panels, floors = {}, {}
+    for task in tasks:
+        curves = {}
+        for m in methods:
+            group = [r for r in records if r.task == task and r.reward == m]
+            series = []
+            for r in group:
+                if (r.path / "metrics.csv").is_file():
+                    columns = read_metrics(r.path)
+                    if columns.get("step") and columns.get("success"):
+                        series.append((np.array(columns["step"]), np.array(columns["success"])))
+            if series:
+                curves[m] = curve_band(series, reps=reps, seed=seed)
+        if curves:
+            panels[task] = curves
+        task_floors = [r.floor for r in records if r.task == task and np.isfinite(r.floor)]
+        if task_floors:
+            floors[task] = task_floors[0]
+    if panels:
+        n_seeds = sorted(
+            {
+                len([r for r in records if r.task == t and r.reward == m])
+                for t in tasks
+                for m in methods
+            }
+            - {0}
+        )
+        seeds_text = "1 seed: no CI band" if n_seeds == [1] else "band: 95% bootstrap CI over seeds"
+        blocks.append(
+            ("h3", "Learning curves (Fig. 8)" if env != "nav" else "Learning curves (Fig. 6)")
+        )
+        caption = f"Mean ordered success over seeds ({seeds_text})."
+        if floors:
+            caption += " Dashed: the still-standing floor."
+        blocks.append(("p", caption))
+        path = plot_success_bands(
+            panels,
+            figures / f"curves_{slug}.png",
+            title=f"{setting}",
+            floors=floors,
+            colors=_method_colors(methods),
+        )
+        blocks.append(("figure", (path, "learning curves")))
+
+    if env == "nav":
+        seeds = sorted({r.seed for r in records})
+        shown = 9 if 9 in seeds else seeds[0]
+        summaries = {}
+        for r in records:
+            if r.seed == shown:
+                summary = json.loads((r.path / "summary.json").read_text())
+                if "final_cells" in summary:
+                    summaries[(r.task, r.reward)] = summary
+        if summaries:
+            path = plot_nav_trajectories(
+                summaries, tasks, methods, figures / f"trajectories_{slug}.png"
+            )
+            blocks.append(("h3", f"Final trajectories, seed {shown} (Fig. 12)"))
+            blocks.append(("figure", (path, "final trajectories")))
+
+    # rollout videos: one per (task, method), the lowest seed
+    gifs = []
+    for task in tasks:
+        for m in methods:
+            group = [r for r in records if r.task == task and r.reward == m]
+            gif = next((r for r in group if (r.path / "policy.gif").is_file()), None)
+            if gif is not None:
+                size = (gif.path / "policy.gif").stat().st_size
+                embed = gif_budget[0] >= size
+                if embed:
+                    gif_budget[0] -= size
+                caption = f"{task} / {m}, seed {gif.seed}: {gif.final_success:.2f}"
+                gifs.append((gif.path / "policy.gif", caption, embed))
+    if gifs:
+        blocks.append(("h3", "Final policy rollouts"))
+        blocks.append(("gifs", gifs))
+    return _Section(setting, env, blocks), task_rows, aggregate_rows
+
+
+def _compute_section(records: list[RunRecord]) -> list[tuple[str, Any]]:
+    rows = [
+        [
+            r.setting,
+            r.task,
+            r.reward,
+            r.seed,
+            r.steps,
+            _fmt(r.wall_seconds, 1),
+            _fmt(r.steps_per_second, 0),
+            _fmt(100 * r.reward_share, 2),
+        ]
+        for r in records
+    ]
+    totals = []
+    for setting in sorted({r.setting for r in records}):
+        group = [r for r in records if r.setting == setting]
+        walls = np.array([r.wall_seconds for r in group])
+        totals.append(
+            [
+                setting,
+                len(group),
+                _fmt(float(np.nansum(walls)) / 3600, 2),
+                _fmt(float(np.nanmedian(walls)), 1),
+                _fmt(float(np.nanmedian([r.steps_per_second for r in group])), 0),
+                _fmt(100 * float(np.nanmedian([r.reward_share for r in group])), 2),
+            ]
+        )
+    return [
+        ("h2", "Compute"),
+        ("p", "Per setting (medians over runs; run-hours is the sum of wall times)."),
+        _table(["setting", "runs", "run-hours", "wall s", "env steps/s", "reward share %"], totals),
+        ("p", "Per run."),
+        _table(
+            ["setting", "task", "method", "seed", "steps", "wall s", "env steps/s", "reward %"],
+            rows,
+        ),
+    ]
+
+
+def write_report(
+    root: str | Path,
+    out: str | Path | None = None,
+    reps: int = 2000,
+    seed: int = 0,
+    reference: str = "sdtw+",
+    max_gif_megabytes: float = 40.0,
+) -> dict[str, Path]:
+    """Analyse every run under ``root`` and write the CSVs, ``report.md`` and ``report.html``.
+
+    Args:
+        root: a sweep directory (or any directory holding run directories).
+        out: where the report goes (default ``root``).
+        reps: bootstrap resamples for every CI.
+        seed: seed of the bootstrap RNGs (the report is deterministic).
+        reference: the method whose probability of improvement over each other is reported.
+        max_gif_megabytes: policy.gif bytes embedded in the HTML at most (the rest linked).
+
+    Returns:
+        ``{name: path}`` of the files written.
+    """
+    root = Path(root)
+    out = Path(out) if out is not None else root
+    if reps < 10:
+        raise ValueError(f"reps must be >= 10 bootstrap resamples, got {reps}.")
+    records, unfinished = discover_runs(root)
+    if not records:
+        raise ValueError(
+            f"no finished runs under {root} (a run directory holds summary.json and config.json)."
+        )
+    expected = expected_runs(root)
+    found = {r.path.resolve() for r in records}
+    missing = [p for p in expected if p.resolve() not in found]
+
+    written: dict[str, Path] = {}
+    written["summary.csv"] = write_csv(
+        out / "summary.csv", [r.row(root) for r in records], SUMMARY_FIELDS
+    )
+    header: list[tuple[str, Any]] = [
+        ("h1", f"seqreward report: {root.name or root}"),
+        (
+            "p",
+            f"{len(records)} finished run(s) under {root}"
+            + (f", of the {len(expected)} its sweep.json asks for" if expected else "")
+            + f"; {len(unfinished)} started but unfinished.",
+        ),
+    ]
+    not_done = sorted({*missing, *unfinished})
+    if not_done:
+        listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
+        more = f" and {len(not_done) - 12} more" if len(not_done) > 12 else ""
+        header.append(("p", f"Not finished yet (left out below): {listed}{more}."))
+
+    sections, task_rows, aggregate_rows = [], [], []
+    gif_budget = [int(max_gif_megabytes * 1e6)]
+    for setting in sorted({r.setting for r in records}):
+        group = [r for r in records if r.setting == setting]
+        section, t_rows, a_rows = _analyse_setting(
+            out, setting, group, reps, seed, reference, gif_budget
+        )
+        sections.append(section)
+        task_rows += t_rows
+        aggregate_rows += a_rows
+    if task_rows:
+        written["per_task.csv"] = write_csv(out / "per_task.csv", task_rows, list(task_rows[0]))
+    if aggregate_rows:
+        names = list(dict.fromkeys(k for row in aggregate_rows for k in row))
+        written["aggregate.csv"] = write_csv(out / "aggregate.csv", aggregate_rows, names)
+
+    blocks = list(header)
+    for section in sections:
+        blocks.append(("h2", f"{section.setting} ({section.env})"))
+        blocks += section.blocks
+    blocks += _compute_section(records)
+    written["report.md"] = write_text(out / "report.md", _markdown(blocks, out))
+    written["report.html"] = write_text(out / "report.html", _html(blocks, root.name or "report"))
+    return written
+
+
+# -- rendering -------------------------------------------------------------------------------
+
+
+def _markdown(blocks: list[tuple[str, Any]], root: Path) -> str:
+    lines: list[str] = []
+    for kind, payload in blocks:
+        if kind in ("h1", "h2", "h3"):
+            lines += ["#" * int(kind[1]) + " " + payload, ""]
+        elif kind == "p":
+            lines += [payload, ""]
+        elif kind == "table":
+            head, rows = payload
+            lines.append("| " + " | ".join(head) + " |")
+            lines.append("|" + "---|" * len(head))
+            lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+            lines.append("")
+        elif kind == "figure":
+            path, alt = payload
+            lines += [f"![{alt}]({os.path.relpath(path, root)})", ""]
+        elif kind == "gifs":
+            for path, caption, _ in payload:
+                lines.append(f"- {caption}: ![{caption}]({os.path.relpath(path, root)})")
+            lines.append("")
+    return "\n".join(lines)
+
+
+def _data_uri(path: Path, mime: str) -> str:
+    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+CSS = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: left; }
+th { background: #f2f2f2; }
+img.figure { max-width: 100%; display: block; margin: 0.5em 0 1.5em; }
+.gifs { display: flex; flex-wrap: wrap; gap: 1em; }
+.gifs figure { margin: 0; }
+.gifs figcaption { font-size: 0.8em; }
+"""
+
+
+def _html(blocks: list[tuple[str, Any]], title: str) -> str:
+    e = html.escape
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>seqreward report: {e(title)}</title><style>{CSS}</style></head><body>",
+    ]
+    for kind, payload in blocks:
+        if kind in ("h1", "h2", "h3"):
+            out.append(f"<{kind}>{e(payload)}</{kind}>")
+        elif kind == "p":
+            out.append(f"<p>{e(payload)}</p>")
+        elif kind == "table":
+            head, rows = payload
+            out.append("<table><thead><tr>" + "".join(f"<th>{e(h)}</th>" for h in head))
+            out.append("</tr></thead><tbody>")
+            for row in rows:
+                out.append("<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in row) + "</tr>")
+            out.append("</tbody></table>")
+        elif kind == "figure":
+            path, alt = payload
+            out.append(f'<img class="figure" alt="{e(alt)}" src="{_data_uri(path, "image/png")}">')
+        elif kind == "gifs":
+            out.append('<div class="gifs">')
+            for path, caption, embed in payload:
+                if embed:
+                    src = _data_uri(path, "image/gif")
+                    out.append(
+                        f'<figure><img alt="{e(caption)}" src="{src}">'
+                        f"<figcaption>{e(caption)}</figcaption></figure>"
+                    )
+                else:
+                    out.append(f"<p>{e(caption)}: {e(str(path))} (not embedded: size budget)</p>")
+            out.append("</div>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"

@@ -1,0 +1,595 @@
+"""Sweeps: every (seed, task, reward, algorithm) run of an experiment file, resumable.
+
+``seqreward sweep experiments/nav.yaml --out DIR`` reads a YAML file such as::
+
+    env: nav                      # nav (PPO on 2D-Navigation) or humanoid (SAC / CrossQ)
+    tasks: [constant-pace, variable-pace]   # nav demos or humanoid task ids (or demo dirs)
+    rewards: [sdtw+, ot]          # `seqreward methods`
+    seeds: [9, 1, 2]
+    steps: 100000
+    algo: sac                     # optional: one name or a list (humanoid: sac, crossq)
+    ent_coef: 0.25                # optional: any other field of NavConfig / HumanoidConfig
+    cpus_per_run: 1               # optional: resources one run needs (the Ray backend
+    gpus_per_run: 0               #   declares them; the local one runs cores // cpus at once)
+    description: free text        # optional, ignored
+
+and trains the cross product into ordinary run directories::
+
+    DIR/sweep.json                         the resolved sweep (read by `seqreward report`)
+    DIR/runs/<task>/<reward>/seed<k>/      nav (PPO is its only algorithm)
+    DIR/runs/<task>/<reward>/<algo>-seed<k>/   humanoid
+
+Every config is built (and so validated) before anything starts. A run whose ``summary.json``
+reaches ``steps`` is skipped; a humanoid run with a checkpoint is resumed from it (no lost or
+repeated steps); a nav run without a summary is trained again from scratch (same seed, same
+result: nav runs are short and deterministic). So a sweep can be stopped at any moment and the
+same command continues it. A run directory trained with a different config is never touched: the
+sweep stops with an error naming the field.
+
+Backends: ``local`` (a spawn-started process pool; fork breaks MuJoCo's EGL context) and ``ray``
+(one Ray task per run with its CPUs/GPUs declared, on a new local instance or an existing cluster
+given by ``address``; a cluster needs seqreward installed on every node and DIR on a filesystem
+all nodes share).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import json
+import os
+import re
+import shutil
+import types
+import typing
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from seqreward.io import write_json
+
+BACKENDS = ("local", "ray")
+
+# Keys of a sweep file besides the config fields of its env.
+SWEEP_KEYS = (
+    "env",
+    "tasks",
+    "rewards",
+    "seeds",
+    "steps",
+    "algo",
+    "cpus_per_run",
+    "gpus_per_run",
+    "description",
+)
+REQUIRED_KEYS = ("env", "tasks", "rewards", "seeds", "steps")
+
+
+@dataclass(frozen=True)
+class EnvKind:
+    """How a sweep builds the runs of one environment.
+
+    Attributes:
+        name: the ``env`` value of a sweep file.
+        task_field: the config field a task id goes to (``demo`` for nav, ``task`` for humanoid).
+        algos: the algorithms the env trains with; the first is the default.
+        algo_field: the config field the algorithm goes to (None: the env has one algorithm).
+    """
+
+    name: str
+    task_field: str
+    algos: tuple[str, ...]
+    algo_field: str | None
+
+    def config_class(self) -> type:
+        if self.name == "nav":
+            from seqreward.training.nav import NavConfig
+
+            return NavConfig
+        from seqreward.training.humanoid import HumanoidConfig
+
+        return HumanoidConfig
+
+    @property
+    def fixed_fields(self) -> tuple[str, ...]:
+        """Config fields the sweep sets itself (not allowed as pass-through options)."""
+        return tuple(f for f in (self.task_field, "reward", "seed", "steps", self.algo_field) if f)
+
+    def option_fields(self) -> dict[str, Any]:
+        """``{field name: type hint}`` of the config fields a sweep file may pass through."""
+        hints = typing.get_type_hints(self.config_class())
+        return {
+            f.name: hints[f.name]
+            for f in dataclasses.fields(self.config_class())
+            if f.name not in self.fixed_fields
+        }
+
+
+ENVS: dict[str, EnvKind] = {
+    "nav": EnvKind("nav", task_field="demo", algos=("ppo",), algo_field=None),
+    "humanoid": EnvKind("humanoid", task_field="task", algos=("sac", "crossq"), algo_field="algo"),
+}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: its validated config and its run directory."""
+
+    env: str
+    task: str
+    reward: str
+    algo: str
+    seed: int
+    config: Any
+    path: Path
+
+    @property
+    def label(self) -> str:
+        return f"{self.task} {self.reward} {self.algo} s{self.seed}"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a sweep did with one run: ``skipped`` (already finished), ``trained``, ``resumed``
+    (continued from a checkpoint) or ``failed`` (``error`` says why)."""
+
+    run: RunSpec
+    status: str
+    summary: dict[str, Any] | None = None
+    error: str = ""
+
+
+class SweepFailed(RuntimeError):
+    """Some runs of a sweep failed; the others finished. ``results`` holds every run's result."""
+
+    def __init__(self, results: list[RunResult]) -> None:
+        self.results = results
+        failed = [r for r in results if r.status == "failed"]
+        lines = [f"  {r.run.path}: {r.error.strip().splitlines()[-1]}" for r in failed]
+        super().__init__(
+            f"{len(failed)} of {len(results)} runs failed:\n"
+            + "\n".join(lines)
+            + "\nFix the cause and rerun the same command: finished runs are skipped."
+        )
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep: the cross product of ``seeds x tasks x rewards x algos``.
+
+    Attributes:
+        env: ``nav`` or ``humanoid`` (see :data:`ENVS`).
+        tasks: nav demos or humanoid task ids / demo directories.
+        rewards: :data:`seqreward.METHODS` names.
+        seeds: RNG seeds.
+        steps: environment steps of every run.
+        algos: algorithms (nav: ``ppo`` only; humanoid: ``sac``, ``crossq``).
+        options: further config fields, the same for every run.
+        cpus_per_run, gpus_per_run: resources one run needs (declared to Ray; the local
+            backend runs ``cores // cpus_per_run`` at once).
+        description: free text.
+    """
+
+    env: str
+    tasks: tuple[str, ...]
+    rewards: tuple[str, ...]
+    seeds: tuple[int, ...]
+    steps: int
+    algos: tuple[str, ...] = ()
+    options: Mapping[str, Any] = field(default_factory=dict)
+    cpus_per_run: float = 1.0
+    gpus_per_run: float = 0.0
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.env not in ENVS:
+            raise ValueError(f"env must be one of {', '.join(ENVS)}, got {self.env!r}.")
+        kind = ENVS[self.env]
+        if not self.algos:
+            object.__setattr__(self, "algos", kind.algos[:1])
+        for name in ("tasks", "rewards", "seeds", "algos"):
+            values = getattr(self, name)
+            if isinstance(values, str | int) or not values:
+                raise ValueError(f"{name} must be a non-empty list, got {values!r}.")
+            object.__setattr__(self, name, tuple(values))
+            if len(set(values)) != len(values):
+                raise ValueError(f"{name} lists a value twice: {list(values)}.")
+        for task in self.tasks:
+            if not isinstance(task, str):
+                raise ValueError(f"tasks must be strings, got {task!r}.")
+        for seed in self.seeds:
+            if not isinstance(seed, int) or isinstance(seed, bool):
+                raise ValueError(f"seeds must be integers, got {seed!r}.")
+        for algo in self.algos:
+            if algo not in kind.algos:
+                raise ValueError(
+                    f"algo {algo!r} is not available for env {self.env}; "
+                    f"valid algos are {', '.join(kind.algos)}."
+                )
+        if not isinstance(self.steps, int) or isinstance(self.steps, bool) or self.steps < 1:
+            raise ValueError(f"steps must be a positive integer, got {self.steps!r}.")
+        if self.cpus_per_run <= 0 or self.gpus_per_run < 0:
+            raise ValueError(
+                f"cpus_per_run must be > 0 and gpus_per_run >= 0, got {self.cpus_per_run} "
+                f"and {self.gpus_per_run}."
+            )
+        valid = kind.option_fields()
+        for key, value in self.options.items():
+            if key not in valid:
+                raise ValueError(_unknown_key_message(key, self.env))
+            _check_type(key, value, valid[key])
+
+    def runs(self, out: str | Path) -> list[RunSpec]:
+        """Every run, seeds outermost (a half-done sweep has whole seeds), configs validated."""
+        kind = ENVS[self.env]
+        config_class = kind.config_class()
+        runs = []
+        for seed in self.seeds:
+            for task in self.tasks:
+                _check_task(self.env, task)
+                for reward in self.rewards:
+                    for algo in self.algos:
+                        fields = {
+                            kind.task_field: task,
+                            "reward": reward,
+                            "seed": seed,
+                            "steps": self.steps,
+                            **self.options,
+                        }
+                        if kind.algo_field:
+                            fields[kind.algo_field] = algo
+                        config = config_class(**fields)
+                        path = run_path(out, self.env, task, reward, algo, seed)
+                        runs.append(RunSpec(self.env, task, reward, algo, seed, config, path))
+        return runs
+
+    def to_dict(self) -> dict[str, Any]:
+        """The sweep as a sweep file would write it (``algo`` a list, options inlined)."""
+        data = {
+            "env": self.env,
+            "tasks": list(self.tasks),
+            "rewards": list(self.rewards),
+            "seeds": list(self.seeds),
+            "steps": self.steps,
+            "algo": list(self.algos),
+            "cpus_per_run": self.cpus_per_run,
+            "gpus_per_run": self.gpus_per_run,
+            **dict(self.options),
+        }
+        if self.description:
+            data["description"] = self.description
+        return data
+
+
+def _unknown_key_message(key: str, env: str) -> str:
+    kind = ENVS[env]
+    if key in kind.fixed_fields:
+        plural = {kind.task_field: "tasks", "reward": "rewards", "seed": "seeds"}.get(key, key)
+        return f"sweep key {key!r} is set by the sweep itself; use {plural!r} instead."
+    valid = [*SWEEP_KEYS, *sorted(kind.option_fields())]
+    hint = difflib.get_close_matches(key.replace("-", "_"), valid, n=1)
+    return (
+        f"unknown sweep key {key!r}"
+        + (f" (did you mean {hint[0]!r}?)" if hint else "")
+        + f"; valid keys for env {env!r} are: {', '.join(valid)}."
+    )
+
+
+def _check_type(name: str, value: Any, hint: Any) -> None:
+    """Raise ValueError unless ``value`` fits the config field's type ``hint``."""
+    if not _fits(value, hint):
+        shown = getattr(hint, "__name__", None) or str(hint).replace("typing.", "")
+        raise ValueError(f"sweep option {name}={value!r} has the wrong type; expected {shown}.")
+
+
+def _fits(value: Any, hint: Any) -> bool:
+    origin = typing.get_origin(hint)
+    if hint is Any:
+        return True
+    if origin in (typing.Union, types.UnionType):
+        return any(_fits(value, arg) for arg in typing.get_args(hint))
+    if hint is type(None):
+        return value is None
+    if hint is bool:
+        return isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if hint is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if origin in (list, tuple):
+        args = typing.get_args(hint)
+        return isinstance(value, list | tuple) and all(_fits(v, args[0]) for v in value)
+    if origin is dict:
+        return isinstance(value, dict)
+    return isinstance(value, hint) if isinstance(hint, type) else True
+
+
+def _check_task(env: str, task: str) -> None:
+    """Fail before launching when a task id names no demo."""
+    if env == "nav":
+        from seqreward.envs.gridnav import parse_demo
+
+        parse_demo(task)
+    else:
+        from seqreward.envs.demos import load_demo_geoms
+
+        load_demo_geoms(task)
+
+
+def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
+    """A :class:`Sweep` from a parsed sweep file; unknown or missing keys raise ValueError."""
+    if not isinstance(data, Mapping):
+        raise ValueError(
+            f"{source}: a sweep file must be a YAML mapping, got {type(data).__name__}."
+        )
+    env = data.get("env")
+    missing = [k for k in REQUIRED_KEYS if k not in data]
+    if missing:
+        raise ValueError(
+            f"{source}: missing sweep key(s) {', '.join(missing)}; a sweep needs "
+            f"{', '.join(REQUIRED_KEYS)}."
+        )
+    if env not in ENVS:
+        raise ValueError(f"{source}: env must be one of {', '.join(ENVS)}, got {env!r}.")
+    options_allowed = ENVS[env].option_fields()
+    options = {}
+    for key, value in data.items():
+        if key in SWEEP_KEYS:
+            continue
+        if key not in options_allowed:
+            raise ValueError(f"{source}: {_unknown_key_message(str(key), env)}")
+        options[key] = value
+    algos = data.get("algo") or ()
+    try:
+        return Sweep(
+            env=env,
+            tasks=_as_list(data["tasks"]),
+            rewards=_as_list(data["rewards"]),
+            seeds=_as_list(data["seeds"]),
+            steps=data["steps"],
+            algos=tuple(_as_list(algos)),
+            options=options,
+            cpus_per_run=float(data.get("cpus_per_run", 1)),
+            gpus_per_run=float(data.get("gpus_per_run", 0)),
+            description=str(data.get("description", "")),
+        )
+    except ValueError as error:
+        raise ValueError(f"{source}: {error}") from None
+
+
+def _as_list(value: Any) -> Any:
+    return [value] if isinstance(value, str | int) and not isinstance(value, bool) else value
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and validate a sweep file (YAML)."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"sweep file {str(path)!r} does not exist.")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ValueError(f"{path}: not valid YAML: {error}") from None
+    return sweep_from_mapping(data, source=str(path))
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.") or "task"
+
+
+def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed: int) -> Path:
+    """``out/runs/<task>/<reward>/seed<k>`` (nav) or ``.../<algo>-seed<k>`` (humanoid)."""
+    name = f"seed{seed}" if ENVS[env].algo_field is None else f"{algo}-seed{seed}"
+    return Path(out) / "runs" / _slug(task) / reward / name
+
+
+# -- status of a run directory ---------------------------------------------------------------
+
+
+def _load_json(path: Path) -> dict[str, Any] | None:
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def run_status(run: RunSpec) -> str:
+    """``done`` (summary reaches the steps), ``resume`` (a checkpoint to continue from) or
+    ``new`` (train from scratch). Raises ValueError when the directory holds another config."""
+    saved = _load_json(run.path / "config.json")
+    if saved is not None:
+        wanted = json.loads(json.dumps(dataclasses.asdict(run.config), default=str))
+        for key, value in wanted.items():
+            if key != "steps" and key in saved["config"] and saved["config"][key] != value:
+                raise ValueError(
+                    f"{run.path} holds a run with {key}={saved['config'][key]!r}, but the sweep "
+                    f"asks for {key}={value!r}; give the sweep another --out or delete that run."
+                )
+    summary = _load_json(run.path / "summary.json")
+    if summary is not None and summary.get("steps", 0) >= run.config.steps:
+        return "done"
+    if run.env == "humanoid" and (run.path / "checkpoint" / "state.pkl").is_file():
+        return "resume"
+    return "new"
+
+
+def execute_run(run: RunSpec, status: str) -> dict[str, Any]:
+    """Train (``new``) or continue (``resume``) one run in this process; returns its summary.
+
+    Top-level so that spawned pool workers and Ray workers can import it.
+    """
+    if status == "new":
+        shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
+    if run.env == "nav":
+        from seqreward.training.nav import train_nav
+
+        return train_nav(run.config, run.path, progress=False)
+    from seqreward.training.humanoid import train_humanoid
+
+    return train_humanoid(run.config, run.path, resume=status == "resume", progress=False)
+
+
+# -- backends --------------------------------------------------------------------------------
+
+Submit = Callable[[list[tuple[RunSpec, str]]], Iterator[tuple[RunSpec, str, Any]]]
+
+
+def _local_backend(workers: int) -> Submit:
+    def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        context = multiprocessing.get_context("spawn")
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context)
+        try:
+            futures = {pool.submit(execute_run, run, status): (run, status) for run, status in todo}
+            for future in as_completed(futures):
+                run, status = futures[future]
+                error = future.exception()
+                yield run, status, error if error is not None else future.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    return submit
+
+
+def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: float) -> Submit:
+    def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+        try:
+            import ray
+        except ImportError as error:
+            raise ValueError(
+                "--backend ray needs Ray: pip install 'seqreward[cluster]' (or pip install ray)."
+            ) from error
+
+        started = not ray.is_initialized()
+        if started and address:
+            ray.init(address=address, log_to_driver=False)
+        elif started:
+            num_cpus = int(workers * cpus) if workers else os.cpu_count()
+            ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+        try:
+            remote = ray.remote(execute_run).options(num_cpus=cpus, num_gpus=gpus, max_retries=2)
+            pending = {remote.remote(run, status): (run, status) for run, status in todo}
+            while pending:
+                ready, _ = ray.wait(list(pending), num_returns=1)
+                run, status = pending.pop(ready[0])
+                try:
+                    yield run, status, ray.get(ready[0])
+                except Exception as error:  # a RayTaskError wraps the run's exception
+                    yield run, status, error
+        finally:
+            if started:
+                ray.shutdown()
+
+    return submit
+
+
+@contextmanager
+def _sweep_lock(out: Path) -> Iterator[None]:
+    """One sweep at a time per output directory (two would train the same runs twice)."""
+    import fcntl
+
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / ".sweep.lock").open("w") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(
+                f"another sweep is writing to {out} (it holds {out / '.sweep.lock'}); "
+                "wait for it to finish or give this one another --out."
+            ) from None
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def plan_sweep(sweep: Sweep, out: str | Path) -> list[tuple[RunSpec, str]]:
+    """Every run with its status (``done``, ``resume``, ``new``); validates everything first."""
+    return [(run, run_status(run)) for run in sweep.runs(out)]
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+) -> list[RunResult]:
+    """Train every unfinished run of ``sweep`` into ``out``; returns one result per run.
+
+    Args:
+        sweep: the validated sweep.
+        out: the sweep directory (created); ``out/sweep.json`` records the sweep.
+        backend: ``local`` (spawn process pool) or ``ray``.
+        workers: runs at once on the local backend (default ``cores // cpus_per_run``); with a
+            new local Ray instance, its CPU count is ``workers * cpus_per_run``.
+        address: an existing Ray cluster (``ray``: ``auto`` or ``HOST:PORT``); None starts a
+            local instance.
+        progress: a tqdm bar over runs.
+
+    Raises:
+        ValueError: an invalid config, a run directory holding another config, or another sweep
+            running on ``out`` -- before anything is trained.
+        SweepFailed: after every other run finished, when some runs failed.
+    """
+    from tqdm.auto import tqdm
+
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
+    if workers is not None and workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}.")
+    if address and backend != "ray":
+        raise ValueError("--address is for --backend ray; add --backend ray or drop --address.")
+    out = Path(out)
+    plan = plan_sweep(sweep, out)
+    with _sweep_lock(out):
+        write_json(out / "sweep.json", sweep.to_dict())
+        results = {
+            run.path: RunResult(run, "skipped", summary=_load_json(run.path / "summary.json"))
+            for run, status in plan
+            if status == "done"
+        }
+        todo = [(run, status) for run, status in plan if status != "done"]
+        if todo:
+            cores = os.cpu_count() or 1
+            n_workers = workers or max(1, int(cores // sweep.cpus_per_run))
+            if backend == "local":
+                submit = _local_backend(n_workers)
+            else:
+                submit = _ray_backend(address, workers, sweep.cpus_per_run, sweep.gpus_per_run)
+            bar = tqdm(
+                total=len(plan),
+                initial=len(plan) - len(todo),
+                desc=f"sweep {out.name}",
+                unit="run",
+                disable=not progress,
+            )
+            for run, status, value in submit(todo):
+                if isinstance(value, BaseException):
+                    message = f"{type(value).__name__}: {value}"
+                    results[run.path] = RunResult(run, "failed", error=message)
+                    bar.set_postfix_str(f"{run.label}: FAILED")
+                else:
+                    done = "resumed" if status == "resume" else "trained"
+                    results[run.path] = RunResult(run, done, summary=value)
+                    bar.set_postfix_str(f"{run.label}: {value['final_success']:.2f}")
+                bar.update()
+            bar.close()
+    ordered = [results[run.path] for run, _ in plan]
+    if any(r.status == "failed" for r in ordered):
+        raise SweepFailed(ordered)
+    return ordered
+
+
+def describe_plan(plan: Sequence[tuple[RunSpec, str]]) -> str:
+    """One line per status: how many runs are done, to resume, to train."""
+    counts = {s: sum(1 for _, status in plan if status == s) for s in ("done", "resume", "new")}
+    return (
+        f"{len(plan)} runs: {counts['done']} finished (skipped), {counts['resume']} to resume "
+        f"from a checkpoint, {counts['new']} to train"
+    )

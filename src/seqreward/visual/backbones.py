@@ -1,0 +1,165 @@
+"""Image backbones in plain torch: a small CNN (the CPU default) and ResNet-18/50.
+
+The ResNets use torchvision's parameter names (``conv1``, ``bn1``, ``layer1.0.conv1``,
+``layer1.0.downsample.0``, ...), so an ImageNet checkpoint saved by torchvision
+(``torch.save(resnet50(weights=...).state_dict(), PATH)``) loads with :func:`load_pretrained`.
+Every backbone maps (N, 3, H, W) float images to (N, ``feature_dim``) features.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import torch
+from torch import nn
+
+
+class SmallCNN(nn.Module):
+    """Four stride-2 3x3 convolutions, then a linear layer over the flattened 4x4 map.
+
+    Spatial layout matters for joint positions, so the map is flattened, not averaged.
+    """
+
+    def __init__(self, input_size: int = 64, width: int = 32, feature_dim: int = 256) -> None:
+        super().__init__()
+        if input_size % 16:
+            raise ValueError(f"input_size must be a multiple of 16, got {input_size}.")
+        channels = [3, width, 2 * width, 4 * width, 4 * width]
+        layers: list[nn.Module] = []
+        for c_in, c_out in itertools.pairwise(channels):
+            layers += [
+                nn.Conv2d(c_in, c_out, 3, stride=2, padding=1, bias=False),
+                nn.BatchNorm2d(c_out),
+                nn.ReLU(inplace=True),
+            ]
+        self.features = nn.Sequential(*layers)
+        side = input_size // 16
+        self.project = nn.Sequential(
+            nn.Flatten(), nn.Linear(channels[-1] * side * side, feature_dim), nn.ReLU(inplace=True)
+        )
+        self.feature_dim = feature_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.project(self.features(x))
+
+
+class BasicBlock(nn.Module):
+    expansion = 1
+
+    def __init__(self, c_in: int, planes: int, stride: int = 1) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(c_in, planes, 3, stride, 1, bias=False)
+        self.bn1 = nn.BatchNorm2d(planes)
+        self.relu = nn.ReLU(inplace=True)
+        self.conv2 = nn.Conv2d(planes, planes, 3, 1, 1, bias=False)
+        self.bn2 = nn.BatchNorm2d(planes)
+        self.downsample = _downsample(c_in, planes * self.expansion, stride)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        identity = x if self.downsample is None else self.downsample(x)
+        out = self.relu(self.bn1(self.conv1(x)))
+        out = self.bn2(self.conv2(out))
+        return self.relu(out + identity)
+
+
+class Bottleneck(nn.Module):
+    """torchvision's ResNet v1.5 bottleneck (the stride sits on the 3x3 convolution)."""
+
+    expansion = 4
+
+    def __init__(self, c_in: int, planes: int, stride: int = 1) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(c_in, planes, 1, bias=False)
+        self.bn1 = nn.BatchNorm2d(planes)
+        self.conv2 = nn.Conv2d(planes, planes, 3, stride, 1, bias=False)
+        self.bn2 = nn.BatchNorm2d(planes)
+        self.conv3 = nn.Conv2d(planes, planes * self.expansion, 1, bias=False)
+        self.bn3 = nn.BatchNorm2d(planes * self.expansion)
+        self.relu = nn.ReLU(inplace=True)
+        self.downsample = _downsample(c_in, planes * self.expansion, stride)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        identity = x if self.downsample is None else self.downsample(x)
+        out = self.relu(self.bn1(self.conv1(x)))
+        out = self.relu(self.bn2(self.conv2(out)))
+        out = self.bn3(self.conv3(out))
+        return self.relu(out + identity)
+
+
+def _downsample(c_in: int, c_out: int, stride: int) -> nn.Module | None:
+    if stride == 1 and c_in == c_out:
+        return None
+    return nn.Sequential(nn.Conv2d(c_in, c_out, 1, stride, bias=False), nn.BatchNorm2d(c_out))
+
+
+class ResNet(nn.Module):
+    """torchvision's ResNet without the classifier: ``fc`` is omitted, features are pooled."""
+
+    def __init__(self, block: type[BasicBlock] | type[Bottleneck], layers: list[int]) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(3, 64, 7, 2, 3, bias=False)
+        self.bn1 = nn.BatchNorm2d(64)
+        self.relu = nn.ReLU(inplace=True)
+        self.maxpool = nn.MaxPool2d(3, 2, 1)
+        c_in = 64
+        for index, (planes, blocks) in enumerate(
+            zip((64, 128, 256, 512), layers, strict=True), start=1
+        ):
+            stride = 1 if index == 1 else 2
+            stage = []
+            for b in range(blocks):
+                stage.append(block(c_in, planes, stride if b == 0 else 1))
+                c_in = planes * block.expansion
+            setattr(self, f"layer{index}", nn.Sequential(*stage))
+        self.avgpool = nn.AdaptiveAvgPool2d(1)
+        self.feature_dim = c_in
+        for module in self.modules():
+            if isinstance(module, nn.Conv2d):
+                nn.init.kaiming_normal_(module.weight, mode="fan_out", nonlinearity="relu")
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        x = self.maxpool(self.relu(self.bn1(self.conv1(x))))
+        x = self.layer4(self.layer3(self.layer2(self.layer1(x))))
+        return torch.flatten(self.avgpool(x), 1)
+
+
+BACKBONES = {
+    "cnn": {"input_size": 64, "head_width": 256},
+    "resnet18": {"input_size": 224, "head_width": 1024},
+    "resnet50": {"input_size": 224, "head_width": 1024},
+}
+
+
+def build_backbone(name: str, input_size: int | None = None) -> nn.Module:
+    """A backbone by name (:data:`BACKBONES`); ``input_size`` only shapes the small CNN."""
+    if name == "cnn":
+        return SmallCNN(input_size or BACKBONES["cnn"]["input_size"])
+    if name == "resnet18":
+        return ResNet(BasicBlock, [2, 2, 2, 2])
+    if name == "resnet50":
+        return ResNet(Bottleneck, [3, 4, 6, 3])
+    raise ValueError(f"unknown backbone {name!r}; valid backbones are {', '.join(BACKBONES)}.")
+
+
+def load_pretrained(backbone: nn.Module, path: str | Path) -> None:
+    """Load a torchvision-format state dict (a classifier's ``fc.*`` entries are ignored).
+
+    Raises ValueError naming the mismatched keys when the file is not a matching checkpoint.
+    """
+    state = torch.load(Path(path), map_location="cpu", weights_only=True)
+    if isinstance(state, dict) and "state_dict" in state:
+        state = state["state_dict"]
+    state = {k.removeprefix("module."): v for k, v in state.items()}
+    state = {k: v for k, v in state.items() if not k.startswith("fc.")}
+    own = backbone.state_dict()
+    missing = [k for k in own if k not in state]
+    unexpected = [k for k in state if k not in own]
+    wrong = [k for k in own if k in state and tuple(state[k].shape) != tuple(own[k].shape)]
+    if missing or unexpected or wrong:
+        raise ValueError(
+            f"{path} does not match this backbone: missing {missing[:3]}, unexpected "
+            f"{unexpected[:3]}, wrong shape {wrong[:3]}; give a torchvision checkpoint of the "
+            "same architecture."
+        )
+    backbone.load_state_dict(state)

@@ -1,0 +1,244 @@
+"""The visual encoder: frames -> predicted joint positions and an uncertainty (paper Sec. 4.2).
+
+``JointPredictor`` is a backbone ``phi`` with an MLP head ``f`` regressing the 18 torso-relative
+geom positions (54 numbers), plus an autoencoder ``g`` on the frozen backbone features whose
+reconstruction loss (mean over features) measures how far a frame is from the training data.
+:class:`VisualEncoder` bundles the network with its preprocessing and the offline loss statistics
+and turns uint8 frames into an *encoding*: a float32 array (..., 55) whose first 54 entries are
+the predicted geom positions (18 x 3, metres) and whose last entry is the uncertainty u(z) of
+eq. (4). A model directory holds ``model.pt`` (state dict) and ``encoder.json`` (architecture,
+preprocessing, statistics).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from seqreward.distance.visual import uncertainty
+from seqreward.io import atomic_write, write_json
+from seqreward.visual.backbones import BACKBONES, build_backbone
+
+N_GEOMS = 18
+ENCODING_DIM = 3 * N_GEOMS + 1
+IMAGENET_MEAN = (0.485, 0.456, 0.406)
+IMAGENET_STD = (0.229, 0.224, 0.225)
+
+
+@dataclass
+class EncoderSpec:
+    """Architecture and preprocessing of a :class:`JointPredictor`.
+
+    Attributes:
+        backbone: ``cnn``, ``resnet18`` or ``resnet50``.
+        input_size: square network input in pixels (frames are centre-cropped, then resized).
+        crop: fraction of the frame side kept by the centre crop (the humanoid is centred by the
+            tracking camera; the paper keeps 224/256).
+        head_width: hidden width of the 3-layer head (1024 in the paper).
+        bottleneck: autoencoder code size (32).
+        frame_size: side of the rendered frames the model was trained on (the dataset's; the
+            env renders learner frames at this size).
+        k_sigma, epsilon: the uncertainty's spread and floor (2 and 1).
+        recon_mean, recon_std: offline reconstruction-loss statistics (set by training).
+    """
+
+    backbone: str = "cnn"
+    input_size: int = 64
+    crop: float = 0.75
+    head_width: int = 256
+    bottleneck: int = 32
+    frame_size: int = 128
+    k_sigma: float = 2.0
+    epsilon: float = 1.0
+    recon_mean: float = 0.0
+    recon_std: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.backbone not in BACKBONES:
+            raise ValueError(
+                f"unknown backbone {self.backbone!r}; valid backbones are {', '.join(BACKBONES)}."
+            )
+        if not 0.1 <= self.crop <= 1.0:
+            raise ValueError(f"crop must be in [0.1, 1], got {self.crop}.")
+        if self.k_sigma <= 0 or self.epsilon <= 0:
+            raise ValueError("k_sigma and epsilon must be > 0.")
+
+
+class JointPredictor(nn.Module):
+    """phi (backbone) -> f (head, 54 outputs) and g (autoencoder on phi's features)."""
+
+    def __init__(self, spec: EncoderSpec) -> None:
+        super().__init__()
+        self.spec = spec
+        self.backbone = build_backbone(spec.backbone, spec.input_size)
+        d = self.backbone.feature_dim
+        w = spec.head_width
+        self.head = nn.Sequential(
+            nn.Linear(d, w), nn.ReLU(), nn.Linear(w, w), nn.ReLU(), nn.Linear(w, 3 * N_GEOMS)
+        )
+        self.autoencoder = nn.Sequential(
+            nn.Linear(d, spec.bottleneck), nn.Linear(spec.bottleneck, d)
+        )
+        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+        # the head regresses standardised targets; these map them back to metres (set by training)
+        self.register_buffer("target_mean", torch.zeros(3 * N_GEOMS))
+        self.register_buffer("target_std", torch.ones(3 * N_GEOMS))
+
+    def preprocess(self, frames: torch.Tensor) -> torch.Tensor:
+        """uint8 (N, H, W, 3) -> normalised float (N, 3, input_size, input_size)."""
+        x = frames.permute(0, 3, 1, 2).float().div_(255.0)
+        h, w = x.shape[-2:]
+        side = round(min(h, w) * self.spec.crop)
+        top, left = (h - side) // 2, (w - side) // 2
+        x = x[..., top : top + side, left : left + side]
+        size = self.spec.input_size
+        if side != size:
+            x = nn.functional.interpolate(x, size=(size, size), mode="bilinear", antialias=True)
+        return (x - self.mean) / self.std
+
+    def features(self, frames: torch.Tensor) -> torch.Tensor:
+        """uint8 (N, H, W, 3) -> backbone features z (N, d)."""
+        return self.backbone(self.preprocess(frames))
+
+    def reconstruction_loss(self, z: torch.Tensor) -> torch.Tensor:
+        """(N, d) -> (N,): ||g(z) - z||^2 / d (the release's per-feature normalisation)."""
+        return (self.autoencoder(z) - z).square().mean(dim=1)
+
+    def forward(self, frames: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """uint8 (N, H, W, 3) -> (joints (N, 18, 3), reconstruction loss (N,))."""
+        return self.predict(self.preprocess(frames))
+
+    def predict(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Preprocessed (N, 3, S, S) -> (joints (N, 18, 3) metres, reconstruction loss (N,))."""
+        z = self.backbone(x)
+        joints = self.head(z) * self.target_std + self.target_mean
+        return joints.view(-1, N_GEOMS, 3), self.reconstruction_loss(z)
+
+
+def _bf16_supported() -> bool:
+    try:
+        return bool(
+            torch.backends.mkldnn.is_available() and torch.ops.mkldnn._is_mkldnn_bf16_supported()
+        )
+    except (AttributeError, RuntimeError):
+        return False
+
+
+class VisualEncoder:
+    """A trained :class:`JointPredictor` ready for inference on uint8 frames.
+
+    Args:
+        model: the network (its ``spec`` carries the statistics).
+        batch_size: frames per forward pass.
+        bf16: bfloat16 autocast (default: when the CPU supports it natively).
+        threads: torch threads for inference (None leaves torch's setting).
+    """
+
+    def __init__(
+        self,
+        model: JointPredictor,
+        batch_size: int = 512,
+        bf16: bool | None = None,
+        threads: int | None = None,
+    ) -> None:
+        self.model = model.eval()
+        self.spec = model.spec
+        self.batch_size = int(batch_size)
+        self.bf16 = _bf16_supported() if bf16 is None else bool(bf16)
+        self.threads = threads
+
+    # -- persistence ----------------------------------------------------------------------------
+
+    def save(self, directory: str | Path, extra: dict[str, Any] | None = None) -> Path:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        state = self.model.state_dict()
+        atomic_write(directory / "model.pt", lambda tmp: torch.save(state, tmp))
+        write_json(directory / "encoder.json", {"spec": asdict(self.spec), **(extra or {})})
+        return directory
+
+    @classmethod
+    def load(cls, directory: str | Path | None = None, **kwargs: Any) -> VisualEncoder:
+        """Load a model directory; None loads the shipped default CPU encoder."""
+        if directory is None:
+            directory = default_encoder_dir()
+        directory = Path(directory)
+        if not (directory / "encoder.json").is_file():
+            raise ValueError(
+                f"{directory} is not an encoder directory (no encoder.json); train one with "
+                "`seqreward encoder train --data DIR --out MODEL_DIR`."
+            )
+        spec = EncoderSpec(**json.loads((directory / "encoder.json").read_text())["spec"])
+        model = JointPredictor(spec)
+        model.load_state_dict(
+            torch.load(directory / "model.pt", map_location="cpu", weights_only=True)
+        )
+        return cls(model, **kwargs)
+
+    # -- inference ------------------------------------------------------------------------------
+
+    def _batches(self, frames: np.ndarray):
+        flat = np.asarray(frames)
+        if flat.dtype != np.uint8 or flat.ndim < 4 or flat.shape[-1] != 3:
+            raise ValueError(
+                f"frames must be uint8 (..., H, W, 3) RGB images, got {flat.dtype} {flat.shape}."
+            )
+        lead = flat.shape[:-3]
+        flat = flat.reshape(-1, *flat.shape[-3:])
+        if self.threads:
+            torch.set_num_threads(self.threads)
+        with torch.inference_mode(), torch.autocast("cpu", torch.bfloat16, enabled=self.bf16):
+            for start in range(0, len(flat), self.batch_size):
+                yield (
+                    lead,
+                    torch.from_numpy(np.ascontiguousarray(flat[start : start + self.batch_size])),
+                )
+
+    def encode(self, frames: np.ndarray) -> np.ndarray:
+        """uint8 (..., H, W, 3) -> float32 encodings (..., 55): geom positions (54), u(z) (1)."""
+        parts, lead = [], ()
+        for lead, batch in self._batches(frames):  # noqa: B007 (lead is used after the loop)
+            joints, loss = self.model(batch)
+            u = uncertainty(loss.float().numpy(), **self._stats())
+            parts.append(
+                np.concatenate([joints.float().reshape(len(batch), -1).numpy(), u[:, None]], 1)
+            )
+        out = np.concatenate(parts) if parts else np.zeros((0, ENCODING_DIM))
+        return out.astype(np.float32).reshape(*lead, ENCODING_DIM)
+
+    def features(self, frames: np.ndarray) -> np.ndarray:
+        """uint8 (..., H, W, 3) -> float32 backbone features (..., d)."""
+        parts, lead = [], ()
+        for lead, batch in self._batches(frames):  # noqa: B007 (lead is used after the loop)
+            parts.append(self.model.features(batch).float().numpy())
+        return np.concatenate(parts).reshape(*lead, -1)
+
+    def reconstruction_loss(self, frames: np.ndarray) -> np.ndarray:
+        """uint8 (..., H, W, 3) -> float32 (...,) autoencoder losses."""
+        parts, lead = [], ()
+        for lead, batch in self._batches(frames):  # noqa: B007 (lead is used after the loop)
+            parts.append(self.model(batch)[1].float().numpy())
+        return np.concatenate(parts).reshape(lead)
+
+    def _stats(self) -> dict[str, float]:
+        s = self.spec
+        return {
+            "mean": s.recon_mean,
+            "std": s.recon_std,
+            "k_sigma": s.k_sigma,
+            "epsilon": s.epsilon,
+        }
+
+
+def default_encoder_dir() -> Path:
+    """The shipped CPU encoder (trained by ``seqreward encoder train``, see the README)."""
+    from importlib import resources
+
+    return Path(str(resources.files("seqreward.visual").joinpath("data/default-encoder")))

@@ -1,0 +1,345 @@
+"""Train and evaluate the visual encoder: ``seqreward encoder train`` / ``encoder eval``.
+
+Training follows the paper's Appendix B.2: the joint predictor (backbone + head) regresses the
+18 torso-relative geom positions with SGD (lr 0.008, momentum 0.875, batch 16); then the backbone
+is frozen and the autoencoder is trained on its features with the same optimiser; finally the
+offline mean and standard deviation of the reconstruction loss on the training frames are stored
+for eq. (4). The model with the lowest validation error is kept. The output directory holds the
+model (``model.pt``, ``encoder.json``), ``metrics.csv`` (one row per epoch), ``tb/`` and
+``checkpoint.pt`` (written atomically every epoch; a rerun with the same arguments resumes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from seqreward.distance.pose import ARM_GEOMS
+from seqreward.distance.visual import split_encoding
+from seqreward.io import atomic_write, write_csv, write_json
+from seqreward.visual.backbones import BACKBONES, load_pretrained
+from seqreward.visual.dataset import load_dataset
+from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
+
+
+@dataclass
+class EncoderTrainConfig:
+    """Everything that defines an encoder training run.
+
+    Attributes:
+        data: dataset directory (``seqreward collect humanoid``).
+        backbone: ``cnn`` (CPU default), ``resnet18`` or ``resnet50`` (the paper's).
+        input_size: network input side; None = the backbone's default (64 / 224).
+        crop: centre-crop fraction before resizing.
+        epochs: joint-predictor epochs (100 in the paper).
+        ae_epochs: autoencoder epochs on the frozen features.
+        batch_size, learning_rate, momentum: SGD settings (16, 0.008, 0.875).
+        pretrained: a torchvision state dict for the ResNet backbones (ImageNet weights).
+        seed: RNG seed.
+        threads: torch threads.
+    """
+
+    data: str
+    backbone: str = "cnn"
+    input_size: int | None = None
+    crop: float = 0.75
+    epochs: int = 30
+    ae_epochs: int = 20
+    batch_size: int = 16
+    learning_rate: float = 0.008
+    momentum: float = 0.875
+    pretrained: str | None = None
+    seed: int = 0
+    threads: int = 2
+
+    def __post_init__(self) -> None:
+        if self.backbone not in BACKBONES:
+            raise ValueError(
+                f"unknown backbone {self.backbone!r}; valid backbones are {', '.join(BACKBONES)}."
+            )
+        for name in ("epochs", "ae_epochs", "batch_size"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        if self.pretrained and self.backbone == "cnn":
+            raise ValueError(
+                "--pretrained loads torchvision ResNet weights; use a resnet backbone."
+            )
+
+    def spec(self) -> EncoderSpec:
+        defaults = BACKBONES[self.backbone]
+        return EncoderSpec(
+            backbone=self.backbone,
+            input_size=self.input_size or defaults["input_size"],
+            crop=self.crop,
+            head_width=defaults["head_width"],
+        )
+
+
+def _preprocessed(model: JointPredictor, images: np.ndarray, chunk: int = 512) -> torch.Tensor:
+    """uint8 (N, H, W, 3) -> network inputs (N, 3, S, S), computed once (preprocessing is fixed)."""
+    with torch.inference_mode():
+        parts = [
+            model.preprocess(torch.from_numpy(images[i : i + chunk]))
+            for i in range(0, len(images), chunk)
+        ]
+    return torch.cat(parts)
+
+
+def geom_error_cm(pred: np.ndarray, true: np.ndarray, geoms: slice = slice(None)) -> float:
+    """Mean over frames and geoms of the Euclidean position error, in centimetres.
+
+    Args:
+        pred, true: (N, 18, 3) geom positions in metres.
+    """
+    return float(100.0 * np.linalg.norm(pred[:, geoms] - true[:, geoms], axis=-1).mean())
+
+
+def _predict(
+    model: JointPredictor, x: torch.Tensor, batch: int = 512
+) -> tuple[np.ndarray, np.ndarray]:
+    model.eval()
+    joints, losses = [], []
+    with torch.inference_mode():
+        for i in range(0, len(x), batch):
+            j, loss = model.predict(x[i : i + batch])
+            joints.append(j.numpy())
+            losses.append(loss.numpy())
+    return np.concatenate(joints), np.concatenate(losses)
+
+
+class EncoderTraining:
+    """One resumable training run into ``out``."""
+
+    def __init__(self, config: EncoderTrainConfig, out: str | Path, progress: bool = True) -> None:
+        self.config = config
+        self.out = Path(out)
+        self.progress = progress
+
+    def run(self) -> dict[str, Any]:
+        from torch.utils.tensorboard import SummaryWriter
+        from tqdm.auto import tqdm
+
+        c = self.config
+        torch.set_num_threads(c.threads)
+        torch.manual_seed(c.seed)
+        self.out.mkdir(parents=True, exist_ok=True)
+        started = time.perf_counter()
+        train = load_dataset(c.data, ("train",))
+        val = load_dataset(c.data, ("val",))
+        if len(train["images"]) < c.batch_size or not len(val["images"]):
+            raise ValueError(f"{c.data} has too few train/val frames; collect more --samples.")
+        spec = c.spec()
+        spec.frame_size = int(train["images"].shape[1])
+        model = JointPredictor(spec)
+        if c.pretrained:
+            load_pretrained(model.backbone, c.pretrained)
+        y_train = torch.from_numpy(train["geom_xpos"].reshape(len(train["geom_xpos"]), -1))
+        model.target_mean.copy_(y_train.mean(0))
+        model.target_std.copy_(y_train.std(0).clamp_min(1e-3))
+        x_train = _preprocessed(model, train["images"])
+        x_val = _preprocessed(model, val["images"])
+
+        optimizer = torch.optim.SGD(
+            list(model.backbone.parameters()) + list(model.head.parameters()),
+            lr=c.learning_rate,
+            momentum=c.momentum,
+        )
+        ae_optimizer = torch.optim.SGD(
+            model.autoencoder.parameters(), lr=c.learning_rate, momentum=c.momentum
+        )
+        rows: list[dict[str, Any]] = []
+        best = {"val_error_cm": float("inf"), "state": None, "epoch": 0}
+        start_epoch, elapsed_before = 0, 0.0
+        checkpoint = self.out / "checkpoint.pt"
+        config_dict = dataclasses.asdict(c)
+        if checkpoint.is_file():
+            state = torch.load(checkpoint, map_location="cpu", weights_only=False)
+            if state["config"] != config_dict:
+                raise ValueError(
+                    f"{self.out} holds a run with another config; choose another --out."
+                )
+            model.load_state_dict(state["model"])
+            optimizer.load_state_dict(state["optimizer"])
+            ae_optimizer.load_state_dict(state["ae_optimizer"])
+            rows, best, start_epoch = state["rows"], state["best"], state["epoch"]
+            elapsed_before = state["elapsed"]
+            torch.set_rng_state(state["rng"])
+
+        writer = SummaryWriter(str(self.out / "tb"))
+        total_epochs = c.epochs + c.ae_epochs
+        bar = tqdm(
+            range(start_epoch, total_epochs),
+            initial=start_epoch,
+            total=total_epochs,
+            disable=not self.progress,
+            desc=f"encoder {c.backbone}",
+            unit="epoch",
+        )
+        for epoch in bar:
+            stage = "joints" if epoch < c.epochs else "autoencoder"
+            if stage == "autoencoder" and epoch == c.epochs and best["state"] is not None:
+                model.load_state_dict(best["state"])  # the autoencoder sits on the best backbone
+            train_loss = self._epoch(model, x_train, y_train, stage, optimizer, ae_optimizer)
+            pred, recon = _predict(model, x_val)
+            val_error = geom_error_cm(pred, val["geom_xpos"])
+            row = {
+                "epoch": epoch + 1,
+                "stage": stage,
+                "train_loss": round(train_loss, 6),
+                "val_error_cm": round(val_error, 3),
+                "val_arm_error_cm": round(geom_error_cm(pred, val["geom_xpos"], ARM_GEOMS), 3),
+                "val_recon_loss": float(recon.mean()),
+                "seconds": round(elapsed_before + time.perf_counter() - started, 1),
+            }
+            rows.append(row)
+            for key in ("train_loss", "val_error_cm", "val_arm_error_cm", "val_recon_loss"):
+                writer.add_scalar(f"{stage}/{key}", row[key], epoch + 1)
+            if stage == "joints" and val_error < best["val_error_cm"]:
+                best = {"val_error_cm": val_error, "state": _copy_state(model), "epoch": epoch + 1}
+            bar.set_postfix(stage=stage, val_cm=f"{val_error:.2f}")
+            state = {
+                "config": config_dict,
+                "model": model.state_dict(),
+                "optimizer": optimizer.state_dict(),
+                "ae_optimizer": ae_optimizer.state_dict(),
+                "rows": rows,
+                "best": best,
+                "epoch": epoch + 1,
+                "elapsed": elapsed_before + time.perf_counter() - started,
+                "rng": torch.get_rng_state(),
+            }
+            atomic_write(checkpoint, lambda tmp, state=state: torch.save(state, tmp))
+            write_csv(self.out / "metrics.csv", rows, list(row))
+        bar.close()
+        writer.close()
+
+        _, recon_train = _predict(model, x_train)
+        model.spec.recon_mean = float(recon_train.mean())
+        model.spec.recon_std = float(recon_train.std())
+        seconds = elapsed_before + time.perf_counter() - started
+        summary = {
+            "backbone": c.backbone,
+            "input_size": model.spec.input_size,
+            "train_frames": len(x_train),
+            "val_frames": len(x_val),
+            "best_epoch": best["epoch"],
+            "val_error_cm": round(best["val_error_cm"], 3),
+            "recon_mean": model.spec.recon_mean,
+            "recon_std": model.spec.recon_std,
+            "train_seconds": round(seconds, 1),
+            "threads": c.threads,
+        }
+        VisualEncoder(model).save(self.out, {"training": summary, "config": config_dict})
+        write_json(self.out / "train_summary.json", summary)
+        return summary
+
+    def _epoch(self, model, x, y, stage, optimizer, ae_optimizer) -> float:
+        c = self.config
+        order = torch.randperm(len(x))
+        total, count = 0.0, 0
+        if stage == "joints":
+            model.train()
+        else:
+            model.eval()  # frozen backbone (batch-norm statistics included)
+        for start in range(0, len(x) - c.batch_size + 1, c.batch_size):
+            index = order[start : start + c.batch_size]
+            if stage == "joints":
+                joints, _ = model.predict(x[index])
+                loss = ((joints.view(len(index), -1) - y[index]) / model.target_std).square().mean()
+                optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                optimizer.step()
+            else:
+                with torch.no_grad():
+                    z = model.backbone(x[index])
+                loss = model.reconstruction_loss(z).mean()
+                ae_optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                ae_optimizer.step()
+            total += float(loss.detach()) * len(index)
+            count += len(index)
+        return total / max(count, 1)
+
+
+def _copy_state(model: nn.Module) -> dict[str, torch.Tensor]:
+    return {k: v.detach().clone() for k, v in model.state_dict().items()}
+
+
+def train_encoder(
+    config: EncoderTrainConfig, out: str | Path, progress: bool = True
+) -> dict[str, Any]:
+    """Train (or resume) an encoder into ``out``; returns the training summary."""
+    return EncoderTraining(config, out, progress).run()
+
+
+def auroc(negatives: np.ndarray, positives: np.ndarray) -> float:
+    """Area under the ROC curve of a score separating ``positives`` (should score higher) from
+    ``negatives``: P(score_pos > score_neg) + P(tie) / 2 (the Mann-Whitney statistic)."""
+    from scipy.stats import rankdata
+
+    neg, pos = np.asarray(negatives, float).ravel(), np.asarray(positives, float).ravel()
+    if not len(neg) or not len(pos):
+        raise ValueError("auroc needs at least one negative and one positive score.")
+    ranks = rankdata(np.concatenate([neg, pos]))
+    u = ranks[len(neg) :].sum() - len(pos) * (len(pos) + 1) / 2
+    return float(u / (len(neg) * len(pos)))
+
+
+def throughput(
+    encoder: VisualEncoder, size: int = 128, frames: int = 2048, repeats: int = 3
+) -> float:
+    """Frames per second of ``encoder.encode`` on random uint8 frames of ``size`` pixels."""
+    rng = np.random.default_rng(0)
+    batch = rng.integers(0, 256, (frames, size, size, 3), dtype=np.uint8)
+    encoder.encode(batch[:64])  # warm-up (oneDNN kernel selection)
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.perf_counter()
+        encoder.encode(batch)
+        best = min(best, time.perf_counter() - t)
+    return frames / best
+
+
+def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]:
+    """Held-out error (test split: unseen poses), OOD AUROC (test vs fallen frames), speed."""
+    test = load_dataset(data, ("test",))
+    fallen = load_dataset(data, ("fallen",))
+    if not len(test["images"]) or not len(fallen["images"]):
+        raise ValueError(f"{data} needs test and fallen frames; collect more --samples.")
+    enc_test = encoder.encode(test["images"])
+    enc_fallen = encoder.encode(fallen["images"])
+    pred, u_test = split_encoding(enc_test)
+    _, u_fallen = split_encoding(enc_fallen)
+    size = int(test["images"].shape[1])
+    result = {
+        "test_frames": len(pred),
+        "fallen_frames": len(enc_fallen),
+        "mean_geom_error_cm": round(geom_error_cm(pred, test["geom_xpos"]), 3),
+        "mean_arm_error_cm": round(geom_error_cm(pred, test["geom_xpos"], ARM_GEOMS), 3),
+        "ood_auroc": round(auroc(u_test, u_fallen), 4),
+        "ood_auroc_reconstruction": round(
+            auroc(
+                encoder.reconstruction_loss(test["images"]),
+                encoder.reconstruction_loss(fallen["images"]),
+            ),
+            4,
+        ),
+        "uncertainty_test_mean": float(u_test.mean()),
+        "uncertainty_fallen_mean": float(u_fallen.mean()),
+        "frames_per_second": round(throughput(encoder, size), 1),
+        "bf16": encoder.bf16,
+        "threads": torch.get_num_threads(),
+    }
+    return result
+
+
+def load_encoder_metadata(directory: str | Path) -> dict[str, Any]:
+    return json.loads((Path(directory) / "encoder.json").read_text())

@@ -1,0 +1,258 @@
+"""Visual encoder: backbones, dataset collection, uncertainty (eq. 4), visual distance (eq. 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from seqreward.distance import encoding_confidence, pose_distance, uncertainty, visual_distance
+from seqreward.visual.backbones import build_backbone, load_pretrained
+from seqreward.visual.dataset import (
+    FALLEN_HEIGHT,
+    SPLITS,
+    CollectConfig,
+    collect,
+    kept_steps,
+    load_dataset,
+)
+from seqreward.visual.encoder import VisualEncoder
+from seqreward.visual.train import (
+    EncoderTrainConfig,
+    auroc,
+    geom_error_cm,
+    train_encoder,
+)
+
+# -- backbones --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("name", "params_with_fc", "fc_params"),
+    # torchvision's published parameter counts; the 1000-class fc is 512*1000+1000 / 2048*1000+1000
+    [("resnet18", 11_689_512, 513_000), ("resnet50", 25_557_032, 2_049_000)],
+)
+def test_resnet_matches_torchvision_parameter_count_and_names(name, params_with_fc, fc_params):
+    backbone = build_backbone(name)
+    assert sum(p.numel() for p in backbone.parameters()) == params_with_fc - fc_params
+    keys = set(backbone.state_dict())
+    assert {"conv1.weight", "bn1.running_mean", "layer1.0.conv1.weight"} <= keys
+    assert "layer2.0.downsample.0.weight" in keys and "layer2.0.downsample.1.running_var" in keys
+    if name == "resnet50":
+        assert "layer4.2.bn3.weight" in keys and "layer3.5.conv3.weight" in keys
+    out = backbone.eval()(torch.zeros(2, 3, 64, 64))
+    assert out.shape == (2, backbone.feature_dim)
+
+
+def test_load_pretrained_accepts_a_classifier_checkpoint_and_rejects_others(tmp_path):
+    source = build_backbone("resnet18")
+    state = {
+        f"module.{k}": torch.randn_like(v.float()).to(v.dtype)
+        for k, v in source.state_dict().items()
+    }
+    state["module.fc.weight"] = torch.zeros(1000, 512)
+    state["module.fc.bias"] = torch.zeros(1000)
+    torch.save(state, tmp_path / "ckpt.pt")
+    target = build_backbone("resnet18")
+    load_pretrained(target, tmp_path / "ckpt.pt")
+    assert torch.equal(
+        target.state_dict()["layer3.1.conv2.weight"], state["module.layer3.1.conv2.weight"]
+    )
+    with pytest.raises(ValueError, match="does not match"):
+        load_pretrained(build_backbone("resnet50"), tmp_path / "ckpt.pt")
+
+
+# -- uncertainty and distance -----------------------------------------------------------------
+
+
+def test_uncertainty_is_equation_4():
+    mean, std, k, eps = 1.0, 0.5, 2.0, 1.0
+    loss = np.array([0.2, 1.0, 3.0, 100.0])
+    expected = [eps, 1 - np.exp(0.0) + eps, 1 - np.exp(-4.0 / (2 * 1.0**2)) + eps, 1 + eps]
+    np.testing.assert_allclose(uncertainty(loss, mean, std, k, eps), expected, atol=1e-12)
+
+
+def test_visual_distance_is_equation_5():
+    rng = np.random.default_rng(0)
+    learner = rng.normal(size=(2, 4, 55))
+    demo = rng.normal(size=(3, 55))
+    learner[..., 54] = rng.uniform(1, 2, (2, 4))
+    demo[:, 54] = rng.uniform(1, 2, 3)
+    joints_l = learner[..., :54].reshape(2, 4, 18, 3)
+    joints_d = demo[:, :54].reshape(3, 18, 3)
+    plain = visual_distance(learner, demo, scale=False)
+    np.testing.assert_allclose(plain, pose_distance(joints_l, joints_d))
+    scaled = visual_distance(learner, demo)
+    b, t, m = 1, 2, 0
+    hand = learner[b, t, 54] * demo[m, 54] * np.linalg.norm(joints_l[b, t, 12:] - joints_d[m, 12:])
+    assert scaled[b, t, m] == pytest.approx(hand)
+    np.testing.assert_allclose(encoding_confidence(learner), 2.0 - learner[..., 54])
+    with pytest.raises(ValueError, match="55"):
+        visual_distance(learner[..., :54], demo)
+
+
+def test_auroc_matches_pair_counting():
+    rng = np.random.default_rng(1)
+    neg = rng.integers(0, 5, 40).astype(float)
+    pos = rng.integers(2, 8, 30).astype(float)
+    pairs = (pos[:, None] > neg[None]).mean() + 0.5 * (pos[:, None] == neg[None]).mean()
+    assert auroc(neg, pos) == pytest.approx(pairs)
+    assert auroc([0, 1], [2, 3]) == 1.0
+
+
+# -- dataset ----------------------------------------------------------------------------------
+
+
+def test_kept_steps_follow_the_paper_rule():
+    rng = np.random.default_rng(0)
+    assert kept_steps(rng, 120, 5, 0.0) == list(range(20, 120, 5))
+    always = kept_steps(rng, 120, 5, 1.0)
+    assert len(always) == 24 and all(5 * i <= s < 5 * i + 5 for i, s in enumerate(always[:4]))
+    kept_first = [len(kept_steps(rng, 120, 5, 0.25)) - 20 for _ in range(2000)]
+    assert np.mean(kept_first) / 4 == pytest.approx(0.25, abs=0.03)
+
+
+TINY = CollectConfig(
+    samples=90, size=48, rollouts_per_shard=1, seed=3, val_fraction=0.3, test_fraction=0.2
+)
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("poses")
+    collect(TINY, out, progress=False)
+    return out
+
+
+def test_collect_is_deterministic_and_resumes(tiny_dataset, tmp_path):
+    manifest = json.loads((tiny_dataset / "manifest.json").read_text())
+    assert manifest["complete"] and manifest["samples"] >= TINY.samples
+    again = tmp_path / "again"
+    collect(TINY, again, progress=False)
+    (again / manifest["shards"][1]["file"]).unlink()  # a crash lost one shard
+    resumed = collect(TINY, again, progress=False)
+    assert [s["sha256"] for s in resumed["shards"]] == [s["sha256"] for s in manifest["shards"]]
+    with pytest.raises(ValueError, match="different config"):
+        collect(dataclasses.replace(TINY, seed=5), again)
+
+
+def test_dataset_labels_are_the_rendered_pose(tiny_dataset):
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    data = load_dataset(tiny_dataset)
+    assert data["images"].shape[1:] == (48, 48, 3) and data["geom_xpos"].shape[1:] == (18, 3)
+    fallen = data["split"] == SPLITS.index("fallen")
+    np.testing.assert_array_equal(fallen, data["torso_height"] < FALLEN_HEIGHT)
+    env = HumanoidSequenceEnv(render_mode="rgb_array", width=48, height=48)
+    env.reset(seed=0)
+    for i in [0, len(data["qpos"]) // 2, len(data["qpos"]) - 1]:
+        env.set_pose(data["qpos"][i].astype(np.float64))
+        np.testing.assert_allclose(env.geom_positions(), data["geom_xpos"][i], atol=1e-4)
+    env.close()
+    test_rollouts = set(data["rollout"][data["split"] == SPLITS.index("test")])
+    train_rollouts = set(data["rollout"][data["split"] == SPLITS.index("train")])
+    assert not test_rollouts & train_rollouts  # held out by rollout, not by frame
+
+
+def test_load_dataset_checks_hashes(tiny_dataset, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(tiny_dataset, copy)
+    shard = sorted(copy.glob("shard-*.npz"))[0]
+    shard.write_bytes(shard.read_bytes()[:-10] + b"0123456789")
+    with pytest.raises(ValueError, match="hash"):
+        load_dataset(copy)
+    with pytest.raises(ValueError, match="collect"):
+        load_dataset(tmp_path / "missing")
+
+
+# -- training ---------------------------------------------------------------------------------
+
+
+def test_train_save_load_and_statistics(tiny_dataset, tmp_path):
+    config = EncoderTrainConfig(
+        data=str(tiny_dataset), input_size=32, epochs=2, ae_epochs=2, batch_size=8, threads=1
+    )
+    summary = train_encoder(config, tmp_path / "enc", progress=False)
+    assert summary["best_epoch"] in (1, 2)
+    encoder = VisualEncoder.load(tmp_path / "enc", bf16=False)
+    train = load_dataset(tiny_dataset, ("train",))
+    losses = encoder.reconstruction_loss(train["images"])
+    assert encoder.spec.recon_mean == pytest.approx(losses.mean(), rel=1e-4)
+    assert encoder.spec.recon_std == pytest.approx(losses.std(), rel=1e-3)
+    batch = train["images"][:6].reshape(2, 3, 48, 48, 3)
+    encoded = encoder.encode(batch)
+    assert encoded.shape == (2, 3, 55)
+    u = uncertainty(losses[:6], encoder.spec.recon_mean, encoder.spec.recon_std)
+    np.testing.assert_allclose(encoded.reshape(6, 55)[:, 54], u, rtol=1e-5)
+    rows = (tmp_path / "enc" / "metrics.csv").read_text().splitlines()
+    assert len(rows) == 1 + 4
+    # rerunning the same command resumes from the finished checkpoint: nothing is retrained
+    again = train_encoder(config, tmp_path / "enc", progress=False)
+    assert again["val_error_cm"] == summary["val_error_cm"]
+    assert len((tmp_path / "enc" / "metrics.csv").read_text().splitlines()) == 5
+    with pytest.raises(ValueError, match="uint8"):
+        encoder.encode(batch.astype(np.float32))
+
+
+def test_geom_error_is_mean_euclidean_in_cm():
+    true = np.zeros((2, 18, 3))
+    pred = np.zeros((2, 18, 3))
+    pred[0, :, 0] = 0.03  # 3 cm off on every geom of the first frame
+    assert geom_error_cm(pred, true) == pytest.approx(1.5)
+
+
+# -- rewards from encodings -------------------------------------------------------------------
+
+
+def test_sequence_reward_featurize_and_step_weight():
+    from seqreward import sequence_reward
+    from seqreward.integration import SequenceReward
+
+    rng = np.random.default_rng(2)
+    demo = rng.normal(size=(4, 2))
+    frames = rng.normal(size=(3, 6, 2))
+
+    def distance(a, b):
+        return np.linalg.norm(a[..., :, None, :] - b[None], axis=-1)
+
+    weight = rng.uniform(0.2, 1.0, (3, 6))
+    reward = SequenceReward(
+        demo, distance, "sdtw+", featurize=lambda x: 2 * x, step_weight=lambda x: weight
+    )
+    expected = sequence_reward(distance(2 * frames, demo), "sdtw+") * weight
+    np.testing.assert_allclose(reward(frames), expected)
+
+
+def test_video_similarity_reward_is_a_final_cosine():
+    from seqreward.rewards.video import VideoSimilarityReward
+
+    def embed(videos):  # mean pixel colour per video: (B, T, H, W, 3) -> (B, 3)
+        return videos.reshape(len(videos), -1, 3).mean(axis=1)
+
+    demo = np.zeros((5, 2, 2, 3), np.uint8)
+    demo[..., 0] = 200  # red demo
+    learner = np.zeros((2, 7, 2, 2, 3), np.uint8)
+    learner[0, ..., 0] = 50  # red, darker: same direction
+    learner[1, ..., 0] = 100
+    learner[1, ..., 1] = 100  # yellow: 45 degrees away
+    rewards = VideoSimilarityReward(demo, embed, scale=2.0)(learner)
+    assert rewards.shape == (2, 7) and not rewards[:, :-1].any()
+    np.testing.assert_allclose(rewards[:, -1], [2.0, 2.0 / np.sqrt(2)])
+
+
+def test_env_frame_in_info_is_the_render():
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    env = HumanoidSequenceEnv(render_mode="rgb_array", width=40, height=40, frame_in_info=True)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert info["frame"].shape == (40, 40, 3)
+    np.testing.assert_array_equal(info["frame"], env.render())
+    env.close()
+    with pytest.raises(ValueError, match="rgb_array"):
+        HumanoidSequenceEnv(frame_in_info=True)
