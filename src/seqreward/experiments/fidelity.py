@@ -19,8 +19,6 @@ import numpy as np
 
 from seqreward.io import save_figure, write_csv, write_json
 
-VARIANTS = ("distance", "reward", "none")
-
 
 def heldout_rollouts(n_rollouts: int, size: int, seed: int = 10_000) -> dict[str, np.ndarray]:
     """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered.
@@ -55,7 +53,7 @@ def reward_fidelity(
     out: str | Path,
     tasks: list[str] | None = None,
     n_rollouts: int = 24,
-    method: str = "sdtw+",
+    methods: tuple[str, ...] = ("sdtw+", "sdtw"),
     seed: int = 10_000,
 ) -> dict[str, Any]:
     """Spearman correlations between visual and state rewards; writes the CSV, JSON and figure."""
@@ -71,33 +69,18 @@ def reward_fidelity(
     tasks = tasks or list(load_tasks())
     data = heldout_rollouts(n_rollouts, encoder.spec.frame_size, seed)
     learner = encoder.encode(data["images"])
-    options = {"transform": "exp", "bonus_normalize": True}
     rows, curves = [], {}
+    arm_error = 100 * np.linalg.norm(
+        learner[..., :54].reshape(*learner.shape[:2], 18, 3)[:, :, ARM_GEOMS]
+        - data["geom_xpos"][:, :, ARM_GEOMS],
+        axis=-1,
+    ).mean(axis=(1, 2))
+    unscaled = partial(visual_distance, scale=False)
     for task in tasks:
         demo_enc = encoder.encode(demo_video(task, encoder.spec.frame_size))
-        truth = SequenceReward(load_demo_geoms(task), pose_distance, method, **options)
-        state = truth(data["geom_xpos"])
-        visual = {
-            "distance": SequenceReward(demo_enc, visual_distance, method, **options)(learner),
-            "reward": SequenceReward(
-                demo_enc,
-                partial(visual_distance, scale=False),
-                method,
-                step_weight=encoding_confidence,
-                **options,
-            )(learner),
-            "none": SequenceReward(
-                demo_enc, partial(visual_distance, scale=False), method, **options
-            )(learner),
-        }
-        curves[task] = (state, visual)
-        arm_error = 100 * np.linalg.norm(
-            learner[..., :54].reshape(*learner.shape[:2], 18, 3)[:, :, ARM_GEOMS]
-            - data["geom_xpos"][:, :, ARM_GEOMS],
-            axis=-1,
-        ).mean(axis=(1, 2))
-        for r in range(n_rollouts):
-            row = {
+        demo_geoms = load_demo_geoms(task)
+        task_rows = [
+            {
                 "task": task,
                 "rollout": r,
                 "kind": KINDS[int(data["kind"][r])],
@@ -105,27 +88,55 @@ def reward_fidelity(
                 "arm_error_cm": round(float(arm_error[r]), 2),
                 "mean_uncertainty": round(float(learner[r, :, 54].mean()), 4),
             }
-            for name, rewards in visual.items():
-                rho = spearmanr(state[r], rewards[r]).statistic
-                row[f"spearman_{name}"] = round(float(rho), 4) if np.isfinite(rho) else ""
-            rows.append(row)
+            for r in range(n_rollouts)
+        ]
+        for method in methods:
+            state = SequenceReward(demo_geoms, pose_distance, method, **_options(method))
+            truth = state(data["geom_xpos"])
+            visual = {
+                "distance": SequenceReward(demo_enc, visual_distance, method, **_options(method)),
+                "reward": SequenceReward(
+                    demo_enc,
+                    unscaled,
+                    method,
+                    step_weight=encoding_confidence,
+                    **_options(method),
+                ),
+                "none": SequenceReward(demo_enc, unscaled, method, **_options(method)),
+            }
+            visual = {name: reward(learner) for name, reward in visual.items()}
+            if method == methods[0]:
+                curves[task] = (truth, visual)
+            for r, row in enumerate(task_rows):
+                for name, rewards in visual.items():
+                    rho = spearmanr(truth[r], rewards[r]).statistic
+                    row[f"spearman_{method}_{name}"] = (
+                        round(float(rho), 4) if np.isfinite(rho) else ""
+                    )
+        rows += task_rows
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "fidelity.csv", rows, list(rows[0]))
-    summary: dict[str, Any] = {"method": method, "rollouts": n_rollouts, "tasks": tasks}
-    for name in VARIANTS:
+    summary: dict[str, Any] = {"methods": list(methods), "rollouts": n_rollouts, "tasks": tasks}
+    for key in [k for k in rows[0] if k.startswith("spearman_")]:
         for subset, keep in (("all", None), ("standing", False), ("fell", True)):
-            values = [
-                r[f"spearman_{name}"]
-                for r in rows
-                if r[f"spearman_{name}"] != "" and (keep is None or r["fell"] == keep)
-            ]
+            values = [r[key] for r in rows if r[key] != "" and (keep is None or r["fell"] == keep)]
             if values:
-                summary[f"spearman_{name}_{subset}_median"] = round(float(np.median(values)), 4)
-                summary[f"spearman_{name}_{subset}_mean"] = round(float(np.mean(values)), 4)
+                summary[f"{key}_{subset}_median"] = round(float(np.median(values)), 4)
+                summary[f"{key}_{subset}_mean"] = round(float(np.mean(values)), 4)
     write_json(out / "fidelity.json", summary)
     _plot(out / "fidelity.png", data, learner, curves, tasks[0])
     return summary
+
+
+def _options(method: str) -> dict[str, Any]:
+    """The humanoid runs' reward options (exp transform; "+" bonus divided by M)."""
+    from seqreward.rewards import METHODS
+
+    options: dict[str, Any] = {"transform": "exp"}
+    if METHODS[method].progress_bonus:
+        options["bonus_normalize"] = True
+    return options
 
 
 def _plot(path: Path, data, learner, curves, task: str) -> None:
