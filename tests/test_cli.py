@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 
 def run_cli(*args, check=True):
@@ -117,4 +118,24 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path):
     assert lines[0] == "step,ot,dtw,sdtw,dtw+,sdtw+,temporal-ot,orca" and len(lines) == 13
     assert (out / "inspect.png").stat().st_size > 10_000
     bad = run_cli("inspect", "--demo", "demo.gif", "--rollout", "x.npy", check=False)
-    assert bad.returncode == 2 and "is a video" in bad.stderr
+    assert bad.returncode == 2 and "does not exist" in bad.stderr
+
+
+def test_inspect_videos_with_the_visual_distance(tmp_path):
+    from importlib import resources
+
+    import numpy as np
+
+    from seqreward.experiments.inspect import load_sequence, visual_cost
+
+    gif = resources.files("seqreward.envs").joinpath("data/demos/left-arm-up/demo.gif")
+    frames = load_sequence(Path(str(gif)))
+    assert frames.dtype == np.uint8 and frames.shape == (10, 128, 128, 3)
+    cost = visual_cost(frames, frames)
+    # each frame is nearest to itself or a neighbour (consecutive demo frames are 1/10 apart)
+    assert (np.abs(cost.argmin(axis=1) - np.arange(10)) <= 1).all()
+    out = tmp_path / "inspect"
+    result = run_cli("inspect", "--demo", "left-arm-out", "--rollout", str(gif), "--out", str(out))
+    assert "visual distance" in result.stdout
+    assert len((out / "rewards.csv").read_text().splitlines()) == 11
+    assert (out / "inspect.png").stat().st_size > 10_000

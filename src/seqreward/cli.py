@@ -181,17 +181,25 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
-    from seqreward.experiments.inspect import inspect_rewards, load_states
+    from seqreward.experiments.inspect import inspect_rewards, is_video, load_demo, load_sequence
 
-    if args.distance != "state":
-        raise ValueError("--distance visual needs the visual encoder, which is not available yet.")
+    rollout = load_sequence(args.rollout)
+    distance = args.distance or ("visual" if is_video(rollout) else "state")
+    demo = load_demo(args.demo, video=distance == "visual")
+    cost = None
+    if distance == "visual":
+        from seqreward.experiments.inspect import visual_cost
+        from seqreward.visual.encoder import VisualEncoder
+
+        encoder = VisualEncoder.load(args.encoder)
+        cost = visual_cost(rollout, demo, encoder, uncertainty=not args.no_uncertainty)
+    elif is_video(rollout) or is_video(demo):
+        raise ValueError("videos are compared with --distance visual (state needs .npy states).")
     options = _reward_options(args.reward_option)
-    rewards = inspect_rewards(
-        load_states(args.demo), load_states(args.rollout), args.out, args.methods, **options
-    )
+    rewards = inspect_rewards(demo, rollout, args.out, args.methods, cost=cost, **options)
     for method, r in rewards.items():
         print(f"{method:<13} return {r.sum():9.3f}   min {r.min():7.3f}   max {r.max():7.3f}")
-    print(f"wrote {args.out}/inspect.png and rewards.csv")
+    print(f"wrote {args.out}/inspect.png and rewards.csv ({distance} distance)")
     return 0
 
 
@@ -451,9 +459,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_audit_nav)
 
     p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")
-    p.add_argument("--demo", required=True, help="demonstration states (.npy, frames on axis 0)")
-    p.add_argument("--rollout", required=True, help="rollout states (.npy)")
-    p.add_argument("--distance", default="state", choices=["state", "visual"])
+    p.add_argument(
+        "--demo", required=True, help="demo: .npy states, a video (MP4/GIF/.npz), or a task id"
+    )
+    p.add_argument("--rollout", required=True, help="rollout: .npy states or a video")
+    p.add_argument(
+        "--distance",
+        default=None,
+        choices=["state", "visual"],
+        help="default: visual for videos, state for .npy states",
+    )
+    p.add_argument("--encoder", default=None, help="visual encoder directory (default: shipped)")
+    p.add_argument(
+        "--no-uncertainty", action="store_true", help="visual: plain joint distance (no eq. 5)"
+    )
     p.add_argument("--methods", nargs="+", default=None, help="methods (default: all)")
     p.add_argument(
         "--reward-option",

@@ -1,8 +1,10 @@
 """Look at a reward before training on it: ``seqreward inspect --demo D --rollout R``.
 
-Given a demonstration and one rollout as state sequences (``.npy``, frames along the first axis),
-writes one figure with the cost matrix, every method's row-normalised coupling and every method's
-per-step rewards (the paper's Figs. 1, 13, 14), and a CSV of the rewards.
+Given a demonstration and one rollout, as state sequences (``.npy``, frames along the first
+axis) or videos (MP4/GIF, a ``.npz`` with ``frames``, or a uint8 ``.npy`` of (T, H, W, 3)
+images), writes one figure with the frame strips (videos), the cost matrix, every method's
+row-normalised coupling and every method's per-step rewards (the paper's Figs. 1, 13, 14), and a
+CSV of the rewards. Videos are compared with the visual distance (the visual encoder).
 """
 
 from __future__ import annotations
@@ -19,20 +21,70 @@ from seqreward.rewards import METHODS, coupling, sequence_reward
 VIDEO_SUFFIXES = (".gif", ".mp4", ".webm", ".avi")
 
 
-def load_states(path: str | Path) -> np.ndarray:
-    """(T, ...) float64 states from a ``.npy`` file (humanoid ``(T, 18, 3)`` geoms included)."""
+def load_sequence(path: str | Path) -> np.ndarray:
+    """A demonstration or rollout from disk, frames on axis 0.
+
+    Returns uint8 (T, H, W, 3) images for videos (``.gif``, ``.mp4``, ...; ``.npz`` with a
+    ``frames`` array; a uint8 ``.npy`` of that shape), else (T, ...) float64 states (``.npy``).
+    """
     path = Path(path)
-    if path.suffix.lower() in VIDEO_SUFFIXES:
+    if not path.is_file():
+        raise ValueError(f"{path} does not exist; give a .npy state sequence or a video.")
+    suffix = path.suffix.lower()
+    if suffix in VIDEO_SUFFIXES:
+        import imageio.v3 as iio
+
+        frames = np.asarray(iio.imread(path, index=None))
+        if frames.ndim == 3:  # a single-frame GIF
+            frames = frames[None]
+        return np.ascontiguousarray(frames[..., :3]).astype(np.uint8)
+    if suffix == ".npz":
+        with np.load(path) as data:
+            if "frames" not in data.files:
+                raise ValueError(f"{path} has no 'frames' array (found {data.files}).")
+            return data["frames"]
+    if suffix != ".npy":
         raise ValueError(
-            f"{path} is a video; videos need --distance visual, which needs the visual encoder "
-            "(not available yet). Pass a .npy state sequence instead."
+            f"{path}: unsupported file type {suffix!r}; use .npy states or a video "
+            f"({', '.join(VIDEO_SUFFIXES)}, .npz with frames)."
         )
-    if path.suffix.lower() != ".npy" or not path.is_file():
-        raise ValueError(f"{path} is not an existing .npy file of states (frames on axis 0).")
     states = np.load(path)
+    if is_video(states):
+        return states
     if states.ndim < 2 or len(states) == 0:
         raise ValueError(f"{path}: expected (T, d) or (T, ...) states, got shape {states.shape}.")
     return states.astype(np.float64)
+
+
+def is_video(sequence: np.ndarray) -> bool:
+    """True for uint8 (T, H, W, 3) images."""
+    return sequence.dtype == np.uint8 and sequence.ndim == 4 and sequence.shape[-1] == 3
+
+
+def load_states(path: str | Path) -> np.ndarray:
+    """(T, ...) float64 states from a ``.npy`` file; a video is an error naming the fix."""
+    sequence = load_sequence(path)
+    if is_video(sequence):
+        raise ValueError(f"{path} is a video; use --distance visual to compare videos.")
+    return sequence
+
+
+def load_demo(demo: str | Path, video: bool) -> np.ndarray:
+    """A demonstration from a path (:func:`load_sequence`) or a shipped humanoid task id:
+    its frames (``video``) or its (10, 18, 3) geom positions."""
+    if Path(demo).is_file():
+        return load_sequence(demo)
+    from seqreward.envs.demos import load_demo_geoms
+
+    try:
+        geoms = load_demo_geoms(demo)
+    except ValueError as error:
+        raise ValueError(f"--demo {demo}: not a file, and {error}") from error
+    if not video:
+        return geoms.astype(np.float64)
+    from seqreward.training.humanoid import demo_video
+
+    return demo_video(str(demo), 128)
 
 
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
@@ -48,16 +100,39 @@ def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
     return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1)
 
 
+def visual_cost(
+    rollout: np.ndarray, demo: np.ndarray, encoder=None, uncertainty: bool = True
+) -> np.ndarray:
+    """(T, M) visual distance (eq. 5) between two videos (uint8 (T, H, W, 3), (M, H, W, 3))."""
+    from seqreward.distance import visual_distance
+    from seqreward.visual.encoder import VisualEncoder
+
+    for name, video in (("rollout", rollout), ("demo", demo)):
+        if not is_video(video):
+            raise ValueError(
+                f"--distance visual needs videos; the {name} is {video.dtype} "
+                f"{video.shape}, not uint8 (T, H, W, 3) frames."
+            )
+    encoder = encoder or VisualEncoder.load()
+    return visual_distance(encoder.encode(rollout), encoder.encode(demo), scale=uncertainty)
+
+
 def inspect_rewards(
     demo: np.ndarray,
     rollout: np.ndarray,
     out: str | Path,
     methods: list[str] | None = None,
+    cost: np.ndarray | None = None,
     **options: Any,
 ) -> dict[str, np.ndarray]:
     """Write ``inspect.png`` and ``rewards.csv`` into ``out``; returns ``{method: (T,) rewards}``.
 
-    ``options`` (e.g. ``transform="linear", max_cost=6``) go to every method.
+    Args:
+        demo, rollout: (M, ...) and (T, ...) states, or uint8 videos (shown as frame strips).
+        methods: reward methods (default: all).
+        cost: (T, M) cost matrix; default :func:`state_cost` (needed for videos: see
+            :func:`visual_cost`).
+        **options: go to every method (e.g. ``transform="linear", max_cost=6``).
     """
     import matplotlib
 
@@ -65,16 +140,25 @@ def inspect_rewards(
     import matplotlib.pyplot as plt
 
     methods = methods or list(METHODS)
-    cost = state_cost(rollout, demo)
+    if cost is None:
+        cost = state_cost(rollout, demo)
     rewards = {m: sequence_reward(cost, m, **options) for m in methods}
     out = Path(out)
     rows = [{"step": t, **{m: float(rewards[m][t]) for m in methods}} for t in range(len(cost))]
     write_csv(out / "rewards.csv", rows, ["step", *methods])
 
     n = len(methods) + 1
-    fig = plt.figure(figsize=(2.4 * n, 6.5))
-    grid = fig.add_gridspec(2, n, height_ratios=[1.3, 1])
-    ax = fig.add_subplot(grid[0, 0])
+    strips = [(name, x) for name, x in (("demo", demo), ("rollout", rollout)) if is_video(x)]
+    fig = plt.figure(figsize=(2.4 * n, 6.5 + 1.2 * len(strips)))
+    grid = fig.add_gridspec(2 + len(strips), n, height_ratios=[0.6] * len(strips) + [1.3, 1])
+    for row, (name, video) in enumerate(strips):
+        shown = video[np.linspace(0, len(video) - 1, min(len(video), 12)).astype(int)]
+        ax = fig.add_subplot(grid[row, :])
+        ax.imshow(np.concatenate(list(shown), axis=1))
+        ax.set_axis_off()
+        ax.set_title(f"{name} ({len(video)} frames, {len(shown)} shown)", fontsize=9)
+    top = len(strips)
+    ax = fig.add_subplot(grid[top, 0])
     image = ax.imshow(cost, aspect="auto", cmap="magma")
     fig.colorbar(image, ax=ax, fraction=0.05)
     ax.set_title("cost", fontsize=9)
@@ -82,12 +166,12 @@ def inspect_rewards(
     ax.set_ylabel("learner step")
     for k, m in enumerate(methods, start=1):
         plan = coupling(cost, m, **options)
-        ax = fig.add_subplot(grid[0, k])
+        ax = fig.add_subplot(grid[top, k])
         ax.imshow(plan / plan.sum(axis=1, keepdims=True), aspect="auto", cmap="viridis")
         ax.set_title(m, fontsize=9)
         ax.set_xlabel("demo frame")
         ax.set_yticks([])
-    ax = fig.add_subplot(grid[1, :])
+    ax = fig.add_subplot(grid[top + 1, :])
     for k, m in enumerate(methods):
         ax.plot(rewards[m], label=f"{m} (return {rewards[m].sum():.2f})", color=f"C{k}")
     ax.set_xlabel("learner step")
