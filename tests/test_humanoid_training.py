@@ -83,3 +83,41 @@ def test_crossq_trains_with_episode_end_rewards(tmp_path):
     assert process.returncode == 0, err.decode()[-2000:]
     summary = json.loads((run / "summary.json").read_text())
     assert summary["algo"] == "crossq" and summary["steps"] == 1920
+
+
+@pytest.mark.parametrize(("reward", "uncertainty"), [("sdtw+", "distance"), ("roboclip", "none")])
+def test_training_from_pixels(tmp_path, reward, uncertainty):
+    import math
+
+    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+
+    config = HumanoidConfig(
+        reward=reward,
+        distance="visual",
+        uncertainty=uncertainty,
+        steps=80,
+        n_envs=2,
+        episode_length=20,
+        learning_starts=40,
+        gradient_steps=2,
+        eval_every=80,
+        eval_episodes=2,
+        checkpoint_every=80,
+    )
+    summary = train_humanoid(config, tmp_path / reward, progress=False)
+    assert summary["steps"] == 80 and summary["reward_seconds"] > 0
+    rows = list(csv.DictReader((tmp_path / reward / "metrics.csv").open()))
+    assert math.isfinite(float(rows[-1]["sequence_return"]))
+    assert (
+        json.loads((tmp_path / reward / "config.json").read_text())["config"]["distance"]
+        == "visual"
+    )
+
+
+def test_video_rewards_need_the_visual_distance():
+    from seqreward.training.humanoid import HumanoidConfig
+
+    with pytest.raises(ValueError, match="--distance visual"):
+        HumanoidConfig(reward="roboclip")
+    with pytest.raises(ValueError, match="uncertainty"):
+        HumanoidConfig(distance="visual", uncertainty="both")
