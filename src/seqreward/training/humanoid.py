@@ -216,7 +216,8 @@ def demo_video(task: str, size: int) -> np.ndarray:
     return make_demo(get_task(task), size=size)[1]
 
 
-def _make_env(config: HumanoidConfig, render: bool = False, size: int = 128):
+def _make_env(config: HumanoidConfig, size: int = 128):
+    """An env factory; with the visual distance each step's frame is rendered into the info."""
     from seqreward.envs.humanoid import HumanoidSequenceEnv
 
     frames = config.distance == "visual"
@@ -224,7 +225,7 @@ def _make_env(config: HumanoidConfig, render: bool = False, size: int = 128):
     def make():
         return HumanoidSequenceEnv(
             config.episode_length,
-            render_mode="rgb_array" if render or frames else None,
+            render_mode="rgb_array" if frames else None,
             width=size,
             height=size,
             frame_in_info=frames,
@@ -480,33 +481,38 @@ class HumanoidRun:
         return summary
 
     def write_video(self, model, size: int = 128) -> None:
-        """``policy.gif``: one deterministic episode, the demonstration frame beside it."""
+        """One deterministic episode: ``policy.gif`` (every other step, the demonstration frame
+        beside it), ``rollout.gif`` (every step, learner only) and ``rollout_geom_xpos.npy``
+        (T, 18, 3): what ``seqreward inspect --rollout`` reads."""
         import imageio.v3 as iio
 
-        from seqreward.envs.humanoid import make_demo
+        from seqreward.envs.humanoid import HumanoidSequenceEnv
 
         c = self.config
-        if (Path(c.task) / "frames.npz").is_file():
-            demo_frames = np.load(Path(c.task) / "frames.npz")["frames"]
-        else:
-            from seqreward.envs.humanoid import get_task
-
-            _, demo_frames = make_demo(get_task(c.task), size=size)
-        env = _make_env(c, render=True)()
-        obs, _ = env.reset(seed=10_000)
-        frames = []
-        for t in range(c.episode_length):
-            action, _ = model.predict(obs, deterministic=True)
-            obs, *_ = env.step(action)
-            if t % 2 == 1:
-                shown = demo_frames[
-                    min(t * len(demo_frames) // c.episode_length, len(demo_frames) - 1)
-                ]
-                frames.append(np.concatenate([env.render(), shown], axis=1))
-        env.close()
-        atomic_write(
-            self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, frames, duration=80, loop=0)
+        demo_frames = demo_video(c.task, size)
+        env = HumanoidSequenceEnv(
+            c.episode_length, render_mode="rgb_array", width=size, height=size
         )
+        obs, _ = env.reset(seed=10_000)
+        frames, geoms = [], []
+        for _ in range(c.episode_length):
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, _, _, info = env.step(action)
+            frames.append(env.render())
+            geoms.append(info["geom_xpos"])
+        env.close()
+        side_by_side = [
+            np.concatenate([frames[t], demo_frames[t * len(demo_frames) // len(frames)]], axis=1)
+            for t in range(1, len(frames), 2)
+        ]
+        atomic_write(
+            self.out / "policy.gif",
+            lambda tmp: iio.imwrite(tmp, side_by_side, duration=80, loop=0),
+        )
+        atomic_write(
+            self.out / "rollout.gif", lambda tmp: iio.imwrite(tmp, frames, duration=40, loop=0)
+        )
+        atomic_write(self.out / "rollout_geom_xpos.npy", lambda tmp: np.save(tmp, np.stack(geoms)))
 
 
 def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
