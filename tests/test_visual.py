@@ -256,3 +256,21 @@ def test_env_frame_in_info_is_the_render():
     env.close()
     with pytest.raises(ValueError, match="rgb_array"):
         HumanoidSequenceEnv(frame_in_info=True)
+
+
+def test_shipped_encoder_reads_the_shipped_demonstrations():
+    from seqreward.envs.demos import load_demo_geoms
+    from seqreward.training.humanoid import demo_video
+
+    fp32 = VisualEncoder.load(bf16=False)
+    bf16 = VisualEncoder.load(bf16=True)
+    for task in ("left-arm-up", "both-arms-down"):
+        frames = demo_video(task, fp32.spec.frame_size)
+        encoded = fp32.encode(frames)
+        joints = encoded[:, :54].reshape(-1, 18, 3)
+        # the demo's true geom positions are the independent truth; 2.5-3.4 cm when shipped
+        assert geom_error_cm(joints, load_demo_geoms(task), slice(12, 18)) < 6.0
+        assert (encoded[:, 54] < 1.05).all()  # in distribution: u close to epsilon
+        fast = bf16.encode(frames)
+        assert np.abs(fast[:, :54] - encoded[:, :54]).max() < 0.01  # bf16 within 1 cm
+        assert np.abs(fast[:, 54] - encoded[:, 54]).max() < 0.02

@@ -108,8 +108,13 @@ class JointPredictor(nn.Module):
         return self.backbone(self.preprocess(frames))
 
     def reconstruction_loss(self, z: torch.Tensor) -> torch.Tensor:
-        """(N, d) -> (N,): ||g(z) - z||^2 / d (the release's per-feature normalisation)."""
-        return (self.autoencoder(z) - z).square().mean(dim=1)
+        """(N, d) -> (N,): ||g(z) - z||^2 / d (the release's per-feature normalisation).
+
+        Always float32, also under bf16 autocast: the loss is a small difference of large
+        numbers, and its offline statistics were computed in float32."""
+        with torch.autocast("cpu", enabled=False):
+            z = z.float()
+            return (self.autoencoder(z) - z).square().mean(dim=1)
 
     def forward(self, frames: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """uint8 (N, H, W, 3) -> (joints (N, 18, 3), reconstruction loss (N,))."""
