@@ -149,8 +149,8 @@ def inspect_rewards(
 
     n = len(methods) + 1
     strips = [(name, x) for name, x in (("demo", demo), ("rollout", rollout)) if is_video(x)]
-    fig = plt.figure(figsize=(2.4 * n, 6.5 + 1.2 * len(strips)))
-    grid = fig.add_gridspec(2 + len(strips), n, height_ratios=[0.6] * len(strips) + [1.3, 1])
+    fig = plt.figure(figsize=(max(2.4 * n, 8.0), 6.5 + 1.0 * len(strips)))
+    grid = fig.add_gridspec(2 + len(strips), n, height_ratios=[0.45] * len(strips) + [1.3, 1])
     for row, (name, video) in enumerate(strips):
         shown = video[np.linspace(0, len(video) - 1, min(len(video), 12)).astype(int)]
         ax = fig.add_subplot(grid[row, :])
