@@ -12,6 +12,6 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[seqreward] installing seqreward and its dependencies into $venv (first run: ~2 minutes)" >&2
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -e "$repo[rl,crossq,dev]"
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -e "$repo[rl,crossq,cluster,dev]"
   echo "$want" > "$stamp"
 fi

@@ -298,6 +298,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     except SweepFailed as error:
         print(f"seqreward: error: {error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(
+            f"interrupted; `seqreward sweep {args.file} --out {args.out}` continues",
+            file=sys.stderr,
+        )
+        return 130
     counts = {s: sum(r.status == s for r in results) for s in ("skipped", "trained", "resumed")}
     print(", ".join(f"{n} {s}" for s, n in counts.items()))
     print(f"wrote {args.out}/runs/; next: seqreward report {args.out}")

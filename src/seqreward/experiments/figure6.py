@@ -35,13 +35,22 @@ def run_figure6(
     seeds: list[int] | None = None,
     steps: int = 100_000,
     workers: int = 2,
+    options: dict[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Train what is missing (a nav :class:`~seqreward.experiments.sweep.Sweep`), then write
-    the figures and tables. Returns one summary per run."""
+    the figures and tables. ``options``: further NavConfig fields. Returns one summary per run.
+    """
     out = Path(out)
     demos = demos or list(DEMOS)
     methods = methods or list(METHODS)
-    sweep = Sweep(env="nav", tasks=demos, rewards=methods, seeds=seeds or [9], steps=steps)
+    sweep = Sweep(
+        env="nav",
+        tasks=demos,
+        rewards=methods,
+        seeds=seeds or [9],
+        steps=steps,
+        options=options or {},
+    )
     results = run_sweep(sweep, out, workers=workers)
     summaries = [r.summary for r in results]
     write_reports(out, demos, methods, list(sweep.seeds), summaries)

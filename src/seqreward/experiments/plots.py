@@ -116,6 +116,13 @@ def plot_nav_trajectories(
     return path
 
 
+def _steps_label(x: float) -> str:
+    """Tick label for an environment-step count: 500, 20k, 1.5M."""
+    if abs(x) >= 1e6:
+        return f"{x / 1e6:g}M"
+    return f"{x / 1e3:g}k" if abs(x) >= 1e3 else f"{x:g}"
+
+
 def plot_success_bands(
     panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]],
     out: str | Path,
@@ -139,6 +146,7 @@ def plot_success_bands(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
 
     n = max(1, len(panels))
     n_cols = min(columns, n)
@@ -163,6 +171,8 @@ def plot_success_bands(
             ax.axhline(floors[task], color="grey", ls="--", lw=1)
         ax.set_title(task, fontsize=10)
         ax.set_xlabel("environment steps")
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: _steps_label(x)))
         ax.set_ylim(-0.05, 1.05)
         ax.grid(alpha=0.3)
     for ax in axes[:, 0]:
@@ -203,7 +213,7 @@ def plot_intervals(
 
     rows = max((len(v) for v in panels.values()), default=1)
     fig, axes = plt.subplots(
-        1, len(panels), figsize=(4.4 * len(panels), 0.9 + 0.42 * rows), squeeze=False
+        1, len(panels), figsize=(max(7.0, 4.4 * len(panels)), 1.1 + 0.42 * rows), squeeze=False
     )
     for ax, (name, estimates) in zip(axes[0], panels.items(), strict=True):
         labels = list(estimates)

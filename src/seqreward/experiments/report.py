@@ -404,17 +404,211 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.")
 
 
-@dataclass
-class _Section:
-    """One setting's part of the report: tables (rows of cells) and figures (paths)."""
-
-    setting: str
-    env: str
-    blocks: list[tuple[str, Any]]  # ("h3" | "p" | "table" | "figure" | "gifs", payload)
+Block = tuple[str, Any]  # ("h1".."h3" | "p" | "table" | "figure" | "gifs", payload)
 
 
-def _table(header: list[str], rows: list[list[Any]]) -> tuple[str, Any]:
+def _table(header: list[str], rows: list[list[Any]]) -> Block:
     return ("table", (header, rows))
+
+
+def _by_cell(records: Sequence[RunRecord]) -> dict[tuple[str, str], list[RunRecord]]:
+    """``{(task, method): runs sorted by seed}``."""
+    cells: dict[tuple[str, str], list[RunRecord]] = {}
+    for r in sorted(records, key=lambda r: r.seed):
+        cells.setdefault((r.task, r.reward), []).append(r)
+    return cells
+
+
+def _per_task_part(
+    setting: str, cells: Mapping[tuple[str, str], list[RunRecord]], reps: int, seed: int
+) -> tuple[list[Block], list[dict[str, Any]]]:
+    """Mean final success per (task, method) with its bootstrap CI over seeds."""
+    rows, csv_rows = [], []
+    for (task, method), group in cells.items():
+        values = [r.final_success for r in group]
+        low, high = bootstrap_mean_ci(values, reps=reps, seed=seed)
+        steps = sorted({r.steps for r in group})
+        steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
+        mean = float(np.mean(values))
+        ci = _fmt_ci(low, high)
+        rows.append([task, method, len(group), _fmt(mean), ci, _fmt(max(values)), steps_text])
+        csv_rows.append(
+            {
+                "setting": setting,
+                "task": task,
+                "method": method,
+                "n_seeds": len(group),
+                "seeds": " ".join(str(r.seed) for r in group),
+                "mean_final_success": round(mean, 4),
+                "ci_low": _csv(low),
+                "ci_high": _csv(high),
+                "steps": steps_text,
+            }
+        )
+    blocks = [
+        ("h3", "Final ordered success per task and method"),
+        (
+            "p",
+            "Mean over seeds of the last evaluation's ordered success, with a 95% percentile "
+            f"bootstrap CI over seeds ({reps} resamples).",
+        ),
+        _table(["task", "method", "seeds", "mean", "95% CI", "best seed", "steps"], rows),
+    ]
+    return blocks, csv_rows
+
+
+def _aggregate_part(
+    out: Path,
+    setting: str,
+    records: Sequence[RunRecord],
+    methods: list[str],
+    reference: str,
+    reps: int,
+    seed: int,
+) -> tuple[list[Block], list[dict[str, Any]]]:
+    """IQM per method and P(reference > method), rliable's stratified-bootstrap CIs (Fig. 7)."""
+    matrices, kept, note = score_matrices(records, methods)
+    if not matrices:
+        return [], []
+    iqm = iqm_estimates(matrices, reps=reps, seed=seed)
+    poi = improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
+    text = (
+        f"Interquartile mean of final ordered success over {len(kept)} task(s) x seeds, "
+        f"stratified-bootstrap 95% CIs (rliable, {reps} resamples)."
+    )
+    if reference not in matrices:
+        text += f" No {reference} runs on every task: no probability of improvement."
+    if note:
+        text += f" Note: {note}."
+    why = "1 seed per task"
+    rows, csv_rows = [], []
+    for m in (m for m in methods if m in iqm):
+        point, low, high = iqm[m]
+        p = poi.get(m)
+        rows.append(
+            [
+                m,
+                matrices[m].shape[0],
+                _fmt(point),
+                _fmt_ci(low, high, why),
+                _fmt(p[0]) if p else "-",
+                _fmt_ci(p[1], p[2], why) if p else "-",
+            ]
+        )
+        csv_rows.append(
+            {
+                "setting": setting,
+                "method": m,
+                "tasks": len(kept),
+                "runs_per_task": matrices[m].shape[0],
+                "iqm": round(point, 4),
+                "iqm_low": _csv(low),
+                "iqm_high": _csv(high),
+                f"p_{reference}_better": round(p[0], 4) if p else "",
+                "p_low": _csv(p[1]) if p else "",
+                "p_high": _csv(p[2]) if p else "",
+            }
+        )
+    poi_title = f"P({reference} > method)"
+    panels = {"IQM of final ordered success": {m: iqm[m] for m in methods if m in iqm}}
+    if poi:
+        panels[poi_title] = {m: poi[m] for m in methods if m in poi}
+    figure = plot_intervals(
+        panels,
+        out / FIGURES / f"fig7_{_slug(setting)}.png",
+        title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
+        reference={poi_title: 0.5},
+        colors=_method_colors(methods),
+    )
+    header = ["method", "seeds/task", "IQM", "95% CI", poi_title, "95% CI"]
+    blocks = [
+        ("h3", "Aggregate: IQM and probability of improvement (Fig. 7)"),
+        ("p", text),
+        _table(header, rows),
+        ("figure", (figure, "IQM and probability of improvement")),
+    ]
+    return blocks, csv_rows
+
+
+def _curves_part(
+    out: Path,
+    setting: str,
+    env: str,
+    cells: Mapping[tuple[str, str], list[RunRecord]],
+    methods: list[str],
+    reps: int,
+    seed: int,
+) -> list[Block]:
+    """Mean learning curve and CI band per (task, method), one panel per task (Fig. 8)."""
+    panels: dict[str, dict[str, Any]] = {}
+    floors: dict[str, float] = {}
+    for (task, method), group in cells.items():
+        series = []
+        for r in group:
+            columns = read_metrics(r.path) if (r.path / "metrics.csv").is_file() else {}
+            if columns.get("step") and columns.get("success"):
+                series.append((np.array(columns["step"]), np.array(columns["success"])))
+            if np.isfinite(r.floor):
+                floors[task] = r.floor
+        if series:
+            panels.setdefault(task, {})[method] = curve_band(series, reps=reps, seed=seed)
+    if not panels:
+        return []
+    single = all(len(group) == 1 for group in cells.values())
+    band = "1 seed: no CI band" if single else "band: 95% bootstrap CI over seeds"
+    caption = f"Mean ordered success over seeds ({band})."
+    if floors:
+        caption += " Dashed: the still-standing floor."
+    figure = plot_success_bands(
+        panels,
+        out / FIGURES / f"curves_{_slug(setting)}.png",
+        title=setting,
+        floors=floors,
+        colors=_method_colors(methods),
+    )
+    return [
+        ("h3", "Learning curves (Fig. 6)" if env == "nav" else "Learning curves (Fig. 8)"),
+        ("p", caption),
+        ("figure", (figure, "learning curves")),
+    ]
+
+
+def _trajectories_part(
+    out: Path, setting: str, records: Sequence[RunRecord], tasks: list[str], methods: list[str]
+) -> list[Block]:
+    """Nav only: the final path of every (demo, method) for one seed (Fig. 12)."""
+    seeds = sorted({r.seed for r in records})
+    shown = 9 if 9 in seeds else seeds[0]
+    summaries = {}
+    for r in (r for r in records if r.seed == shown):
+        summary = json.loads((r.path / "summary.json").read_text())
+        if "final_cells" in summary:
+            summaries[(r.task, r.reward)] = summary
+    if not summaries:
+        return []
+    figure = plot_nav_trajectories(
+        summaries, tasks, methods, out / FIGURES / f"trajectories_{_slug(setting)}.png"
+    )
+    return [
+        ("h3", f"Final trajectories, seed {shown} (Fig. 12)"),
+        ("figure", (figure, "final trajectories")),
+    ]
+
+
+def _gifs_part(cells: Mapping[tuple[str, str], list[RunRecord]], budget: list[int]) -> list[Block]:
+    """One ``policy.gif`` per (task, method), its lowest seed; embedded while ``budget[0]``
+    bytes last (the rest are linked)."""
+    gifs = []
+    for (task, method), group in cells.items():
+        run = next((r for r in group if (r.path / "policy.gif").is_file()), None)
+        if run is None:
+            continue
+        size = (run.path / "policy.gif").stat().st_size
+        embed = budget[0] >= size
+        budget[0] -= size if embed else 0
+        caption = f"{task} / {method}, seed {run.seed}: {run.final_success:.2f}"
+        gifs.append((run.path / "policy.gif", caption, embed))
+    return [("h3", "Final policy rollouts"), ("gifs", gifs)] if gifs else []
 
 
 def _analyse_setting(
@@ -425,195 +619,31 @@ def _analyse_setting(
     seed: int,
     reference: str,
     gif_budget: list[int],
-) -> tuple[_Section, list[dict[str, Any]], list[dict[str, Any]]]:
+) -> tuple[list[Block], list[dict[str, Any]], list[dict[str, Any]]]:
+    """Every part of one setting's section; returns (blocks, per-task rows, aggregate rows)."""
     env = records[0].env
     methods = _method_order([r.reward for r in records])
     tasks = sorted({r.task for r in records})
-    slug = _slug(setting)
-    figures = out / FIGURES
-    blocks: list[tuple[str, Any]] = []
-    task_rows, aggregate_rows = [], []
-
-    # per (task, method): final success over seeds
-    rows = []
-    for task in tasks:
-        for m in methods:
-            group = [r for r in records if r.task == task and r.reward == m]
-            if not group:
-                continue
-            values = [r.final_success for r in group]
-            low, high = bootstrap_mean_ci(values, reps=reps, seed=seed)
-            steps = sorted({r.steps for r in group})
-            steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
-            mean = float(np.mean(values))
-            rows.append(
-                [task, m, len(group), _fmt(mean), _fmt_ci(low, high), _fmt(max(values)), steps_text]
-            )
-            task_rows.append(
-                {
-                    "setting": setting,
-                    "task": task,
-                    "method": m,
-                    "n_seeds": len(group),
-                    "seeds": " ".join(str(r.seed) for r in group),
-                    "mean_final_success": round(mean, 4),
-                    "ci_low": round(low, 4) if np.isfinite(low) else "",
-                    "ci_high": round(high, 4) if np.isfinite(high) else "",
-                    "steps": steps_text,
-                }
-            )
-    blocks.append(("h3", "Final ordered success per task and method"))
-    blocks.append(
-        (
-            "p",
-            "Mean over seeds of the last evaluation's ordered success, with a 95% percentile "
-            f"bootstrap CI over seeds ({reps} resamples).",
-        )
+    by_cell = _by_cell(records)
+    cells = {(t, m): by_cell[(t, m)] for t in tasks for m in methods if (t, m) in by_cell}
+    blocks, task_rows = _per_task_part(setting, cells, reps, seed)
+    aggregate, aggregate_rows = _aggregate_part(
+        out, setting, records, methods, reference, reps, seed
     )
-    blocks.append(_table(["task", "method", "seeds", "mean", "95% CI", "best seed", "steps"], rows))
-
-    # IQM and probability of improvement (rliable)
-    matrices, kept, note = score_matrices(records, methods)
-    if matrices:
-        iqm = iqm_estimates(matrices, reps=reps, seed=seed)
-        poi = (
-            improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
-        )
-        runs_per = {m: x.shape[0] for m, x in matrices.items()}
-        blocks.append(("h3", "Aggregate: IQM and probability of improvement (Fig. 7)"))
-        text = (
-            f"Interquartile mean of final ordered success over {len(kept)} task(s) x seeds, "
-            f"stratified-bootstrap 95% CIs (rliable, {reps} resamples)."
-        )
-        if note:
-            text += f" Note: {note}."
-        blocks.append(("p", text))
-        rows = []
-        for m in methods:
-            if m not in iqm:
-                continue
-            point, low, high = iqm[m]
-            p = poi.get(m)
-            why = "1 seed per task"
-            rows.append(
-                [
-                    m,
-                    runs_per[m],
-                    _fmt(point),
-                    _fmt_ci(low, high, why),
-                    _fmt(p[0]) if p else "-",
-                    _fmt_ci(p[1], p[2], why) if p else "-",
-                ]
-            )
-            aggregate_rows.append(
-                {
-                    "setting": setting,
-                    "method": m,
-                    "tasks": len(kept),
-                    "runs_per_task": runs_per[m],
-                    "iqm": round(point, 4),
-                    "iqm_low": round(low, 4) if np.isfinite(low) else "",
-                    "iqm_high": round(high, 4) if np.isfinite(high) else "",
-                    f"p_{reference}_better": round(p[0], 4) if p else "",
-                    "p_low": round(p[1], 4) if p and np.isfinite(p[1]) else "",
-                    "p_high": round(p[2], 4) if p and np.isfinite(p[2]) else "",
-                }
-            )
-        header = ["method", "seeds/task", "IQM", "95% CI", f"P({reference} > method)", "95% CI"]
-        blocks.append(_table(header, rows))
-        panels = {"IQM of final ordered success": {m: iqm[m] for m in methods if m in iqm}}
-        if poi:
-            panels[f"P({reference} > method)"] = {m: poi[m] for m in methods if m in poi}
-        path = plot_intervals(
-            panels,
-            figures / f"fig7_{slug}.png",
-            title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
-            reference={f"P({reference} > method)": 0.5},
-            colors=_method_colors(methods),
-        )
-        blocks.append(("figure", (path, "IQM and probability of improvement")))
-
-    # learning curves (Fig. 8; for nav also Fig. 6's)
-    panels, floors = {}, {}
-    for task in tasks:
-        curves = {}
-        for m in methods:
-            group = [r for r in records if r.task == task and r.reward == m]
-            series = []
-            for r in group:
-                if (r.path / "metrics.csv").is_file():
-                    columns = read_metrics(r.path)
-                    if columns.get("step") and columns.get("success"):
-                        series.append((np.array(columns["step"]), np.array(columns["success"])))
-            if series:
-                curves[m] = curve_band(series, reps=reps, seed=seed)
-        if curves:
-            panels[task] = curves
-        task_floors = [r.floor for r in records if r.task == task and np.isfinite(r.floor)]
-        if task_floors:
-            floors[task] = task_floors[0]
-    if panels:
-        n_seeds = sorted(
-            {
-                len([r for r in records if r.task == t and r.reward == m])
-                for t in tasks
-                for m in methods
-            }
-            - {0}
-        )
-        seeds_text = "1 seed: no CI band" if n_seeds == [1] else "band: 95% bootstrap CI over seeds"
-        blocks.append(
-            ("h3", "Learning curves (Fig. 8)" if env != "nav" else "Learning curves (Fig. 6)")
-        )
-        caption = f"Mean ordered success over seeds ({seeds_text})."
-        if floors:
-            caption += " Dashed: the still-standing floor."
-        blocks.append(("p", caption))
-        path = plot_success_bands(
-            panels,
-            figures / f"curves_{slug}.png",
-            title=f"{setting}",
-            floors=floors,
-            colors=_method_colors(methods),
-        )
-        blocks.append(("figure", (path, "learning curves")))
-
+    blocks += aggregate
+    blocks += _curves_part(out, setting, env, cells, methods, reps, seed)
     if env == "nav":
-        seeds = sorted({r.seed for r in records})
-        shown = 9 if 9 in seeds else seeds[0]
-        summaries = {}
-        for r in records:
-            if r.seed == shown:
-                summary = json.loads((r.path / "summary.json").read_text())
-                if "final_cells" in summary:
-                    summaries[(r.task, r.reward)] = summary
-        if summaries:
-            path = plot_nav_trajectories(
-                summaries, tasks, methods, figures / f"trajectories_{slug}.png"
-            )
-            blocks.append(("h3", f"Final trajectories, seed {shown} (Fig. 12)"))
-            blocks.append(("figure", (path, "final trajectories")))
-
-    # rollout videos: one per (task, method), the lowest seed
-    gifs = []
-    for task in tasks:
-        for m in methods:
-            group = [r for r in records if r.task == task and r.reward == m]
-            gif = next((r for r in group if (r.path / "policy.gif").is_file()), None)
-            if gif is not None:
-                size = (gif.path / "policy.gif").stat().st_size
-                embed = gif_budget[0] >= size
-                if embed:
-                    gif_budget[0] -= size
-                caption = f"{task} / {m}, seed {gif.seed}: {gif.final_success:.2f}"
-                gifs.append((gif.path / "policy.gif", caption, embed))
-    if gifs:
-        blocks.append(("h3", "Final policy rollouts"))
-        blocks.append(("gifs", gifs))
-    return _Section(setting, env, blocks), task_rows, aggregate_rows
+        blocks += _trajectories_part(out, setting, records, tasks, methods)
+    blocks += _gifs_part(cells, gif_budget)
+    return blocks, task_rows, aggregate_rows
 
 
-def _compute_section(records: list[RunRecord]) -> list[tuple[str, Any]]:
+def _csv(x: float) -> float | str:
+    """A CSV cell: the number rounded, or empty when undefined (NaN)."""
+    return round(float(x), 4) if np.isfinite(x) else ""
+
+
+def _compute_section(records: list[RunRecord]) -> list[Block]:
     rows = [
         [
             r.setting,
@@ -691,7 +721,7 @@ def write_report(
     written["summary.csv"] = write_csv(
         out / "summary.csv", [r.row(root) for r in records], SUMMARY_FIELDS
     )
-    header: list[tuple[str, Any]] = [
+    header: list[Block] = [
         ("h1", f"seqreward report: {root.name or root}"),
         (
             "p",
@@ -700,6 +730,20 @@ def write_report(
             + f"; {len(unfinished)} started but unfinished.",
         ),
     ]
+    seen: dict[tuple[str, str, str, int], int] = {}
+    for r in records:
+        key = (r.setting, r.task, r.reward, r.seed)
+        seen[key] = seen.get(key, 0) + 1
+    twice = [k for k, n in seen.items() if n > 1]
+    if twice:
+        shown = ", ".join(f"{t} {m} seed {s}" for _, t, m, s in twice[:6])
+        header.append(
+            (
+                "p",
+                f"Warning: {len(twice)} (task, method, seed) have more than one run under "
+                f"{root} (e.g. {shown}); each counts as a run.",
+            )
+        )
     not_done = sorted({*missing, *unfinished})
     if not_done:
         listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
@@ -713,7 +757,7 @@ def write_report(
         section, t_rows, a_rows = _analyse_setting(
             out, setting, group, reps, seed, reference, gif_budget
         )
-        sections.append(section)
+        sections.append((setting, group[0].env, section))
         task_rows += t_rows
         aggregate_rows += a_rows
     if task_rows:
@@ -723,9 +767,9 @@ def write_report(
         written["aggregate.csv"] = write_csv(out / "aggregate.csv", aggregate_rows, names)
 
     blocks = list(header)
-    for section in sections:
-        blocks.append(("h2", f"{section.setting} ({section.env})"))
-        blocks += section.blocks
+    for setting, env, section in sections:
+        blocks.append(("h2", f"{setting} ({env})"))
+        blocks += section
     blocks += _compute_section(records)
     written["report.md"] = write_text(out / "report.md", _markdown(blocks, out))
     written["report.html"] = write_text(out / "report.html", _html(blocks, root.name or "report"))
@@ -735,7 +779,7 @@ def write_report(
 # -- rendering -------------------------------------------------------------------------------
 
 
-def _markdown(blocks: list[tuple[str, Any]], root: Path) -> str:
+def _markdown(blocks: list[Block], root: Path) -> str:
     lines: list[str] = []
     for kind, payload in blocks:
         if kind in ("h1", "h2", "h3"):
@@ -774,7 +818,7 @@ img.figure { max-width: 100%; display: block; margin: 0.5em 0 1.5em; }
 """
 
 
-def _html(blocks: list[tuple[str, Any]], title: str) -> str:
+def _html(blocks: list[Block], title: str) -> str:
     e = html.escape
     out = [
         "<!DOCTYPE html>",

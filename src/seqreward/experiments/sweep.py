@@ -34,6 +34,7 @@ all nodes share).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import difflib
 import json
@@ -225,10 +226,11 @@ class Sweep:
         """Every run, seeds outermost (a half-done sweep has whole seeds), configs validated."""
         kind = ENVS[self.env]
         config_class = kind.config_class()
+        for task in self.tasks:
+            _check_task(self.env, task)
         runs = []
         for seed in self.seeds:
             for task in self.tasks:
-                _check_task(self.env, task)
                 for reward in self.rewards:
                     for algo in self.algos:
                         fields = {
@@ -236,13 +238,19 @@ class Sweep:
                             "reward": reward,
                             "seed": seed,
                             "steps": self.steps,
-                            **self.options,
+                            **copy.deepcopy(dict(self.options)),  # no dict shared by runs
                         }
                         if kind.algo_field:
                             fields[kind.algo_field] = algo
                         config = config_class(**fields)
                         path = run_path(out, self.env, task, reward, algo, seed)
                         runs.append(RunSpec(self.env, task, reward, algo, seed, config, path))
+        paths = [run.path for run in runs]
+        if len(set(paths)) < len(paths):
+            raise ValueError(
+                "two tasks share a run directory name "
+                f"({', '.join(sorted({_slug(t) for t in self.tasks}))}); rename one of them."
+            )
         return runs
 
     def to_dict(self) -> dict[str, Any]:
@@ -414,11 +422,16 @@ def run_status(run: RunSpec) -> str:
     return "new"
 
 
-def execute_run(run: RunSpec, status: str) -> dict[str, Any]:
-    """Train (``new``) or continue (``resume``) one run in this process; returns its summary.
+def execute_run(run: RunSpec) -> dict[str, Any]:
+    """Train, continue or (already finished) just read one run in this process; returns its
+    summary. The status is taken again here, so a retried task (Ray retries a task whose worker
+    died) continues from the checkpoint its first attempt wrote.
 
     Top-level so that spawned pool workers and Ray workers can import it.
     """
+    status = run_status(run)
+    if status == "done":
+        return json.loads((run.path / "summary.json").read_text())
     if status == "new":
         shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
     if run.env == "nav":
@@ -443,7 +456,7 @@ def _local_backend(workers: int) -> Submit:
         context = multiprocessing.get_context("spawn")
         pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context)
         try:
-            futures = {pool.submit(execute_run, run, status): (run, status) for run, status in todo}
+            futures = {pool.submit(execute_run, run): (run, status) for run, status in todo}
             for future in as_completed(futures):
                 run, status = futures[future]
                 error = future.exception()
@@ -472,7 +485,7 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
             ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
         try:
             remote = ray.remote(execute_run).options(num_cpus=cpus, num_gpus=gpus, max_retries=2)
-            pending = {remote.remote(run, status): (run, status) for run, status in todo}
+            pending = {remote.remote(run): (run, status) for run, status in todo}
             while pending:
                 ready, _ = ray.wait(list(pending), num_returns=1)
                 run, status = pending.pop(ready[0])

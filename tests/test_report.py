@@ -1,0 +1,278 @@
+"""`seqreward report`: statistics against independent computations, robustness, HTML rendering."""
+
+import csv
+import dataclasses
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.stats
+
+from seqreward.experiments.report import (
+    bootstrap_mean_ci,
+    curve_band,
+    discover_runs,
+    iqm_estimates,
+    write_report,
+)
+from seqreward.training.humanoid import HumanoidConfig
+from seqreward.training.nav import NavConfig
+
+TASKS = ["both-arms-out", "left-arm-out", "left-arm-up"]
+# Known final successes, (seeds, tasks) per method.
+SCORES = {
+    "sdtw+": np.array([[0.9, 0.8, 0.3], [1.0, 0.6, 0.5], [0.7, 0.9, 0.4], [1.0, 1.0, 0.2]]),
+    "ot": np.array([[0.5, 0.8, 0.3], [0.4, 0.2, 0.6], [0.9, 0.1, 0.4], [0.3, 0.5, 0.1]]),
+}
+
+
+def fake_run(path: Path, config, final: float, steps: int = 4000, gif: bool = False) -> None:
+    """A run directory as train_nav / train_humanoid write it, with a known final success."""
+    path.mkdir(parents=True)
+    (path / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config)}))
+    grid = np.linspace(steps / 4, steps, 4).astype(int)
+    success = np.linspace(0, final, 4)
+    with (path / "metrics.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["step", "success", "wall_seconds"])
+        writer.writerows(
+            [int(s), float(v), float(s) / 100] for s, v in zip(grid, success, strict=True)
+        )
+    summary = {
+        "task": getattr(config, "task", None),
+        "reward": config.reward,
+        "seed": config.seed,
+        "steps": steps,
+        "final_success": final,
+        "wall_seconds": 40.0 + config.seed,
+        "steps_per_second": steps / (40.0 + config.seed),
+        "reward_share": 0.01,
+    }
+    (path / "summary.json").write_text(json.dumps(summary))
+    if gif:
+        import imageio.v3 as iio
+
+        frames = np.zeros((3, 16, 24, 3), dtype=np.uint8)
+        frames[:, 4:12, 6:18, 0] = 255
+        iio.imwrite(path / "policy.gif", frames, duration=100, loop=0)
+
+
+def humanoid_tree(root: Path, seeds=range(4), gif: bool = False) -> None:
+    for method, scores in SCORES.items():
+        for j, task in enumerate(TASKS):
+            for i in seeds:
+                config = HumanoidConfig(task=task, reward=method, seed=i, steps=4000)
+                run = root / "runs" / task / method / f"sac-seed{i}"
+                fake_run(run, config, float(scores[i, j]), gif=gif and i == 0)
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open() as handle:
+        return list(csv.DictReader(handle))
+
+
+def hand_iqm(matrix: np.ndarray) -> float:
+    return float(scipy.stats.trim_mean(matrix.ravel(), 0.25))
+
+
+def hand_probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """P(X > Y) + P(X = Y) / 2 over all run pairs, per task, averaged over tasks."""
+    per_task = []
+    for t in range(x.shape[1]):
+        diff = x[:, t][:, None] - y[:, t][None, :]
+        per_task.append(np.mean((diff > 0) + 0.5 * (diff == 0)))
+    return float(np.mean(per_task))
+
+
+def test_tables_match_hand_computations(tmp_path):
+    humanoid_tree(tmp_path)
+    write_report(tmp_path, reps=1000)
+
+    rows = read_csv(tmp_path / "summary.csv")
+    assert len(rows) == 24
+    for column in ("task", "reward", "seed", "algo", "final_success", "wall_seconds"):
+        assert column in rows[0]
+    assert {"steps_per_second", "reward_share"} <= set(rows[0])
+    row = next(r for r in rows if r["task"] == "left-arm-up" and r["reward"] == "ot")
+    assert row["algo"] == "sac" and row["setting"] == "sac"
+    assert float(row["final_success"]) == pytest.approx(SCORES["ot"][0, 2])  # seed 0 listed first
+
+    per_task = read_csv(tmp_path / "per_task.csv")
+    assert len(per_task) == 6
+    for r in per_task:
+        values = SCORES[r["method"]][:, TASKS.index(r["task"])]
+        assert float(r["mean_final_success"]) == pytest.approx(values.mean(), abs=1e-4)
+        low, high = float(r["ci_low"]), float(r["ci_high"])
+        assert values.min() - 1e-9 <= low <= values.mean() <= high <= values.max() + 1e-9
+
+    aggregate = {r["method"]: r for r in read_csv(tmp_path / "aggregate.csv")}
+    for method, matrix in SCORES.items():
+        assert float(aggregate[method]["iqm"]) == pytest.approx(hand_iqm(matrix), abs=1e-4)
+        low, high = float(aggregate[method]["iqm_low"]), float(aggregate[method]["iqm_high"])
+        assert low <= hand_iqm(matrix) <= high
+    poi = hand_probability_of_improvement(SCORES["sdtw+"], SCORES["ot"])
+    assert float(aggregate["ot"]["p_sdtw+_better"]) == pytest.approx(poi, abs=1e-4)
+    assert aggregate["sdtw+"]["p_sdtw+_better"] == ""  # not compared with itself
+
+    md = (tmp_path / "report.md").read_text()
+    assert "| left-arm-up | ot | 4 |" in md and "Compute" in md
+    for name in ("fig7_sac.png", "curves_sac.png"):
+        assert (tmp_path / "report_figures" / name).stat().st_size > 5_000
+        assert f"report_figures/{name}" in md
+
+
+def test_iqm_interval_agrees_with_an_independent_stratified_bootstrap():
+    """rliable's CI against numpy: resample the runs of each task with replacement."""
+    (point, iqm_low, iqm_high) = iqm_estimates(SCORES, reps=4000)["sdtw+"]
+    assert point == pytest.approx(hand_iqm(SCORES["sdtw+"]))
+    rng = np.random.default_rng(7)
+    matrix = SCORES["sdtw+"]
+    n_runs, n_tasks = matrix.shape
+    idx = rng.integers(0, n_runs, (4000, n_runs, n_tasks))
+    resampled = np.take_along_axis(matrix[None].repeat(4000, 0), idx, axis=1)
+    iqms = scipy.stats.trim_mean(resampled.reshape(4000, -1), 0.25, axis=1)
+    low, high = np.percentile(iqms, [2.5, 97.5])
+    assert iqm_low == pytest.approx(low, abs=0.03) and iqm_high == pytest.approx(high, abs=0.03)
+    single = iqm_estimates({"a": SCORES["ot"][:1]}, reps=100)["a"]
+    assert single[0] == pytest.approx(hand_iqm(SCORES["ot"][:1])) and np.isnan(single[1:]).all()
+
+
+def test_bootstrap_ci_agrees_with_scipy_and_is_undefined_for_one_seed():
+    values = np.random.default_rng(3).uniform(size=30)
+    low, high = bootstrap_mean_ci(values, reps=20_000, seed=1)
+    ref = scipy.stats.bootstrap(
+        (values,), np.mean, n_resamples=20_000, method="percentile", random_state=2
+    ).confidence_interval
+    assert low == pytest.approx(ref.low, abs=0.01) and high == pytest.approx(ref.high, abs=0.01)
+    assert all(np.isnan(bootstrap_mean_ci([0.7])))
+    assert bootstrap_mean_ci([0.5, 0.5, 0.5]) == (0.5, 0.5)
+
+
+def test_curve_band_interpolates_onto_shared_steps():
+    a = (np.array([100, 200, 300]), np.array([0.0, 0.5, 1.0]))
+    b = (np.array([150, 300, 450]), np.array([0.0, 1.0, 1.0]))
+    steps, mean, low, high = curve_band([a, b], reps=500)
+    np.testing.assert_array_equal(steps, [100, 150, 200, 300])  # up to the shorter run's end
+    expected = (np.interp(steps, *a) + np.interp(steps, *b)) / 2
+    np.testing.assert_allclose(mean, expected)
+    assert np.all(low <= mean + 1e-12) and np.all(mean <= high + 1e-12)
+    _, _, low1, high1 = curve_band([a])
+    assert np.isnan(low1).all() and np.isnan(high1).all()
+
+
+def test_one_seed_half_done_sweep_and_mixed_settings(tmp_path):
+    """One seed (no CI), runs missing from the sweep, an unfinished run, two CrossQ widths."""
+    humanoid_tree(tmp_path, seeds=[0])
+    shutil.rmtree(tmp_path / "runs" / "left-arm-up" / "ot")  # a task one method lacks
+    unfinished = tmp_path / "runs" / "left-arm-up" / "ot" / "sac-seed0"
+    unfinished.mkdir(parents=True)
+    config = HumanoidConfig(task="left-arm-up", reward="ot", seed=0, steps=4000)
+    (unfinished / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config)}))
+    sweep = {"env": "humanoid", "tasks": TASKS, "rewards": ["sdtw+", "ot"]}
+    sweep |= {"seeds": [0, 1], "steps": 4000, "algo": ["sac"]}
+    (tmp_path / "sweep.json").write_text(json.dumps(sweep))
+    for width in (256, 1024):
+        config = HumanoidConfig(
+            task="left-arm-out", reward="sdtw+", algo="crossq", crossq_critic_width=width
+        )
+        fake_run(tmp_path / "other" / f"crossq{width}", config, 0.5)
+
+    records, started = discover_runs(tmp_path)
+    assert started == [unfinished]
+    settings = {r.setting for r in records}
+    assert settings == {
+        "sac",
+        "crossq (crossq_critic_width=256)",
+        "crossq (crossq_critic_width=1024)",
+    }
+    write_report(tmp_path, reps=200)
+    md = (tmp_path / "report.md").read_text()
+    assert "n/a (1 seed)" in md and "n/a (1 seed per task)" in md
+    assert "of the 12 its sweep.json asks for" in md
+    assert "runs/left-arm-up/ot/sac-seed0" in md and "runs/both-arms-out/ot/sac-seed1" in md
+    assert "tasks without a run of every method left out: left-arm-up" in md
+    aggregate = {(r["setting"], r["method"]): r for r in read_csv(tmp_path / "aggregate.csv")}
+    sac = aggregate[("sac", "sdtw+")]
+    assert sac["tasks"] == "2" and sac["iqm_low"] == ""  # undefined CI, not a crash
+    kept = SCORES["sdtw+"][:1, :2]
+    assert float(sac["iqm"]) == pytest.approx(hand_iqm(kept), abs=1e-4)
+
+
+def test_nav_runs_get_the_trajectory_figure(tmp_path):
+    for demo in ("constant-pace", "variable-pace"):
+        for method in ("sdtw+", "ot"):
+            for seed in (9, 1):
+                config = NavConfig(demo=demo, reward=method, seed=seed, steps=640)
+                run = tmp_path / "runs" / demo / method / f"seed{seed}"
+                fake_run(run, config, 0.5, steps=640)
+                summary = json.loads((run / "summary.json").read_text())
+                summary |= {"demo": demo, "final_cells": "0,0 0,1 0,2 0,3 1,4 2,4 2,3 2,3"}
+                (run / "summary.json").write_text(json.dumps(summary))
+    write_report(tmp_path, reps=200)
+    rows = read_csv(tmp_path / "summary.csv")
+    assert {r["algo"] for r in rows} == {"ppo"} and {r["env"] for r in rows} == {"nav"}
+    assert (tmp_path / "report_figures" / "trajectories_ppo.png").stat().st_size > 5_000
+    assert "Final trajectories, seed 9" in (tmp_path / "report.md").read_text()
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHECK_IMAGES = """<script>
+window.addEventListener("load", function () {
+  var images = Array.from(document.images);
+  var broken = images.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
+  var mark = document.createElement("div");
+  mark.id = "image-check";
+  mark.textContent = "IMAGES " + images.length + " BROKEN " + broken.length;
+  document.body.appendChild(mark);
+});
+</script>"""
+
+
+def test_html_report_renders_in_headless_chromium(tmp_path):
+    if not CHROMIUM.is_file():
+        pytest.skip("no /usr/bin/chromium (apt-get install chromium); HTML not rendered")
+    humanoid_tree(tmp_path, seeds=range(2), gif=True)
+    write_report(tmp_path, reps=200)
+    page = (tmp_path / "report.html").read_text()
+    assert 'src="report_figures' not in page and "file://" not in page  # self-contained
+    n_png, n_gif = page.count("data:image/png;base64,"), page.count("data:image/gif;base64,")
+    assert n_png == 2 and n_gif == 6  # Fig. 7 + curves; one rollout per (task, method)
+    probe = tmp_path / "probe" / "report.html"  # a copy elsewhere: nothing relative to load
+    probe.parent.mkdir()
+    probe.write_text(page.replace("</body>", CHECK_IMAGES + "</body>"))
+    result = subprocess.run(
+        [
+            str(CHROMIUM),
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'chromium-profile'}",
+            "--virtual-time-budget=5000",
+            "--dump-dom",
+            probe.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert f"IMAGES {n_png + n_gif} BROKEN 0" in result.stdout, result.stderr[-2000:]
+
+
+def test_report_cli(tmp_path):
+    humanoid_tree(tmp_path, seeds=[0, 1])
+    run = [sys.executable, "-m", "seqreward.cli", "report"]
+    result = subprocess.run(
+        [*run, str(tmp_path), "--reps", "100"], capture_output=True, text=True, check=True
+    )
+    assert "report.html" in result.stdout and (tmp_path / "report.html").is_file()
+    missing = subprocess.run([*run, str(tmp_path / "nothing")], capture_output=True, text=True)
+    assert missing.returncode == 2 and "does not exist" in missing.stderr

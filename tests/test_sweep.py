@@ -1,0 +1,260 @@
+"""`seqreward sweep`: validation before launch, skip/resume, the Ray backend, figure 6 on top."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from seqreward.experiments.sweep import (
+    Sweep,
+    load_sweep,
+    plan_sweep,
+    run_path,
+    run_sweep,
+    sweep_from_mapping,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = {
+    "env": "nav",
+    "tasks": ["variable-pace"],
+    "rewards": ["sdtw+", "ot"],
+    "seeds": [3],
+    "steps": 320,
+    "eval_every": 64,
+}
+
+
+def metrics_without_wall_time(run: Path) -> list[str]:
+    lines = (run / "metrics.csv").read_text().splitlines()
+    assert lines[0].endswith(",wall_seconds")
+    return [line.rsplit(",", 1)[0] for line in lines]
+
+
+def sweep_cli(*args, **kwargs):
+    return subprocess.run(
+        [sys.executable, "-m", "seqreward.cli", "sweep", *args],
+        capture_output=True,
+        text=True,
+        **kwargs,
+    )
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    """Two nav runs trained by the local (spawn) backend: (sweep, out, results)."""
+    out = tmp_path_factory.mktemp("local")
+    sweep = sweep_from_mapping(TINY)
+    results = run_sweep(sweep, out, workers=2, progress=False)
+    return sweep, out, results
+
+
+# -- validation ------------------------------------------------------------------------------
+
+
+def test_unknown_key_names_the_key_and_the_valid_ones():
+    with pytest.raises(ValueError) as error:
+        sweep_from_mapping({**TINY, "ent_coeff": 0.1})
+    message = str(error.value)
+    assert "'ent_coeff'" in message and "did you mean 'ent_coef'" in message
+    for valid in ("tasks", "rewards", "seeds", "steps", "algo", "ent_coef", "n_envs"):
+        assert valid in message
+    with pytest.raises(ValueError, match="'reward' is set by the sweep itself; use 'rewards'"):
+        sweep_from_mapping({**TINY, "reward": "ot"})
+    with pytest.raises(ValueError, match="missing sweep key"):
+        sweep_from_mapping({"env": "nav", "tasks": ["constant-pace"]})
+    with pytest.raises(ValueError, match="ent_coef='high' has the wrong type"):
+        sweep_from_mapping({**TINY, "ent_coef": "high"})
+    with pytest.raises(ValueError, match="algo 'sac' is not available for env nav"):
+        sweep_from_mapping({**TINY, "algo": "sac"})
+    humanoid = {**TINY, "env": "humanoid", "tasks": ["left-arm-out"], "algo": ["sac", "crossq"]}
+    sweep = sweep_from_mapping({**humanoid, "crossq_critic_width": 128})
+    assert sweep.algos == ("sac", "crossq") and sweep.options["crossq_critic_width"] == 128
+    with pytest.raises(ValueError, match="'ent_coef'"):  # a nav option is unknown to humanoid
+        sweep_from_mapping({**humanoid, "ent_coef": 0.1})
+
+
+def test_every_config_is_validated_before_anything_starts(tmp_path):
+    bad_reward = sweep_from_mapping({**TINY, "rewards": ["sdtw+", "sdtw++"]})
+    with pytest.raises(ValueError, match="unknown reward 'sdtw\\+\\+'"):
+        run_sweep(bad_reward, tmp_path / "a", progress=False)
+    assert not (tmp_path / "a").exists()
+    bad_task = sweep_from_mapping({**TINY, "env": "humanoid", "tasks": ["left-arm-sideways"]})
+    with pytest.raises(ValueError, match="no demo 'left-arm-sideways'"):
+        plan_sweep(bad_task, tmp_path / "b")
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({**TINY, "n_env": 4}))
+    result = sweep_cli(str(path), "--out", str(tmp_path / "c"))
+    assert result.returncode == 2 and "unknown sweep key 'n_env'" in result.stderr
+    assert not (tmp_path / "c").exists()
+
+
+def test_shipped_experiment_files_are_valid(tmp_path):
+    sizes = {"nav.yaml": 70, "humanoid.yaml": 288, "humanoid-cpu.yaml": 12}
+    for name, n_runs in sizes.items():
+        sweep = load_sweep(REPO / "experiments" / name)
+        runs = sweep.runs(tmp_path)
+        assert len(runs) == n_runs, name
+    cpu = load_sweep(REPO / "experiments" / "humanoid-cpu.yaml")
+    assert cpu.algos == ("crossq",) and cpu.options["crossq_critic_width"] == 256
+    assert load_sweep(REPO / "experiments" / "humanoid.yaml").algos == ("sac",)
+
+
+# -- training, skipping, resuming ------------------------------------------------------------
+
+
+def test_sweep_trains_every_run_and_a_rerun_trains_nothing(local_sweep):
+    sweep, out, results = local_sweep
+    assert [r.status for r in results] == ["trained", "trained"]
+    paths = [run_path(out, "nav", "variable-pace", m, "ppo", 3) for m in ("sdtw+", "ot")]
+    assert [r.run.path for r in results] == paths
+    for path in paths:
+        summary = json.loads((path / "summary.json").read_text())
+        assert summary["steps"] == 320 and summary["seed"] == 3
+    assert json.loads((out / "sweep.json").read_text())["rewards"] == ["sdtw+", "ot"]
+    mtimes = [(p / "summary.json").stat().st_mtime_ns for p in paths]
+    again = run_sweep(sweep, out, workers=2, progress=False)
+    assert [r.status for r in again] == ["skipped", "skipped"]
+    assert [(p / "summary.json").stat().st_mtime_ns for p in paths] == mtimes
+    assert again[0].summary["final_success"] == results[0].summary["final_success"]
+
+
+def test_a_half_written_run_is_trained_again_identically(local_sweep, tmp_path):
+    sweep, out, _ = local_sweep
+    half = tmp_path / "half"
+    done = run_path(out, "nav", "variable-pace", "ot", "ppo", 3)
+    interrupted = run_path(half, "nav", "variable-pace", "sdtw+", "ppo", 3)
+    finished = run_path(half, "nav", "variable-pace", "ot", "ppo", 3)
+    # an interrupted run: its config and some TensorBoard events, no summary
+    (interrupted / "tb" / "ppo_1").mkdir(parents=True)
+    (interrupted / "tb" / "ppo_1" / "events.out.tfevents.0").write_bytes(b"partial")
+    source = run_path(out, "nav", "variable-pace", "sdtw+", "ppo", 3)
+    (interrupted / "config.json").write_text((source / "config.json").read_text())
+    # a finished run: copied over, must not be touched
+    finished.mkdir(parents=True)
+    for name in ("config.json", "metrics.csv", "summary.json"):
+        (finished / name).write_bytes((done / name).read_bytes())
+    mtime = (finished / "summary.json").stat().st_mtime_ns
+
+    assert [s for _, s in plan_sweep(sweep, half)] == ["new", "done"]
+    results = run_sweep(sweep, half, workers=1, progress=False)
+    assert [r.status for r in results] == ["trained", "skipped"]
+    assert (finished / "summary.json").stat().st_mtime_ns == mtime
+    assert metrics_without_wall_time(interrupted) == metrics_without_wall_time(source)
+    assert [p.name for p in (interrupted / "tb").iterdir()] == ["ppo_1"]  # stale events gone
+    assert b"partial" not in next((interrupted / "tb" / "ppo_1").iterdir()).read_bytes()
+
+
+def test_a_run_directory_with_another_config_is_refused(local_sweep):
+    sweep, out, _ = local_sweep
+    changed = Sweep(**{**sweep.__dict__, "options": {**sweep.options, "ent_coef": 0.05}})
+    with pytest.raises(ValueError, match=r"ent_coef=0\.25, but the sweep asks for ent_coef=0\.05"):
+        plan_sweep(changed, out)
+
+
+@pytest.mark.slow
+def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
+    spec = {**TINY, "steps": 1920, "eval_every": 640}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "out"
+    runs = [run_path(out, "nav", "variable-pace", m, "ppo", 3) for m in spec["rewards"]]
+    args = [sys.executable, "-m", "seqreward.cli", "sweep", str(path), "--out", str(out)]
+    process = subprocess.Popen(
+        [*args, "--workers", "1", "--no-progress"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    deadline = time.time() + 240
+    while time.time() < deadline and process.poll() is None:
+        if (runs[0] / "summary.json").is_file() and (runs[1] / "config.json").is_file():
+            break
+        time.sleep(0.02)
+    assert process.poll() is None, "the sweep ended before it could be killed"
+    os.killpg(process.pid, signal.SIGKILL)  # the driver and its worker, mid-run
+    process.wait()
+    assert not (runs[1] / "summary.json").exists()
+    first = (runs[0] / "summary.json").stat().st_mtime_ns
+
+    result = sweep_cli(str(path), "--out", str(out), "--no-progress")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "1 finished (skipped), 0 to resume from a checkpoint, 1 to train" in result.stdout
+    assert "1 skipped, 1 trained, 0 resumed" in result.stdout
+    assert (runs[0] / "summary.json").stat().st_mtime_ns == first
+    for run in runs:
+        assert json.loads((run / "summary.json").read_text())["steps"] == 1920
+
+
+def test_ray_backend_matches_the_local_backend(local_sweep, tmp_path):
+    pytest.importorskip("ray")
+    sweep, local_out, _ = local_sweep
+    results = run_sweep(sweep, tmp_path, backend="ray", workers=2, progress=False)
+    assert [r.status for r in results] == ["trained", "trained"]
+    for r in results:
+        local = run_path(local_out, "nav", r.run.task, r.run.reward, "ppo", r.run.seed)
+        assert metrics_without_wall_time(r.run.path) == metrics_without_wall_time(local)
+        assert (
+            r.summary["final_cells"]
+            == json.loads((local / "summary.json").read_text())["final_cells"]
+        )
+
+
+def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
+    from seqreward.experiments.figure6 import run_figure6
+    from seqreward.experiments.report import write_report
+
+    sweep, out, _ = local_sweep
+    mtimes = [(r.path / "summary.json").stat().st_mtime_ns for r in sweep.runs(out)]
+    summaries = run_figure6(
+        out, ["variable-pace"], ["sdtw+", "ot"], [3], steps=320, options={"eval_every": 64}
+    )
+    assert [s["reward"] for s in summaries] == ["sdtw+", "ot"]
+    assert [(r.path / "summary.json").stat().st_mtime_ns for r in sweep.runs(out)] == mtimes
+    for name in ("learning_curves.png", "trajectories.png", "results.csv", "results.md"):
+        assert (out / name).is_file()
+
+    write_report(out, reps=100)
+    page = (out / "report.html").read_text()
+    assert page.count("data:image/gif;base64,") == 2  # both runs' policy.gif
+    assert (out / "report_figures" / "trajectories_ppo.png").is_file()
+    assert "2 finished run(s)" in (out / "report.md").read_text()
+
+
+@pytest.mark.slow
+def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
+    """A humanoid run stopped after its first checkpoint continues from it, not from zero."""
+    from seqreward.training.humanoid import train_humanoid
+
+    spec = {
+        "env": "humanoid",
+        "tasks": ["left-arm-out"],
+        "rewards": ["sdtw+"],
+        "seeds": [4],
+        "steps": 1920,
+        "learning_starts": 960,
+        "gradient_steps": 5,
+        "eval_every": 960,
+        "eval_episodes": 1,
+        "checkpoint_every": 960,
+    }
+    sweep = sweep_from_mapping(spec)
+    (run,) = sweep.runs(tmp_path)
+    from dataclasses import replace
+
+    train_humanoid(replace(run.config, steps=960), run.path, progress=False)
+    first = (run.path / "metrics.csv").read_text().splitlines()[1]
+    (run.path / "summary.json").unlink()  # as if killed after the checkpoint at 960 steps
+
+    assert [s for _, s in plan_sweep(sweep, tmp_path)] == ["resume"]
+    (result,) = run_sweep(sweep, tmp_path, workers=1, progress=False)
+    assert result.status == "resumed" and result.summary["steps"] == 1920
+    lines = (run.path / "metrics.csv").read_text().splitlines()
+    assert [int(line.split(",")[0]) for line in lines[1:]] == [960, 1920]
+    assert lines[1] == first  # the first 960 steps were not trained again
