@@ -153,6 +153,7 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
             reward=args.reward,
             algo=args.algo,
             crossq_critic_width=args.crossq_critic_width,
+            device=args.device,
             steps=args.steps,
             seed=args.seed,
             n_envs=args.n_envs,
@@ -412,6 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--steps", type=int, default=2_000_000)
     p.add_argument("--seed", type=int, default=9)
+    p.add_argument("--device", default="cpu", help="torch device for SAC (cpu, cuda, auto)")
     p.add_argument("--n-envs", type=int, default=8)
     p.add_argument("--learning-starts", type=int, default=5_000)
     p.add_argument("--gradient-steps", type=int, default=120, help="updates per rollout")

@@ -72,6 +72,8 @@ class HumanoidConfig:
         reward_scale: multiplies the sequence reward before it is added to the stability reward.
         reward_options: further :func:`seqreward.sequence_reward` options.
         threads: torch and numba threads.
+        device: torch device of SAC's networks (``cpu``, ``cuda``, ``auto``); CrossQ runs on JAX's
+            default device.
     """
 
     task: str = "left-arm-out"
@@ -102,6 +104,7 @@ class HumanoidConfig:
     reward_scale: float = 1.0
     reward_options: dict[str, Any] = field(default_factory=dict)
     threads: int = 1
+    device: str = "cpu"
 
     def __post_init__(self) -> None:
         from seqreward.rewards import METHODS
@@ -303,7 +306,7 @@ class HumanoidRun:
             "replay_buffer_kwargs": {"episode_rewards": venv.queue},
             "tensorboard_log": str(self.out / "tb"),
             "seed": c.seed,
-            "device": "cpu",
+            "device": c.device,
             "verbose": 0,
         }
         if c.algo == "crossq":  # no target network (tau unused); batch-normalised critic
@@ -389,7 +392,9 @@ class HumanoidRun:
         write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
 
     def load_checkpoint(self, venv):
-        model = self._algorithm().load(self.checkpoint_dir / "model.zip", env=venv, device="cpu")
+        model = self._algorithm().load(
+            self.checkpoint_dir / "model.zip", env=venv, device=self.config.device
+        )
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
         model.replay_buffer.episode_rewards = venv.queue
         model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
