@@ -14,17 +14,9 @@ import time
 
 import torch
 
+from bench_matching import best_time  # the benchmarks' one timing helper
 from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
 from seqreward.visual.train import throughput
-
-
-def seconds(fn, repeats: int = 3) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def sac_rollout_seconds(threads: int) -> tuple[float, float]:
@@ -54,7 +46,7 @@ def sac_rollout_seconds(threads: int) -> tuple[float, float]:
     env = HumanoidSequenceEnv(render_mode="rgb_array", width=128, height=128)
     env.reset(seed=0)
     env.render()
-    render = seconds(lambda: [env.render() for _ in range(96)], 2) * 10
+    render = best_time(lambda: [env.render() for _ in range(96)], 2) * 10
     env.close()
     venv.close()
     return rollout, render

@@ -131,6 +131,12 @@ BACKBONES = {
 }
 
 
+def check_backbone(name: str) -> None:
+    """Raise ValueError naming the valid backbones when ``name`` is not one."""
+    if name not in BACKBONES:
+        raise ValueError(f"unknown backbone {name!r}; valid backbones are {', '.join(BACKBONES)}.")
+
+
 def build_backbone(name: str, input_size: int | None = None) -> nn.Module:
     """A backbone by name (:data:`BACKBONES`); ``input_size`` only shapes the small CNN."""
     if name == "cnn":
@@ -139,7 +145,8 @@ def build_backbone(name: str, input_size: int | None = None) -> nn.Module:
         return ResNet(BasicBlock, [2, 2, 2, 2])
     if name == "resnet50":
         return ResNet(Bottleneck, [3, 4, 6, 3])
-    raise ValueError(f"unknown backbone {name!r}; valid backbones are {', '.join(BACKBONES)}.")
+    check_backbone(name)
+    raise AssertionError(name)  # BACKBONES lists a name without a builder
 
 
 def load_pretrained(backbone: nn.Module, path: str | Path) -> None:

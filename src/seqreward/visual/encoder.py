@@ -23,7 +23,7 @@ from torch import nn
 
 from seqreward.distance.visual import uncertainty
 from seqreward.io import atomic_write, write_json
-from seqreward.visual.backbones import BACKBONES, build_backbone
+from seqreward.visual.backbones import build_backbone, check_backbone
 
 N_GEOMS = 18
 ENCODING_DIM = 3 * N_GEOMS + 1
@@ -60,10 +60,7 @@ class EncoderSpec:
     recon_std: float = 1.0
 
     def __post_init__(self) -> None:
-        if self.backbone not in BACKBONES:
-            raise ValueError(
-                f"unknown backbone {self.backbone!r}; valid backbones are {', '.join(BACKBONES)}."
-            )
+        check_backbone(self.backbone)
         if not 0.1 <= self.crop <= 1.0:
             raise ValueError(f"crop must be in [0.1, 1], got {self.crop}.")
         if self.k_sigma <= 0 or self.epsilon <= 0:

@@ -25,7 +25,7 @@ from torch import nn
 from seqreward.distance.pose import ARM_GEOMS
 from seqreward.distance.visual import split_encoding
 from seqreward.io import atomic_write, write_csv, write_json
-from seqreward.visual.backbones import BACKBONES, load_pretrained
+from seqreward.visual.backbones import BACKBONES, check_backbone, load_pretrained
 from seqreward.visual.dataset import load_dataset
 from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
 
@@ -61,10 +61,7 @@ class EncoderTrainConfig:
     threads: int = 2
 
     def __post_init__(self) -> None:
-        if self.backbone not in BACKBONES:
-            raise ValueError(
-                f"unknown backbone {self.backbone!r}; valid backbones are {', '.join(BACKBONES)}."
-            )
+        check_backbone(self.backbone)
         for name in ("epochs", "ae_epochs", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
