@@ -259,13 +259,12 @@ def test_env_frame_in_info_is_the_render():
 
 
 def test_shipped_encoder_reads_the_shipped_demonstrations():
-    from seqreward.envs.demos import load_demo_geoms
-    from seqreward.training.humanoid import demo_video
+    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 
     fp32 = VisualEncoder.load(bf16=False)
     bf16 = VisualEncoder.load(bf16=True)
     for task in ("left-arm-up", "both-arms-down"):
-        frames = demo_video(task, fp32.spec.frame_size)
+        frames = load_demo_frames(task, fp32.spec.frame_size)
         encoded = fp32.encode(frames)
         joints = encoded[:, :54].reshape(-1, 18, 3)
         # the demo's true geom positions are the independent truth; 2.5-3.4 cm when shipped

@@ -10,18 +10,20 @@ import numpy as np
 
 from seqreward.distance.pose import ARM_GEOMS, pose_distance
 
-UNCERTAINTY_MODES = ("distance", "reward", "none")
+N_GEOMS = 18
+ENCODING_DIM = 3 * N_GEOMS + 1  # geom positions, then the uncertainty
 
 
 def split_encoding(encoding: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(..., 55) -> (geom positions (..., 18, 3), uncertainty (...,))."""
     encoding = np.asarray(encoding)
-    if encoding.shape[-1] != 55:
+    if encoding.shape[-1] != ENCODING_DIM:
         raise ValueError(
             "visual encodings are (..., 55) arrays (18x3 geoms, then the uncertainty), got "
             f"shape {encoding.shape}."
         )
-    return encoding[..., :54].reshape(*encoding.shape[:-1], 18, 3), encoding[..., 54]
+    joints = encoding[..., :-1].reshape(*encoding.shape[:-1], N_GEOMS, 3)
+    return joints, encoding[..., -1]
 
 
 def visual_distance(

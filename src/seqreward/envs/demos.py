@@ -41,18 +41,36 @@ def write_demo(
     return out
 
 
+def _demo_file(task_or_dir: str | Path, name: str):
+    """``name`` in a demo directory, else in the shipped demo of that task; None if neither."""
+    local = Path(task_or_dir) / name
+    if local.is_file():
+        return local
+    shipped = resources.files("seqreward.envs").joinpath(f"{SHIPPED}/{task_or_dir}/{name}")
+    return shipped if shipped.is_file() else None
+
+
 def load_demo_geoms(task_or_dir: str | Path) -> np.ndarray:
     """(M, 18, 3) geom positions of a shipped task demo (by task name) or of a demo directory."""
-    path = Path(task_or_dir)
-    if not (path / "geom_xpos.npy").is_file():
-        shipped = resources.files("seqreward.envs").joinpath(
-            f"{SHIPPED}/{task_or_dir}/geom_xpos.npy"
+    file = _demo_file(task_or_dir, "geom_xpos.npy")
+    if file is None:
+        raise ValueError(
+            f"no demo {task_or_dir!r}: give a shipped task name or a directory written by "
+            "`seqreward demo humanoid`."
         )
-        if not shipped.is_file():
-            raise ValueError(
-                f"no demo {task_or_dir!r}: give a shipped task name or a directory written by "
-                "`seqreward demo humanoid`."
-            )
-        with shipped.open("rb") as handle:
-            return np.load(handle)
-    return np.load(path / "geom_xpos.npy")
+    with file.open("rb") as handle:
+        return np.load(handle)
+
+
+def load_demo_frames(task_or_dir: str | Path, size: int) -> np.ndarray:
+    """(M, size, size, 3) uint8 frames of a demo (directory or shipped task); rendered afresh
+    from the task when no stored video has that size."""
+    file = _demo_file(task_or_dir, "frames.npz")
+    if file is not None:
+        with file.open("rb") as handle:
+            frames = np.load(handle)["frames"]
+        if frames.shape[1] == size:
+            return frames
+    from seqreward.envs.humanoid import get_task, make_demo
+
+    return make_demo(get_task(str(task_or_dir)), size=size)[1]

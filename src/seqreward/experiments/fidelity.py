@@ -60,49 +60,45 @@ def reward_fidelity(
     from scipy.stats import spearmanr
 
     from seqreward.distance import ARM_GEOMS, encoding_confidence, pose_distance, visual_distance
-    from seqreward.envs.demos import load_demo_geoms
+    from seqreward.distance.visual import split_encoding
+    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
     from seqreward.envs.humanoid import load_tasks
     from seqreward.integration import SequenceReward
-    from seqreward.training.humanoid import demo_video
-    from seqreward.visual.dataset import KINDS
+    from seqreward.training.humanoid import HumanoidConfig, reward_options
+    from seqreward.visual.dataset import FALLEN_HEIGHT, KINDS
 
     tasks = tasks or list(load_tasks())
     data = heldout_rollouts(n_rollouts, encoder.spec.frame_size, seed)
     learner = encoder.encode(data["images"])
+    joints, uncertainty = split_encoding(learner)
     rows, curves = [], {}
     arm_error = 100 * np.linalg.norm(
-        learner[..., :54].reshape(*learner.shape[:2], 18, 3)[:, :, ARM_GEOMS]
-        - data["geom_xpos"][:, :, ARM_GEOMS],
-        axis=-1,
+        joints[:, :, ARM_GEOMS] - data["geom_xpos"][:, :, ARM_GEOMS], axis=-1
     ).mean(axis=(1, 2))
     unscaled = partial(visual_distance, scale=False)
     for task in tasks:
-        demo_enc = encoder.encode(demo_video(task, encoder.spec.frame_size))
+        demo_enc = encoder.encode(load_demo_frames(task, encoder.spec.frame_size))
         demo_geoms = load_demo_geoms(task)
         task_rows = [
             {
                 "task": task,
                 "rollout": r,
                 "kind": KINDS[int(data["kind"][r])],
-                "fell": bool(data["torso_height"][r].min() < 0.9),
+                "fell": bool(data["torso_height"][r].min() < FALLEN_HEIGHT),
                 "arm_error_cm": round(float(arm_error[r]), 2),
-                "mean_uncertainty": round(float(learner[r, :, 54].mean()), 4),
+                "mean_uncertainty": round(float(uncertainty[r].mean()), 4),
             }
             for r in range(n_rollouts)
         ]
         for method in methods:
-            state = SequenceReward(demo_geoms, pose_distance, method, **_options(method))
-            truth = state(data["geom_xpos"])
+            options = reward_options(HumanoidConfig(reward=method))  # the training runs' options
+            truth = SequenceReward(demo_geoms, pose_distance, method, **options)(data["geom_xpos"])
             visual = {
-                "distance": SequenceReward(demo_enc, visual_distance, method, **_options(method)),
+                "distance": SequenceReward(demo_enc, visual_distance, method, **options),
                 "reward": SequenceReward(
-                    demo_enc,
-                    unscaled,
-                    method,
-                    step_weight=encoding_confidence,
-                    **_options(method),
+                    demo_enc, unscaled, method, step_weight=encoding_confidence, **options
                 ),
-                "none": SequenceReward(demo_enc, unscaled, method, **_options(method)),
+                "none": SequenceReward(demo_enc, unscaled, method, **options),
             }
             visual = {name: reward(learner) for name, reward in visual.items()}
             if method == methods[0]:
@@ -129,23 +125,15 @@ def reward_fidelity(
     return summary
 
 
-def _options(method: str) -> dict[str, Any]:
-    """The humanoid runs' reward options (exp transform; "+" bonus divided by M)."""
-    from seqreward.rewards import METHODS
-
-    options: dict[str, Any] = {"transform": "exp"}
-    if METHODS[method].progress_bonus:
-        options["bonus_normalize"] = True
-    return options
-
-
 def _plot(path: Path, data, learner, curves, task: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fell = data["torso_height"].min(axis=1) < 0.9
+    from seqreward.visual.dataset import FALLEN_HEIGHT
+
+    fell = data["torso_height"].min(axis=1) < FALLEN_HEIGHT
     picks = [("standing", int(np.argmin(fell))), ("falling", int(np.argmax(fell)))]
     state, visual = curves[task]
     fig, axes = plt.subplots(3, 2, figsize=(11, 7.5), gridspec_kw={"height_ratios": [1, 2, 1]})

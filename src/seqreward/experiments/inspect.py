@@ -82,9 +82,9 @@ def load_demo(demo: str | Path, video: bool) -> np.ndarray:
         raise ValueError(f"--demo {demo}: not a file, and {error}") from error
     if not video:
         return geoms.astype(np.float64)
-    from seqreward.training.humanoid import demo_video
+    from seqreward.envs.demos import load_demo_frames
 
-    return demo_video(str(demo), 128)
+    return load_demo_frames(demo, 128)
 
 
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:

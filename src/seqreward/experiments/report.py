@@ -22,7 +22,6 @@ import base64
 import html
 import json
 import os
-import re
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import MISSING, dataclass, fields
@@ -37,6 +36,7 @@ from seqreward.experiments.plots import (
     plot_success_bands,
     read_metrics,
 )
+from seqreward.experiments.sweep import ENVS, slug, sweep_from_mapping
 from seqreward.io import write_csv, write_text
 
 FIGURES = "report_figures"
@@ -112,8 +112,6 @@ def _walk_runs(root: Path) -> tuple[list[Path], list[Path]]:
 
 
 def _config_defaults(env: str) -> dict[str, Any]:
-    from seqreward.experiments.sweep import ENVS
-
     defaults = {}
     for f in fields(ENVS[env].config_class()):
         if f.default is not MISSING:
@@ -126,12 +124,11 @@ def _config_defaults(env: str) -> dict[str, Any]:
 def _read_run(path: Path) -> dict[str, Any] | None:
     config = json.loads((path / "config.json").read_text()).get("config", {})
     summary = json.loads((path / "summary.json").read_text())
-    if "demo" in config:
-        env, task, algo = "nav", config["demo"], "ppo"
-    elif "task" in config:
-        env, task, algo = "humanoid", config["task"], config.get("algo", "sac")
-    else:
+    kind = next((k for k in ENVS.values() if k.task_field in config), None)
+    if kind is None:
         return None
+    env, task = kind.name, config[kind.task_field]
+    algo = config.get(kind.algo_field, kind.algos[0]) if kind.algo_field else kind.algos[0]
     defaults = _config_defaults(env)  # fields a config file predates take their defaults;
     config = {**defaults, **{k: v for k, v in config.items() if k in defaults}}  # renamed: gone
     best = summary.get("best_success")
@@ -213,8 +210,6 @@ def _method_order(names: Sequence[str]) -> list[str]:
 
 def expected_runs(root: Path) -> list[Path]:
     """The run directories ``root/sweep.json`` asks for (empty without a sweep file)."""
-    from seqreward.experiments.sweep import sweep_from_mapping
-
     path = root / "sweep.json"
     if not path.is_file():
         return []
@@ -400,10 +395,6 @@ def _fmt_ci(low: float, high: float, why: str = "1 seed") -> str:
     return f"[{low:.2f}, {high:.2f}]"
 
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.")
-
-
 Block = tuple[str, Any]  # ("h1".."h3" | "p" | "table" | "figure" | "gifs", payload)
 
 
@@ -515,7 +506,7 @@ def _aggregate_part(
         panels[poi_title] = {m: poi[m] for m in methods if m in poi}
     figure = plot_intervals(
         panels,
-        out / FIGURES / f"fig7_{_slug(setting)}.png",
+        out / FIGURES / f"fig7_{slug(setting)}.png",
         title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
         reference={poi_title: 0.5},
         colors=_method_colors(methods),
@@ -561,7 +552,7 @@ def _curves_part(
         caption += " Dashed: the still-standing floor."
     figure = plot_success_bands(
         panels,
-        out / FIGURES / f"curves_{_slug(setting)}.png",
+        out / FIGURES / f"curves_{slug(setting)}.png",
         title=setting,
         floors=floors,
         colors=_method_colors(methods),
@@ -587,7 +578,7 @@ def _trajectories_part(
     if not summaries:
         return []
     figure = plot_nav_trajectories(
-        summaries, tasks, methods, out / FIGURES / f"trajectories_{_slug(setting)}.png"
+        summaries, tasks, methods, out / FIGURES / f"trajectories_{slug(setting)}.png"
     )
     return [
         ("h3", f"Final trajectories, seed {shown} (Fig. 12)"),

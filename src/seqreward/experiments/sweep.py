@@ -249,7 +249,7 @@ class Sweep:
         if len(set(paths)) < len(paths):
             raise ValueError(
                 "two tasks share a run directory name "
-                f"({', '.join(sorted({_slug(t) for t in self.tasks}))}); rename one of them."
+                f"({', '.join(sorted({slug(t) for t in self.tasks}))}); rename one of them."
             )
         return runs
 
@@ -385,14 +385,15 @@ def load_sweep(path: str | Path) -> Sweep:
     return sweep_from_mapping(data, source=str(path))
 
 
-def _slug(text: str) -> str:
+def slug(text: str) -> str:
+    """A file-name-safe form of ``text`` (task ids, setting labels)."""
     return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.") or "task"
 
 
 def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed: int) -> Path:
     """``out/runs/<task>/<reward>/seed<k>`` (nav) or ``.../<algo>-seed<k>`` (humanoid)."""
     name = f"seed{seed}" if ENVS[env].algo_field is None else f"{algo}-seed{seed}"
-    return Path(out) / "runs" / _slug(task) / reward / name
+    return Path(out) / "runs" / slug(task) / reward / name
 
 
 # -- status of a run directory ---------------------------------------------------------------

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 from seqreward.io import atomic_write, write_csv, write_json
 from seqreward.training.common import configure_threads, versions
 
@@ -136,8 +137,6 @@ class HumanoidConfig:
 
 
 def _demo(config: HumanoidConfig) -> np.ndarray:
-    from seqreward.envs.demos import load_demo_geoms
-
     return load_demo_geoms(config.task)
 
 
@@ -155,7 +154,7 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
 
     geoms = ARM_GEOMS if config.geoms == "arms" else ALL_GEOMS
     if config.distance == "state":
-        options = _reward_options(config)
+        options = reward_options(config)
         distance = partial(pose_distance, geoms=geoms)
         return SequenceReward(
             _demo(config), distance, config.reward, config.reward_scale, **options
@@ -164,7 +163,7 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
     from seqreward.distance import encoding_confidence, visual_distance
 
     encoder = encoder or load_encoder(config)
-    demo_frames = demo_video(config.task, encoder.spec.frame_size)
+    demo_frames = load_demo_frames(config.task, encoder.spec.frame_size)
     if config.reward in VIDEO_REWARDS:
         from seqreward.rewards.video import VideoSimilarityReward, time_pooled_features
 
@@ -179,11 +178,12 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
         config.reward_scale,
         featurize=encoder.encode,
         step_weight=encoding_confidence if config.uncertainty == "reward" else None,
-        **_reward_options(config),
+        **reward_options(config),
     )
 
 
-def _reward_options(config: HumanoidConfig) -> dict[str, Any]:
+def reward_options(config: HumanoidConfig) -> dict[str, Any]:
+    """The :func:`seqreward.sequence_reward` options of a run (transform, "+" normalisation)."""
     from seqreward.rewards import METHODS
 
     options = {"transform": config.transform, **config.reward_options}
@@ -196,27 +196,6 @@ def load_encoder(config: HumanoidConfig):
     from seqreward.visual.encoder import VisualEncoder
 
     return VisualEncoder.load(config.encoder, threads=config.threads)
-
-
-def demo_video(task: str, size: int) -> np.ndarray:
-    """(M, size, size, 3) uint8 frames of a task's demonstration (shipped, or rendered)."""
-    from seqreward.envs.humanoid import get_task, make_demo
-
-    directory = Path(task)
-    if (directory / "frames.npz").is_file():
-        frames = np.load(directory / "frames.npz")["frames"]
-        if frames.shape[1] == size:
-            return frames
-    else:
-        from importlib import resources
-
-        shipped = resources.files("seqreward.envs").joinpath(f"data/demos/{task}/frames.npz")
-        if shipped.is_file():
-            with shipped.open("rb") as handle:
-                frames = np.load(handle)["frames"]
-            if frames.shape[1] == size:
-                return frames
-    return make_demo(get_task(task), size=size)[1]
 
 
 def _make_env(config: HumanoidConfig, size: int = 128):
@@ -494,7 +473,7 @@ class HumanoidRun:
         from seqreward.envs.humanoid import HumanoidSequenceEnv
 
         c = self.config
-        demo_frames = demo_video(c.task, size)
+        demo_frames = load_demo_frames(c.task, size)
         env = HumanoidSequenceEnv(
             c.episode_length, render_mode="rgb_array", width=size, height=size
         )

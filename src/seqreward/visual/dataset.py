@@ -236,7 +236,13 @@ def _write_shard(args: tuple[CollectConfig, int, str]) -> dict[str, Any]:
     path = Path(out) / f"shard-{index:05d}.npz"
     atomic_write(path, lambda tmp: np.savez_compressed(tmp, **shard))
     counts = {name: int((shard["split"] == i).sum()) for i, name in enumerate(SPLITS)}
-    return {"index": index, "file": path.name, "samples": len(shard["split"]), "splits": counts}
+    return {
+        "index": index,
+        "file": path.name,
+        "samples": len(shard["split"]),
+        "splits": counts,
+        "sha256": _sha256(path),
+    }
 
 
 def collect(
@@ -296,7 +302,6 @@ def collect(
             batch = [(config, i, str(out)) for i in todo]
             results = pool.map(_write_shard, batch) if pool else [_write_shard(b) for b in batch]
             for result in results:
-                result["sha256"] = _sha256(out / result["file"])
                 done[result["index"]] = result
             while index in done and total < config.samples:
                 kept.append(done[index])

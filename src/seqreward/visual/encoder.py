@@ -21,12 +21,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from seqreward.distance.visual import uncertainty
+from seqreward.distance.visual import ENCODING_DIM, N_GEOMS, uncertainty
 from seqreward.io import atomic_write, write_json
 from seqreward.visual.backbones import build_backbone, check_backbone
 
-N_GEOMS = 18
-ENCODING_DIM = 3 * N_GEOMS + 1
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
