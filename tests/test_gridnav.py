@@ -33,13 +33,48 @@ def test_moves_walls_and_obstacles():
 
 
 def test_episode_terminates_after_episode_length_with_time_in_the_observation():
-    env = GridNavEnv(episode_length=3)
+    env = GridNavEnv(episode_length=3, observation="coords")
     obs, _ = env.reset()
     assert obs[2] == 0
     for t in range(3):
         obs, reward, terminated, truncated, _ = env.step(4)
         assert reward == 0 and not truncated and terminated == (t == 2)
     np.testing.assert_allclose(obs, [0.5, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("observation", ["onehot", "coords", "release"])
+def test_every_observation_passes_the_gymnasium_checker(observation):
+    check_env(GridNavEnv(observation=observation))
+
+
+def test_onehot_observation_marks_the_cell_and_the_time_step():
+    env = GridNavEnv(episode_length=8)
+    obs, _ = env.reset()
+    assert obs.shape == (15 + 9,) and obs.sum() == 2
+    assert obs[1 * 5 + 0] == 1 and obs[15 + 0] == 1  # start (1, 0) at t = 0
+    obs = env.step(2)[0]  # up to (0, 0)
+    assert np.flatnonzero(obs).tolist() == [0 * 5 + 0, 15 + 1]
+    for _ in range(7):
+        obs = env.step(1)[0]  # right along the top row, then into the border
+    assert np.flatnonzero(obs).tolist() == [0 * 5 + 4, 15 + 8]
+
+
+def test_release_observation_is_the_cell_before_the_move_without_time():
+    env = GridNavEnv(observation="release")
+    obs, _ = env.reset()
+    np.testing.assert_array_equal(obs, [1, 0])
+    observed, frames = [], []
+    for action in (2, 1, 1):  # up, right, right
+        obs, _, _, _, info = env.step(action)
+        observed.append(tuple(obs.astype(int)))
+        frames.append(info["cell"])
+    assert observed == [(1, 0), (0, 0), (0, 1)]  # one step late
+    assert frames == [(0, 0), (0, 1), (0, 2)]  # the learner frames are not
+
+
+def test_unknown_observation_is_refused_with_the_choices():
+    with pytest.raises(ValueError, match="onehot, coords, release"):
+        GridNavEnv(observation="pixels")
 
 
 def test_block_revisits_is_the_release_rule():

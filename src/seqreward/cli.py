@@ -51,7 +51,7 @@ def _nav_config(args: argparse.Namespace):
         reward_options=_reward_options(args.reward_option),
         block_revisits=args.block_revisits,
         ent_coef=args.ent_coef,
-        observe_time=not args.no_time,
+        observation=args.observation,
         learning_rate=args.learning_rate,
         n_envs=args.n_envs,
     )
@@ -75,8 +75,8 @@ def _cmd_train_nav(args: argparse.Namespace) -> int:
 
 def _cmd_audit_nav(args: argparse.Namespace) -> int:
     from seqreward import METHODS
-    from seqreward.envs.gridnav import parse_demo
-    from seqreward.evaluation.audit import audit
+    from seqreward.envs.gridnav import ACTION_NAMES, ACTIONS, parse_demo
+    from seqreward.evaluation.audit import audit, soft_optimal_audit
     from seqreward.io import write_csv
     from seqreward.training.nav import sequence_reward_fn
 
@@ -115,11 +115,45 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             f"{r.method:<13}{r.best_return:>12.3f}{r.n_best:>7}{success:>17}"
             f"{r.correct_path_rank:>15}  {r.example_path}"
         )
+    alphas = tuple(float(a) for a in args.alphas.split(","))
+    soft = soft_optimal_audit(
+        reward_fn,
+        parse_demo(base.demo),
+        methods,
+        alphas,
+        episode_length=base.episode_length,
+        discount=args.discount,
+        block_revisits=base.block_revisits,
+    )
+    up = ACTIONS.index((-1, 0))
+    print(
+        f"\nEntropy-regularised optimum over all {len(ACTIONS)}^{base.episode_length} action "
+        "sequences: ordered success of the greedy soft-optimal path, P(first move up)"
+    )
+    print(f"{'method':<13}" + "".join(f"{'alpha ' + format(a, 'g'):>15}" for a in alphas))
+    for method in methods:
+        mine = [r for r in soft if r.method == method]
+        print(
+            f"{method:<13}"
+            + "".join(f"{r.greedy_success:>8.2f} ({r.first_move[up]:.2f})" for r in mine)
+        )
     if args.out:
         from dataclasses import asdict
 
+        from seqreward.experiments.plots import plot_soft_optimal
+
         write_csv(f"{args.out}/audit.csv", [asdict(r) for r in rows], list(asdict(rows[0])))
-        print(f"wrote {args.out}/audit.csv")
+        soft_rows = []
+        for r in soft:
+            row = asdict(r)
+            first = row.pop("first_move")
+            row.update({f"p_first_{name}": p for name, p in zip(ACTION_NAMES, first, strict=True)})
+            soft_rows.append(row)
+        write_csv(f"{args.out}/soft_optimal.csv", soft_rows, list(soft_rows[0]))
+        plot_soft_optimal(
+            soft, f"{args.out}/soft_optimal.png", title=f"2D-Navigation, {base.demo} demo"
+        )
+        print(f"wrote {args.out}/audit.csv, soft_optimal.csv, soft_optimal.png")
     return 0
 
 
@@ -385,9 +419,11 @@ def build_parser() -> argparse.ArgumentParser:
             help="the release's rule: moves into visited cells are blocked",
         )
         p.add_argument(
-            "--no-time",
-            action="store_true",
-            help="observe the cell only, not the time step (the release's setting)",
+            "--observation",
+            default="onehot",
+            choices=["onehot", "coords", "release"],
+            help="policy observation: one-hot cell + time step (default), normalised "
+            "[row, col, t], or the release's [row, col] one step late",
         )
         p.add_argument("--ent-coef", type=float, default=0.25, help="PPO entropy coefficient")
         p.add_argument("--learning-rate", type=float, default=2.5e-4, help="PPO learning rate")
@@ -463,7 +499,14 @@ def build_parser() -> argparse.ArgumentParser:
     nav_options(p)
     p.add_argument("--methods", nargs="+", default=None, help="methods to audit (default: all)")
     p.add_argument("--discount", type=float, default=0.99)
-    p.add_argument("--out", default=None, help="also write OUT/audit.csv")
+    p.add_argument(
+        "--alphas",
+        default="1,0.5,0.25,0.1,0.05,0.01",
+        help="temperatures of the entropy-regularised optimum (comma-separated)",
+    )
+    p.add_argument(
+        "--out", default=None, help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png"
+    )
     p.set_defaults(func=_cmd_audit_nav)
 
     p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")

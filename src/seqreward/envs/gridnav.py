@@ -91,13 +91,25 @@ def visited_in_order(cells: Sequence[tuple[int, int]], demo: Sequence[tuple[int,
     return matched / len(demo)
 
 
+OBSERVATIONS = ("onehot", "coords", "release")
+
+
 class GridNavEnv(gym.Env):
     """The paper's 2D-Navigation gridworld.
 
-    Observation: float32 ``[row / 2, col / 4, t / episode_length]`` (``observe_time=False``:
-    ``[row / 2, col / 4]``, as in the authors' release). Action: ``Discrete(5)``.
-    The environment's own reward is 0: the task is defined by a demonstration, and the sequence
-    reward is computed from ``info["cell"]`` at episode end.
+    Action: ``Discrete(5)``. The environment's own reward is 0: the task is defined by a
+    demonstration, and the sequence reward is computed from ``info["cell"]`` at episode end.
+
+    Observations (``observation=``), measured with PPO at the paper's settings (README):
+
+    * ``"onehot"`` (default): float32 (15 + episode_length + 1,), a one-hot of the cell (row-major
+      over the 3x5 grid) then a one-hot of the time step 0..episode_length. With it SDTW+ follows
+      the variable-pace demo on every seed we ran; ``coords`` and ``release`` do not.
+    * ``"coords"``: float32 ``[row / 2, col / 4, t / episode_length]`` (this project's first
+      encoding).
+    * ``"release"``: float32 ``[row, col]`` with no time step, *one step late* (``step`` returns
+      the cell before the move, ``reset`` the start), as the authors' release observes. Only the
+      observation lags: the learner frames in ``info["cell"]`` are always the cell after the move.
 
     Args:
         episode_length: steps per episode (8).
@@ -105,7 +117,7 @@ class GridNavEnv(gym.Env):
             episode; off by default (the paper does not mention it).
         demo: cells drawn and numbered by ``render`` (optional).
         render_mode: ``"rgb_array"`` or None.
-        observe_time: include the normalised time step in the observation (True).
+        observation: ``"onehot"``, ``"coords"`` or ``"release"`` (see above).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
@@ -116,36 +128,54 @@ class GridNavEnv(gym.Env):
         block_revisits: bool = False,
         demo: Sequence[tuple[int, int]] | str | None = None,
         render_mode: str | None = None,
-        observe_time: bool = True,
+        observation: str = "onehot",
     ) -> None:
         if int(episode_length) < 1:
             raise ValueError(f"episode_length must be >= 1, got {episode_length}.")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}.")
+        if observation not in OBSERVATIONS:
+            raise ValueError(
+                f"observation must be one of {', '.join(OBSERVATIONS)}, got {observation!r}."
+            )
         self.episode_length = int(episode_length)
         self.block_revisits = bool(block_revisits)
         self.demo = parse_demo(demo) if isinstance(demo, str) else tuple(demo or ())
         self.render_mode = render_mode
         self.free = free_cells()
-        self.observe_time = bool(observe_time)
-        size = 3 if self.observe_time else 2
-        self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(size,), dtype=np.float32)
+        self.observation = observation
+        if observation == "onehot":
+            size, high = N_ROWS * N_COLS + self.episode_length + 1, 1.0
+        elif observation == "coords":
+            size, high = 3, 1.0
+        else:
+            size, high = 2, float(max(N_ROWS, N_COLS) - 1)
+        self.observation_space = gym.spaces.Box(0.0, high, shape=(size,), dtype=np.float32)
         self.action_space = gym.spaces.Discrete(len(ACTIONS))
         self.cell = START
+        self.observed_cell = START
         self.t = 0
         self.visited: set[tuple[int, int]] = set()
         self.path: list[tuple[int, int]] = []
 
     def _obs(self) -> np.ndarray:
         r, c = self.cell
-        features = [r / (N_ROWS - 1), c / (N_COLS - 1)]
-        if self.observe_time:
-            features.append(self.t / self.episode_length)
-        return np.array(features, dtype=np.float32)
+        if self.observation == "onehot":
+            obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+            obs[r * N_COLS + c] = 1.0
+            obs[N_ROWS * N_COLS + self.t] = 1.0
+            return obs
+        if self.observation == "coords":
+            return np.array(
+                [r / (N_ROWS - 1), c / (N_COLS - 1), self.t / self.episode_length],
+                dtype=np.float32,
+            )
+        return np.array(self.observed_cell, dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.cell = START
+        self.observed_cell = START
         self.t = 0
         self.visited = {START}
         self.path = [START]
@@ -154,6 +184,7 @@ class GridNavEnv(gym.Env):
     def step(self, action: int):
         if not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, 5), got {action!r}.")
+        self.observed_cell = self.cell  # the release's observation lags one step
         dr, dc = ACTIONS[int(action)]
         r, c = self.cell[0] + dr, self.cell[1] + dc
         target = (r, c)

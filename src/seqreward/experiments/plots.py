@@ -236,3 +236,48 @@ def plot_intervals(
     path = save_figure(out, fig, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_soft_optimal(rows: Sequence[Any], out: str | Path, title: str = "") -> Path:
+    """Greedy soft-optimal ordered success against the temperature, one line per method.
+
+    Args:
+        rows: :class:`~seqreward.evaluation.audit.SoftOptimalRow` objects (or mappings with
+            ``method``, ``alpha``, ``greedy_success`` and ``expected_success``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def get(row: Any, key: str) -> Any:
+        return row[key] if isinstance(row, Mapping) else getattr(row, key)
+
+    methods = list(dict.fromkeys(get(r, "method") for r in rows))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+    for k, method in enumerate(methods):
+        mine = sorted(
+            (r for r in rows if get(r, "method") == method), key=lambda r: get(r, "alpha")
+        )
+        alphas = [get(r, "alpha") for r in mine]
+        jitter = 0.012 * (k - len(methods) / 2)  # keep overlapping lines visible
+        for ax, key in zip(axes, ("greedy_success", "expected_success"), strict=True):
+            values = [get(r, key) + jitter for r in mine]
+            ax.plot(alphas, values, marker="o", ms=3.5, lw=1.4, color=f"C{k}", label=method)
+    for ax, label in zip(
+        axes, ("greedy soft-optimal path", "soft-optimal policy (mean)"), strict=True
+    ):
+        ax.set_xscale("log")
+        ax.invert_xaxis()
+        ax.set_xlabel("temperature alpha (PPO's ent_coef)")
+        ax.set_title(label, fontsize=10)
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("ordered success")
+    axes[1].legend(fontsize=8, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    save_figure(out, fig, dpi=110)
+    plt.close(fig)
+    return Path(out)

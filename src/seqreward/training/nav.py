@@ -47,7 +47,8 @@ class NavConfig:
         max_cost: the linear transform's scale; None = the grid's largest distance.
         reward_options: further :func:`seqreward.sequence_reward` options (e.g. ``gamma``).
         block_revisits: the release's rule that blocks moves into visited cells.
-        observe_time: the normalised time step is part of the observation (the release: no).
+        observation: the policy's observation, ``onehot`` (cell and time step one-hot),
+            ``coords`` or ``release`` (see :class:`~seqreward.envs.gridnav.GridNavEnv`).
         threads: torch and numba threads (1 keeps small nets fast, runs reproducible, and lets
             parallel runs share the cores).
     """
@@ -69,7 +70,7 @@ class NavConfig:
     max_cost: float | None = None
     reward_options: dict[str, Any] = field(default_factory=dict)
     block_revisits: bool = False
-    observe_time: bool = True
+    observation: str = "onehot"
     threads: int = 1
 
     def __post_init__(self) -> None:
@@ -127,7 +128,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
 
     def make_env() -> GridNavEnv:
         return GridNavEnv(
-            config.episode_length, config.block_revisits, demo, observe_time=config.observe_time
+            config.episode_length, config.block_revisits, demo, observation=config.observation
         )
 
     venv = EpisodeRewardVecEnv(DummyVecEnv([make_env] * config.n_envs), reward_fn, frame_key="cell")
@@ -143,7 +144,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
         ent_coef=config.ent_coef,
         vf_coef=config.vf_coef,
         rollout_buffer_class=SequenceRolloutBuffer,
-        rollout_buffer_kwargs={"episode_rewards": venv.queue},
+        rollout_buffer_kwargs={"episode_rewards": venv.ledger},
         tensorboard_log=str(out / "tb"),
         seed=config.seed,
         device="cpu",
@@ -215,8 +216,8 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
         "final_success": rows[-1]["success"],
         "final_cells": rows[-1]["cells"],
         "wall_seconds": round(wall, 2),
-        "reward_seconds": round(venv.queue.seconds, 3),
-        "reward_share": round(venv.queue.seconds / wall, 4),
+        "reward_seconds": round(venv.ledger.seconds, 3),
+        "reward_share": round(venv.ledger.seconds / wall, 4),
         "steps_per_second": round(model.num_timesteps / wall, 1),
     }
     write_json(out / "summary.json", summary)
