@@ -40,7 +40,13 @@ class NavConfig:
         steps: total environment steps (100k).
         episode_length: steps per episode (8).
         n_envs: parallel envs (8); PPO's ``n_steps`` equals ``episode_length``.
-        learning_rate, n_epochs, batch_size, gamma, ent_coef, vf_coef: PPO settings.
+        learning_rate, n_epochs, batch_size, gamma, ent_coef, vf_coef, gae_lambda,
+            normalize_advantage: PPO settings.
+        ent_coef_schedule: optional piecewise-constant entropy weight over training,
+            ``[[fraction, ent_coef], ...]`` with fractions of ``steps`` starting at 0 (e.g.
+            ``[[0, 0.1], [0.6, 0.02]]``); replaces ``ent_coef`` when given.
+        rollout_episodes: episodes per env per PPO rollout (``n_steps`` = this x
+            ``episode_length``).
         eval_every: environment steps between deterministic evaluation episodes (2,000).
         transform: reward transform; ``linear`` with ``max_cost`` = the grid's largest
             shortest-path distance (6) by default.
@@ -65,6 +71,10 @@ class NavConfig:
     gamma: float = 0.99
     ent_coef: float = 0.25
     vf_coef: float = 1.0
+    gae_lambda: float = 0.95
+    normalize_advantage: bool = True
+    ent_coef_schedule: list[list[float]] | None = None
+    rollout_episodes: int = 1
     eval_every: int = 2_000
     transform: str = "linear"
     max_cost: float | None = None
@@ -80,9 +90,26 @@ class NavConfig:
             raise ValueError(
                 f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
             )
-        for name in ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every"):
+        names = ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every")
+        for name in (*names, "rollout_episodes"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        if self.ent_coef_schedule is not None:
+            schedule = [tuple(map(float, point)) for point in self.ent_coef_schedule]
+            pairs = all(len(point) == 2 for point in schedule)
+            fractions = [point[0] for point in schedule]
+            if (
+                not schedule
+                or not pairs
+                or fractions[0] != 0
+                or fractions != sorted(fractions)
+                or any(point[-1] < 0 for point in schedule)
+            ):
+                raise ValueError(
+                    "ent_coef_schedule must be [[fraction, ent_coef], ...] with fractions "
+                    f"increasing from 0 and ent_coef >= 0, e.g. [[0, 0.1], [0.6, 0.02]]; got "
+                    f"{self.ent_coef_schedule!r}."
+                )
         if self.steps < self.episode_length * self.n_envs:
             raise ValueError(
                 f"steps={self.steps} is less than one rollout "
@@ -102,6 +129,14 @@ def sequence_reward_fn(config: NavConfig):
     if config.transform == "linear":
         options["max_cost"] = max_cost
     return SequenceReward(parse_demo(config.demo), distance, config.reward, **options)
+
+
+def entropy_weight(config: NavConfig, step: int) -> float:
+    """PPO's entropy coefficient at environment step ``step`` (``ent_coef_schedule`` if set)."""
+    if config.ent_coef_schedule is None:
+        return config.ent_coef
+    fraction = step / config.steps
+    return float([v for f, v in config.ent_coef_schedule if f <= fraction][-1])
 
 
 def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
@@ -137,12 +172,14 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
         "MlpPolicy",
         venv,
         learning_rate=config.learning_rate,
-        n_steps=config.episode_length,
+        n_steps=config.episode_length * config.rollout_episodes,
         batch_size=config.batch_size,
         n_epochs=config.n_epochs,
         gamma=config.gamma,
-        ent_coef=config.ent_coef,
+        ent_coef=entropy_weight(config, 0),
         vf_coef=config.vf_coef,
+        gae_lambda=config.gae_lambda,
+        normalize_advantage=config.normalize_advantage,
         rollout_buffer_class=SequenceRolloutBuffer,
         rollout_buffer_kwargs={"episode_rewards": venv.ledger},
         tensorboard_log=str(out / "tb"),
@@ -184,6 +221,9 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
                 unit="step",
                 leave=False,
             )
+
+        def _on_rollout_start(self) -> None:
+            self.model.ent_coef = entropy_weight(config, self.num_timesteps)
 
         def _on_step(self) -> bool:
             self.bar.update(self.training_env.num_envs)
