@@ -45,7 +45,8 @@ def test_dtw_path_is_monotone(cost):
 def test_rewards_are_finite_and_batches_equal_single_episodes(cost, method):
     rewards = sequence_reward(cost, method)
     assert rewards.shape == cost.shape[:2] and np.isfinite(rewards).all()
-    assert (rewards >= 0).all()
+    # TemporalOT's release rewards the negative plan-weighted cost; the others are non-negative
+    assert (rewards <= 0).all() if method == "temporal-ot" else (rewards >= 0).all()
     for b in range(cost.shape[0]):
         np.testing.assert_allclose(rewards[b], sequence_reward(cost[b], method), rtol=1e-9)
 
@@ -53,8 +54,12 @@ def test_rewards_are_finite_and_batches_equal_single_episodes(cost, method):
 @settings(max_examples=60, deadline=None)
 @given(batches)
 def test_orca_reward_never_decreases(cost):
-    rewards = sequence_reward(cost, "orca")
+    rewards = sequence_reward(cost, "orca", monotone=True)
     assert (np.diff(rewards, axis=1) >= 0).all() and (rewards <= 1).all()
+    # the release's reward (no running max in the last column) is bounded by it, and its
+    # running maximum is the monotone reward
+    release = sequence_reward(cost, "orca")
+    np.testing.assert_allclose(np.maximum.accumulate(release, axis=1), rewards, rtol=1e-12)
 
 
 @settings(max_examples=60, deadline=None)

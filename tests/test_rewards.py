@@ -45,20 +45,70 @@ def test_forward_and_any_change_bonus_differ_on_backward_moves():
 
 
 def test_orca_coverage_by_hand():
-    # similarity = exp(-cost): frame 0 is matched at step 0 (0.5), frame 1 at step 2 (0.8)
-    similarity = np.array([[0.5, 0.1], [0.2, 0.3], [0.2, 0.8]])
+    # similarity = exp(-cost): frame 0 is matched at step 0 (0.5), frame 1 at step 2 (0.8); at
+    # step 3 the learner leaves frame 1 (0.1): the release's reward falls, the monotone one stays
+    similarity = np.array([[0.5, 0.1], [0.2, 0.3], [0.2, 0.8], [0.2, 0.1]])
     rewards = sequence_reward(-np.log(similarity), "orca")
-    np.testing.assert_allclose(rewards, [0.05, 0.15, 0.4])
+    np.testing.assert_allclose(rewards, [0.05, 0.15, 0.4, 0.05])
+    monotone = sequence_reward(-np.log(similarity), "orca", monotone=True)
+    np.testing.assert_allclose(monotone, [0.05, 0.15, 0.4, 0.4])
+
+
+def test_orca_with_one_demo_frame_is_its_similarity():
+    cost = np.array([[0.5], [0.1], [2.0]])
+    np.testing.assert_allclose(sequence_reward(cost, "orca"), np.exp(-cost[:, 0]))
+    np.testing.assert_allclose(
+        sequence_reward(cost, "orca", monotone=True), np.exp(-np.array([0.5, 0.1, 0.1]))
+    )
 
 
 def test_temporal_ot_with_a_wide_band_is_entropic_ot():
     rng = np.random.default_rng(0)
     cost = rng.random((12, 4))
-    wide = coupling(cost, "temporal-ot", width=100, eps=0.05)
-    free = coupling(cost, "ot", reg=0.05)
-    np.testing.assert_allclose(wide, free, atol=1e-8)
-    narrow = coupling(cost, "temporal-ot", width=0, eps=0.05)
+    converged = {"context": 1, "max_iter": 5000}
+    for band in ("release", "time"):
+        wide = coupling(cost, "temporal-ot", width=100, eps=0.05, band=band, **converged)
+        free = coupling(cost, "ot", reg=0.05)
+        np.testing.assert_allclose(wide, free, atol=1e-8)
+    narrow = coupling(cost, "temporal-ot", width=0, eps=0.05, band="time", **converged)
     assert (narrow[:3, 1:] < 1e-12).all() and (narrow[-3:, :-1] < 1e-12).all()
+
+
+def test_temporal_ot_positive_forms_row_normalise_the_plan():
+    rng = np.random.default_rng(1)
+    cost = rng.random((15, 6))
+    plan = coupling(cost, "temporal-ot")
+    context = coupling(cost, "temporal-ot", context=1)
+    assert not np.allclose(plan, context)  # the default averages the cost over 3 frames
+    raw = -(cost * context).sum(axis=1)
+    np.testing.assert_allclose(sequence_reward(cost, "temporal-ot", context=1), raw)
+    weighted = raw / context.sum(axis=1)
+    np.testing.assert_allclose(
+        sequence_reward(cost, "temporal-ot", context=1, transform="exp"), np.exp(weighted)
+    )
+    np.testing.assert_allclose(
+        sequence_reward(cost, "temporal-ot", context=1, transform="linear", max_cost=2),
+        (2 + weighted) / 2,
+    )
+
+
+def test_transform_none_is_the_coupling_weighted_negative_cost():
+    cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
+    # DTW path (0,0),(1,0),(2,1),(3,1): one matched cell per row, costs 1, 0, 1, 0
+    np.testing.assert_allclose(sequence_reward(cost, "dtw", transform="none"), [-1, 0, -1, 0])
+
+
+def test_context_averages_forward_shifted_frames_of_both_sequences():
+    cost = np.arange(12.0).reshape(4, 3)  # cost[t, j] = 3t + j
+    # context 2: mean of cost[t, j] and cost[min(t+1, 3), min(j+1, 2)]
+    expected = np.array(
+        [[(3 * t + j + 3 * min(t + 1, 3) + min(j + 1, 2)) / 2 for j in range(3)] for t in range(4)]
+    )
+    np.testing.assert_allclose(coupling(cost, "dtw", context=2), coupling(expected, "dtw"))
+    np.testing.assert_allclose(
+        sequence_reward(cost, "dtw", context=2, transform="none"),
+        sequence_reward(expected, "dtw", transform="none"),
+    )
 
 
 # --- Proposition 2: OT cannot tell a trajectory from its reversal -------------------------------
@@ -156,6 +206,8 @@ def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
 def test_every_method_is_registered_with_a_summary():
     assert set(METHODS) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"}
     assert all(m.summary for m in METHODS.values())
+    releases = {name: m.release for name, m in METHODS.items() if m.release}
+    assert releases == {"temporal-ot": "fuyw/TemporalOT", "orca": "portal-cornell/orca"}
 
 
 def test_float32_in_float32_out_and_batches():
@@ -178,6 +230,13 @@ def test_float32_in_float32_out_and_batches():
         ("sdtw+", {"bonus": "backward"}, "unknown bonus"),
         ("dtw", {"transform": "linear", "max_cost": 0.5}, "linear transform would give negative"),
         ("temporal-ot", {"eps": 0.0}, "eps must be"),
+        ("temporal-ot", {"band": "wide"}, "unknown band 'wide'"),
+        ("temporal-ot", {"max_iter": 0}, "max_iter must be"),
+        ("temporal-ot", {"width": 2.5}, "pass an integer"),
+        ("orca", {"transform": "none"}, "needs a similarity"),
+        ("sdtw+", {"transform": "none"}, "needs non-negative rewards"),
+        ("dtw", {"context": 0}, "context must be"),
+        ("orca", {"monotone": True, "gamma": 1.0}, "does not take option"),
     ],
 )
 def test_bad_options_are_rejected_with_a_clear_error(method, options, message):

@@ -1,5 +1,6 @@
 """Distances: learner frames (T, ...) and demonstration frames (M, ...) -> cost (T, M)."""
 
+from seqreward.distance.features import context_cost, cosine_distance
 from seqreward.distance.grid import GridDistance, shortest_path_lengths
 from seqreward.distance.pose import ALL_GEOMS, ARM_GEOMS, TORSO_GEOM, pose_distance
 from seqreward.distance.visual import encoding_confidence, uncertainty, visual_distance
@@ -9,6 +10,8 @@ __all__ = [
     "ARM_GEOMS",
     "TORSO_GEOM",
     "GridDistance",
+    "context_cost",
+    "cosine_distance",
     "encoding_confidence",
     "pose_distance",
     "shortest_path_lengths",

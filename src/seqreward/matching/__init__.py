@@ -2,6 +2,13 @@
 
 from seqreward.matching.coverage import ordered_coverage
 from seqreward.matching.time_warping import dtw, soft_dtw
-from seqreward.matching.transport import diagonal_band, ot_plan
+from seqreward.matching.transport import diagonal_band, ot_plan, temporal_ot_mask
 
-__all__ = ["diagonal_band", "dtw", "ordered_coverage", "ot_plan", "soft_dtw"]
+__all__ = [
+    "diagonal_band",
+    "dtw",
+    "ordered_coverage",
+    "ot_plan",
+    "soft_dtw",
+    "temporal_ot_mask",
+]

@@ -1,20 +1,29 @@
 r"""Per-step sequence-matching rewards: cost matrix + coupling -> reward for every learner step.
 
-Every method follows the same three stages (ORCA skips the first two, see below):
+Every method follows the same three stages (ORCA skips the first two, see below), after an
+optional **context** cost (``context=k``: each cost is averaged over k forward-shifted frames of
+both sequences, :func:`seqreward.distance.context_cost`; TemporalOT's release uses 3):
 
 1. **Coupling.** The method's alignment or transport plan ``A`` (T, M), each row normalised to sum
    to 1: ``Abar[t] = A[t] / A[t].sum()``.
 2. **Matching reward.** ``raw[t] = -sum_j cost[t, j] * Abar[t, j]``, made non-negative by the
    ``transform``: ``"exp"`` gives ``exp(raw / tau)``, ``"linear"`` gives ``(max_cost + raw) /
-   max_cost``.
+   max_cost``. ``"none"`` skips the normalisation and the transform: the reward is the
+   coupling-weighted negative cost ``-sum_j cost[t, j] * A[t, j]`` (TemporalOT's release, whose
+   plan rows sum to 1/T).
 3. **Progress bonus** ("+" methods, the paper's Algorithm 1). Step ``i >= 1`` *makes progress* when
    ``argmax_j A[i, j]`` is later than every demo frame matched before (``bonus="forward"``, the
    paper) or differs from step ``i-1``'s (``bonus="any-change"``, the authors' release). The bonus
    ``B[t]`` adds up ``r[i-1]`` over the progress steps ``i <= t``, and the reward is
    ``r[t] + B[t]`` (divided by M with ``bonus_normalize=True``, the release's humanoid setting).
 
-ORCA's reward is the ordered coverage ``covered[t, M-1]`` of the per-cell similarities
-``transform(-cost)`` (already in [0, 1]).
+ORCA's reward is the last column ``covered[t, M-1]`` of the ordered coverage of the per-cell
+similarities ``transform(-cost)`` (already in [0, 1]).
+
+``temporal-ot`` and ``orca`` follow their authors' public releases by default
+(:attr:`RewardMethod.release`); the variants this package shipped before are options:
+``orca`` with ``monotone=True`` (the running maximum in the last column too, a reward that never
+decreases) and ``temporal-ot`` with ``band="time", transform="exp", max_iter=2000, context=1``.
 """
 
 from __future__ import annotations
@@ -31,7 +40,14 @@ from seqreward._validation import (
     check_non_negative,
     check_positive,
 )
-from seqreward.matching import diagonal_band, ordered_coverage, ot_plan, soft_dtw
+from seqreward.distance import context_cost
+from seqreward.matching import (
+    diagonal_band,
+    ordered_coverage,
+    ot_plan,
+    soft_dtw,
+    temporal_ot_mask,
+)
 
 __all__ = [
     "METHODS",
@@ -42,8 +58,9 @@ __all__ = [
     "sequence_reward",
 ]
 
-TRANSFORMS = ("exp", "linear")
+TRANSFORMS = ("exp", "linear", "none")
 BONUS_MODES = ("forward", "any-change")
+BANDS = ("release", "time")
 
 
 @dataclass(frozen=True)
@@ -54,9 +71,13 @@ class RewardMethod:
         name: the id used by ``sequence_reward`` and the CLI.
         coupling: ``(cost (B, T, M) float64, options) -> (B, T, M)`` coupling or alignment;
             ``options`` holds every resolved option (common ones and ``params``).
-        params: the method's own options and their defaults.
+        params: the method's own options and their defaults (they override the common defaults,
+            e.g. TemporalOT's ``transform="none"``).
         progress_bonus: whether the "+" bonus is added.
         summary: one line for help texts.
+        release: the public code release whose defaults the method follows (empty for the
+            paper's own methods). Run configs apply their reward ``transform`` only to methods
+            without one, so these keep their release's reward.
     """
 
     name: str
@@ -64,6 +85,7 @@ class RewardMethod:
     params: dict[str, Any] = field(default_factory=dict)
     progress_bonus: bool = False
     summary: str = ""
+    release: str = ""
 
 
 def _ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
@@ -79,13 +101,21 @@ def _dtw(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
 
 
 def _temporal_ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
-    mask = diagonal_band(cost.shape[1], cost.shape[2], opts["width"])
-    return ot_plan(cost, reg=check_positive(opts["eps"], "eps"), mask=mask)
+    band = temporal_ot_mask if opts["band"] == "release" else diagonal_band
+    mask = band(cost.shape[1], cost.shape[2], opts["width"])
+    # A fixed Sinkhorn budget, as the release runs: no convergence warning.
+    return ot_plan(
+        cost,
+        reg=check_positive(opts["eps"], "eps"),
+        mask=mask,
+        max_iter=opts["max_iter"],
+        warn=False,
+    )
 
 
 def _orca(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
     similarity = positive_transform(-cost, opts["transform"], opts["tau"], opts["max_cost"])
-    return ordered_coverage(similarity)
+    return ordered_coverage(similarity, monotone=opts["monotone"])
 
 
 METHODS: dict[str, RewardMethod] = {
@@ -101,14 +131,28 @@ METHODS: dict[str, RewardMethod] = {
         RewardMethod(
             "temporal-ot",
             _temporal_ot,
-            {"width": 10.0, "eps": 0.01},
-            summary="entropic OT in a diagonal band (Fu et al. 2024)",
+            {
+                "width": 10,
+                "eps": 0.01,
+                "max_iter": 100,
+                "band": "release",
+                "transform": "none",
+                "context": 3,
+            },
+            summary="entropic OT in a diagonal band (Fu et al., NeurIPS 2024; their release)",
+            release="fuyw/TemporalOT",
         ),
-        RewardMethod("orca", _orca, summary="ordered coverage (Hung et al. 2025)"),
+        RewardMethod(
+            "orca",
+            _orca,
+            {"monotone": False},
+            summary="ordered coverage (Huey et al., ICML 2025; their release)",
+            release="portal-cornell/orca",
+        ),
     )
 }
 
-_COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None}
+_COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None, "context": 1}
 _BONUS = {"bonus": "forward", "bonus_normalize": False}
 
 
@@ -127,6 +171,11 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
     resolved = {**defaults, **options}
     check_choice(resolved["transform"], "transform", TRANSFORMS)
     check_positive(resolved["tau"], "tau")
+    context = resolved["context"]
+    if isinstance(context, bool) or not isinstance(context, int | np.integer) or context < 1:
+        raise ValueError(
+            f"context must be an integer >= 1 (frames to average the cost over), got {context!r}."
+        )
     if resolved["transform"] == "linear":
         if resolved["max_cost"] is None:
             raise ValueError(
@@ -134,8 +183,23 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
                 "(e.g. max_cost=6 on the 2D-navigation grid)."
             )
         check_positive(resolved["max_cost"], "max_cost")
+    if resolved["transform"] == "none" and (spec.name == "orca" or spec.progress_bonus):
+        need = "a similarity in [0, 1]" if spec.name == "orca" else "non-negative rewards"
+        raise ValueError(
+            f"method {method!r} needs {need}: pass transform='exp' or transform='linear'."
+        )
     if spec.progress_bonus:
         check_choice(resolved["bonus"], "bonus", BONUS_MODES)
+    if "band" in resolved:
+        check_choice(resolved["band"], "band", BANDS)
+    if "max_iter" in resolved and (
+        isinstance(resolved["max_iter"], bool)
+        or not isinstance(resolved["max_iter"], int | np.integer)
+        or resolved["max_iter"] < 1
+    ):
+        raise ValueError(
+            f"max_iter must be an integer >= 1 (Sinkhorn iterations), got {resolved['max_iter']!r}."
+        )
     return spec, resolved
 
 
@@ -146,13 +210,16 @@ def positive_transform(
 
     Args:
         raw: array of any shape, typically ``-cost`` averaged under a coupling.
-        transform: ``"exp"`` -> ``exp(raw / tau)``; ``"linear"`` -> ``(max_cost + raw) / max_cost``.
+        transform: ``"exp"`` -> ``exp(raw / tau)``; ``"linear"`` -> ``(max_cost + raw) / max_cost``;
+            ``"none"`` -> ``raw`` unchanged.
 
     Returns:
         Array of the shape of ``raw``; in (0, 1] for raw <= 0 (linear: when ``-raw <= max_cost``).
     """
     if transform == "exp":
         return np.exp(raw / tau)
+    if transform == "none":
+        return raw
     return (max_cost + raw) / max_cost
 
 
@@ -194,7 +261,8 @@ def _prepare(cost: np.ndarray, method: str, options: dict[str, Any]):
             f"cost reaches {float(batch.max()):g} but max_cost={opts['max_cost']:g}: the linear "
             "transform would give negative rewards; pass max_cost >= the largest cost."
         )
-    return spec, opts, batch.astype(np.float64, copy=False), batch.dtype, single
+    cost64 = context_cost(batch.astype(np.float64, copy=False), opts["context"])
+    return spec, opts, cost64, batch.dtype, single
 
 
 def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
@@ -208,7 +276,7 @@ def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
     Returns:
         Array of the shape of ``cost`` (float64): the transport plan (``ot``, ``temporal-ot``),
         the (expected) alignment (``dtw``, ``sdtw`` and their "+" variants) or the ordered
-        coverage table (``orca``).
+        coverage table (``orca``), of the context cost when ``context > 1``.
     """
     spec, opts, cost64, _, single = _prepare(cost, method, options)
     result = spec.coupling(cost64, opts)
@@ -224,11 +292,19 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
         method: one of ``"ot"``, ``"dtw"``, ``"sdtw"``, ``"dtw+"``, ``"sdtw+"``,
             ``"temporal-ot"``, ``"orca"`` (:data:`METHODS`).
         **options:
-            transform: ``"exp"`` (default) or ``"linear"``; tau: exp temperature (1);
+            transform: ``"exp"`` (default), ``"linear"`` or ``"none"`` (the coupling-weighted
+            negative cost; TemporalOT's default); tau: exp temperature (1);
             max_cost: the linear transform's scale (required for ``"linear"``);
+            context: frames each cost is averaged over (1; TemporalOT 3), see
+            :func:`seqreward.distance.context_cost`;
             gamma: soft-DTW temperature (``sdtw``, ``sdtw+``; 5);
             reg: OT entropic regularisation (``ot``; 0 = exact EMD);
-            width, eps: TemporalOT band width in frames (10) and regularisation (0.01);
+            width, eps, max_iter, band (``temporal-ot``): band half-width (10), entropic
+            regularisation (0.01), Sinkhorn iterations (100), and ``"release"`` (width in demo
+            frames around an even diagonal, :func:`seqreward.matching.temporal_ot_mask`) or
+            ``"time"`` (width in frames of the longer sequence around the time-normalised
+            diagonal, :func:`seqreward.matching.diagonal_band`);
+            monotone (``orca``): running maximum in the last coverage column too (False);
             bonus: ``"forward"`` (default) or ``"any-change"``; bonus_normalize: divide the "+"
             reward by M (``dtw+``, ``sdtw+``).
 
@@ -245,6 +321,8 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
     plan = spec.coupling(cost64, opts)
     if spec.name == "orca":
         rewards = plan[:, :, -1]
+    elif opts["transform"] == "none":
+        rewards = -np.einsum("btm,btm->bt", cost64, plan)
     else:
         weights = plan / plan.sum(axis=-1, keepdims=True)
         raw = -np.einsum("btm,btm->bt", cost64, weights)
