@@ -131,3 +131,67 @@ def test_still_standing_floor_is_well_above_zero():
     floors = {task: still_standing_floor(load_demo_geoms(task)) for task in TASKS}
     # the first demo frames are close to the initial pose: standing still already matches some
     assert all(0.3 <= f <= 0.6 for f in floors.values()), floors
+
+
+def test_standing_aware_scores_of_replays_that_end_standing_or_fallen():
+    from seqreward.evaluation.ordered import score_episode
+
+    demo = load_demo_geoms("left-arm-out")  # (10, 18, 3)
+    geoms, _ = replay(demo)  # 30 steps, every frame held 3 steps, standing
+    geoms = np.concatenate([geoms, np.repeat(geoms[-1:], 10, axis=0)])  # then hold the pose
+    standing = np.full(40, SPAWN_HEIGHT)
+    up = score_episode(geoms, demo, standing)
+    assert (up.success, up.standing_fraction, up.ends_standing) == (1.0, 1.0, True)
+    assert up.standing_success == 1.0
+
+    fallen = standing.copy()
+    fallen[30:] = np.linspace(1.0, 0.2, 10)  # every frame matched, then a fall: 30 of 40 up
+    down = score_episode(geoms, demo, fallen)
+    assert down.success == 1.0  # the paper's metric does not see the fall
+    assert down.standing_fraction == pytest.approx(30 / 40) and not down.ends_standing
+    assert down.standing_success == 0.0
+
+    stumble = standing.copy()
+    stumble[32:35] = 0.9  # a stumble after the last frame is matched, then up to the end
+    mid = score_episode(geoms, demo, stumble)
+    assert mid.success == 1.0 and mid.ends_standing and mid.standing_success == 1.0
+    assert mid.standing_fraction == pytest.approx(37 / 40)
+    just_above = score_episode(geoms, demo, np.r_[standing[:-1], 1.1 + 1e-9])
+    at = score_episode(geoms, demo, np.r_[standing[:-1], 1.1])  # "above" is strict
+    assert just_above.ends_standing and not at.ends_standing
+    with pytest.raises(ValueError, match="torso_height has no steps"):
+        score_episode(np.zeros((0, 18, 3)), demo, np.zeros(0))
+
+
+def test_tail_mean_and_the_run_summary_of_evaluations():
+    from seqreward.evaluation.ordered import tail_mean
+    from seqreward.training.humanoid import evaluation_summary
+
+    assert tail_mean([0.2, 0.4, 1.0, 0.5]) == pytest.approx((0.4 + 1.0 + 0.5) / 3)
+    assert tail_mean([0.3]) == 0.3 and np.isnan(tail_mean([]))
+    rows = [
+        {"success": s, "standing_success": z, "varied_success": "", "ends_standing": e}
+        for s, z, e in [(0.4, 0.4, 1.0), (1.0, 0.0, 0.0), (0.7, 0.7, 1.0), (0.1, 0.0, 0.0)]
+    ]
+    summary = evaluation_summary(rows)
+    assert summary["final_success"] == 0.1 and summary["final_standing_success"] == 0.0
+    assert summary["last3_success"] == pytest.approx(0.6)
+    assert summary["last3_standing_success"] == pytest.approx(0.7 / 3)
+    assert summary["final_ends_standing"] == 0.0
+    assert "final_varied_success" not in summary  # not evaluated: left out, not zero
+
+
+def test_evaluation_schedule_adds_late_evaluations():
+    from seqreward.training.humanoid import HumanoidConfig
+
+    paper = HumanoidConfig(steps=100_000, eval_every=20_000)
+    assert paper.eval_steps() == [20_000, 40_000, 60_000, 80_000, 100_000]
+    late = HumanoidConfig(steps=100_000, eval_every=20_000, late_evals=4)
+    assert late.eval_steps() == [
+        *(20_000, 40_000, 60_000, 80_000),
+        *(84_000, 88_000, 92_000, 96_000, 100_000),
+    ]
+    short = HumanoidConfig(steps=30_000, eval_every=20_000, late_evals=1)
+    assert short.eval_steps() == [20_000, 30_000]  # the late one (20k) falls on a regular one
+    with pytest.raises(ValueError, match="late_evals must be >= 0"):
+        HumanoidConfig(late_evals=-1)

@@ -96,13 +96,18 @@ def test_every_config_is_validated_before_anything_starts(tmp_path):
 
 
 def test_shipped_experiment_files_are_valid(tmp_path):
-    sizes = {"nav.yaml": 70, "humanoid.yaml": 288, "humanoid-cpu.yaml": 12}
+    sizes = {"nav.yaml": 70, "humanoid.yaml": 288, "humanoid-cpu.yaml": 72}
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
         runs = sweep.runs(tmp_path)
         assert len(runs) == n_runs, name
     cpu = load_sweep(REPO / "experiments" / "humanoid-cpu.yaml")
     assert cpu.algos == ("crossq",) and cpu.options["crossq_critic_width"] == 256
+    from seqreward.envs.humanoid import load_tasks
+
+    assert set(cpu.tasks) == set(load_tasks()) and len(cpu.seeds) == 3  # all six tasks
+    assert cpu.rewards == ("sdtw+", "sdtw", "dtw+", "ot") and cpu.steps == 100_000
+    assert cpu.options.get("distance", "state") == "state"
     assert load_sweep(REPO / "experiments" / "humanoid.yaml").algos == ("sac",)
 
 
@@ -248,6 +253,8 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     (run,) = sweep.runs(tmp_path)
     from dataclasses import replace
 
+    assert run.config.eval_steps() == [960, 1920]
+
     train_humanoid(replace(run.config, steps=960), run.path, progress=False)
     first = (run.path / "metrics.csv").read_text().splitlines()[1]
     (run.path / "summary.json").unlink()  # as if killed after the checkpoint at 960 steps
@@ -258,3 +265,18 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     lines = (run.path / "metrics.csv").read_text().splitlines()
     assert [int(line.split(",")[0]) for line in lines[1:]] == [960, 1920]
     assert lines[1] == first  # the first 960 steps were not trained again
+    # every evaluation carries the standing-aware numbers and the varied-start column
+    header = lines[0].split(",")
+    for column in ("standing_success", "standing_fraction", "ends_standing", "varied_success"):
+        assert column in header
+    summary = result.summary
+    for key in ("final_standing_success", "last3_success", "last3_standing_success"):
+        assert 0.0 <= summary[key] <= 1.0, key
+    rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    assert summary["last3_success"] == pytest.approx(
+        sum(float(r["success"]) for r in rows) / len(rows)  # two evaluations: both averaged
+    )
+    for r in rows:  # standing success counts only episodes that end standing
+        assert float(r["standing_success"]) <= float(r["success"]) + 1e-12
+        if float(r["ends_standing"]) == 0.0:
+            assert float(r["standing_success"]) == 0.0

@@ -34,6 +34,13 @@ METRIC_FIELDS = [
     "step",
     "success",
     "success_std",
+    "standing_success",
+    "standing_fraction",
+    "ends_standing",
+    "varied_success",
+    "varied_success_std",
+    "varied_standing_success",
+    "varied_ends_standing",
     "torso_height",
     "return",
     "sequence_return",
@@ -60,7 +67,17 @@ class HumanoidConfig:
         gradient_steps: updates per rollout (120, i.e. one per 8 env steps).
         buffer_size: replay capacity; None = min(1e6, steps), which changes nothing (the buffer
             never holds more than ``steps`` transitions) and keeps checkpoints small.
-        eval_every, eval_episodes: evaluation period in env steps and episodes (20k, 8).
+        eval_every, eval_episodes: evaluation period in env steps and episodes (20k, 8): the
+            paper's deterministic episodes. Their initial states differ only by the env's 1e-2
+            reset noise, so a deterministic policy plays (nearly) the same episode 8 times:
+            they measure one trajectory from the nominal start, not a spread.
+        eval_varied_episodes: further deterministic episodes per evaluation from initial states
+            with ``eval_varied_noise`` reset noise (fixed seeds: the same states at every
+            evaluation and for every run, so methods are compared on paired starts); 0 = none.
+        eval_varied_noise: their uniform qpos/qvel reset noise (0.1, ten times the env's).
+        late_evals: extra evaluations spread evenly over the last ``eval_every`` steps (4 with
+            100k steps and ``eval_every`` 20k: 84k, 88k, 92k, 96k), so that the mean of the last
+            three evaluations averages nearby policies; 0 = the paper's schedule.
         checkpoint_every: env steps between checkpoints (rounded up to whole rollouts).
         transform, bonus_normalize: the release's humanoid reward (exp; "+" reward / M).
         geoms: ``arms`` (default) or ``all`` geoms in the distance.
@@ -95,6 +112,9 @@ class HumanoidConfig:
     buffer_size: int | None = None
     eval_every: int = 20_000
     eval_episodes: int = 8
+    eval_varied_episodes: int = 8
+    eval_varied_noise: float = 0.1
+    late_evals: int = 0
     checkpoint_every: int = 20_000
     transform: str = "exp"
     bonus_normalize: bool = True
@@ -130,6 +150,19 @@ class HumanoidConfig:
         for name in ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        for name in ("eval_varied_episodes", "late_evals", "eval_varied_noise"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}.")
+
+    def eval_steps(self) -> list[int]:
+        """The env steps after which the run evaluates (each at the next rollout boundary):
+        every ``eval_every``, ``late_evals`` more over the last ``eval_every``, and the end."""
+        regular = range(self.eval_every, self.steps + 1, self.eval_every)
+        span = min(self.eval_every, self.steps)
+        late = (
+            self.steps - span * j // (self.late_evals + 1) for j in range(1, self.late_evals + 1)
+        )
+        return sorted({*regular, *(s for s in late if s > 0), self.steps})
 
     @property
     def rollout_steps(self) -> int:
@@ -198,8 +231,9 @@ def load_encoder(config: HumanoidConfig):
     return VisualEncoder.load(config.encoder, threads=config.threads)
 
 
-def _make_env(config: HumanoidConfig, size: int = 128):
-    """An env factory; with the visual distance each step's frame is rendered into the info."""
+def _make_env(config: HumanoidConfig, size: int = 128, **options: Any):
+    """An env factory; with the visual distance each step's frame is rendered into the info.
+    ``options``: further :class:`HumanoidSequenceEnv` arguments (``reset_noise_scale``)."""
     from seqreward.envs.humanoid import HumanoidSequenceEnv
 
     frames = config.distance == "visual"
@@ -211,6 +245,7 @@ def _make_env(config: HumanoidConfig, size: int = 128):
             width=size,
             height=size,
             frame_in_info=frames,
+            **options,
         )
 
     return make
@@ -282,7 +317,7 @@ class HumanoidRun:
             "train_freq": (c.episode_length, "step"),
             "gradient_steps": c.gradient_steps,
             "replay_buffer_class": SequenceReplayBuffer,
-            "replay_buffer_kwargs": {"episode_rewards": venv.queue},
+            "replay_buffer_kwargs": {"episode_rewards": venv.ledger},
             "tensorboard_log": str(self.out / "tb"),
             "seed": c.seed,
             "device": c.device,
@@ -297,16 +332,57 @@ class HumanoidRun:
         return self._algorithm()("MlpPolicy", venv, **kwargs)
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
-        """Deterministic episodes on fresh envs: ordered success, torso height, returns."""
-        from seqreward.evaluation import ordered_success
+        """The paper's deterministic episodes, then those from varied initial states: ordered
+        success, the standing-aware numbers (:func:`score_episode`), torso height, returns."""
+        c = self.config
+        scores, heights, returns, sequence = self._episodes(model, c.eval_episodes, 10_000)
+        success = np.array([s.success for s in scores])
+        row = {
+            "step": step,
+            "success": float(success.mean()),
+            "success_std": float(success.std()),
+            "standing_success": float(np.mean([s.standing_success for s in scores])),
+            "standing_fraction": float(np.mean([s.standing_fraction for s in scores])),
+            "ends_standing": float(np.mean([s.ends_standing for s in scores])),
+            "varied_success": "",
+            "varied_success_std": "",
+            "varied_standing_success": "",
+            "varied_ends_standing": "",
+            "torso_height": float(heights[:, -1].mean()),
+            "return": float(returns.mean()),
+            "sequence_return": float(sequence.mean()),
+        }
+        if c.eval_varied_episodes:
+            varied, *_ = self._episodes(
+                model, c.eval_varied_episodes, 20_000, reset_noise_scale=c.eval_varied_noise
+            )
+            varied_success = np.array([s.success for s in varied])
+            row["varied_success"] = float(varied_success.mean())
+            row["varied_success_std"] = float(varied_success.std())
+            row["varied_standing_success"] = float(np.mean([s.standing_success for s in varied]))
+            row["varied_ends_standing"] = float(np.mean([s.ends_standing for s in varied]))
+        wall = self.elapsed_before + time.perf_counter() - self.started
+        row["wall_seconds"] = round(wall, 2)
+        row["steps_per_second"] = round(step / wall, 1) if wall > 0 else 0.0
+        self.rows.append(row)
+        return row
+
+    def _episodes(self, model, n: int, first_seed: int, **env_options: Any):
+        """``n`` deterministic episodes on fresh envs seeded ``first_seed + k``.
+
+        Returns:
+            ``(scores, heights (n, T), returns (n,), sequence returns (n,))``; ``scores`` holds
+            one :class:`EpisodeScore` per episode.
+        """
+        from seqreward.evaluation.ordered import score_episode
 
         c = self.config
-        envs = [_make_env(c, size=self.frame_size)() for _ in range(c.eval_episodes)]
-        obs = np.stack([e.reset(seed=10_000 + k)[0] for k, e in enumerate(envs)])
-        geoms = np.zeros((c.eval_episodes, c.episode_length, 18, 3))
+        envs = [_make_env(c, size=self.frame_size, **env_options)() for _ in range(n)]
+        obs = np.stack([e.reset(seed=first_seed + k)[0] for k, e in enumerate(envs)])
+        geoms = np.zeros((n, c.episode_length, 18, 3))
         frames = []  # what the reward sees: geoms, or rendered frames for a visual distance
-        heights = np.zeros((c.eval_episodes, c.episode_length))
-        stability = np.zeros(c.eval_episodes)
+        heights = np.zeros((n, c.episode_length))
+        stability = np.zeros(n)
         for t in range(c.episode_length):
             actions, _ = model.predict(obs, deterministic=True)
             for k, env in enumerate(envs):
@@ -318,28 +394,14 @@ class HumanoidRun:
                     frames.append(info["frame"])
         if frames:
             size = frames[0].shape
-            frames = np.stack(frames).reshape(c.episode_length, c.eval_episodes, *size)
+            frames = np.stack(frames).reshape(c.episode_length, n, *size)
             sequence = self.reward_fn(frames.swapaxes(0, 1)).sum(axis=1)
         else:
             sequence = self.reward_fn(geoms).sum(axis=1)
         for env in envs:
             env.close()
-        success = np.array(
-            [ordered_success(geoms[k], self.demo, heights[k]) for k in range(c.eval_episodes)]
-        )
-        wall = self.elapsed_before + time.perf_counter() - self.started
-        row = {
-            "step": step,
-            "success": float(success.mean()),
-            "success_std": float(success.std()),
-            "torso_height": float(heights[:, -1].mean()),
-            "return": float((stability + sequence).mean()),
-            "sequence_return": float(sequence.mean()),
-            "wall_seconds": round(wall, 2),
-            "steps_per_second": round(step / wall, 1) if wall > 0 else 0.0,
-        }
-        self.rows.append(row)
-        return row
+        scores = [score_episode(geoms[k], self.demo, heights[k]) for k in range(n)]
+        return scores, heights, stability + sequence, sequence
 
     # -- checkpoints ----------------------------------------------------------------------------
 
@@ -358,7 +420,7 @@ class HumanoidRun:
             "rng": _rng_state(),
             "rows": self.rows,
             "elapsed": self.elapsed_before + time.perf_counter() - self.started,
-            "reward_seconds": venv.queue.seconds,
+            "reward_seconds": venv.ledger.seconds,
             "num_timesteps": model.num_timesteps,
         }
         (tmp / "state.pkl").write_bytes(pickle.dumps(state))
@@ -375,13 +437,13 @@ class HumanoidRun:
             self.checkpoint_dir / "model.zip", env=venv, device=self.config.device
         )
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
-        model.replay_buffer.episode_rewards = venv.queue
+        model.replay_buffer.attach(venv.ledger)
         model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
         state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
         _set_rng_state(state["rng"])
         self.rows = state["rows"]
         self.elapsed_before = state["elapsed"]
-        venv.queue.seconds = state["reward_seconds"]
+        venv.ledger.seconds = state["reward_seconds"]
         return model
 
     # -- the run --------------------------------------------------------------------------------
@@ -412,7 +474,12 @@ class HumanoidRun:
         self.started = time.perf_counter()
         rollout = c.rollout_steps
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
-        next_eval = (model.num_timesteps // c.eval_every + 1) * c.eval_every
+        schedule = c.eval_steps()
+
+        def after(step: int) -> int:  # the first scheduled evaluation past ``step``
+            return next((s for s in schedule if s > step), c.steps + 1)
+
+        next_eval = after(model.num_timesteps)
         bar = tqdm(
             total=c.steps,
             initial=model.num_timesteps,
@@ -433,10 +500,11 @@ class HumanoidRun:
                 if model.num_timesteps >= next_eval:
                     row = self.evaluate(model, model.num_timesteps)
                     model.logger.record("eval/success", row["success"])
+                    model.logger.record("eval/standing_success", row["standing_success"])
                     model.logger.record("eval/torso_height", row["torso_height"])
                     model.logger.dump(model.num_timesteps)
                     bar.set_postfix(success=f"{row['success']:.2f}")
-                    next_eval += c.eval_every
+                    next_eval = after(model.num_timesteps)
             self.save_checkpoint(model, venv)
         bar.close()
         if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
@@ -453,12 +521,13 @@ class HumanoidRun:
             "steps": int(model.num_timesteps),
             "final_success": self.rows[-1]["success"],
             "best_success": max(r["success"] for r in self.rows),
+            **evaluation_summary(self.rows),
             "final_torso_height": self.rows[-1]["torso_height"],
             "still_standing_floor": still_standing_floor(self.demo, c.episode_length),
             "wall_seconds": round(wall, 1),
             "steps_per_second": round(model.num_timesteps / wall, 1),
-            "reward_seconds": round(venv.queue.seconds, 2),
-            "reward_share": round(venv.queue.seconds / wall, 4),
+            "reward_seconds": round(venv.ledger.seconds, 2),
+            "reward_share": round(venv.ledger.seconds / wall, 4),
         }
         write_json(self.out / "summary.json", summary)
         venv.close()
@@ -497,6 +566,27 @@ class HumanoidRun:
             self.out / "rollout.gif", lambda tmp: iio.imwrite(tmp, frames, duration=40, loop=0)
         )
         atomic_write(self.out / "rollout_geom_xpos.npy", lambda tmp: np.save(tmp, np.stack(geoms)))
+
+
+SUMMARY_SCORES = ("success", "standing_success", "varied_success", "varied_standing_success")
+
+
+def evaluation_summary(rows: list[dict[str, Any]]) -> dict[str, float]:
+    """``final_<score>`` and ``last3_<score>`` (the mean of the last three evaluations) of each
+    :data:`SUMMARY_SCORES` column of a run's metrics rows, plus the final standing numbers;
+    a column a run did not evaluate (no varied episodes) is left out."""
+    from seqreward.evaluation.ordered import LAST_EVALUATIONS, tail_mean
+
+    summary = {}
+    for name in SUMMARY_SCORES:
+        values = [float(r[name]) for r in rows if r.get(name, "") != ""]
+        if values:
+            summary[f"final_{name}"] = values[-1]
+            summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
+    for name in ("standing_fraction", "ends_standing"):
+        if rows and rows[-1].get(name, "") != "":
+            summary[f"final_{name}"] = float(rows[-1][name])
+    return summary
 
 
 def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
