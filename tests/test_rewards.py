@@ -92,6 +92,14 @@ def test_temporal_ot_positive_forms_row_normalise_the_plan():
     )
 
 
+def test_whole_number_options_accept_integral_floats_as_the_cli_parses_them():
+    cost = np.random.default_rng(2).random((9, 4))
+    np.testing.assert_array_equal(
+        sequence_reward(cost, "temporal-ot", context=3.0, max_iter=100.0, width=10.0),
+        sequence_reward(cost, "temporal-ot"),
+    )
+
+
 def test_transform_none_is_the_coupling_weighted_negative_cost():
     cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
     # DTW path (0,0),(1,0),(2,1),(3,1): one matched cell per row, costs 1, 0, 1, 0

@@ -99,7 +99,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
     print(
         f"{n_paths} distinct paths of {base.episode_length} steps; demo {base.demo} "
         f"{parse_demo(base.demo)}; discounted return (gamma {args.discount}), {base.transform} "
-        "transform"
+        "transform (orca, temporal-ot: their releases' rewards)"
     )
     print(
         f"{'method':<13}{'best return':>12}{'#tied':>7}{'success of best':>17}"

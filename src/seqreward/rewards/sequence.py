@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -171,11 +172,7 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
     resolved = {**defaults, **options}
     check_choice(resolved["transform"], "transform", TRANSFORMS)
     check_positive(resolved["tau"], "tau")
-    context = resolved["context"]
-    if isinstance(context, bool) or not isinstance(context, int | np.integer) or context < 1:
-        raise ValueError(
-            f"context must be an integer >= 1 (frames to average the cost over), got {context!r}."
-        )
+    resolved["context"] = _count(resolved["context"], "context", "frames to average the cost over")
     if resolved["transform"] == "linear":
         if resolved["max_cost"] is None:
             raise ValueError(
@@ -192,15 +189,17 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
         check_choice(resolved["bonus"], "bonus", BONUS_MODES)
     if "band" in resolved:
         check_choice(resolved["band"], "band", BANDS)
-    if "max_iter" in resolved and (
-        isinstance(resolved["max_iter"], bool)
-        or not isinstance(resolved["max_iter"], int | np.integer)
-        or resolved["max_iter"] < 1
-    ):
-        raise ValueError(
-            f"max_iter must be an integer >= 1 (Sinkhorn iterations), got {resolved['max_iter']!r}."
-        )
+    if "max_iter" in resolved:
+        resolved["max_iter"] = _count(resolved["max_iter"], "max_iter", "Sinkhorn iterations")
     return spec, resolved
+
+
+def _count(value: Any, name: str, meaning: str) -> int:
+    """A whole number >= 1 (integral floats, as the CLI parses them, are accepted)."""
+    whole = isinstance(value, Real) and not isinstance(value, bool) and float(value).is_integer()
+    if not whole or value < 1:
+        raise ValueError(f"{name} must be a whole number >= 1 ({meaning}), got {value!r}.")
+    return int(value)
 
 
 def positive_transform(

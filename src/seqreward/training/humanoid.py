@@ -80,6 +80,8 @@ class HumanoidConfig:
             three evaluations averages nearby policies; 0 = the paper's schedule.
         checkpoint_every: env steps between checkpoints (rounded up to whole rollouts).
         transform, bonus_normalize: the release's humanoid reward (exp; "+" reward / M).
+            ORCA and TemporalOT keep their own release's reward (``reward_options`` can set
+            their ``transform``).
         geoms: ``arms`` (default) or ``all`` geoms in the distance.
         distance: ``state`` (privileged geom positions) or ``visual`` (rendered frames through
             the visual encoder; the learner never sees the state).
@@ -219,7 +221,9 @@ def reward_options(config: HumanoidConfig) -> dict[str, Any]:
     """The :func:`seqreward.sequence_reward` options of a run (transform, "+" normalisation)."""
     from seqreward.rewards import METHODS
 
-    options = {"transform": config.transform, **config.reward_options}
+    options = dict(config.reward_options)
+    if not METHODS[config.reward].release:  # ORCA and TemporalOT keep their release's reward
+        options = {"transform": config.transform, **options}
     if METHODS[config.reward].progress_bonus:
         options.setdefault("bonus_normalize", config.bonus_normalize)
     return options

@@ -49,7 +49,9 @@ class NavConfig:
             ``episode_length``).
         eval_every: environment steps between deterministic evaluation episodes (2,000).
         transform: reward transform; ``linear`` with ``max_cost`` = the grid's largest
-            shortest-path distance (6) by default.
+            shortest-path distance (6) by default. Methods that follow a public release (ORCA,
+            TemporalOT) keep their release's reward; set ``transform`` in ``reward_options``
+            to change theirs.
         max_cost: the linear transform's scale; None = the grid's largest distance.
         reward_options: further :func:`seqreward.sequence_reward` options (e.g. ``gamma``).
         block_revisits: the release's rule that blocks moves into visited cells.
@@ -121,12 +123,14 @@ def sequence_reward_fn(config: NavConfig):
     """The run's :class:`~seqreward.integration.SequenceReward` over grid cells."""
     from seqreward.envs.gridnav import grid_distance, parse_demo
     from seqreward.integration import SequenceReward
+    from seqreward.rewards import METHODS
 
     distance = grid_distance()
     max_cost = config.max_cost if config.max_cost is not None else distance.max_cost
     options = dict(config.reward_options)
-    options["transform"] = config.transform
-    if config.transform == "linear":
+    if not METHODS[config.reward].release:  # ORCA and TemporalOT keep their release's reward
+        options["transform"] = config.transform
+    if options.get("transform") == "linear":
         options["max_cost"] = max_cost
     return SequenceReward(parse_demo(config.demo), distance, config.reward, **options)
 
