@@ -1,16 +1,22 @@
-"""Episode-end rewards reach SB3's buffers before anything learns from them."""
+"""Episode-end rewards reach SB3's buffers paired with their own episode, whatever happens.
 
+The probe env's frame is its episode's id and the probe reward returns the frame, so each
+transition's correct reward is the id stored in its own observation: any wrong pairing shows.
+"""
+
+import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
-from stable_baselines3 import PPO
+from gymnasium.wrappers import TimeLimit
+from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from seqreward import sequence_reward
 from seqreward.envs.gridnav import DEMOS, GridNavEnv, grid_distance
 from seqreward.integration import (
-    EpisodeRewardQueue,
+    EpisodeRewardLedger,
     EpisodeRewardVecEnv,
     SequenceReplayBuffer,
     SequenceReward,
@@ -18,6 +24,307 @@ from seqreward.integration import (
 )
 
 DEMO = DEMOS["constant-pace"]
+
+
+class EpisodeIdEnv(gym.Env):
+    """Observation ``[episode id, step]``; ``info["frame"]`` is the id; the env's reward is 0.
+
+    Episode lengths cycle through ``lengths`` or, with ``random_lengths=(low, high)``, are drawn
+    from a seeded RNG. ``never_terminates`` leaves the end to a TimeLimit wrapper.
+    """
+
+    def __init__(self, index, lengths=(4,), random_lengths=None, never_terminates=False):
+        self.observation_space = spaces.Box(-1e6, 1e6, (2,), np.float32)
+        self.action_space = spaces.Box(-1, 1, (1,), np.float32)
+        self.index, self.lengths, self.never_terminates = index, lengths, never_terminates
+        self.random_lengths = random_lengths
+        self.rng = np.random.default_rng(index)
+        self.episodes = 0
+
+    def _obs(self):
+        return np.array([self.id, self.t], dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.episodes += 1
+        self.id = 1000 * (self.index + 1) + self.episodes
+        if self.random_lengths is not None:
+            self.length = int(self.rng.integers(*self.random_lengths))
+        else:
+            self.length = self.lengths[(self.episodes - 1) % len(self.lengths)]
+        self.t = 0
+        return self._obs(), {}
+
+    def step(self, action):
+        info = {"frame": self.id}
+        self.t += 1
+        terminated = self.t >= self.length and not self.never_terminates
+        return self._obs(), 0.0, terminated, False, info
+
+
+def id_reward(frames, open_end=False):
+    """frames (B, T) of episode ids -> rewards (B, T): each step is rewarded with its episode's id
+    (open-end episodes with minus their id, so the truncation rule shows)."""
+    return -frames.astype(float) if open_end else frames.astype(float)
+
+
+def make_venv(n_envs=3, time_limit=None, **env_kwargs):
+    def factory(i):
+        def make():
+            env = EpisodeIdEnv(i, **env_kwargs)
+            return TimeLimit(env, time_limit) if time_limit else env
+
+        return make
+
+    return EpisodeRewardVecEnv(DummyVecEnv([factory(i) for i in range(n_envs)]), id_reward)
+
+
+class CheckedRollouts(SequenceRolloutBuffer):
+    checked = 0
+    stale_first_row = False  # set when SB3 reuses the observation from before an early stop
+
+    def compute_returns_and_advantage(self, last_values, dones):
+        super().compute_returns_and_advantage(last_values, dones)
+        ids = self.observations[..., 0].copy()
+        if type(self).stale_first_row:
+            # learn(reset_num_timesteps=False) after a stop keeps SB3's _last_obs from before the
+            # stopped step, whose episode had ended: the first step taken is the next episode's
+            ids[0] += 1
+            type(self).stale_first_row = False
+        np.testing.assert_array_equal(self.rewards, ids)
+        type(self).checked += 1
+
+
+class CheckedReplay(SequenceReplayBuffer):
+    sampled = 0
+    stale = False  # see CheckedRollouts.stale_first_row: SB3 stores (old obs, new step) once
+
+    def sample(self, batch_size, env=None):
+        samples = super().sample(batch_size, env)
+        rewards, obs = samples.rewards.numpy()[:, 0], samples.observations.numpy()[:, 0]
+        wrong = np.abs(rewards) != obs
+        if type(self).stale:
+            wrong &= np.abs(rewards) != obs + 1
+        assert not wrong.any(), (rewards[wrong], obs[wrong])
+        type(self).sampled += batch_size
+        return samples
+
+
+class StopAtEpisodeEnd(BaseCallback):
+    """Stops learn() at the first step after ``after`` calls where some episode ended."""
+
+    def __init__(self, after):
+        super().__init__()
+        self.after = after
+
+    def _on_step(self):
+        return not (self.n_calls >= self.after and self.locals["dones"].any())
+
+
+def ppo(venv, n_steps):
+    CheckedRollouts.checked = 0
+    return PPO(
+        "MlpPolicy",
+        venv,
+        n_steps=n_steps,
+        batch_size=n_steps * venv.num_envs,
+        n_epochs=1,
+        policy_kwargs={"net_arch": [8]},
+        rollout_buffer_class=CheckedRollouts,
+        rollout_buffer_kwargs={"episode_rewards": venv.ledger},
+        seed=0,
+        device="cpu",
+    )
+
+
+def sac(venv, buffer_size=60, algo=SAC):
+    CheckedReplay.sampled = 0
+    kwargs = {} if algo is not SAC else {"device": "cpu"}
+    return algo(
+        "MlpPolicy",
+        venv,
+        buffer_size=buffer_size,
+        learning_starts=30,
+        batch_size=16,
+        policy_kwargs={"net_arch": [8]},
+        replay_buffer_class=CheckedReplay,
+        replay_buffer_kwargs={"episode_rewards": venv.ledger},
+        seed=0,
+        **kwargs,
+    )
+
+
+def assert_replay_labels_own_episodes(buffer, stale=0):
+    upper = buffer.buffer_size if buffer.full else buffer.pos
+    labelled = buffer.labelled[:upper]
+    assert labelled.mean() > 0.5
+    rewards, ids = buffer.rewards[:upper], buffer.observations[:upper, :, 0]
+    wrong = labelled & (np.abs(rewards) != ids)
+    assert wrong.sum() <= stale
+    np.testing.assert_array_equal(np.abs(rewards[wrong]), ids[wrong] + 1)
+    np.testing.assert_array_equal(rewards[~labelled], 0.0)  # the env's own reward only
+
+
+@pytest.mark.parametrize(
+    "env_kwargs",
+    [{"lengths": (4,)}, {"lengths": (3, 5, 8, 1, 7)}],  # fixed; different lengths tiling n_steps
+    ids=["fixed", "varying"],
+)
+def test_ppo_pairs_each_step_with_its_own_episode(env_kwargs):
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv(
+            [lambda: EpisodeIdEnv(0, **env_kwargs), lambda: EpisodeIdEnv(1, lengths=(2, 6))]
+        ),
+        id_reward,
+    )  # staggered: env 1's episodes end at other steps than env 0's
+    model = ppo(venv, n_steps=8)
+    model.learn(total_timesteps=2 * 8 * 6)
+    assert CheckedRollouts.checked == 6
+    assert venv.ledger.pending() == 0
+
+
+@pytest.mark.parametrize("reset_num_timesteps", [True, False])
+def test_ppo_early_stop_then_learn_again(reset_num_timesteps):
+    """The stop drops the rollout holding the finished episode's last step; the next learn()
+    must not hand that episode's rewards to the following episodes (all of the same length)."""
+    venv = make_venv(lengths=(4,))
+    model = ppo(venv, n_steps=4)
+    model.learn(total_timesteps=3 * 4 * 5, callback=StopAtEpisodeEnd(after=6))
+    assert CheckedRollouts.checked == 1
+    CheckedRollouts.stale_first_row = not reset_num_timesteps
+    model.learn(total_timesteps=3 * 4 * 8, reset_num_timesteps=reset_num_timesteps)
+    assert CheckedRollouts.checked == 9
+
+
+def test_ppo_refuses_rollouts_that_end_inside_an_episode():
+    with pytest.raises(RuntimeError, match="multiple of the episode length"):
+        ppo(make_venv(random_lengths=(2, 9)), n_steps=6).learn(total_timesteps=3 * 6 * 4)
+    venv = EpisodeRewardVecEnv(DummyVecEnv([GridNavEnv] * 2), nav_reward(), frame_key="cell")
+    with pytest.raises(RuntimeError, match="multiple of the episode length"):
+        ppo(venv, n_steps=6).learn(total_timesteps=12)
+
+
+@pytest.mark.parametrize(
+    "env_kwargs",
+    [
+        {"lengths": (4,)},
+        {"random_lengths": (1, 12)},
+        {"lengths": (1, 9, 3, 14), "time_limit": 10},  # staggered ends, TimeLimit truncation
+    ],
+    ids=["fixed", "random", "staggered-truncated"],
+)
+def test_sac_pairs_each_step_with_its_own_episode(env_kwargs):
+    venv = make_venv(**env_kwargs)
+    model = sac(venv, buffer_size=60)  # 20 slots per env: the buffer wraps many times
+    model.learn(total_timesteps=3 * 150)
+    assert CheckedReplay.sampled > 1000
+    assert_replay_labels_own_episodes(model.replay_buffer)
+
+
+@pytest.mark.parametrize("reset_num_timesteps", [True, False])
+def test_sac_early_stop_then_learn_again(reset_num_timesteps):
+    venv = make_venv(random_lengths=(2, 9))
+    model = sac(venv, buffer_size=600)
+    model.learn(total_timesteps=3 * 40, callback=StopAtEpisodeEnd(after=20))
+    sampled = CheckedReplay.sampled
+    CheckedReplay.stale = not reset_num_timesteps
+    model.learn(total_timesteps=3 * 60, reset_num_timesteps=reset_num_timesteps)
+    assert CheckedReplay.sampled > sampled
+    assert_replay_labels_own_episodes(model.replay_buffer, stale=0 if reset_num_timesteps else 3)
+    # the episodes running at the stop (<= 8 steps each) are unlabelled only when reset() dropped
+    # them: the last running steps of the second learn() and, after a reset, those of the stop
+    unlabelled = (~model.replay_buffer.labelled[: model.replay_buffer.pos]).sum()
+    assert unlabelled <= 3 * 8 * (2 if reset_num_timesteps else 1)
+    CheckedReplay.stale = False
+
+
+def test_crossq_pairs_each_step_with_its_own_episode():
+    sbx = pytest.importorskip("sbx")
+    venv = make_venv(random_lengths=(1, 12))
+    model = sac(venv, buffer_size=60, algo=sbx.CrossQ)
+    model.learn(total_timesteps=3 * 60, callback=StopAtEpisodeEnd(after=30))
+    model.learn(total_timesteps=3 * 60)
+    assert CheckedReplay.sampled > 0
+    assert_replay_labels_own_episodes(model.replay_buffer)
+
+
+def test_reset_drops_rewards_no_buffer_claimed():
+    venv = make_venv(n_envs=2, lengths=(2,))
+    venv.reset()
+    ids = []
+    for _ in range(2):
+        *_, infos = venv.step(np.zeros((2, 1)))
+        ids.append(infos[0]["episode_id"])
+    assert ids[0] == ids[1] and venv.ledger.pending() == 2
+    venv.reset()
+    assert venv.ledger.pending() == 0
+    *_, infos = venv.step(np.zeros((2, 1)))
+    assert infos[0]["episode_id"] not in ids and infos[0]["episode_step"] == 0
+
+
+def test_truncation_rule_picks_the_reward_per_episode():
+    """Terminated episodes are scored as complete; with truncation='open-end' those cut by the
+    TimeLimit get the reward function's open-end score (here: minus the id)."""
+    for truncation, sign in (("complete", 1.0), ("open-end", -1.0)):
+        venv = EpisodeRewardVecEnv(
+            DummyVecEnv([lambda: TimeLimit(EpisodeIdEnv(0, lengths=(3, 9)), 5)]),
+            id_reward,
+            truncation=truncation,
+        )
+        venv.reset()
+        ends = []
+        for _ in range(8):  # a terminated 3-step episode, then one truncated at 5 steps
+            *_, dones, infos = venv.step(np.zeros((1, 1)))
+            if dones[0]:
+                ends.append(infos[0]["sequence_rewards"])
+        np.testing.assert_array_equal(ends[0], np.full(3, 1001.0))
+        np.testing.assert_array_equal(ends[1], sign * np.full(5, 1002.0))
+
+
+def test_open_end_needs_a_dtw_method():
+    reward = SequenceReward(DEMO, grid_distance(), "ot", transform="linear", max_cost=6)
+    with pytest.raises(ValueError, match="needs a DTW method"):
+        EpisodeRewardVecEnv(DummyVecEnv([GridNavEnv]), reward, truncation="open-end")
+
+
+def test_reward_normalisers_are_refused_with_the_fix():
+    inner = DummyVecEnv([lambda: EpisodeIdEnv(0)])
+    with pytest.raises(ValueError, match="norm_reward=False"):
+        EpisodeRewardVecEnv(VecNormalize(inner, norm_reward=True), id_reward)
+    with pytest.raises(ValueError, match="NormalizeReward"):
+        EpisodeRewardVecEnv(
+            DummyVecEnv([lambda: gym.wrappers.NormalizeReward(EpisodeIdEnv(0))]), id_reward
+        )
+    EpisodeRewardVecEnv(VecNormalize(inner, norm_reward=False), id_reward)  # obs only: fine
+    venv = VecNormalize(make_venv(), norm_reward=True)  # above the wrapper: off-policy sampling
+    model = SAC(
+        "MlpPolicy",
+        venv,
+        learning_starts=20,
+        replay_buffer_class=SequenceReplayBuffer,
+        replay_buffer_kwargs={"episode_rewards": venv.venv.ledger},
+        device="cpu",
+    )
+    with pytest.raises(ValueError, match="first_episode_scale"):
+        model.learn(60)
+
+
+def test_first_episode_scale_is_fixed_by_the_first_episode():
+    """The releases' rule: every reward times 10 / (|first episode's return| + 1e-5)."""
+    cells = np.array([[[0, 3], [1, 4], [2, 3]], [[0, 2], [0, 1], [1, 0]]])
+    plain = SequenceReward(DEMO, grid_distance(), "sdtw", transform="linear", max_cost=6)
+    scaled = SequenceReward(
+        DEMO, grid_distance(), "sdtw", transform="linear", max_cost=6, first_episode_scale=10
+    )
+    first = plain(cells)
+    factor = 10 / (abs(first[0].sum()) + 1e-5)
+    np.testing.assert_allclose(scaled(cells), factor * first)
+    assert scaled.episode_scale == pytest.approx(factor)
+    later = cells[::-1]  # a later call keeps the first factor
+    np.testing.assert_allclose(scaled(later), factor * plain(later))
+    assert abs(scaled(cells)[0].sum()) == pytest.approx(10, rel=1e-4)
+    with pytest.raises(ValueError, match="first_episode_scale"):
+        SequenceReward(DEMO, grid_distance(), "sdtw", first_episode_scale=0)
 
 
 def nav_reward():
@@ -28,7 +335,8 @@ def test_ppo_learns_only_from_relabelled_rewards():
     """At every update the buffer's rewards equal the sequence rewards of the recorded episodes,
     recomputed independently from the cells stored in the observations."""
     reward_fn = nav_reward()
-    venv = EpisodeRewardVecEnv(DummyVecEnv([GridNavEnv] * 4), reward_fn, frame_key="cell")
+    envs = [lambda: GridNavEnv(observation="coords")] * 4  # observation (row/2, col/4, t/8)
+    venv = EpisodeRewardVecEnv(DummyVecEnv(envs), reward_fn, frame_key="cell")
     checked = []
 
     class CheckBuffer(BaseCallback):
@@ -40,10 +348,7 @@ def test_ppo_learns_only_from_relabelled_rewards():
             obs = buffer.observations  # (n_steps, n_envs, 3): the cell *before* each step
             for env in range(buffer.n_envs):
                 before = np.rint(obs[:, env, :2] * [2, 4]).astype(int)
-                after = np.vstack([before[1:], self.model._last_obs[env, :2] * [2, 4]])
-                # the last step's next cell is the terminal one, stored by the wrapper's info
-                cells = np.rint(after).astype(int)
-                cells[-1] = self.locals["infos"][env]["cell"]
+                cells = np.vstack([before[1:], self.locals["infos"][env]["cell"]])
                 expected = sequence_reward(
                     grid_distance()(cells, DEMO), "sdtw+", transform="linear", max_cost=6
                 )
@@ -58,86 +363,40 @@ def test_ppo_learns_only_from_relabelled_rewards():
         batch_size=32,
         n_epochs=1,
         rollout_buffer_class=SequenceRolloutBuffer,
-        rollout_buffer_kwargs={"episode_rewards": venv.queue},
+        rollout_buffer_kwargs={"episode_rewards": venv.ledger},
         seed=0,
         device="cpu",
     )
     model.learn(total_timesteps=4 * 8 * 3, callback=CheckBuffer())
     assert len(checked) == 3
-    assert venv.queue.pending() == 0
+    assert venv.ledger.pending() == 0
 
 
-def test_ppo_refuses_rollouts_that_split_an_episode():
-    venv = EpisodeRewardVecEnv(DummyVecEnv([GridNavEnv] * 2), nav_reward(), frame_key="cell")
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=6,
-        batch_size=12,
-        rollout_buffer_class=SequenceRolloutBuffer,
-        rollout_buffer_kwargs={"episode_rewards": venv.queue},
-        device="cpu",
-    )
-    with pytest.raises(RuntimeError, match="multiple of the episode length"):
-        model.learn(total_timesteps=12)
-
-
-def test_replay_buffer_labels_whole_episodes_and_survives_wrap_around():
-    n_envs, length, size = 2, 5, 12  # SB3 keeps 12 // 2 = 6 slots per env: episodes wrap
-    queue = EpisodeRewardQueue(n_envs)
+def _replay(n_envs, size):
+    ledger = EpisodeRewardLedger(n_envs)
     buffer = SequenceReplayBuffer(
         size,
         spaces.Box(-1, 1, (1,)),
         spaces.Box(-1, 1, (1,)),
         n_envs=n_envs,
-        episode_rewards=queue,
+        episode_rewards=ledger,
         device="cpu",
     )
-    rng = np.random.default_rng(0)
-    np.random.seed(0)  # noqa: NPY002  (SB3 buffers sample from the global RNG)
-    expected = {}
-    for episode in range(6):  # 30 adds per env into 6 slots per env
-        rewards = rng.random((n_envs, length)) + 1.0  # sequence rewards in [1, 2)
-        for env in range(n_envs):
-            for t in range(length):
-                expected[(episode * 10 + t, env)] = rewards[env, t]
-        for t in range(length):
-            done = np.full(n_envs, t == length - 1)
-            if done[0]:
-                for env in range(n_envs):
-                    queue.push(env, rewards[env])
-            obs = np.full((n_envs, 1), episode * 10 + t, dtype=np.float32) / 100
-            buffer.add(obs, obs, np.zeros((n_envs, 1)), np.zeros(n_envs), done, [{}] * n_envs)
-            if buffer.labelled.any():
-                samples = buffer.sample(64)
-                # every sampled transition carries its sequence reward, never the placeholder 0
-                assert (samples.rewards.numpy() >= 1.0).all()
-    # the last add ended an episode, so every slot is labelled with its own episode's reward
-    assert buffer.labelled.all()
-    for pos in range(buffer.buffer_size):
-        for env in range(n_envs):
-            key = (round(float(buffer.observations[pos, env, 0]) * 100), env)
-            assert buffer.rewards[pos, env] == pytest.approx(expected[key])
-    assert queue.pending() == 0
-    with pytest.raises(RuntimeError, match="no sequence reward"):
-        buffer.add(obs, obs, np.zeros((n_envs, 1)), np.zeros(n_envs), np.ones(n_envs), [{}] * 2)
+    return ledger, buffer
 
 
 def test_replay_buffer_hides_running_episodes():
-    queue = EpisodeRewardQueue(1)
-    buffer = SequenceReplayBuffer(
-        10,
-        spaces.Box(-1, 1, (1,)),
-        spaces.Box(-1, 1, (1,)),
-        n_envs=1,
-        episode_rewards=queue,
-        device="cpu",
-    )
+    _, buffer = _replay(1, 10)
     obs = np.zeros((1, 1), dtype=np.float32)
-    for _ in range(3):
-        buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), np.zeros(1), [{}])
+    for t in range(3):
+        info = [{"episode_id": 0, "episode_step": t}]
+        buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), np.zeros(1), info)
     with pytest.raises(RuntimeError, match="no finished episode"):
         buffer.sample(4)
+    with pytest.raises(RuntimeError, match="no sequence reward was computed"):
+        buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), np.ones(1), info)
+    with pytest.raises(RuntimeError, match="episode_id"):
+        buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), np.ones(1), [{}])
 
 
 def test_wrapper_requires_the_frame_in_info():

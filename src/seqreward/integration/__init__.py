@@ -1,7 +1,7 @@
 """Integration: episode-end sequence rewards inside Stable-Baselines3 buffers."""
 
 from seqreward.integration.episode_rewards import (
-    EpisodeRewardQueue,
+    EpisodeRewardLedger,
     EpisodeRewardVecEnv,
     SequenceReplayBuffer,
     SequenceReward,
@@ -9,7 +9,7 @@ from seqreward.integration.episode_rewards import (
 )
 
 __all__ = [
-    "EpisodeRewardQueue",
+    "EpisodeRewardLedger",
     "EpisodeRewardVecEnv",
     "SequenceReplayBuffer",
     "SequenceReward",

@@ -5,32 +5,44 @@ pieces cooperate, for any gymnasium env and any demonstration:
 
 * :class:`SequenceReward` turns a batch of episodes' frames (B, T, ...) into rewards (B, T):
   a caller-supplied distance -> cost (B, T, M) -> :func:`seqreward.sequence_reward`.
-* :class:`EpisodeRewardVecEnv` records each env's frame (``info[frame_key]``) after every step;
-  when episodes end it scores them in one batched call and queues the rewards in an
-  :class:`EpisodeRewardQueue` (and puts them in ``info["sequence_rewards"]``). The reward it
-  returns per step is the env's own reward only.
-* The buffers pop the queued rewards and *add* them to the stored env rewards before anything
-  learns from them: :class:`SequenceRolloutBuffer` (PPO, A2C) in
-  ``compute_returns_and_advantage`` before returns and advantages; :class:`SequenceReplayBuffer`
-  (SAC, TD3, DQN, CrossQ) when the episode's last transition is added, and ``sample`` never
-  returns a transition whose episode has not ended.
+* :class:`EpisodeRewardVecEnv` gives every episode an id, records each env's frame
+  (``info[frame_key]``) after every step and tags the step's ``info`` with
+  ``episode_id`` and ``episode_step``; when episodes end it scores them in one batched call and
+  files the rewards under their episode's id in an :class:`EpisodeRewardLedger` (and puts them in
+  ``info["sequence_rewards"]``). The reward it returns per step is the env's own reward only.
+* The buffers record the (episode id, step) of every transition they store and *add* the
+  episode's reward for that step, looked up by id, before anything learns from it:
+  :class:`SequenceRolloutBuffer` (PPO, A2C) in ``compute_returns_and_advantage``;
+  :class:`SequenceReplayBuffer` (SAC, TD3, DQN, SBX's CrossQ, which uses SB3's replay buffer)
+  when the episode's last step arrives, and ``sample`` never returns a transition without its
+  episode's reward.
+
+Guarantees. A transition is trained on only with the reward of its own episode at its own step:
+pairing is by identity, never by order, so an early stop, a second ``learn()``, episodes of
+different lengths ending at different steps, and buffer wrap-around cannot shift rewards between
+episodes. ``reset()`` (which every ``learn(reset_num_timesteps=True)`` calls) starts new ids and
+drops every reward no buffer has claimed. Transitions of an episode that never ends inside the
+buffer (its last step was lost to an early stop and the env was reset) are never sampled.
 """
 
 from __future__ import annotations
 
 import time
-from collections import deque
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.buffers import ReplayBuffer, RolloutBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
 from seqreward.rewards import sequence_reward
 
 Distance = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+TRUNCATION = ("complete", "open-end")
+OPEN_END_METHODS = ("dtw", "sdtw", "dtw+", "sdtw+")
+FIRST_EPISODE_EPS = 1e-5  # the releases' guard in 10 / (|first episode's return| + 1e-5)
 
 
 class SequenceReward:
@@ -46,6 +58,12 @@ class SequenceReward:
             before the distance (e.g. a visual encoder: images -> encodings).
         step_weight: optional ``featurized (B, T, ...) -> (B, T)`` multiplying each step's
             reward after matching (e.g. the visual encoder's confidence).
+        first_episode_scale: None (default) or a target ``c``: the ORCA and TemporalOT
+            releases' scaling (``c = 10`` there). The first episode this object scores fixes
+            ``episode_scale = c / (|sum of its rewards| + 1e-5)`` (with several episodes in the
+            first call: the first of the batch), and every reward, that episode's included, is
+            multiplied by it from then on; ``scale`` applies on top. Stateful: a resumed run
+            must restore :attr:`episode_scale`.
         **options: passed to :func:`seqreward.sequence_reward`.
     """
 
@@ -57,6 +75,7 @@ class SequenceReward:
         scale: float = 1.0,
         featurize: Callable[[np.ndarray], np.ndarray] | None = None,
         step_weight: Callable[[np.ndarray], np.ndarray] | None = None,
+        first_episode_scale: float | None = None,
         **options: Any,
     ) -> None:
         self.demo = np.asarray(demo)
@@ -65,82 +84,193 @@ class SequenceReward:
         self.scale = float(scale)
         self.featurize = featurize
         self.step_weight = step_weight
+        if first_episode_scale is not None and not first_episode_scale > 0:
+            raise ValueError(
+                f"first_episode_scale must be a positive target (10 in the releases) or None, "
+                f"got {first_episode_scale!r}."
+            )
+        self.first_episode_scale = first_episode_scale
+        self.episode_scale: float | None = None
         self.options = options
         sequence_reward(np.zeros((2, len(self.demo))), method, **options)  # fail fast on options
 
-    def __call__(self, frames: np.ndarray) -> np.ndarray:
-        """frames (B, T, ...) -> rewards (B, T) float64."""
+    @property
+    def supports_open_end(self) -> bool:
+        return self.method in OPEN_END_METHODS
+
+    def __call__(self, frames: np.ndarray, open_end: bool = False) -> np.ndarray:
+        """frames (B, T, ...) -> rewards (B, T) float64.
+
+        ``open_end=True`` aligns each episode with a *prefix* of the demonstration (the
+        alignment path may end at any demo frame): for episodes cut by a time limit before the
+        demonstration could be finished. DTW and soft-DTW methods only.
+        """
         learner = np.asarray(frames)
         if self.featurize is not None:
             learner = self.featurize(learner)
         cost = self.distance(learner, self.demo)
-        rewards = sequence_reward(cost.astype(np.float64), self.method, **self.options)
+        options = dict(self.options)
+        if open_end:
+            if not self.supports_open_end:
+                raise ValueError(
+                    f"open-end alignment needs a DTW method ({', '.join(OPEN_END_METHODS)}), "
+                    f"not {self.method!r}; use truncation='complete'."
+                )
+            options["open_end"] = True
+        rewards = sequence_reward(cost.astype(np.float64), self.method, **options)
         if self.step_weight is not None:
             rewards = rewards * self.step_weight(learner)
+        if self.first_episode_scale is not None:
+            if self.episode_scale is None:
+                first = abs(float(np.sum(rewards[0])))
+                self.episode_scale = self.first_episode_scale / (first + FIRST_EPISODE_EPS)
+            rewards = rewards * self.episode_scale
         return self.scale * rewards
 
 
-class EpisodeRewardQueue:
-    """Rewards of finished episodes, first in first out, one queue per env."""
+class EpisodeRewardLedger:
+    """Episode ids of every env and the rewards of finished episodes, filed by id.
+
+    Attributes:
+        n_envs: number of envs.
+        running: (n_envs,) id of each env's running episode.
+        step_ids, step_index: (n_envs,) the (episode id, step within it) of each env's latest
+            step; -1 before the first step.
+        seconds: time spent computing rewards, for the compute report.
+    """
 
     def __init__(self, n_envs: int) -> None:
         self.n_envs = n_envs
-        self._queues: list[deque[np.ndarray]] = [deque() for _ in range(n_envs)]
-        self.seconds = 0.0  # time spent computing rewards, for the compute report
+        self._next_id = 0
+        self.running = np.zeros(n_envs, dtype=np.int64)
+        self.step_ids = np.full(n_envs, -1, dtype=np.int64)
+        self.step_index = np.full(n_envs, -1, dtype=np.int64)
+        self._rewards: dict[int, tuple[int, np.ndarray]] = {}
+        self.seconds = 0.0
+        self.restart()
 
-    def push(self, env_index: int, rewards: np.ndarray) -> None:
-        self._queues[env_index].append(np.asarray(rewards, dtype=np.float64))
+    def restart(self) -> None:
+        """Every env starts a new episode; rewards no buffer has claimed are dropped."""
+        for env in range(self.n_envs):
+            self.start_episode(env)
+        self._rewards.clear()
+        self.step_ids[:] = -1
+        self.step_index[:] = -1
 
-    def pop(self, env_index: int, length: int) -> np.ndarray:
-        queue = self._queues[env_index]
-        if not queue:
-            raise RuntimeError(
-                f"env {env_index} finished an episode in the buffer but no sequence reward was "
-                "computed for it; wrap the training env with EpisodeRewardVecEnv using this queue."
-            )
-        rewards = queue.popleft()
-        if len(rewards) != length:
-            raise RuntimeError(
-                f"env {env_index}: the buffer holds an episode of {length} steps but its reward "
-                f"has {len(rewards)}; the buffer and the reward wrapper are out of step."
-            )
+    def start_episode(self, env: int) -> int:
+        self.running[env] = self._next_id
+        self._next_id += 1
+        return int(self.running[env])
+
+    def record(self, env: int, episode_id: int, rewards: np.ndarray) -> None:
+        self._rewards[int(episode_id)] = (env, np.asarray(rewards, dtype=np.float64))
+
+    def take(self, env: int, episode_id: int) -> np.ndarray | None:
+        """The rewards (T,) of a finished episode, removed from the ledger, or None while it runs.
+
+        Rewards of the same env's older episodes are dropped: buffers claim each env's episodes
+        in order, so nothing will ask for them.
+        """
+        entry = self._rewards.pop(int(episode_id), None)
+        if entry is None:
+            return None
+        owner, rewards = entry
+        if owner != env:
+            raise RuntimeError(f"episode {episode_id} belongs to env {owner}, not env {env}.")
+        for stale in [k for k, (e, _) in self._rewards.items() if e == env and k < episode_id]:
+            del self._rewards[stale]
         return rewards
 
     def pending(self) -> int:
-        return sum(len(q) for q in self._queues)
+        """Number of finished episodes whose rewards no buffer has claimed yet."""
+        return len(self._rewards)
+
+
+def _reward_normaliser_below(venv: VecEnv) -> str | None:
+    import gymnasium
+
+    inner: Any = venv
+    while isinstance(inner, VecEnvWrapper):
+        if isinstance(inner, VecNormalize) and inner.norm_reward:
+            return "VecNormalize(norm_reward=True)"
+        inner = inner.venv
+    if any(venv.env_is_wrapped(gymnasium.wrappers.NormalizeReward)):
+        return "gymnasium.wrappers.NormalizeReward"
+    return None
+
+
+def refuse_reward_normaliser(env: Any) -> None:
+    """Raise if ``env`` (a VecEnv, or None) normalises rewards it returns: it would see only the
+    env's own reward, and the sequence reward added in the buffer would stay raw."""
+    if isinstance(env, VecNormalize) and env.norm_reward:
+        raise ValueError(_NORMALISER_FIX.format(name="VecNormalize(norm_reward=True)"))
+
+
+_NORMALISER_FIX = (
+    "{name} normalises only the env's own reward; the sequence reward is added later, in the "
+    "buffer, so the two would be mixed on different scales. Use VecNormalize(norm_reward=False) "
+    "(normalising observations is fine) and scale the sequence reward instead: "
+    "SequenceReward(scale=...) or SequenceReward(first_episode_scale=10) (the releases' rule)."
+)
 
 
 class EpisodeRewardVecEnv(VecEnvWrapper):
-    """Records frames and scores each finished episode with a :class:`SequenceReward`.
+    """Gives every episode an id, records frames and scores each finished episode.
 
     Args:
         venv: the training VecEnv.
-        reward_fn: frames (B, T, ...) -> rewards (B, T).
-        queue: where finished episodes' rewards go for the buffer; a new one by default.
+        reward_fn: ``frames (B, T, ...) -> rewards (B, T)``; with ``truncation="open-end"`` it
+            must take ``open_end=True`` (a :class:`SequenceReward` with a DTW method does).
+        ledger: where finished episodes' rewards go for the buffer; a new one by default.
         frame_key: the ``info`` entry holding the learner frame after each step.
+        truncation: what an episode cut by a time limit (``info["TimeLimit.truncated"]``) is
+            matched against. ``"complete"`` (default): the whole demonstration, like an episode
+            that terminated: right when the time limit is the task's length (the demo should be
+            finished by then). ``"open-end"``: a prefix of the demonstration, ending wherever
+            the episode's best alignment ends: for time limits that can cut the task short.
     """
 
     def __init__(
         self,
         venv: VecEnv,
-        reward_fn: Callable[[np.ndarray], np.ndarray],
-        queue: EpisodeRewardQueue | None = None,
+        reward_fn: Callable[..., np.ndarray],
+        ledger: EpisodeRewardLedger | None = None,
         frame_key: str = "frame",
+        truncation: str = "complete",
     ) -> None:
         super().__init__(venv)
+        normaliser = _reward_normaliser_below(venv)
+        if normaliser is not None:
+            raise ValueError(_NORMALISER_FIX.format(name=normaliser))
+        if truncation not in TRUNCATION:
+            raise ValueError(
+                f"truncation must be one of {', '.join(TRUNCATION)}, got {truncation!r}."
+            )
+        if (
+            truncation == "open-end"
+            and isinstance(reward_fn, SequenceReward)
+            and not reward_fn.supports_open_end
+        ):
+            raise ValueError(
+                f"truncation='open-end' needs a DTW method ({', '.join(OPEN_END_METHODS)}), "
+                f"the reward uses {reward_fn.method!r}; use truncation='complete'."
+            )
         self.reward_fn = reward_fn
-        self.queue = queue or EpisodeRewardQueue(venv.num_envs)
-        if self.queue.n_envs != venv.num_envs:
-            raise ValueError(f"queue has {self.queue.n_envs} envs, the VecEnv {venv.num_envs}.")
+        self.ledger = ledger or EpisodeRewardLedger(venv.num_envs)
+        if self.ledger.n_envs != venv.num_envs:
+            raise ValueError(f"ledger has {self.ledger.n_envs} envs, the VecEnv {venv.num_envs}.")
         self.frame_key = frame_key
+        self.truncation = truncation
         self._frames: list[list[Any]] = [[] for _ in range(venv.num_envs)]
 
     def reset(self) -> np.ndarray:
         self._frames = [[] for _ in range(self.num_envs)]
+        self.ledger.restart()
         return self.venv.reset()
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
+        ledger = self.ledger
         for i, info in enumerate(infos):
             if self.frame_key not in info:
                 raise KeyError(
@@ -148,95 +278,167 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                     "put the learner frame of each step there."
                 )
             self._frames[i].append(np.asarray(info[self.frame_key]))
+            ledger.step_ids[i] = ledger.running[i]
+            ledger.step_index[i] = len(self._frames[i]) - 1
+            info["episode_id"] = int(ledger.step_ids[i])
+            info["episode_step"] = int(ledger.step_index[i])
         finished = np.flatnonzero(dones)
         if len(finished):
             start = time.perf_counter()
-            by_length: dict[int, list[int]] = {}
+            groups: dict[tuple[int, bool], list[int]] = {}
             for i in finished:
-                by_length.setdefault(len(self._frames[i]), []).append(int(i))
-            for group in by_length.values():  # one batched reward call per episode length
+                open_end = self.truncation == "open-end" and bool(
+                    infos[i].get("TimeLimit.truncated", False)
+                )
+                groups.setdefault((len(self._frames[i]), open_end), []).append(int(i))
+            for (_, open_end), group in groups.items():  # one batched call per length and kind
                 batch = np.stack([np.stack(self._frames[i]) for i in group])
-                episode_rewards = self.reward_fn(batch)
-                for i, r in zip(group, episode_rewards, strict=True):
-                    self.queue.push(i, r)
+                scored = self.reward_fn(batch, open_end=True) if open_end else self.reward_fn(batch)
+                for i, r in zip(group, scored, strict=True):
+                    ledger.record(i, ledger.running[i], r)
+                    ledger.start_episode(i)
                     infos[i]["sequence_rewards"] = r
                     infos[i]["sequence_return"] = float(r.sum())
                     self._frames[i] = []
-            self.queue.seconds += time.perf_counter() - start
+            ledger.seconds += time.perf_counter() - start
         return obs, rewards, dones, infos
 
 
 class SequenceRolloutBuffer(RolloutBuffer):
     """A :class:`RolloutBuffer` that adds episode-end rewards before returns are computed.
 
-    Needs every episode in a rollout to start inside it and to finish by its end (fixed-length
-    episodes with ``n_steps`` a multiple of the episode length); anything else would learn from
-    steps whose reward is not known yet, and raises.
+    Every stored step is tagged with its (episode id, step) from the ledger; before returns and
+    advantages, each step gets its own episode's reward at that step. Every episode in a
+    rollout must end by the rollout's end (its reward is not known before): with fixed-length
+    episodes, ``n_steps`` a multiple of the episode length; anything else raises. An episode
+    that began before the rollout (after an early stop) is fine: its stored steps get their
+    own rewards.
 
     Extra args:
-        episode_rewards: the :class:`EpisodeRewardQueue` of the env's :class:`EpisodeRewardVecEnv`.
+        episode_rewards: the :class:`EpisodeRewardLedger` of the env's
+            :class:`EpisodeRewardVecEnv`.
     """
 
-    def __init__(self, *args: Any, episode_rewards: EpisodeRewardQueue, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
+    def __init__(self, *args: Any, episode_rewards: EpisodeRewardLedger, **kwargs: Any) -> None:
         self.episode_rewards = episode_rewards
+        super().__init__(*args, **kwargs)
+
+    def reset(self) -> None:
+        super().reset()
+        self.episode_ids = np.full((self.buffer_size, self.n_envs), -1, dtype=np.int64)
+        self.episode_steps = np.full((self.buffer_size, self.n_envs), -1, dtype=np.int64)
+
+    def add(self, *args: Any, **kwargs: Any) -> None:
+        pos = self.pos
+        super().add(*args, **kwargs)
+        self.episode_ids[pos] = self.episode_rewards.step_ids
+        self.episode_steps[pos] = self.episode_rewards.step_index
 
     def compute_returns_and_advantage(self, last_values: Any, dones: np.ndarray) -> None:
-        self.add_episode_rewards(np.asarray(dones, dtype=bool))
+        self.add_episode_rewards()
         super().compute_returns_and_advantage(last_values, dones)
 
-    def add_episode_rewards(self, last_dones: np.ndarray) -> None:
+    def add_episode_rewards(self) -> None:
         for env in range(self.n_envs):
-            starts = np.flatnonzero(self.episode_starts[:, env])
-            if len(starts) == 0 or starts[0] != 0 or not last_dones[env]:
+            ids = self.episode_ids[: self.pos, env]
+            if (ids < 0).any():
                 raise RuntimeError(
-                    f"env {env}: an episode crosses the rollout boundary (n_steps="
-                    f"{self.buffer_size}); set n_steps to a multiple of the episode length so "
-                    "every reward is known before PPO learns from it."
+                    f"env {env}: a step has no episode id; wrap the training env with "
+                    "EpisodeRewardVecEnv and pass its ledger as episode_rewards."
                 )
-            ends = [*starts[1:], self.buffer_size]
-            for start, end in zip(starts, ends, strict=True):
-                self.rewards[start:end, env] += self.episode_rewards.pop(env, end - start)
+            for episode_id in dict.fromkeys(ids.tolist()):
+                rows = np.flatnonzero(ids == episode_id)
+                rewards = self.episode_rewards.take(env, episode_id)
+                if rewards is None:
+                    raise RuntimeError(
+                        f"env {env}: an episode is still running at the end of the rollout "
+                        f"(n_steps={self.buffer_size}), so its sequence reward is unknown; every "
+                        "episode must end inside its rollout: set n_steps to a multiple of the "
+                        "episode length, or use an off-policy algorithm with SequenceReplayBuffer."
+                    )
+                self.rewards[rows, env] += rewards[self.episode_steps[rows, env]]
 
 
 class SequenceReplayBuffer(ReplayBuffer):
-    """A :class:`ReplayBuffer` that adds episode-end rewards and samples only finished episodes.
+    """A :class:`ReplayBuffer` that adds episode-end rewards and samples only labelled steps.
 
-    The transitions of each env's running episode are remembered by position (wrap-around
-    included); when its last transition arrives, the episode's rewards are added to all of them.
-    Until then they are invisible to :meth:`sample`.
+    Each stored transition is tagged with its ``info["episode_id"]`` and ``info["episode_step"]``;
+    when an episode's last step arrives, every stored step of it gets its reward. Until then
+    they are invisible to :meth:`sample`. An episode whose last step never arrives (early stop,
+    then ``reset()``) stays invisible and is overwritten in time.
 
     Extra args:
-        episode_rewards: the :class:`EpisodeRewardQueue` of the env's :class:`EpisodeRewardVecEnv`.
+        episode_rewards: the :class:`EpisodeRewardLedger` of the env's
+            :class:`EpisodeRewardVecEnv`. After loading a pickled buffer, :meth:`attach` one.
     """
 
-    def __init__(self, *args: Any, episode_rewards: EpisodeRewardQueue, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, episode_rewards: EpisodeRewardLedger, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         if self.optimize_memory_usage:
             raise ValueError("SequenceReplayBuffer does not support optimize_memory_usage=True.")
-        self.episode_rewards = episode_rewards
         self.labelled = np.zeros((self.buffer_size, self.n_envs), dtype=bool)
-        self._running: list[list[int]] = [[] for _ in range(self.n_envs)]
+        self.attach(episode_rewards)
+
+    def attach(self, episode_rewards: EpisodeRewardLedger) -> None:
+        """Use ``episode_rewards`` from now on; episodes still running in the buffer (from
+        another ledger's ids) are abandoned: they stay unlabelled."""
+        self.episode_rewards = episode_rewards
+        self._running_id = np.full(self.n_envs, -1, dtype=np.int64)
+        self._running: list[list[tuple[int, int]]] = [[] for _ in range(self.n_envs)]
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["episode_rewards"] = None  # ids are only meaningful to the live ledger
+        return state
 
     def add(self, obs, next_obs, action, reward, done, infos) -> None:  # type: ignore[override]
+        if self.episode_rewards is None:
+            raise RuntimeError("call attach(ledger) on a loaded SequenceReplayBuffer first.")
         pos = self.pos
         super().add(obs, next_obs, action, reward, done, infos)
         self.labelled[pos, :] = False
         for env in range(self.n_envs):
+            info = infos[env]
+            if "episode_id" not in info:
+                raise RuntimeError(
+                    f"env {env}: the transition has no info['episode_id']; wrap the training env "
+                    "with EpisodeRewardVecEnv and pass its ledger as episode_rewards."
+                )
+            episode_id = int(info["episode_id"])
+            if episode_id != self._running_id[env]:  # the previous episode's end never came
+                self._finish(env)
+                self._running_id[env] = episode_id
             running = self._running[env]
-            if running and running[0] == pos:
+            if running and running[0][0] == pos:
                 raise RuntimeError(
                     f"env {env}: an episode is longer than the replay buffer ({self.buffer_size}); "
                     "increase buffer_size."
                 )
-            running.append(pos)
+            running.append((pos, int(info["episode_step"])))
             if done[env]:
-                rewards = self.episode_rewards.pop(env, len(running))
-                self.rewards[running, env] += rewards
-                self.labelled[running, env] = True
-                self._running[env] = []
+                if not self._finish(env):
+                    raise RuntimeError(
+                        f"env {env} finished an episode in the buffer but no sequence reward was "
+                        "computed for it; wrap the training env with EpisodeRewardVecEnv and "
+                        "pass its ledger as episode_rewards."
+                    )
+                self._running_id[env] = -1
+
+    def _finish(self, env: int) -> bool:
+        """Label the env's running episode if its reward exists; forget it either way."""
+        running, self._running[env] = self._running[env], []
+        if not running:
+            return True
+        rewards = self.episode_rewards.take(env, int(self._running_id[env]))
+        if rewards is None:
+            return False
+        positions, steps = (np.array(v) for v in zip(*running, strict=True))
+        self.rewards[positions, env] += rewards[steps]
+        self.labelled[positions, env] = True
+        return True
 
     def sample(self, batch_size: int, env: Any = None) -> ReplayBufferSamples:
+        refuse_reward_normaliser(env)
         upper = self.buffer_size if self.full else self.pos
         if not self.labelled[:upper].any():
             raise RuntimeError(
