@@ -30,18 +30,28 @@ SCORES = {
 }
 
 
-def fake_run(path: Path, config, final: float, steps: int = 4000, gif: bool = False) -> None:
-    """A run directory as train_nav / train_humanoid write it, with a known final success."""
+def fake_run(
+    path: Path,
+    config,
+    final: float,
+    steps: int = 4000,
+    gif: bool = False,
+    standing: float | None = None,
+) -> None:
+    """A run directory as train_nav / train_humanoid write it, with a known final success
+    (four evaluations rising linearly from 0) and, given ``standing``, a known final standing
+    ordered success with its ``last3`` mean in the summary, as train_humanoid writes them."""
     path.mkdir(parents=True)
     (path / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config)}))
     grid = np.linspace(steps / 4, steps, 4).astype(int)
-    success = np.linspace(0, final, 4)
+    columns = {"step": grid, "success": np.linspace(0, final, 4)}
+    if standing is not None:
+        columns["standing_success"] = np.linspace(0, standing, 4)
+    columns["wall_seconds"] = grid / 100
     with (path / "metrics.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["step", "success", "wall_seconds"])
-        writer.writerows(
-            [int(s), float(v), float(s) / 100] for s, v in zip(grid, success, strict=True)
-        )
+        writer.writerow(list(columns))
+        writer.writerows(zip(*columns.values(), strict=True))
     summary = {
         "task": getattr(config, "task", None),
         "reward": config.reward,
@@ -52,6 +62,9 @@ def fake_run(path: Path, config, final: float, steps: int = 4000, gif: bool = Fa
         "steps_per_second": steps / (40.0 + config.seed),
         "reward_share": 0.01,
     }
+    if standing is not None:
+        summary["final_standing_success"] = standing
+        summary["last3_standing_success"] = float(np.mean(columns["standing_success"][-3:]))
     (path / "summary.json").write_text(json.dumps(summary))
     if gif:
         import imageio.v3 as iio
@@ -61,18 +74,28 @@ def fake_run(path: Path, config, final: float, steps: int = 4000, gif: bool = Fa
         iio.imwrite(path / "policy.gif", frames, duration=100, loop=0)
 
 
-def humanoid_tree(root: Path, seeds=range(4), gif: bool = False) -> None:
+def humanoid_tree(root: Path, seeds=range(4), gif: bool = False, standing: bool = False) -> None:
     for method, scores in SCORES.items():
         for j, task in enumerate(TASKS):
             for i in seeds:
                 config = HumanoidConfig(task=task, reward=method, seed=i, steps=4000)
                 run = root / "runs" / task / method / f"sac-seed{i}"
-                fake_run(run, config, float(scores[i, j]), gif=gif and i == 0)
+                up = float(STANDING[method][i, j]) if standing else None
+                fake_run(run, config, float(scores[i, j]), gif=gif and i == 0, standing=up)
 
 
-def read_csv(path: Path) -> list[dict[str, str]]:
+# Known final standing ordered successes: the success where the episodes ended standing, else 0.
+STANDING = {
+    "sdtw+": SCORES["sdtw+"] * np.array([[1, 0, 1], [1, 1, 0], [0, 1, 1], [1, 1, 1]]),
+    "ot": SCORES["ot"] * np.array([[0, 0, 1], [1, 0, 0], [0, 0, 1], [0, 1, 0]]),
+}
+
+
+def read_csv(path: Path, score: str | None = None) -> list[dict[str, str]]:
+    """The rows of a report CSV; with ``score``, only that score's rows."""
     with path.open() as handle:
-        return list(csv.DictReader(handle))
+        rows = list(csv.DictReader(handle))
+    return [r for r in rows if score is None or r["score"] == score]
 
 
 def hand_iqm(matrix: np.ndarray) -> float:
@@ -101,15 +124,15 @@ def test_tables_match_hand_computations(tmp_path):
     assert row["algo"] == "sac" and row["setting"] == "sac"
     assert float(row["final_success"]) == pytest.approx(SCORES["ot"][0, 2])  # seed 0 listed first
 
-    per_task = read_csv(tmp_path / "per_task.csv")
+    per_task = read_csv(tmp_path / "per_task.csv", "final_success")
     assert len(per_task) == 6
     for r in per_task:
         values = SCORES[r["method"]][:, TASKS.index(r["task"])]
-        assert float(r["mean_final_success"]) == pytest.approx(values.mean(), abs=1e-4)
+        assert float(r["mean"]) == pytest.approx(values.mean(), abs=1e-4)
         low, high = float(r["ci_low"]), float(r["ci_high"])
         assert values.min() - 1e-9 <= low <= values.mean() <= high <= values.max() + 1e-9
 
-    aggregate = {r["method"]: r for r in read_csv(tmp_path / "aggregate.csv")}
+    aggregate = {r["method"]: r for r in read_csv(tmp_path / "aggregate.csv", "final_success")}
     for method, matrix in SCORES.items():
         assert float(aggregate[method]["iqm"]) == pytest.approx(hand_iqm(matrix), abs=1e-4)
         low, high = float(aggregate[method]["iqm_low"]), float(aggregate[method]["iqm_high"])
@@ -123,6 +146,95 @@ def test_tables_match_hand_computations(tmp_path):
     for name in ("fig7_sac.png", "curves_sac.png"):
         assert (tmp_path / "report_figures" / name).stat().st_size > 5_000
         assert f"report_figures/{name}" in md
+
+
+def test_standing_aware_and_last_three_scores_match_hand_computations(tmp_path):
+    humanoid_tree(tmp_path, standing=True)
+    write_report(tmp_path, reps=500)
+    rows = read_csv(tmp_path / "summary.csv")
+    row = next(r for r in rows if r["task"] == "left-arm-out" and r["reward"] == "ot")
+    assert float(row["final_standing_success"]) == pytest.approx(STANDING["ot"][0, 1], abs=1e-4)
+    # four evaluations rising linearly to the final value: the last three average 2/3 of it
+    assert float(row["last3_success"]) == pytest.approx(SCORES["ot"][0, 1] * 2 / 3, abs=1e-4)
+    assert row["final_varied_success"] == ""  # not evaluated: empty, not zero
+
+    for score, truth in [
+        ("final_standing_success", STANDING),
+        ("last3_standing_success", {m: v * 2 / 3 for m, v in STANDING.items()}),
+        ("last3_success", {m: v * 2 / 3 for m, v in SCORES.items()}),
+    ]:
+        for r in read_csv(tmp_path / "per_task.csv", score):
+            values = truth[r["method"]][:, TASKS.index(r["task"])]
+            assert float(r["mean"]) == pytest.approx(values.mean(), abs=1e-4), score
+        aggregate = {r["method"]: r for r in read_csv(tmp_path / "aggregate.csv", score)}
+        for method, matrix in truth.items():
+            assert float(aggregate[method]["iqm"]) == pytest.approx(hand_iqm(matrix), abs=1e-4)
+        poi = hand_probability_of_improvement(truth["sdtw+"], truth["ot"])
+        assert float(aggregate["ot"]["p_sdtw+_better"]) == pytest.approx(poi, abs=1e-4)
+    assert not read_csv(tmp_path / "aggregate.csv", "final_varied_success")  # no such runs
+
+    md = (tmp_path / "report.md").read_text()
+    assert "| task | method | seeds | success | success, last 3 | standing |" in md
+    figures = tmp_path / "report_figures"
+    for name in ("fig7_sac_final_standing_success.png", "curves_sac_standing_success.png"):
+        assert (figures / name).stat().st_size > 5_000 and f"report_figures/{name}" in md
+    assert not (figures / "curves_sac_varied_success.png").exists()
+
+
+def test_report_from_a_fresh_clone_of_the_committed_records(tmp_path):
+    """A sweep directory committed with the repository's .gitignore: the clone holds only the
+    small records, reports the same tables and its sweep skips every recorded run."""
+    from seqreward.experiments.sweep import plan_sweep, sweep_from_mapping
+
+    if shutil.which("git") is None:
+        pytest.skip("no git")
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    shutil.copy(Path(__file__).resolve().parents[1] / ".gitignore", repo / ".gitignore")
+    spec = {"env": "humanoid", "tasks": TASKS, "rewards": list(SCORES), "seeds": [0, 1]}
+    sweep = sweep_from_mapping({**spec, "steps": 4000, "algo": "crossq"})
+    out = repo / "results" / "humanoid-cpu"
+    (out).mkdir(parents=True)
+    (out / "sweep.json").write_text(json.dumps(sweep.to_dict()))
+    heavy = ["model.zip", "checkpoint/state.pkl", "checkpoint/replay_buffer.pkl"]
+    heavy += ["tb/crossq_1/events.out.tfevents.1", "rollout_geom_xpos.npy", "rollout.gif"]
+    for run in sweep.runs(out):
+        j = TASKS.index(run.task)
+        up = float(STANDING[run.reward][run.seed, j])
+        fake_run(
+            run.path, run.config, float(SCORES[run.reward][run.seed, j]), gif=True, standing=up
+        )
+        for name in heavy:
+            (run.path / name).parent.mkdir(parents=True, exist_ok=True)
+            (run.path / name).write_bytes(b"x" * 1000)
+    (out / ".sweep.lock").touch()
+    write_report(out, reps=200)
+
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "init.defaultBranch=main"]
+    subprocess.run([*git, "init", "-q", str(repo)], check=True)
+    subprocess.run([*git, "-C", str(repo), "add", "."], check=True)
+    subprocess.run([*git, "-C", str(repo), "commit", "-q", "-m", "records"], check=True)
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(repo), str(clone)], check=True)
+    tracked = subprocess.run(
+        ["git", "-C", str(clone), "ls-files"], capture_output=True, text=True, check=True
+    ).stdout.split()
+    names = {Path(t).name for t in tracked}
+    assert {"sweep.json", "config.json", "summary.json", "metrics.csv", "report.md"} <= names
+    assert {"per_task.csv", "aggregate.csv", "summary.csv", "fig7_crossq.png"} <= names
+    for name in ("model.zip", "state.pkl", "replay_buffer.pkl", "events.out.tfevents.1"):
+        assert name not in names
+    assert not names & {"policy.gif", "rollout.gif", "rollout_geom_xpos.npy", "report.html"}
+    assert ".sweep.lock" not in names
+    assert sum(1 for t in tracked if t.endswith("/config.json")) == len(sweep.runs(out))
+
+    cloned = clone / "results" / "humanoid-cpu"
+    for name in ("summary.csv", "per_task.csv", "aggregate.csv"):
+        (cloned / name).unlink()
+    write_report(cloned, reps=200)
+    for name in ("summary.csv", "per_task.csv", "aggregate.csv"):
+        assert (cloned / name).read_text() == (out / name).read_text(), name
+    assert {status for _, status in plan_sweep(sweep, cloned)} == {"done"}
 
 
 def test_iqm_interval_agrees_with_an_independent_stratified_bootstrap():
@@ -195,7 +307,10 @@ def test_one_seed_half_done_sweep_and_mixed_settings(tmp_path):
     assert "of the 12 its sweep.json asks for" in md
     assert "runs/left-arm-up/ot/sac-seed0" in md and "runs/both-arms-out/ot/sac-seed1" in md
     assert "tasks without a run of every method left out: left-arm-up" in md
-    aggregate = {(r["setting"], r["method"]): r for r in read_csv(tmp_path / "aggregate.csv")}
+    aggregate = {
+        (r["setting"], r["method"]): r
+        for r in read_csv(tmp_path / "aggregate.csv", "final_success")
+    }
     sac = aggregate[("sac", "sdtw+")]
     assert sac["tasks"] == "2" and sac["iqm_low"] == ""  # undefined CI, not a crash
     kept = SCORES["sdtw+"][:1, :2]
@@ -240,7 +355,10 @@ def test_html_report_renders_in_headless_chromium(tmp_path):
     page = (tmp_path / "report.html").read_text()
     assert 'src="report_figures' not in page and "file://" not in page  # self-contained
     n_png, n_gif = page.count("data:image/png;base64,"), page.count("data:image/gif;base64,")
-    assert n_png == 2 and n_gif == 6  # Fig. 7 + curves; one rollout per (task, method)
+    figures = sorted(p.name for p in (tmp_path / "report_figures").glob("*.png"))
+    # Fig. 7 for the final and the last-3 success (from metrics.csv), the success curves
+    assert figures == ["curves_sac.png", "fig7_sac.png", "fig7_sac_last3_success.png"]
+    assert n_png == len(figures) and n_gif == 6  # one rollout per (task, method)
     probe = tmp_path / "probe" / "report.html"  # a copy elsewhere: nothing relative to load
     probe.parent.mkdir()
     probe.write_text(page.replace("</body>", CHECK_IMAGES + "</body>"))

@@ -130,6 +130,7 @@ def plot_success_bands(
     floors: Mapping[str, float] | None = None,
     columns: int = 3,
     colors: Mapping[str, str] | None = None,
+    ylabel: str = "ordered success",
 ) -> Path:
     """Mean learning curve with its CI band, one panel per task (the paper's Fig. 8).
 
@@ -141,6 +142,7 @@ def plot_success_bands(
         floors: ``{task: value}`` drawn as a dashed line (e.g. the still-standing floor).
         columns: panels per row.
         colors: ``{method: matplotlib color}`` (default: C0, C1, ... in order of appearance).
+        ylabel: the y-axis label (a score in [0, 1]).
     """
     import matplotlib
 
@@ -176,7 +178,7 @@ def plot_success_bands(
         ax.set_ylim(-0.05, 1.05)
         ax.grid(alpha=0.3)
     for ax in axes[:, 0]:
-        ax.set_ylabel("ordered success")
+        ax.set_ylabel(ylabel)
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
     handles, labels = axes.flat[0].get_legend_handles_labels()

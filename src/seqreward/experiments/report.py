@@ -42,6 +42,25 @@ from seqreward.io import write_csv, write_text
 FIGURES = "report_figures"
 # Config fields that identify a run within a setting rather than define the setting.
 RUN_FIELDS = ("demo", "task", "reward", "seed", "steps", "algo", "threads")
+# The per-run scores a report analyses: summary.json key -> label. The first is the paper's
+# headline (Figs. 7-8). ``last3_*`` is the mean of the last three evaluations; ``standing_*``
+# counts the paper's score only for episodes that end with the torso above 1.1; ``varied_*``
+# comes from the episodes with varied initial states. A run without a score (nav, older runs)
+# has NaN there, and a score no run has is left out of the report.
+SCORES = {
+    "final_success": "ordered success (final evaluation)",
+    "last3_success": "ordered success (mean of the last 3 evaluations)",
+    "final_standing_success": "standing ordered success (final evaluation)",
+    "last3_standing_success": "standing ordered success (mean of the last 3 evaluations)",
+    "final_varied_success": "ordered success from varied starts (final evaluation)",
+    "final_varied_standing_success": "standing ordered success from varied starts (final)",
+}
+# metrics.csv columns drawn as learning curves (Fig. 8): column -> y-axis label.
+CURVES = {
+    "success": "ordered success",
+    "standing_success": "standing ordered success",
+    "varied_success": "ordered success, varied starts",
+}
 SUMMARY_FIELDS = [
     "setting",
     "env",
@@ -52,6 +71,7 @@ SUMMARY_FIELDS = [
     "steps",
     "final_success",
     "best_success",
+    *(k for k in SCORES if k != "final_success"),
     "wall_seconds",
     "steps_per_second",
     "reward_share",
@@ -71,6 +91,7 @@ class RunRecord:
         task: the nav demo or the humanoid task.
         config: the run's resolved config (``config.json``'s ``config``).
         floor: the still-standing floor of a humanoid task (NaN when unknown).
+        scores: ``{SCORES key: value}``, NaN where the run has no such score.
     """
 
     path: Path
@@ -88,10 +109,15 @@ class RunRecord:
     reward_share: float
     floor: float
     config: Mapping[str, Any]
+    scores: Mapping[str, float]
 
     def row(self, root: Path) -> dict[str, Any]:
         """The record as a ``summary.csv`` row (``path`` relative to ``root``)."""
-        row = {f: getattr(self, f) for f in SUMMARY_FIELDS if f != "path"}
+        row = {
+            f: _csv(self.scores[f]) if f in self.scores else getattr(self, f)
+            for f in SUMMARY_FIELDS
+            if f != "path"
+        }
         row["path"] = os.path.relpath(self.path, root)
         return row
 
@@ -151,7 +177,24 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "reward_share": float(summary.get("reward_share", np.nan)),
         "floor": float(summary.get("still_standing_floor", np.nan)),
         "config": config,
+        "scores": _scores(summary, path),
     }
+
+
+def _scores(summary: Mapping[str, Any], path: Path) -> dict[str, float]:
+    """The run's :data:`SCORES` from its summary; a ``last3_*`` score the summary predates is
+    taken from ``metrics.csv`` (nav runs, humanoid runs written before it existed)."""
+    from seqreward.evaluation.ordered import tail_mean
+
+    scores = {k: float(summary[k]) if k in summary else np.nan for k in SCORES}
+    columns = None
+    for key in (k for k in SCORES if k.startswith("last3_") and not np.isfinite(scores[k])):
+        if columns is None:
+            columns = read_metrics(path) if (path / "metrics.csv").is_file() else {}
+        values = columns.get(key.removeprefix("last3_"))
+        if values:
+            scores[key] = tail_mean(values)
+    return scores
 
 
 def _setting_labels(runs: Sequence[Mapping[str, Any]]) -> list[str]:
@@ -275,9 +318,9 @@ def curve_band(
 
 
 def score_matrices(
-    records: Sequence[RunRecord], methods: Sequence[str]
+    records: Sequence[RunRecord], methods: Sequence[str], score: str = "final_success"
 ) -> tuple[dict[str, np.ndarray], list[str], str]:
-    """(runs, tasks) final-success matrices per method, as rliable wants them.
+    """(runs, tasks) matrices of one :data:`SCORES` score per method, as rliable wants them.
 
     Only tasks every method has a run on are kept, and per method the first ``k`` seeds of
     each task, ``k`` its smallest seed count over those tasks (a matrix needs equal columns).
@@ -304,7 +347,7 @@ def score_matrices(
         if len(counts) > 1:
             notes.append(f"{m}: {k} seeds per task used (some tasks have more)")
         columns = [
-            [r.final_success for r in sorted(by_key[(m, t)], key=lambda r: r.seed)][:k]
+            [r.scores[score] for r in sorted(by_key[(m, t)], key=lambda r: r.seed)][:k]
             for t in tasks
         ]
         matrices[m] = np.array(columns, dtype=float).T
@@ -316,11 +359,18 @@ def _rliable_intervals(
 ) -> dict[str, tuple[float, float, float]]:
     from rliable import library
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)  # arch: random_state -> generator
-        points, intervals = library.get_interval_estimates(
-            score_dict, func, reps=reps, random_state=np.random.RandomState(seed)
-        )
+    # rliable's StratifiedBootstrap draws its run indices from numpy's global RNG (it ignores
+    # random_state): seed that too, and put it back, so that a report is reproducible.
+    global_state = np.random.get_state()  # noqa: NPY002 (the global RNG rliable draws from)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)  # arch: random_state -> generator
+            points, intervals = library.get_interval_estimates(
+                score_dict, func, reps=reps, random_state=np.random.RandomState(seed)
+            )
+    finally:
+        np.random.set_state(global_state)  # noqa: NPY002
     return {
         k: (float(points[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
         for k in score_dict
@@ -411,41 +461,65 @@ def _by_cell(records: Sequence[RunRecord]) -> dict[tuple[str, str], list[RunReco
 
 
 def _per_task_part(
-    setting: str, cells: Mapping[tuple[str, str], list[RunRecord]], reps: int, seed: int
+    setting: str,
+    cells: Mapping[tuple[str, str], list[RunRecord]],
+    reps: int,
+    seed: int,
+    scores: Sequence[str],
 ) -> tuple[list[Block], list[dict[str, Any]]]:
-    """Mean final success per (task, method) with its bootstrap CI over seeds."""
+    """Mean of each score per (task, method) with its bootstrap CI over seeds."""
     rows, csv_rows = [], []
     for (task, method), group in cells.items():
-        values = [r.final_success for r in group]
-        low, high = bootstrap_mean_ci(values, reps=reps, seed=seed)
         steps = sorted({r.steps for r in group})
         steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
-        mean = float(np.mean(values))
-        ci = _fmt_ci(low, high)
-        rows.append([task, method, len(group), _fmt(mean), ci, _fmt(max(values)), steps_text])
-        csv_rows.append(
-            {
-                "setting": setting,
-                "task": task,
-                "method": method,
-                "n_seeds": len(group),
-                "seeds": " ".join(str(r.seed) for r in group),
-                "mean_final_success": round(mean, 4),
-                "ci_low": _csv(low),
-                "ci_high": _csv(high),
-                "steps": steps_text,
-            }
-        )
+        floor = next((r.floor for r in group if np.isfinite(r.floor)), np.nan)
+        row = [task, method, len(group)]
+        for score in scores:
+            values = [r.scores[score] for r in group if np.isfinite(r.scores[score])]
+            if not values:
+                row.append("-")
+                continue
+            low, high = bootstrap_mean_ci(values, reps=reps, seed=seed)
+            mean = float(np.mean(values))
+            row.append(f"{_fmt(mean)} {_fmt_ci(low, high)}")
+            csv_rows.append(
+                {
+                    "setting": setting,
+                    "score": score,
+                    "task": task,
+                    "method": method,
+                    "n_seeds": len(values),
+                    "seeds": " ".join(str(r.seed) for r in group if np.isfinite(r.scores[score])),
+                    "mean": round(mean, 4),
+                    "ci_low": _csv(low),
+                    "ci_high": _csv(high),
+                    "floor": _csv(floor),
+                    "steps": steps_text,
+                }
+            )
+        rows.append([*row, _fmt(floor), steps_text])
+    legend = "; ".join(f"{_SHORT[s]}: {SCORES[s]}" for s in scores)
     blocks = [
-        ("h3", "Final ordered success per task and method"),
+        ("h3", "Per task and method (Fig. 7, per task)"),
         (
             "p",
-            "Mean over seeds of the last evaluation's ordered success, with a 95% percentile "
-            f"bootstrap CI over seeds ({reps} resamples).",
+            "Mean over seeds with a 95% percentile bootstrap CI over seeds "
+            f"({reps} resamples). Columns: {legend}. Floor: the still-standing floor.",
         ),
-        _table(["task", "method", "seeds", "mean", "95% CI", "best seed", "steps"], rows),
+        _table(["task", "method", "seeds", *(_SHORT[s] for s in scores), "floor", "steps"], rows),
     ]
     return blocks, csv_rows
+
+
+# Column headers of the scores in the report's tables.
+_SHORT = {
+    "final_success": "success",
+    "last3_success": "success, last 3",
+    "final_standing_success": "standing",
+    "last3_standing_success": "standing, last 3",
+    "final_varied_success": "varied",
+    "final_varied_standing_success": "varied standing",
+}
 
 
 def _aggregate_part(
@@ -456,67 +530,83 @@ def _aggregate_part(
     reference: str,
     reps: int,
     seed: int,
+    scores: Sequence[str],
 ) -> tuple[list[Block], list[dict[str, Any]]]:
-    """IQM per method and P(reference > method), rliable's stratified-bootstrap CIs (Fig. 7)."""
-    matrices, kept, note = score_matrices(records, methods)
-    if not matrices:
-        return [], []
-    iqm = iqm_estimates(matrices, reps=reps, seed=seed)
-    poi = improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
-    text = (
-        f"Interquartile mean of final ordered success over {len(kept)} task(s) x seeds, "
-        f"stratified-bootstrap 95% CIs (rliable, {reps} resamples)."
-    )
-    if reference not in matrices:
-        text += f" No {reference} runs on every task: no probability of improvement."
-    if note:
-        text += f" Note: {note}."
+    """Per score: IQM per method and P(reference > method), rliable's stratified-bootstrap
+    CIs (Fig. 7); one table over the scores, one figure per score."""
     why = "1 seed per task"
-    rows, csv_rows = [], []
-    for m in (m for m in methods if m in iqm):
-        point, low, high = iqm[m]
-        p = poi.get(m)
-        rows.append(
-            [
-                m,
-                matrices[m].shape[0],
-                _fmt(point),
-                _fmt_ci(low, high, why),
-                _fmt(p[0]) if p else "-",
-                _fmt_ci(p[1], p[2], why) if p else "-",
-            ]
+    rows, csv_rows, texts, figures = [], [], [], []
+    for score in scores:
+        scored = [r for r in records if np.isfinite(r.scores[score])]
+        matrices, kept, note = score_matrices(scored, methods, score)
+        if not matrices:
+            continue
+        iqm = iqm_estimates(matrices, reps=reps, seed=seed)
+        poi = (
+            improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
         )
-        csv_rows.append(
-            {
-                "setting": setting,
-                "method": m,
-                "tasks": len(kept),
-                "runs_per_task": matrices[m].shape[0],
-                "iqm": round(point, 4),
-                "iqm_low": _csv(low),
-                "iqm_high": _csv(high),
-                f"p_{reference}_better": round(p[0], 4) if p else "",
-                "p_low": _csv(p[1]) if p else "",
-                "p_high": _csv(p[2]) if p else "",
-            }
+        text = f"{_SHORT[score]}: {len(kept)} task(s)"
+        if reference not in matrices:
+            text += f", no {reference} runs on every task: no probability of improvement"
+        texts.append(text + (f" (note: {note})" if note else ""))
+        for m in (m for m in methods if m in iqm):
+            point, low, high = iqm[m]
+            p = poi.get(m)
+            rows.append(
+                [
+                    _SHORT[score],
+                    m,
+                    matrices[m].shape[0],
+                    _fmt(point),
+                    _fmt_ci(low, high, why),
+                    _fmt(p[0]) if p else "-",
+                    _fmt_ci(p[1], p[2], why) if p else "-",
+                ]
+            )
+            csv_rows.append(
+                {
+                    "setting": setting,
+                    "score": score,
+                    "method": m,
+                    "tasks": len(kept),
+                    "runs_per_task": matrices[m].shape[0],
+                    "iqm": round(point, 4),
+                    "iqm_low": _csv(low),
+                    "iqm_high": _csv(high),
+                    f"p_{reference}_better": round(p[0], 4) if p else "",
+                    "p_low": _csv(p[1]) if p else "",
+                    "p_high": _csv(p[2]) if p else "",
+                }
+            )
+        poi_title = f"P({reference} > method)"
+        panels = {f"IQM of {SCORES[score]}": {m: iqm[m] for m in methods if m in iqm}}
+        if poi:
+            panels[poi_title] = {m: poi[m] for m in methods if m in poi}
+        suffix = "" if score == next(iter(SCORES)) else f"_{score}"
+        figures.append(
+            plot_intervals(
+                panels,
+                out / FIGURES / f"fig7_{slug(setting)}{suffix}.png",
+                title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
+                reference={poi_title: 0.5},
+                colors=_method_colors(methods),
+            )
         )
-    poi_title = f"P({reference} > method)"
-    panels = {"IQM of final ordered success": {m: iqm[m] for m in methods if m in iqm}}
-    if poi:
-        panels[poi_title] = {m: poi[m] for m in methods if m in poi}
-    figure = plot_intervals(
-        panels,
-        out / FIGURES / f"fig7_{slug(setting)}.png",
-        title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
-        reference={poi_title: 0.5},
-        colors=_method_colors(methods),
+    if not rows:
+        return [], []
+    text = (
+        f"Interquartile mean over tasks x seeds, stratified-bootstrap 95% CIs (rliable, {reps} "
+        f"resamples), and the probability that {reference} beats each method; "
+        + "; ".join(texts)
+        + "."
     )
-    header = ["method", "seeds/task", "IQM", "95% CI", poi_title, "95% CI"]
+    poi_title = f"P({reference} > method)"
+    header = ["score", "method", "seeds/task", "IQM", "95% CI", poi_title, "95% CI"]
     blocks = [
         ("h3", "Aggregate: IQM and probability of improvement (Fig. 7)"),
         ("p", text),
         _table(header, rows),
-        ("figure", (figure, "IQM and probability of improvement")),
+        *(("figure", (figure, "IQM and probability of improvement")) for figure in figures),
     ]
     return blocks, csv_rows
 
@@ -529,16 +619,18 @@ def _curves_part(
     methods: list[str],
     reps: int,
     seed: int,
+    column: str = "success",
 ) -> list[Block]:
-    """Mean learning curve and CI band per (task, method), one panel per task (Fig. 8)."""
+    """Mean learning curve of one ``metrics.csv`` column (:data:`CURVES`) and its CI band per
+    (task, method), one panel per task, the still-standing floor on each (Fig. 8)."""
     panels: dict[str, dict[str, Any]] = {}
     floors: dict[str, float] = {}
     for (task, method), group in cells.items():
         series = []
         for r in group:
             columns = read_metrics(r.path) if (r.path / "metrics.csv").is_file() else {}
-            if columns.get("step") and columns.get("success"):
-                series.append((np.array(columns["step"]), np.array(columns["success"])))
+            if columns.get("step") and columns.get(column):
+                series.append((np.array(columns["step"]), np.array(columns[column])))
             if np.isfinite(r.floor):
                 floors[task] = r.floor
         if series:
@@ -547,20 +639,23 @@ def _curves_part(
         return []
     single = all(len(group) == 1 for group in cells.values())
     band = "1 seed: no CI band" if single else "band: 95% bootstrap CI over seeds"
-    caption = f"Mean ordered success over seeds ({band})."
+    caption = f"Mean {CURVES[column]} over seeds ({band})."
     if floors:
         caption += " Dashed: the still-standing floor."
+    suffix = "" if column == "success" else f"_{column}"
     figure = plot_success_bands(
         panels,
-        out / FIGURES / f"curves_{slug(setting)}.png",
-        title=setting,
+        out / FIGURES / f"curves_{slug(setting)}{suffix}.png",
+        title=f"{setting}: {CURVES[column]}",
         floors=floors,
         colors=_method_colors(methods),
+        ylabel=CURVES[column],
     )
+    title = "Learning curves (Fig. 6)" if env == "nav" else "Learning curves (Fig. 8)"
     return [
-        ("h3", "Learning curves (Fig. 6)" if env == "nav" else "Learning curves (Fig. 8)"),
+        ("h3", title + ("" if column == "success" else f": {CURVES[column]}")),
         ("p", caption),
-        ("figure", (figure, "learning curves")),
+        ("figure", (figure, f"learning curves: {CURVES[column]}")),
     ]
 
 
@@ -617,12 +712,14 @@ def _analyse_setting(
     tasks = sorted({r.task for r in records})
     by_cell = _by_cell(records)
     cells = {(t, m): by_cell[(t, m)] for t in tasks for m in methods if (t, m) in by_cell}
-    blocks, task_rows = _per_task_part(setting, cells, reps, seed)
+    scores = [k for k in SCORES if any(np.isfinite(r.scores[k]) for r in records)]
+    blocks, task_rows = _per_task_part(setting, cells, reps, seed, scores)
     aggregate, aggregate_rows = _aggregate_part(
-        out, setting, records, methods, reference, reps, seed
+        out, setting, records, methods, reference, reps, seed, scores
     )
     blocks += aggregate
-    blocks += _curves_part(out, setting, env, cells, methods, reps, seed)
+    for column in CURVES:
+        blocks += _curves_part(out, setting, env, cells, methods, reps, seed, column)
     if env == "nav":
         blocks += _trajectories_part(out, setting, records, tasks, methods)
     blocks += _gifs_part(cells, gif_budget)
