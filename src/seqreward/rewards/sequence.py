@@ -140,14 +140,14 @@ METHODS: dict[str, RewardMethod] = {
                 "transform": "none",
                 "context": 3,
             },
-            summary="entropic OT in a diagonal band (Fu et al., NeurIPS 2024; their release)",
+            summary="entropic OT in a band (Fu et al., NeurIPS 2024)",
             release="fuyw/TemporalOT",
         ),
         RewardMethod(
             "orca",
             _orca,
             {"monotone": False},
-            summary="ordered coverage (Huey et al., ICML 2025; their release)",
+            summary="ordered coverage (Huey et al., ICML 2025)",
             release="portal-cornell/orca",
         ),
     )
