@@ -44,6 +44,7 @@ from seqreward._validation import (
 from seqreward.distance import context_cost
 from seqreward.matching import (
     diagonal_band,
+    open_end_soft_dtw,
     ordered_coverage,
     ot_plan,
     soft_dtw,
@@ -94,11 +95,12 @@ def _ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
 
 
 def _soft_dtw(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
-    return soft_dtw(cost, check_non_negative(opts["gamma"], "gamma"))[1]
+    align = open_end_soft_dtw if opts["open_end"] else soft_dtw
+    return align(cost, check_non_negative(opts["gamma"], "gamma"))[1]
 
 
 def _dtw(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
-    return soft_dtw(cost, 0.0)[1]
+    return (open_end_soft_dtw if opts["open_end"] else soft_dtw)(cost, 0.0)[1]
 
 
 def _temporal_ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
@@ -123,11 +125,20 @@ METHODS: dict[str, RewardMethod] = {
     m.name: m
     for m in (
         RewardMethod("ot", _ot, {"reg": 0.0}, summary="optimal transport (exact EMD)"),
-        RewardMethod("dtw", _dtw, summary="dynamic time warping"),
-        RewardMethod("sdtw", _soft_dtw, {"gamma": 5.0}, summary="soft-DTW expected alignment"),
-        RewardMethod("dtw+", _dtw, progress_bonus=True, summary="DTW + progress bonus"),
+        RewardMethod("dtw", _dtw, {"open_end": False}, summary="dynamic time warping"),
         RewardMethod(
-            "sdtw+", _soft_dtw, {"gamma": 5.0}, True, summary="soft-DTW + progress bonus (paper)"
+            "sdtw",
+            _soft_dtw,
+            {"gamma": 5.0, "open_end": False},
+            summary="soft-DTW expected alignment",
+        ),
+        RewardMethod("dtw+", _dtw, {"open_end": False}, True, summary="DTW + progress bonus"),
+        RewardMethod(
+            "sdtw+",
+            _soft_dtw,
+            {"gamma": 5.0, "open_end": False},
+            True,
+            summary="soft-DTW + progress bonus (paper)",
         ),
         RewardMethod(
             "temporal-ot",
@@ -297,6 +308,9 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
             context: frames each cost is averaged over (1; TemporalOT 3), see
             :func:`seqreward.distance.context_cost`;
             gamma: soft-DTW temperature (``sdtw``, ``sdtw+``; 5);
+            open_end (DTW methods): align with a prefix of the demonstration, the path ending
+            at any demo frame (False), :func:`seqreward.matching.open_end_soft_dtw`; for
+            episodes a time limit cut short;
             reg: OT entropic regularisation (``ot``; 0 = exact EMD);
             width, eps, max_iter, band (``temporal-ot``): band half-width (10), entropic
             regularisation (0.01), Sinkhorn iterations (100), and ``"release"`` (width in demo
