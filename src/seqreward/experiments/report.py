@@ -3,12 +3,18 @@
 Finds every run under DIR (a directory holding ``summary.json`` and ``config.json``: nav or
 humanoid, from a sweep or not) and writes::
 
-    DIR/summary.csv          one row per run: task, reward, seed, algo, final success, compute
-    DIR/per_task.csv         per (setting, task, method): mean final success, 95% bootstrap CI
-    DIR/aggregate.csv        per (setting, method): IQM over tasks x seeds and P(reference >
-                             method), with rliable's stratified-bootstrap 95% CIs
+    DIR/summary.csv          one row per run: task, reward, seed, algo, its scores, compute
+    DIR/per_task.csv         per (setting, score, task, method): mean over seeds, 95% bootstrap
+                             CI, the still-standing floor
+    DIR/aggregate.csv        per (setting, score, method): IQM over tasks x seeds and
+                             P(reference > method), with rliable's stratified-bootstrap 95% CIs
     DIR/report.md            the tables and figures (figures in DIR/report_figures/)
     DIR/report.html          the same, self-contained: figures and policy.gif rollouts embedded
+
+The scores (:data:`SCORES`): the paper's final ordered success (the headline), the mean of the
+last three evaluations, the standing ordered success (the paper's score counted only for
+episodes that end with the torso above 1.1) and the same from varied initial states; learning
+curves are drawn for ordered and standing ordered success (:data:`CURVES`).
 
 A *setting* is an algorithm plus whatever config fields differ between runs of that algorithm
 (``crossq (crossq_critic_width=1024)``); seeds are pooled within a setting only. With one seed
@@ -148,9 +154,13 @@ def _config_defaults(env: str) -> dict[str, Any]:
 
 
 def _read_run(path: Path) -> dict[str, Any] | None:
-    config = json.loads((path / "config.json").read_text()).get("config", {})
+    record = json.loads((path / "config.json").read_text())
+    config = record.get("config", {})
     summary = json.loads((path / "summary.json").read_text())
-    kind = next((k for k in ENVS.values() if k.task_field in config), None)
+    if "env" in record:  # config.json names its env (an unknown one is skipped)
+        kind = ENVS.get(record["env"])
+    else:  # records that predate the field: guessed from the task field
+        kind = next((k for k in ENVS.values() if k.task_field in config), None)
     if kind is None:
         return None
     env, task = kind.name, config[kind.task_field]
