@@ -85,11 +85,15 @@ def test_same_seed_same_metrics(tmp_path):
 def test_audit_shows_the_propositions(tmp_path):
     out = run_cli("audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path)).stdout
     assert "6561 distinct paths" in out
-    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:] if line.strip()}
+    hard, soft = out.split("Entropy-regularised optimum")
+    rows = {line.split()[0]: line.split() for line in hard.splitlines()[2:] if line.strip()}
     assert rows["sdtw+"][3] == "1.00"  # the return-maximiser follows the demo in order
     assert rows["dtw"][3] == "0.00"  # DTW's optimum stalls (Prop. 3)
     assert rows["ot"][2] == "2" and rows["ot"][3] == "0.50-1.00"  # OT ties the reversal
-    assert (tmp_path / "audit.csv").is_file()
+    soft_rows = {line.split()[0]: line.split() for line in soft.splitlines()[2:] if line.strip()}
+    assert soft_rows["sdtw+"][1] == "0.00" and soft_rows["sdtw+"][-2] == "1.00"  # alpha 1, 0.01
+    for name in ("audit.csv", "soft_optimal.csv", "soft_optimal.png"):
+        assert (tmp_path / name).is_file()
 
 
 def test_reward_library_imports_without_torch():
