@@ -4,8 +4,22 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, TypeVar
+
+from seqreward.errors import UsageError
+
+T = TypeVar("T")
+
+
+def _user_input(build: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """``build(*args, **kwargs)`` for something made from the user's input (a config, a sweep
+    file): a ValueError it raises is a :class:`UsageError`, printed as one line."""
+    try:
+        return build(*args, **kwargs)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
 
 
 def _cmd_showcase(args: argparse.Namespace) -> int:
@@ -29,7 +43,7 @@ def _reward_options(pairs: list[str]) -> dict:
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep:
-            raise ValueError(f"--reward-option expects KEY=VALUE, got {pair!r}.")
+            raise UsageError(f"--reward-option expects KEY=VALUE, got {pair!r}.")
         try:
             options[key] = float(value)
         except ValueError:
@@ -60,7 +74,7 @@ def _nav_config(args: argparse.Namespace):
 def _cmd_train_nav(args: argparse.Namespace) -> int:
     from seqreward.training.nav import train_nav
 
-    config = _nav_config(args)
+    config = _user_input(_nav_config, args)
     out = args.out or f"runs/nav/{config.demo}/{config.reward}/seed{config.seed}"
     summary = train_nav(config, out, progress=not args.no_progress)
     print(
@@ -179,10 +193,11 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
     from seqreward.training.humanoid import HumanoidConfig, train_humanoid
 
     if args.resume:
-        config = HumanoidConfig(steps=args.steps)
+        config = _user_input(HumanoidConfig, steps=args.steps)
         out = args.resume
     else:
-        config = HumanoidConfig(
+        config = _user_input(
+            HumanoidConfig,
             task=args.task,
             reward=args.reward,
             algo=args.algo,
@@ -218,9 +233,9 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from seqreward.experiments.inspect import inspect_rewards, is_video, load_demo, load_sequence
 
-    rollout = load_sequence(args.rollout)
+    rollout = _user_input(load_sequence, args.rollout)
     distance = args.distance or ("visual" if is_video(rollout) else "state")
-    demo = load_demo(args.demo, video=distance == "visual")
+    demo = _user_input(load_demo, args.demo, video=distance == "visual")
     cost = None
     if distance == "visual":
         from seqreward.experiments.inspect import visual_cost
@@ -229,7 +244,7 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
         encoder = VisualEncoder.load(args.encoder)
         cost = visual_cost(rollout, demo, encoder, uncertainty=not args.no_uncertainty)
     elif is_video(rollout) or is_video(demo):
-        raise ValueError("videos are compared with --distance visual (state needs .npy states).")
+        raise UsageError("videos are compared with --distance visual (state needs .npy states).")
     options = _reward_options(args.reward_option)
     rewards = inspect_rewards(demo, rollout, args.out, args.methods, cost=cost, **options)
     for method, r in rewards.items():
@@ -241,7 +256,7 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
     from seqreward.visual.dataset import CollectConfig, collect
 
-    config = CollectConfig(samples=args.samples, size=args.size, seed=args.seed)
+    config = _user_input(CollectConfig, samples=args.samples, size=args.size, seed=args.seed)
     manifest = collect(config, args.out, workers=args.workers, progress=not args.no_progress)
     splits = ", ".join(f"{k} {v}" for k, v in manifest["splits"].items())
     print(f"{manifest['samples']} frames in {len(manifest['shards'])} shards ({splits})")
@@ -252,7 +267,8 @@ def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
 def _cmd_encoder_train(args: argparse.Namespace) -> int:
     from seqreward.visual.train import EncoderTrainConfig, train_encoder
 
-    config = EncoderTrainConfig(
+    config = _user_input(
+        EncoderTrainConfig,
         data=args.data,
         backbone=args.backbone,
         input_size=args.input_size,
@@ -314,8 +330,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         run_sweep,
     )
 
-    sweep = load_sweep(args.file)
-    plan = plan_sweep(sweep, args.out)  # validates every config before anything starts
+    sweep = _user_input(load_sweep, args.file)
+    plan = _user_input(plan_sweep, sweep, args.out)  # validates every config before anything starts
     print(f"{args.file} ({sweep.env}): {describe_plan(plan)}")
     if args.dry_run:
         for run, status in plan:
@@ -348,8 +364,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from seqreward.experiments.report import write_report
 
-    written = write_report(
-        args.dir, out=args.out, reps=args.reps, seed=args.seed, reference=args.reference
+    written = _user_input(
+        write_report,
+        args.dir,
+        out=args.out,
+        reps=args.reps,
+        seed=args.seed,
+        reference=args.reference,
     )
     print("wrote " + ", ".join(str(path) for path in written.values()))
     return 0
@@ -630,7 +651,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error("--frames must be >= 2")
     try:
         return int(args.func(args))
-    except ValueError as error:  # invalid input: one clear line, no traceback
+    except UsageError as error:  # invalid input: one clear line; anything else: a traceback
         print(f"seqreward: error: {error}", file=sys.stderr)
         return 2
 

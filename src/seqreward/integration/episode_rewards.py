@@ -36,6 +36,7 @@ from stable_baselines3.common.buffers import ReplayBuffer, RolloutBuffer
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
+from seqreward.errors import UsageError
 from seqreward.rewards import sequence_reward
 
 Distance = Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -92,7 +93,10 @@ class SequenceReward:
         self.first_episode_scale = first_episode_scale
         self.episode_scale: float | None = None
         self.options = options
-        sequence_reward(np.zeros((2, len(self.demo))), method, **options)  # fail fast on options
+        try:  # fail fast on the method and its options: the user's input
+            sequence_reward(np.zeros((2, len(self.demo))), method, **options)
+        except ValueError as error:
+            raise UsageError(str(error)) from error
 
     @property
     def supports_open_end(self) -> bool:
@@ -385,6 +389,29 @@ class SequenceReplayBuffer(ReplayBuffer):
         self.episode_rewards = episode_rewards
         self._running_id = np.full(self.n_envs, -1, dtype=np.int64)
         self._running: list[list[tuple[int, int]]] = [[] for _ in range(self.n_envs)]
+
+    def grow(self, buffer_size: int) -> None:
+        """Enlarge the capacity to ``buffer_size`` transitions (all envs together), keeping every
+        stored transition, its label and the running episodes; the oldest come first. A size
+        not larger than today's changes nothing (e.g. a run resumed with a larger step budget
+        whose replay rule is ``min(1e6, steps)``)."""
+        per_env = max(int(buffer_size) // self.n_envs, 1)
+        if per_env <= self.buffer_size:
+            return
+        if self.full:
+            order = np.r_[self.pos : self.buffer_size, 0 : self.pos]
+        else:
+            order = np.arange(self.pos)
+        names = ("observations", "next_observations", "actions", "rewards", "dones")
+        for name in (*names, "timeouts", "labelled"):
+            old = getattr(self, name)
+            new = np.zeros((per_env, *old.shape[1:]), dtype=old.dtype)
+            new[: len(order)] = old[order]
+            setattr(self, name, new)
+        where = np.empty(self.buffer_size, dtype=np.int64)
+        where[order] = np.arange(len(order))
+        self._running = [[(int(where[p]), t) for p, t in run] for run in self._running]
+        self.buffer_size, self.pos, self.full = per_env, len(order) % per_env, False
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()

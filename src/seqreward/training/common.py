@@ -1,8 +1,10 @@
-"""What every training run shares: thread settings and the versions recorded in its config."""
+"""What every training run shares: thread settings and what its ``config.json`` records."""
 
 from __future__ import annotations
 
+import dataclasses
 import sys
+from typing import Any
 
 
 def configure_threads(threads: int) -> None:
@@ -30,4 +32,22 @@ def versions() -> dict[str, str]:
         "torch": torch.__version__,
         "numpy": numpy.__version__,
         "python": sys.version.split()[0],
+    }
+
+
+def run_record(env: str, config: Any) -> dict[str, Any]:
+    """The content of a run's ``config.json``.
+
+    Args:
+        env: the environment id (``nav``, ``humanoid``: a key of the report's env table).
+        config: the run's resolved config dataclass.
+
+    Returns:
+        ``{"env", "config", "argv", "versions"}``.
+    """
+    return {
+        "env": env,
+        "config": dataclasses.asdict(config),
+        "argv": sys.argv,
+        "versions": versions(),
     }

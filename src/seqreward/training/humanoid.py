@@ -15,7 +15,6 @@ import json
 import pickle
 import random
 import shutil
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,7 +24,7 @@ import numpy as np
 
 from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 from seqreward.io import atomic_write, write_csv, write_json
-from seqreward.training.common import configure_threads, versions
+from seqreward.training.common import configure_threads, run_record
 
 ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
@@ -66,7 +65,8 @@ class HumanoidConfig:
         learning_starts: steps collected before the first update (5,000).
         gradient_steps: updates per rollout (120, i.e. one per 8 env steps).
         buffer_size: replay capacity; None = min(1e6, steps), which changes nothing (the buffer
-            never holds more than ``steps`` transitions) and keeps checkpoints small.
+            never holds more than ``steps`` transitions) and keeps checkpoints small; a run
+            resumed with a larger ``steps`` grows its reloaded buffer to the same rule.
         eval_every, eval_episodes: evaluation period in env steps and episodes (20k, 8): the
             paper's deterministic episodes. Their initial states differ only by the env's 1e-2
             reset noise, so a deterministic policy plays (nearly) the same episode 8 times:
@@ -169,6 +169,11 @@ class HumanoidConfig:
     @property
     def rollout_steps(self) -> int:
         return self.n_envs * self.episode_length
+
+
+def replay_capacity(config: HumanoidConfig) -> int:
+    """Replay buffer size: ``buffer_size``, or min(1e6, steps) (resumed runs grow to it)."""
+    return int(config.buffer_size or min(1_000_000, config.steps))
 
 
 def _demo(config: HumanoidConfig) -> np.ndarray:
@@ -314,7 +319,7 @@ class HumanoidRun:
         c = self.config
         kwargs: dict[str, Any] = {
             "learning_rate": c.learning_rate,
-            "buffer_size": int(c.buffer_size or min(1_000_000, c.steps)),
+            "buffer_size": replay_capacity(c),
             "learning_starts": c.learning_starts,
             "batch_size": c.batch_size,
             "gamma": c.gamma,
@@ -442,6 +447,8 @@ class HumanoidRun:
         )
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
         model.replay_buffer.attach(venv.ledger)
+        model.replay_buffer.grow(replay_capacity(self.config))  # the rule for the new budget
+        model.buffer_size = model.replay_buffer.buffer_size * model.replay_buffer.n_envs
         model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
         state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
         _set_rng_state(state["rng"])
@@ -471,10 +478,7 @@ class HumanoidRun:
             set_random_seed(c.seed)
             venv.seed(c.seed)
             model = self._new_model(venv)
-            write_json(
-                self.out / "config.json",
-                {"config": dataclasses.asdict(c), "argv": sys.argv, "versions": versions()},
-            )
+            write_json(self.out / "config.json", run_record("humanoid", c))
         self.started = time.perf_counter()
         rollout = c.rollout_steps
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)

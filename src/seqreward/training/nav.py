@@ -13,9 +13,7 @@ A run directory holds everything needed to read, reproduce and plot the run::
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.io import atomic_write, save_figure, write_csv, write_json
-from seqreward.training.common import configure_threads, versions
+from seqreward.training.common import configure_threads, run_record
 
 METRIC_FIELDS = ["step", "success", "sequence_return", "cells", "wall_seconds"]
 
@@ -160,10 +158,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
     reward_fn = sequence_reward_fn(config)
     configure_threads(config.threads)
     set_random_seed(config.seed)
-    write_json(
-        out / "config.json",
-        {"config": dataclasses.asdict(config), "argv": sys.argv, "versions": versions()},
-    )
+    write_json(out / "config.json", run_record("nav", config))
 
     def make_env() -> GridNavEnv:
         return GridNavEnv(
