@@ -48,18 +48,25 @@ from seqreward.io import write_csv, write_text
 FIGURES = "report_figures"
 # Config fields that identify a run within a setting rather than define the setting.
 RUN_FIELDS = ("demo", "task", "reward", "seed", "steps", "algo", "threads")
-# The per-run scores a report analyses: summary.json key -> label. The first is the paper's
+# The per-run scores a report analyses: summary.json key -> (table column, label). The first is
+# the paper's
 # headline (Figs. 7-8). ``last3_*`` is the mean of the last three evaluations; ``standing_*``
 # counts the paper's score only for episodes that end with the torso above 1.1; ``varied_*``
 # comes from the episodes with varied initial states. A run without a score (nav, older runs)
 # has NaN there, and a score no run has is left out of the report.
 SCORES = {
-    "final_success": "ordered success (final evaluation)",
-    "last3_success": "ordered success (mean of the last 3 evaluations)",
-    "final_standing_success": "standing ordered success (final evaluation)",
-    "last3_standing_success": "standing ordered success (mean of the last 3 evaluations)",
-    "final_varied_success": "ordered success from varied starts (final evaluation)",
-    "final_varied_standing_success": "standing ordered success from varied starts (final)",
+    "final_success": ("success", "ordered success (final evaluation)"),
+    "last3_success": ("success, last 3", "ordered success (mean of the last 3 evaluations)"),
+    "final_standing_success": ("standing", "standing ordered success (final evaluation)"),
+    "last3_standing_success": (
+        "standing, last 3",
+        "standing ordered success (mean of the last 3 evaluations)",
+    ),
+    "final_varied_success": ("varied", "ordered success from varied starts (final evaluation)"),
+    "final_varied_standing_success": (
+        "varied standing",
+        "standing ordered success from varied starts (final evaluation)",
+    ),
 }
 # metrics.csv columns drawn as learning curves (Fig. 8): column -> y-axis label.
 CURVES = {
@@ -508,7 +515,7 @@ def _per_task_part(
                 }
             )
         rows.append([*row, _fmt(floor), steps_text])
-    legend = "; ".join(f"{_SHORT[s]}: {SCORES[s]}" for s in scores)
+    legend = "; ".join(f"{SCORES[s][0]}: {SCORES[s][1]}" for s in scores)
     blocks = [
         ("h3", "Per task and method (Fig. 7, per task)"),
         (
@@ -516,20 +523,11 @@ def _per_task_part(
             "Mean over seeds with a 95% percentile bootstrap CI over seeds "
             f"({reps} resamples). Columns: {legend}. Floor: the still-standing floor.",
         ),
-        _table(["task", "method", "seeds", *(_SHORT[s] for s in scores), "floor", "steps"], rows),
+        _table(
+            ["task", "method", "seeds", *(SCORES[s][0] for s in scores), "floor", "steps"], rows
+        ),
     ]
     return blocks, csv_rows
-
-
-# Column headers of the scores in the report's tables.
-_SHORT = {
-    "final_success": "success",
-    "last3_success": "success, last 3",
-    "final_standing_success": "standing",
-    "last3_standing_success": "standing, last 3",
-    "final_varied_success": "varied",
-    "final_varied_standing_success": "varied standing",
-}
 
 
 def _aggregate_part(
@@ -555,7 +553,7 @@ def _aggregate_part(
         poi = (
             improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
         )
-        text = f"{_SHORT[score]}: {len(kept)} task(s)"
+        text = f"{SCORES[score][0]}: {len(kept)} task(s)"
         if reference not in matrices:
             text += f", no {reference} runs on every task: no probability of improvement"
         texts.append(text + (f" (note: {note})" if note else ""))
@@ -564,7 +562,7 @@ def _aggregate_part(
             p = poi.get(m)
             rows.append(
                 [
-                    _SHORT[score],
+                    SCORES[score][0],
                     m,
                     matrices[m].shape[0],
                     _fmt(point),
@@ -589,7 +587,7 @@ def _aggregate_part(
                 }
             )
         poi_title = f"P({reference} > method)"
-        panels = {f"IQM of {SCORES[score]}": {m: iqm[m] for m in methods if m in iqm}}
+        panels = {f"IQM of {SCORES[score][1]}": {m: iqm[m] for m in methods if m in iqm}}
         if poi:
             panels[poi_title] = {m: poi[m] for m in methods if m in poi}
         suffix = "" if score == next(iter(SCORES)) else f"_{score}"
