@@ -212,7 +212,7 @@ def test_ray_backend_matches_the_local_backend(local_sweep, tmp_path):
 
 
 def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
-    from seqreward.experiments.figure6 import run_figure6
+    from seqreward.experiments.figure6 import paper_dir, run_figure6
     from seqreward.experiments.report import write_report
 
     sweep, out, _ = local_sweep
@@ -220,10 +220,21 @@ def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
     summaries = run_figure6(
         out, ["variable-pace"], ["sdtw+", "ot"], [3], steps=320, options={"eval_every": 64}
     )
-    assert [s["reward"] for s in summaries] == ["sdtw+", "ot"]
+    assert [(s["setting"], s["reward"]) for s in summaries] == [
+        ("default", "sdtw+"),
+        ("default", "ot"),
+        ("paper", "sdtw+"),
+    ]
     assert [(r.path / "summary.json").stat().st_mtime_ns for r in sweep.runs(out)] == mtimes
+    paper_config = json.loads(
+        (
+            run_path(paper_dir(out), "nav", "variable-pace", "sdtw+", "ppo", 3) / "config.json"
+        ).read_text()
+    )["config"]
+    assert paper_config["observation"] == "release" and paper_config["ent_coef"] == 0.25
     for name in ("learning_curves.png", "trajectories.png", "results.csv", "results.md"):
         assert (out / name).is_file()
+    assert "| paper | sdtw+ |" in (out / "results.md").read_text()
 
     write_report(out, reps=100)
     page = (out / "report.html").read_text()

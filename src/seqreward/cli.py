@@ -52,22 +52,32 @@ def _reward_options(pairs: list[str]) -> dict:
 
 
 def _nav_config(args: argparse.Namespace):
-    from seqreward.training.nav import NavConfig
+    from seqreward.training.nav import PAPER_SETTINGS, NavConfig
 
+    base = NavConfig()
+    settings = dict(PAPER_SETTINGS) if args.paper_settings else {}
+    given = {  # flags left at None fall back to the paper's settings or the defaults
+        "steps": args.steps,
+        "ent_coef": args.ent_coef,
+        "observation": args.observation,
+        "learning_rate": args.learning_rate,
+        "n_envs": args.n_envs,
+    }
+    settings.update({k: v for k, v in given.items() if v is not None})
     return NavConfig(
         demo=args.demo,
         reward=args.reward,
         seed=args.seed,
-        steps=args.steps,
+        steps=settings.get("steps", base.steps),
         episode_length=args.episode_length,
         transform=args.transform,
         max_cost=args.max_cost,
         reward_options=_reward_options(args.reward_option),
         block_revisits=args.block_revisits,
-        ent_coef=args.ent_coef,
-        observation=args.observation,
-        learning_rate=args.learning_rate,
-        n_envs=args.n_envs,
+        ent_coef=settings.get("ent_coef", base.ent_coef),
+        observation=settings.get("observation", base.observation),
+        learning_rate=settings.get("learning_rate", base.learning_rate),
+        n_envs=settings.get("n_envs", base.n_envs),
     )
 
 
@@ -175,7 +185,14 @@ def _cmd_main(args: argparse.Namespace) -> int:
     from seqreward.experiments.figure6 import run_figure6
 
     seeds = [int(s) for s in args.seeds.split(",")]
-    run_figure6(args.out, methods=args.methods, seeds=seeds, steps=args.steps, workers=args.workers)
+    run_figure6(
+        args.out,
+        methods=args.methods,
+        seeds=seeds,
+        steps=args.steps,
+        workers=args.workers,
+        paper_methods=args.paper_methods,
+    )
     print((Path(args.out) / "results.md").read_text())
     print(f"wrote {args.out}/ (learning_curves.png, trajectories.png, results.csv, results.md)")
     return 0
@@ -183,8 +200,10 @@ def _cmd_main(args: argparse.Namespace) -> int:
 
 def _cmd_demo_humanoid(args: argparse.Namespace) -> int:
     from seqreward.envs.demos import write_demo
+    from seqreward.envs.humanoid import RenderSpec
 
-    out = write_demo(args.task, args.out, size=args.size, tasks_file=args.tasks_file)
+    render = _user_input(RenderSpec, args.size, args.view, args.scene)
+    out = write_demo(args.task, args.out, render=render, tasks_file=args.tasks_file)
     print(f"wrote {out}/ (geom_xpos.npy, frames.npz, demo.gif, demo.mp4, demo.json)")
     return 0
 
@@ -256,7 +275,15 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
     from seqreward.visual.dataset import CollectConfig, collect
 
-    config = _user_input(CollectConfig, samples=args.samples, size=args.size, seed=args.seed)
+    config = _user_input(
+        CollectConfig,
+        samples=args.samples,
+        size=args.size,
+        view=args.view,
+        scene=args.scene,
+        seed=args.seed,
+        kind_weights=tuple(args.kind_weights),
+    )
     manifest = collect(config, args.out, workers=args.workers, progress=not args.no_progress)
     splits = ", ".join(f"{k} {v}" for k, v in manifest["splits"].items())
     print(f"{manifest['samples']} frames in {len(manifest['shards'])} shards ({splits})")
@@ -279,6 +306,8 @@ def _cmd_encoder_train(args: argparse.Namespace) -> int:
         learning_rate=args.learning_rate,
         momentum=args.momentum,
         pretrained=args.pretrained,
+        shift=args.shift,
+        arm_weight=args.arm_weight,
         seed=args.seed,
         threads=args.threads,
     )
@@ -364,13 +393,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from seqreward.experiments.report import write_report
 
-    written = _user_input(
-        write_report,
-        args.dir,
-        out=args.out,
-        reps=args.reps,
-        seed=args.seed,
-        reference=args.reference,
+    written = write_report(
+        args.dir, out=args.out, reps=args.reps, seed=args.seed, reference=args.reference
     )
     print("wrote " + ", ".join(str(path) for path in written.values()))
     return 0
@@ -383,6 +407,15 @@ def _cmd_methods(args: argparse.Namespace) -> int:
         options = ", ".join(f"{k}={v}" for k, v in method.params.items()) or "-"
         print(f"{name:<13}{method.summary:<50}{options}")
     return 0
+
+
+def render_options(p: argparse.ArgumentParser) -> None:
+    """How frames are rendered (``RenderSpec``): the defaults are the shipped encoder's."""
+    p.add_argument("--size", type=int, default=64, help="frame side in pixels")
+    p.add_argument(
+        "--view", type=float, default=0.75, help="field of view, fraction of the default camera's"
+    )
+    p.add_argument("--scene", default="fast", choices=["fast", "reflective"])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -402,6 +435,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
     p.add_argument("--workers", type=int, default=2, help="runs trained in parallel")
     p.add_argument("--methods", nargs="+", default=None, help="reward methods (default: all)")
+    p.add_argument(
+        "--paper-methods",
+        nargs="*",
+        default=None,
+        help="methods also run with the paper's literal settings (default: sdtw+; none: empty)",
+    )
     p.set_defaults(func=_cmd_main)
 
     help_text = "score in-order, reversed and lingering learners with every method"
@@ -418,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
         p.add_argument("--seed", type=int, default=9)
-        p.add_argument("--steps", type=int, default=100_000)
+        p.add_argument("--steps", type=int, default=None, help="environment steps (100k)")
         p.add_argument("--episode-length", type=int, default=8)
         p.add_argument("--transform", default="linear", choices=["linear", "exp"])
         p.add_argument(
@@ -441,14 +480,24 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument(
             "--observation",
-            default="onehot",
+            default=None,
             choices=["onehot", "coords", "release"],
             help="policy observation: one-hot cell + time step (default), normalised "
             "[row, col, t], or the release's [row, col] one step late",
         )
-        p.add_argument("--ent-coef", type=float, default=0.25, help="PPO entropy coefficient")
-        p.add_argument("--learning-rate", type=float, default=2.5e-4, help="PPO learning rate")
-        p.add_argument("--n-envs", type=int, default=8, help="parallel envs")
+        p.add_argument(
+            "--ent-coef", type=float, default=None, help="PPO entropy coefficient (0.25)"
+        )
+        p.add_argument(
+            "--learning-rate", type=float, default=None, help="PPO learning rate (2.5e-4)"
+        )
+        p.add_argument("--n-envs", type=int, default=None, help="parallel envs (8)")
+        p.add_argument(
+            "--paper-settings",
+            action="store_true",
+            help="the paper's literal setting: Table 1 PPO and the release's observation "
+            "((row, col) one step late, no time); flags given explicitly still win",
+        )
 
     train = sub.add_parser("train", help="train a policy with a sequence reward")
     train_sub = train.add_subparsers(dest="env", required=True, metavar="ENV")
@@ -510,7 +559,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = demo_sub.add_parser("humanoid", help="kinematic humanoid demonstration of a task")
     p.add_argument("--task", required=True, help="task id")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--size", type=int, default=128, help="frame size in pixels")
+    render_options(p)
     p.add_argument("--tasks-file", default=None, help="YAML file of user tasks")
     p.set_defaults(func=_cmd_demo_humanoid)
 
@@ -600,8 +649,16 @@ def build_parser() -> argparse.ArgumentParser:
     collect_sub = collect.add_subparsers(dest="env", required=True, metavar="ENV")
     p = collect_sub.add_parser("humanoid", help="humanoid frames with their geom positions")
     p.add_argument("--samples", type=int, default=9000, help="frames to collect (paper: 9,038)")
-    p.add_argument("--size", type=int, default=128, help="frame side in pixels")
+    render_options(p)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--kind-weights",
+        type=float,
+        nargs="+",
+        default=[0.5, 0.2, 0.1, 0.2],
+        metavar="W",
+        help="rollout kinds pose, reach, random[, posture] (crouch/kneel/lean)",
+    )
     p.add_argument("--workers", type=int, default=1, help="rendering processes")
     p.add_argument("--out", default="data/humanoid-poses", help="dataset directory")
     p.add_argument("--no-progress", action="store_true")
@@ -613,7 +670,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--data", required=True, help="dataset directory (`seqreward collect`)")
     p.add_argument("--backbone", default="cnn", choices=["cnn", "resnet18", "resnet50"])
     p.add_argument("--input-size", type=int, default=None, help="network input side (pixels)")
-    p.add_argument("--crop", type=float, default=0.75, help="centre-crop fraction")
+    p.add_argument("--crop", type=float, default=1.0, help="centre-crop fraction (1: none)")
+    p.add_argument("--shift", type=int, default=0, help="random-shift augmentation (pixels)")
+    p.add_argument("--arm-weight", type=float, default=1.0, help="loss weight of the arm geoms")
     p.add_argument("--epochs", type=int, default=30, help="joint-predictor epochs")
     p.add_argument("--ae-epochs", type=int, default=20, help="autoencoder epochs")
     p.add_argument("--batch-size", type=int, default=16)

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from seqreward.errors import UsageError
 from seqreward.io import atomic_write, save_figure, write_csv, write_json
 from seqreward.training.common import configure_threads, run_record
 
@@ -55,6 +56,9 @@ class NavConfig:
         block_revisits: the release's rule that blocks moves into visited cells.
         observation: the policy's observation, ``onehot`` (cell and time step one-hot),
             ``coords`` or ``release`` (see :class:`~seqreward.envs.gridnav.GridNavEnv`).
+        first_episode_scale: None (default: off) or the ORCA / TemporalOT releases' target
+            (10): the first episode's return fixes the factor every reward is multiplied by
+            (:class:`~seqreward.integration.SequenceReward`).
         threads: torch and numba threads (1 keeps small nets fast, runs reproducible, and lets
             parallel runs share the cores).
     """
@@ -81,19 +85,36 @@ class NavConfig:
     reward_options: dict[str, Any] = field(default_factory=dict)
     block_revisits: bool = False
     observation: str = "onehot"
+    first_episode_scale: float | None = None
     threads: int = 1
 
     def __post_init__(self) -> None:
+        from seqreward.envs.gridnav import OBSERVATIONS, parse_demo
         from seqreward.rewards import METHODS
 
+        parse_demo(self.demo)  # raises UsageError naming the fix
+        if self.observation not in OBSERVATIONS:
+            raise UsageError(
+                f"observation must be one of {', '.join(OBSERVATIONS)}, got {self.observation!r}."
+            )
         if self.reward not in METHODS:
-            raise ValueError(
+            raise UsageError(
                 f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
             )
         names = ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every")
         for name in (*names, "rollout_episodes"):
             if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        if not self.learning_rate > 0:
+            raise UsageError(f"learning_rate must be > 0, got {self.learning_rate}.")
+        for name in ("ent_coef", "vf_coef"):
+            if not getattr(self, name) >= 0:
+                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        if self.first_episode_scale is not None and not self.first_episode_scale > 0:
+            raise UsageError(
+                "first_episode_scale must be None (off) or a positive target (10 in the "
+                f"releases), got {self.first_episode_scale!r}."
+            )
         if self.ent_coef_schedule is not None:
             schedule = [tuple(map(float, point)) for point in self.ent_coef_schedule]
             pairs = all(len(point) == 2 for point in schedule)
@@ -105,13 +126,13 @@ class NavConfig:
                 or fractions != sorted(fractions)
                 or any(point[-1] < 0 for point in schedule)
             ):
-                raise ValueError(
+                raise UsageError(
                     "ent_coef_schedule must be [[fraction, ent_coef], ...] with fractions "
                     f"increasing from 0 and ent_coef >= 0, e.g. [[0, 0.1], [0.6, 0.02]]; got "
                     f"{self.ent_coef_schedule!r}."
                 )
         if self.steps < self.episode_length * self.n_envs:
-            raise ValueError(
+            raise UsageError(
                 f"steps={self.steps} is less than one rollout "
                 f"(episode_length * n_envs = {self.episode_length * self.n_envs})."
             )
@@ -130,7 +151,31 @@ def sequence_reward_fn(config: NavConfig):
         options["transform"] = config.transform
     if options.get("transform") == "linear":
         options["max_cost"] = max_cost
-    return SequenceReward(parse_demo(config.demo), distance, config.reward, **options)
+    return SequenceReward(
+        parse_demo(config.demo),
+        distance,
+        config.reward,
+        first_episode_scale=config.first_episode_scale,
+        **options,
+    )
+
+
+#: The paper's literal setting (``--paper-settings``): its Table 1 PPO hyperparameters with the
+#: observation of the authors' release (``(row, col)`` one step late, no time step), which the
+#: paper does not state. Our default differs only in the observation (one-hot cell and time).
+PAPER_SETTINGS: dict[str, Any] = {
+    "observation": "release",
+    "steps": 100_000,
+    "episode_length": 8,
+    "n_envs": 8,
+    "learning_rate": 2.5e-4,
+    "n_epochs": 10,
+    "batch_size": 64,
+    "gamma": 0.99,
+    "ent_coef": 0.25,
+    "vf_coef": 1.0,
+    "transform": "linear",
+}
 
 
 def entropy_weight(config: NavConfig, step: int) -> float:
