@@ -80,10 +80,16 @@ def test_demo_interpolates_to_the_target(env):
 
 @pytest.mark.parametrize("task", TASKS)
 def test_shipped_demos_regenerate_bit_identically(task, tmp_path):
-    write_demo(task, tmp_path)
+    from seqreward.envs.demos import load_demo_frames, stored_render
+
+    write_demo(task, tmp_path)  # what `seqreward demo humanoid --task TASK` writes by default
     fresh = np.load(tmp_path / "geom_xpos.npy")
     assert fresh.shape == (10, 18, 3)
     np.testing.assert_array_equal(fresh, load_demo_geoms(task))
+    render = stored_render(tmp_path)
+    assert stored_render(task) == render
+    with np.load(tmp_path / "frames.npz") as data:
+        np.testing.assert_array_equal(data["frames"], load_demo_frames(task, render))
 
 
 def replay(demo, hold=3):

@@ -188,7 +188,7 @@ def test_train_save_load_and_statistics(tiny_dataset, tmp_path):
     encoded = encoder.encode(batch)
     assert encoded.shape == (2, 3, 55)
     u = uncertainty(losses[:6], encoder.spec.recon_mean, encoder.spec.recon_std)
-    np.testing.assert_allclose(encoded.reshape(6, 55)[:, 54], u, rtol=1e-5)
+    np.testing.assert_allclose(encoded.reshape(6, 55)[:, 54], u, rtol=1e-4)  # batched float32
     rows = (tmp_path / "enc" / "metrics.csv").read_text().splitlines()
     assert len(rows) == 1 + 4
     # rerunning the same command resumes from the finished checkpoint: nothing is retrained
@@ -264,7 +264,7 @@ def test_shipped_encoder_reads_the_shipped_demonstrations():
     fp32 = VisualEncoder.load(bf16=False)
     bf16 = VisualEncoder.load(bf16=True)
     for task in ("left-arm-up", "both-arms-down"):
-        frames = load_demo_frames(task, fp32.spec.frame_size)
+        frames = load_demo_frames(task, fp32.spec.render_spec())
         encoded = fp32.encode(frames)
         joints = encoded[:, :54].reshape(-1, 18, 3)
         # the demo's true geom positions are the independent truth; 2.5-3.4 cm when shipped
@@ -273,3 +273,90 @@ def test_shipped_encoder_reads_the_shipped_demonstrations():
         fast = bf16.encode(frames)
         assert np.abs(fast[:, :54] - encoded[:, :54]).max() < 0.01  # bf16 within 1 cm
         assert np.abs(fast[:, 54] - encoded[:, 54]).max() < 0.02
+
+
+# -- render path and training levers ----------------------------------------------------------
+
+
+def test_narrowed_view_renders_the_centre_crop():
+    """A camera with ``view`` 0.75 at 96 px sees what the central 96 pixels of the full 128-px
+    view see (pinhole geometry: the pixel centres coincide)."""
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    frames = {}
+    for size, view in ((128, 1.0), (96, 0.75)):
+        env = HumanoidSequenceEnv(render_mode="rgb_array", width=size, height=size, view=view)
+        env.reset(seed=0)
+        frames[view] = env.render().astype(int)
+        env.close()
+    centre = frames[1.0][16:112, 16:112]
+    assert np.abs(frames[0.75] - centre).mean() < 2.0  # rasterisation differs at edges only
+    assert np.abs(frames[0.75] - frames[1.0][:96, :96]).mean() > 10.0  # and not any crop
+
+
+def test_fast_scene_drops_the_reflection_and_skybox():
+    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+
+    images = {}
+    for scene in ("fast", "reflective"):
+        env = HumanoidSequenceEnv(
+            render_mode="rgb_array", **RenderSpec(48, 1.0, scene).env_kwargs()
+        )
+        env.reset(seed=0)
+        images[scene] = env.render()
+        env.close()
+    assert (images["fast"][:4] == 0).all()  # no skybox: the sky is the black clear colour
+    assert images["reflective"][:4].mean() > 20
+    with pytest.raises(ValueError, match="scene"):
+        RenderSpec(64, 1.0, "glossy")
+
+
+def test_random_shift_is_a_crop_of_the_padded_image():
+    from seqreward.visual.train import random_shift
+
+    x = torch.arange(2 * 1 * 5 * 5, dtype=torch.float32).view(2, 1, 5, 5)
+    assert random_shift(x, 0) is x
+    shifted = random_shift(x, 2, torch.Generator().manual_seed(0))
+    padded = np.pad(x.numpy(), ((0, 0), (0, 0), (2, 2), (2, 2)), mode="edge")
+    for i in range(2):
+        crops = [padded[i, :, dy : dy + 5, dx : dx + 5] for dy in range(5) for dx in range(5)]
+        assert any(np.array_equal(shifted[i].numpy(), c) for c in crops)
+
+
+def test_arm_weights_give_arms_their_share_of_the_loss():
+    from seqreward.visual.train import output_weights
+
+    w = output_weights(4.0).view(18, 3)
+    assert w.mean().item() == pytest.approx(1.0)
+    assert (w[12:] / w[0, 0]).allclose(torch.tensor(4.0)) and (w[:12] == w[0, 0]).all()
+    assert (output_weights(1.0) == 1).all()
+
+
+def test_posture_rollouts_crouch_and_stand_on_the_floor():
+    import mujoco
+
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.visual.dataset import KINDS, collect_shard
+
+    config = CollectConfig(samples=1, size=32, rollouts_per_shard=6, kind_weights=(0, 0, 0, 1))
+    shard = collect_shard(config, 0)
+    assert (shard["kind"] == KINDS.index("posture")).all()
+    env = HumanoidSequenceEnv()
+    env.reset(seed=0)
+    lowest = []
+    for qpos in shard["qpos"][::7]:
+        env.set_pose(qpos.astype(np.float64))
+        # lowest body point, computed independently from mesh-free geometry: spheres and
+        # capsule end caps (the end points are centre +- half-length along the local z axis)
+        z = []
+        for g in range(1, env.model.ngeom):
+            centre, radius = env.data.geom_xpos[g], env.model.geom_size[g, 0]
+            if env.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                axis = env.data.geom_xmat[g].reshape(3, 3)[:, 2] * env.model.geom_size[g, 1]
+                z += [centre[2] + axis[2] - radius, centre[2] - axis[2] - radius]
+            else:
+                z.append(centre[2] - radius)
+        lowest.append(min(z))
+    env.close()
+    assert np.all(np.array(lowest) > -1e-3) and np.all(np.array(lowest) < 0.021)
+    assert shard["torso_height"].min() < 1.15  # crouched or kneeling, not just standing

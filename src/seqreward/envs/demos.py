@@ -2,30 +2,38 @@
 
 from __future__ import annotations
 
+import json
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from seqreward.envs.humanoid import RenderSpec
 from seqreward.io import atomic_write, write_json
 
 SHIPPED = "data/demos"
 
 
 def write_demo(
-    task_name: str, out: str | Path, size: int = 128, tasks_file: str | None = None
+    task_name: str,
+    out: str | Path,
+    render: RenderSpec | None = None,
+    tasks_file: str | None = None,
 ) -> Path:
-    """Render the kinematic demonstration of a task into ``out``.
+    """Render the kinematic demonstration of a task into ``out``, as ``render`` says (the
+    default: how the shipped encoder's frames are rendered).
 
     Writes ``geom_xpos.npy`` (10, 18, 3), ``frames.npz`` (``frames``: (10, size, size, 3) uint8),
-    ``demo.gif``, ``demo.mp4`` (when imageio-ffmpeg is installed) and ``demo.json``.
+    ``demo.gif``, ``demo.mp4`` (when imageio-ffmpeg is installed) and ``demo.json`` (the task
+    and the render spec).
     """
     import imageio.v3 as iio
 
     from seqreward.envs.humanoid import get_task, make_demo
 
     task = get_task(task_name, tasks_file)
-    geoms, frames = make_demo(task, size=size)
+    render = render or RenderSpec()
+    geoms, frames = make_demo(task, render=render)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "geom_xpos.npy", lambda tmp: np.save(tmp, geoms))
@@ -36,7 +44,14 @@ def write_demo(
     except Exception:  # no ffmpeg plugin: the GIF is enough
         (out / "demo.mp4").unlink(missing_ok=True)
     write_json(
-        out / "demo.json", {"task": task.name, "arm_qpos": list(task.arm_qpos), "size": size}
+        out / "demo.json",
+        {
+            "task": task.name,
+            "arm_qpos": list(task.arm_qpos),
+            "size": render.size,
+            "view": render.view,
+            "scene": render.scene,
+        },
     )
     return out
 
@@ -62,15 +77,26 @@ def load_demo_geoms(task_or_dir: str | Path) -> np.ndarray:
         return np.load(handle)
 
 
-def load_demo_frames(task_or_dir: str | Path, size: int) -> np.ndarray:
-    """(M, size, size, 3) uint8 frames of a demo (directory or shipped task); rendered afresh
-    from the task when no stored video has that size."""
+def stored_render(task_or_dir: str | Path) -> RenderSpec | None:
+    """How a demo's stored frames were rendered (its ``demo.json``); None without one. Demos
+    written before the spec was recorded were 128 px, full view, reflective scene."""
+    file = _demo_file(task_or_dir, "demo.json")
+    if file is None:
+        return None
+    meta = json.loads(file.read_text())
+    return RenderSpec(
+        int(meta.get("size", 128)), float(meta.get("view", 1.0)), meta.get("scene", "reflective")
+    )
+
+
+def load_demo_frames(task_or_dir: str | Path, render: RenderSpec) -> np.ndarray:
+    """(M, size, size, 3) uint8 frames of a demo (directory or shipped task) rendered as
+    ``render`` says: the stored video when it was rendered that way, else afresh from the task
+    (the learner's frames and the demo's must come from the same render path)."""
     file = _demo_file(task_or_dir, "frames.npz")
-    if file is not None:
+    if file is not None and stored_render(task_or_dir) == render:
         with file.open("rb") as handle:
-            frames = np.load(handle)["frames"]
-        if frames.shape[1] == size:
-            return frames
+            return np.load(handle)["frames"]
     from seqreward.envs.humanoid import get_task, make_demo
 
-    return make_demo(get_task(str(task_or_dir)), size=size)[1]
+    return make_demo(get_task(str(task_or_dir)), render=render)[1]

@@ -8,8 +8,10 @@ Differences from gymnasium's ``Humanoid-v4``, all from the paper and the authors
   ``frame_skip`` 5 and then terminates (the normalised time step is the observation's last entry);
 * reward: the stability reward ``exp(-(z - 1.3)^2) - 0.1 * sum(ctrl^2)``; the sequence reward is
   added at episode end from ``info["geom_xpos"]``;
-* the release's camera (tracking the torso, distance 3.5, azimuth 180, elevation -10) and fast
-  headless rendering (shadows and multisampling off).
+* the release's camera (distance 3.5, azimuth 180, elevation -10, looking at (0.25, 0, 1.25); a
+  free camera, as gymnasium's renderer makes it) and fast headless rendering: shadows and
+  multisampling off, through one ``mujoco.Renderer`` per env (:class:`RenderSpec` says how a frame
+  is rendered: its size, the camera's field of view and the scene).
 
 ``info["geom_xpos"]`` is the (18, 3) array of geom positions relative to the torso geom (index 1),
 the privileged state the state distance and the success metric use; arms are geoms 12-17.
@@ -41,6 +43,83 @@ CAMERA = {
     "elevation": -10.0,
     "azimuth": 180.0,
 }
+
+
+SCENES = ("fast", "reflective")
+DEFAULT_FOVY = 45.0  # MuJoCo's default free-camera field of view (degrees)
+
+
+@dataclass(frozen=True)
+class RenderSpec:
+    """How a frame is rendered: what the visual encoder reads, so that no pixel is discarded.
+
+    Attributes:
+        size: square frame side in pixels.
+        view: the camera's field of view as a fraction of the default one (``tan`` of the half
+            angle scaled): 0.75 shows exactly the central 75% of the default frame, what a 0.75
+            centre crop of it would keep.
+        scene: ``fast`` (no floor reflection, skybox or haze; coarser capsule tessellation: the
+            fastest path measured) or ``reflective`` (the model's own look, as gymnasium renders
+            it with shadows and multisampling off: the first shipped encoder's frames).
+    """
+
+    size: int = 64
+    view: float = 0.75
+    scene: str = "fast"
+
+    def __post_init__(self) -> None:
+        if int(self.size) < 16:
+            raise ValueError(f"render size must be >= 16 pixels, got {self.size}.")
+        if not 0.1 <= float(self.view) <= 1.0:
+            raise ValueError(
+                f"view must be in [0.1, 1] (fraction of the field of view), got {self.view}."
+            )
+        if self.scene not in SCENES:
+            raise ValueError(f"unknown scene {self.scene!r}; valid scenes are {', '.join(SCENES)}.")
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """The :class:`HumanoidSequenceEnv` arguments that render this way."""
+        return {"width": self.size, "height": self.size, "view": self.view, "scene": self.scene}
+
+
+class FrameRenderer:
+    """Offscreen RGB frames of a model from the release's camera (``mujoco.Renderer``).
+
+    Args:
+        model: the env's ``MjModel``; its visual settings (field of view, tessellation) are set
+            here, before the rendering context is made.
+        width, height: frame size in pixels.
+        view, scene: as in :class:`RenderSpec`.
+    """
+
+    def __init__(self, model, width: int, height: int, view: float = 1.0, scene: str = "fast"):
+        import mujoco
+
+        RenderSpec(max(width, height), view, scene)  # validates view and scene
+        model.vis.global_.fovy = float(
+            2.0 * np.degrees(np.arctan(view * np.tan(np.radians(DEFAULT_FOVY / 2.0))))
+        )
+        if scene == "fast":
+            model.vis.quality.numslices = 8
+            model.vis.quality.numstacks = 4
+        self.renderer = mujoco.Renderer(model, height, width)
+        if scene == "fast":
+            flags = self.renderer.scene.flags
+            for flag in ("mjRND_REFLECTION", "mjRND_SKYBOX", "mjRND_HAZE"):
+                flags[getattr(mujoco.mjtRndFlag, flag)] = 0
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self.camera.lookat[:] = CAMERA["lookat"]
+        for key in ("distance", "elevation", "azimuth"):
+            setattr(self.camera, key, CAMERA[key])
+
+    def render(self, data) -> np.ndarray:
+        """``MjData`` -> (height, width, 3) uint8 frame (a fresh array)."""
+        self.renderer.update_scene(data, self.camera)
+        return self.renderer.render().copy()
+
+    def close(self) -> None:
+        self.renderer.close()
 
 
 @dataclass(frozen=True)
@@ -90,6 +169,7 @@ class HumanoidSequenceEnv(HumanoidEnv):
         episode_length: steps per episode (120).
         render_mode: ``"rgb_array"`` or None; ``width``/``height`` set the frame size.
         fast_render: shadows and multisampling off (about 10x faster with software rendering).
+        view, scene: the camera's field of view and the scene (:class:`RenderSpec`).
         reset_noise_scale: uniform noise on the initial qpos/qvel (v4's 1e-2).
         frame_in_info: put each step's rendered frame in ``info["frame"]`` (needs
             ``render_mode="rgb_array"``): what a visual reward sees.
@@ -104,6 +184,8 @@ class HumanoidSequenceEnv(HumanoidEnv):
         fast_render: bool = True,
         reset_noise_scale: float = 1e-2,
         frame_in_info: bool = False,
+        view: float = 1.0,
+        scene: str = "fast",
     ) -> None:
         import gymnasium as gym
 
@@ -112,6 +194,9 @@ class HumanoidSequenceEnv(HumanoidEnv):
         if frame_in_info and render_mode != "rgb_array":
             raise ValueError('frame_in_info=True needs render_mode="rgb_array".')
         self.frame_in_info = frame_in_info
+        RenderSpec(max(width, height), view, scene)  # validates before the model loads
+        self.view, self.scene = float(view), scene
+        self._frames: FrameRenderer | None = None
         super().__init__(
             terminate_when_unhealthy=False,
             reset_noise_scale=reset_noise_scale,
@@ -130,6 +215,21 @@ class HumanoidSequenceEnv(HumanoidEnv):
         high = np.concatenate([self.observation_space.high, [1.0]])
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float64)
         self.t = 0
+
+    def render(self):
+        """(height, width, 3) uint8 frame with ``render_mode="rgb_array"`` (one
+        :class:`FrameRenderer` per env); other modes as gymnasium renders them."""
+        if self.render_mode != "rgb_array":
+            return super().render()
+        if self._frames is None:
+            self._frames = FrameRenderer(self.model, self.width, self.height, self.view, self.scene)
+        return self._frames.render(self.data)
+
+    def close(self) -> None:
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None
+        super().close()
 
     def geom_positions(self) -> np.ndarray:
         """(18, 3) geom positions relative to the torso geom."""
@@ -175,15 +275,16 @@ def demo_qpos(env: HumanoidSequenceEnv, task: HumanoidTask, n_frames: int = 10) 
 
 
 def make_demo(
-    task: HumanoidTask, n_frames: int = 10, size: int = 128, render: bool = True
+    task: HumanoidTask, n_frames: int = 10, render: RenderSpec | None = None
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Kinematic demonstration of ``task``.
+    """Kinematic demonstration of ``task``, rendered as ``render`` says (None: not rendered).
 
     Returns:
-        ``(geom_xpos, frames)``: (n_frames, 18, 3) torso-relative geom positions and, with
-        ``render``, (n_frames, size, size, 3) uint8 images from the release's camera.
+        ``(geom_xpos, frames)``: (n_frames, 18, 3) torso-relative geom positions and, when
+        rendered, (n_frames, size, size, 3) uint8 images from the release's camera.
     """
-    env = HumanoidSequenceEnv(render_mode="rgb_array" if render else None, width=size, height=size)
+    options = render.env_kwargs() if render else {}
+    env = HumanoidSequenceEnv(render_mode="rgb_array" if render else None, **options)
     env.reset(seed=0)
     geoms, images = [], []
     for qpos in demo_qpos(env, task, n_frames):

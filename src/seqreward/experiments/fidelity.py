@@ -20,8 +20,9 @@ import numpy as np
 from seqreward.io import save_figure, write_csv, write_json
 
 
-def heldout_rollouts(n_rollouts: int, size: int, seed: int = 10_000) -> dict[str, np.ndarray]:
-    """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered.
+def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, np.ndarray]:
+    """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered as ``render``
+    (a :class:`~seqreward.envs.humanoid.RenderSpec`) says.
 
     Returns ``images`` (R, 120, size, size, 3), ``geom_xpos`` (R, 120, 18, 3),
     ``torso_height`` (R, 120) and ``kind`` (R,).
@@ -30,7 +31,9 @@ def heldout_rollouts(n_rollouts: int, size: int, seed: int = 10_000) -> dict[str
 
     config = CollectConfig(
         samples=1,
-        size=size,
+        size=render.size,
+        view=render.view,
+        scene=render.scene,
         seed=seed,
         k=1,
         first_keep=1.0,
@@ -39,7 +42,7 @@ def heldout_rollouts(n_rollouts: int, size: int, seed: int = 10_000) -> dict[str
         test_fraction=0.0,
     )
     shard = collect_shard(config, 0)
-    steps = config.episode_length
+    steps, size = config.episode_length, render.size
     return {
         "images": shard["images"].reshape(n_rollouts, steps, size, size, 3),
         "geom_xpos": shard["geom_xpos"].reshape(n_rollouts, steps, 18, 3),
@@ -68,7 +71,7 @@ def reward_fidelity(
     from seqreward.visual.dataset import FALLEN_HEIGHT, KINDS
 
     tasks = tasks or list(load_tasks())
-    data = heldout_rollouts(n_rollouts, encoder.spec.frame_size, seed)
+    data = heldout_rollouts(n_rollouts, encoder.spec.render_spec(), seed)
     learner = encoder.encode(data["images"])
     joints, uncertainty = split_encoding(learner)
     rows, curves = [], {}
@@ -77,7 +80,7 @@ def reward_fidelity(
     ).mean(axis=(1, 2))
     unscaled = partial(visual_distance, scale=False)
     for task in tasks:
-        demo_enc = encoder.encode(load_demo_frames(task, encoder.spec.frame_size))
+        demo_enc = encoder.encode(load_demo_frames(task, encoder.spec.render_spec()))
         demo_geoms = load_demo_geoms(task)
         task_rows = [
             {

@@ -69,9 +69,10 @@ def load_states(path: str | Path) -> np.ndarray:
     return sequence
 
 
-def load_demo(demo: str | Path, video: bool) -> np.ndarray:
+def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
     """A demonstration from a path (:func:`load_sequence`) or a shipped humanoid task id:
-    its frames (``video``) or its (10, 18, 3) geom positions."""
+    its frames (``video``; rendered as ``render``, a ``RenderSpec``, says: default the shipped
+    encoder's frames) or its (10, 18, 3) geom positions."""
     if Path(demo).is_file():
         return load_sequence(demo)
     from seqreward.envs.demos import load_demo_geoms
@@ -84,7 +85,11 @@ def load_demo(demo: str | Path, video: bool) -> np.ndarray:
         return geoms.astype(np.float64)
     from seqreward.envs.demos import load_demo_frames
 
-    return load_demo_frames(demo, 128)
+    if render is None:
+        from seqreward.visual.encoder import default_encoder_dir, load_spec
+
+        render = load_spec(default_encoder_dir()).render_spec()
+    return load_demo_frames(demo, render)
 
 
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:

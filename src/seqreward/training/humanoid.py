@@ -203,7 +203,7 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
     from seqreward.distance import encoding_confidence, visual_distance
 
     encoder = encoder or load_encoder(config)
-    demo_frames = load_demo_frames(config.task, encoder.spec.frame_size)
+    demo_frames = load_demo_frames(config.task, encoder.spec.render_spec())
     if config.reward in VIDEO_REWARDS:
         from seqreward.rewards.video import VideoSimilarityReward, time_pooled_features
 
@@ -240,10 +240,11 @@ def load_encoder(config: HumanoidConfig):
     return VisualEncoder.load(config.encoder, threads=config.threads)
 
 
-def _make_env(config: HumanoidConfig, size: int = 128, **options: Any):
-    """An env factory; with the visual distance each step's frame is rendered into the info.
+def _make_env(config: HumanoidConfig, render: Any = None, **options: Any):
+    """An env factory; with the visual distance each step's frame is rendered into the info,
+    as ``render`` (the encoder's ``RenderSpec``) says.
     ``options``: further :class:`HumanoidSequenceEnv` arguments (``reset_noise_scale``)."""
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
 
     frames = config.distance == "visual"
 
@@ -251,9 +252,8 @@ def _make_env(config: HumanoidConfig, size: int = 128, **options: Any):
         return HumanoidSequenceEnv(
             config.episode_length,
             render_mode="rgb_array" if frames else None,
-            width=size,
-            height=size,
             frame_in_info=frames,
+            **(render or RenderSpec()).env_kwargs(),
             **options,
         )
 
@@ -288,7 +288,7 @@ class HumanoidRun:
         self.rows: list[dict[str, Any]] = []
         self.started = time.perf_counter()
         self.elapsed_before = 0.0
-        self.frame_size = 128
+        self.render_spec = None  # the encoder's RenderSpec (visual distance)
 
     # -- building blocks ------------------------------------------------------------------------
 
@@ -298,7 +298,7 @@ class HumanoidRun:
         from seqreward.integration import EpisodeRewardVecEnv
 
         c = self.config
-        venv = DummyVecEnv([_make_env(c, size=self.frame_size)] * c.n_envs)
+        venv = DummyVecEnv([_make_env(c, render=self.render_spec)] * c.n_envs)
         key = "frame" if c.distance == "visual" else "geom_xpos"
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=key)
 
@@ -386,7 +386,7 @@ class HumanoidRun:
         from seqreward.evaluation.ordered import score_episode
 
         c = self.config
-        envs = [_make_env(c, size=self.frame_size, **env_options)() for _ in range(n)]
+        envs = [_make_env(c, render=self.render_spec, **env_options)() for _ in range(n)]
         obs = np.stack([e.reset(seed=first_seed + k)[0] for k, e in enumerate(envs)])
         geoms = np.zeros((n, c.episode_length, 18, 3))
         frames = []  # what the reward sees: geoms, or rendered frames for a visual distance
@@ -468,7 +468,7 @@ class HumanoidRun:
         self.out.mkdir(parents=True, exist_ok=True)
         self.demo = _demo(c)
         encoder = load_encoder(c) if c.distance == "visual" else None
-        self.frame_size = encoder.spec.frame_size if encoder else 128
+        self.render_spec = encoder.spec.render_spec() if encoder else None
         self.reward_fn = sequence_reward_fn(c, encoder)
         venv = self._venv()
         if resume and self.checkpoint_dir.is_dir():
@@ -547,13 +547,12 @@ class HumanoidRun:
         (T, 18, 3): what ``seqreward inspect --rollout`` reads."""
         import imageio.v3 as iio
 
-        from seqreward.envs.humanoid import HumanoidSequenceEnv
+        from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
 
         c = self.config
-        demo_frames = load_demo_frames(c.task, size)
-        env = HumanoidSequenceEnv(
-            c.episode_length, render_mode="rgb_array", width=size, height=size
-        )
+        render = RenderSpec(size, view=1.0)  # for people: the whole default view
+        demo_frames = load_demo_frames(c.task, render)
+        env = HumanoidSequenceEnv(c.episode_length, render_mode="rgb_array", **render.env_kwargs())
         obs, _ = env.reset(seed=10_000)
         frames, geoms = [], []
         for _ in range(c.episode_length):

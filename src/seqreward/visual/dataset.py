@@ -3,7 +3,7 @@
 A dataset directory holds compressed shards ``shard-00000.npz`` ... and ``manifest.json``.
 Each shard is a deterministic function of ``(seed, shard index)``, so collection resumes after a
 crash by skipping finished shards, and two machines given the same seed write identical data.
-A shard holds ``rollouts_per_shard`` rollouts of 120 steps, of three kinds:
+A shard holds ``rollouts_per_shard`` rollouts of 120 steps, of four kinds:
 
 * ``pose``: kinematic and upright, the arms moving from the initial pose toward a target (one of
   the tasks, or a random pose within the joint ranges), with noise on every joint and a slight
@@ -11,6 +11,12 @@ A shard holds ``rollouts_per_shard`` rollouts of 120 steps, of three kinds:
 * ``reach``: simulated, a PD controller drives the arms toward a target with noisy torques on
   the other joints; the humanoid staggers and often falls;
 * ``random``: simulated, temporally correlated random torques; it falls.
+* ``posture``: kinematic like ``pose``, with the postures a learner visits before it falls:
+  crouching, kneeling on one knee, leaning (hips, knees, abdomen and torso tilt ramping in with
+  the arms), the body put down with its lowest point on the floor.
+
+Frames are rendered as :class:`~seqreward.envs.humanoid.RenderSpec` says (``size``, ``view``,
+``scene``): the frames the encoder reads, rendered the way the learner's are.
 
 Frames are kept as in the paper: one every ``k`` = 5 steps, and the first four of a rollout only
 25% of the time (then a random frame of that 5-step interval). Splits: rollouts are ``train``,
@@ -30,9 +36,10 @@ from typing import Any
 
 import numpy as np
 
+from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_json
 
-KINDS = ("pose", "reach", "random")
+KINDS = ("pose", "reach", "random", "posture")
 SPLITS = ("train", "val", "test", "fallen")
 FALLEN_HEIGHT = 0.9  # torso height (m) below which a frame counts as fallen
 FORMAT_VERSION = 1
@@ -45,24 +52,28 @@ class CollectConfig:
     Attributes:
         samples: frames to collect (at least; whole shards are written).
         size: rendered image side in pixels.
+        view, scene: the camera's field of view and the scene (``RenderSpec``).
         seed: RNG seed.
         k: keep one frame every ``k`` steps.
         first_keep: probability of keeping each of a rollout's first four frames.
         episode_length: steps per rollout.
         rollouts_per_shard: rollouts in one shard file.
-        kind_weights: probabilities of the ``pose``, ``reach`` and ``random`` kinds.
+        kind_weights: probabilities of the ``pose``, ``reach``, ``random`` and ``posture``
+            kinds (three weights: no ``posture`` rollouts).
         task_fraction: probability that a target is one of the tasks (else a random pose).
         val_fraction, test_fraction: fractions of rollouts held out.
     """
 
     samples: int = 9000
-    size: int = 128
+    size: int = 64
+    view: float = 0.75
+    scene: str = "fast"
     seed: int = 0
     k: int = 5
     first_keep: float = 0.25
     episode_length: int = 120
     rollouts_per_shard: int = 16
-    kind_weights: tuple[float, float, float] = (0.7, 0.2, 0.1)
+    kind_weights: tuple[float, ...] = (0.5, 0.2, 0.1, 0.2)
     task_fraction: float = 0.4
     val_fraction: float = 0.1
     test_fraction: float = 0.1
@@ -75,8 +86,19 @@ class CollectConfig:
             raise ValueError(f"size must be >= 32 pixels, got {self.size}.")
         if not 0.0 <= self.first_keep <= 1.0:
             raise ValueError(f"first_keep must be in [0, 1], got {self.first_keep}.")
-        if len(self.kind_weights) != 3 or min(self.kind_weights) < 0 or sum(self.kind_weights) <= 0:
-            raise ValueError(f"kind_weights needs 3 non-negative weights, got {self.kind_weights}.")
+        weights = self.kind_weights
+        if len(weights) not in (3, 4) or min(weights) < 0 or sum(weights) <= 0:
+            raise ValueError(
+                f"kind_weights needs 3 or 4 non-negative weights (pose, reach, random[, posture]),"
+                f" got {weights}."
+            )
+        self.render_spec()  # validates size, view and scene
+
+    def render_spec(self):
+        """The :class:`~seqreward.envs.humanoid.RenderSpec` of the dataset's frames."""
+        from seqreward.envs.humanoid import RenderSpec
+
+        return RenderSpec(self.size, self.view, self.scene)
         if self.val_fraction + self.test_fraction >= 1.0:
             raise ValueError("val_fraction + test_fraction must be < 1.")
 
@@ -140,8 +162,80 @@ def _pose_rollout(rng, env, config, target, steps) -> Iterator[tuple[int, np.nda
         yield t, qpos
 
 
+LEG_QPOS = {"right_hip_y": 12, "right_knee": 13, "left_hip_y": 16, "left_knee": 17}
+ABDOMEN_QPOS = slice(7, 10)  # abdomen z, y, x
+
+
+def _posture(rng: np.random.Generator) -> dict[int, float]:
+    """A random target posture: qpos index -> angle (radians), squatting, kneeling or leaning."""
+    posture: dict[int, float] = {}
+    style = rng.choice(["crouch", "kneel", "lean"])
+    if style == "crouch":  # thighs forward by a, knees bent ~2a: feet stay under the hips
+        a = rng.uniform(0.2, 1.2)
+        for side in ("right", "left"):
+            posture[LEG_QPOS[f"{side}_hip_y"]] = -a + rng.normal(0.0, 0.1)
+            posture[LEG_QPOS[f"{side}_knee"]] = -min(2.6, 2 * a + rng.normal(0.0, 0.15))
+    elif style == "kneel":  # one knee down (thigh vertical, shin back), the other leg forward
+        down, up = ("right", "left") if rng.random() < 0.5 else ("left", "right")
+        posture[LEG_QPOS[f"{down}_hip_y"]] = rng.normal(0.0, 0.15)
+        posture[LEG_QPOS[f"{down}_knee"]] = -rng.uniform(1.3, 1.7)
+        posture[LEG_QPOS[f"{up}_hip_y"]] = -rng.uniform(1.2, 1.6)
+        posture[LEG_QPOS[f"{up}_knee"]] = -rng.uniform(1.3, 1.7)
+    abdomen = (
+        rng.normal(0.0, [0.2, 0.25, 0.15])
+        if style != "lean"
+        else [rng.normal(0.0, 0.3), rng.uniform(-0.9, 0.4), rng.uniform(-0.5, 0.5)]
+    )
+    for offset, angle in enumerate(abdomen):
+        posture[ABDOMEN_QPOS.start + offset] = float(angle)
+    return posture
+
+
+def _put_on_floor(env, clearance: float) -> None:
+    """Move the root vertically so that the body's lowest point is ``clearance`` above z = 0
+    (capsule ends and spheres, from the geoms' centres, axes and sizes; geom 0 is the floor)."""
+    import mujoco
+
+    model, data = env.model, env.data
+    geoms = np.arange(1, model.ngeom)
+    z = data.geom_xpos[geoms, 2]
+    radius = model.geom_size[geoms, 0]
+    capsule = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    axis_z = np.abs(data.geom_xmat[geoms].reshape(-1, 3, 3)[:, 2, 2])  # z of the local z axis
+    half = np.where(capsule, model.geom_size[geoms, 1] * axis_z, 0.0)
+    lowest = float((z - half - radius).min())
+    qpos = data.qpos.copy()
+    qpos[2] += clearance - lowest
+    env.set_pose(qpos)
+
+
+def _posture_rollout(rng, env, config, target, steps) -> Iterator[tuple[int, np.ndarray]]:
+    """Kinematic: arms toward ``target`` while a crouch, kneel or lean ramps in; on the floor."""
+    from seqreward.envs.humanoid import ARM_QPOS
+
+    start = env.init_qpos.copy()
+    ramp = int(rng.integers(5, config.episode_length))
+    posture = _posture(rng)
+    tilt = rng.normal(0.0, 0.12, 3)  # torso tilt (axis-angle-like), ramped in with the posture
+    for t in steps:
+        qpos = start.copy()
+        fraction = min(1.0, (t + 1) / ramp)
+        qpos[ARM_QPOS] = start[ARM_QPOS] + fraction * (target - start[ARM_QPOS])
+        qpos[ARM_QPOS] += rng.normal(0.0, 0.05, 6)
+        for index, angle in posture.items():
+            qpos[index] = start[index] + fraction * (angle - start[index])
+        qpos[7:] += rng.normal(0.0, 0.02, env.model.nq - 7)
+        q = np.concatenate([[1.0], fraction * tilt + rng.normal(0.0, 0.02, 3)])
+        qpos[3:7] = q / np.linalg.norm(q)
+        env.set_pose(qpos)
+        _put_on_floor(env, rng.uniform(0.0, 0.02))
+        yield t, env.data.qpos.copy()
+
+
 def _simulated_rollout(rng, env, config, target, steps, kind) -> Iterator[tuple[int, np.ndarray]]:
     """Simulated: PD on the arms toward ``target`` (``reach``) or correlated random torques."""
+    import mujoco
+
     keep = set(steps)
     noise = np.zeros(env.model.nu)
     low, high = env.action_space.low, env.action_space.high
@@ -155,6 +249,9 @@ def _simulated_rollout(rng, env, config, target, steps, kind) -> Iterator[tuple[
             action = 2.5 * noise
         env.step(np.clip(action, low, high))
         if t in keep:
+            # after mj_step, positions lag qpos by one integration: recompute them, so that the
+            # frame, the geom positions and the stored qpos are one state
+            mujoco.mj_forward(env.model, env.data)
             yield t, env.data.qpos.copy()
 
 
@@ -170,7 +267,7 @@ def collect_shard(config: CollectConfig, index: int, quiet: bool = True) -> dict
     from seqreward.envs.humanoid import HumanoidSequenceEnv
 
     env = HumanoidSequenceEnv(
-        config.episode_length, render_mode="rgb_array", width=config.size, height=config.size
+        config.episode_length, render_mode="rgb_array", **config.render_spec().env_kwargs()
     )
     rows: dict[str, list] = {
         k: [] for k in ("images", "geom_xpos", "qpos", "torso_height", "rollout", "step")
@@ -188,12 +285,14 @@ def collect_shard(config: CollectConfig, index: int, quiet: bool = True) -> dict
             else 0
         )
         weights = np.asarray(config.kind_weights) / sum(config.kind_weights)
-        kind = KINDS[rng.choice(3, p=weights)]
+        kind = KINDS[rng.choice(len(weights), p=weights)]
         env.reset(seed=int(rng.integers(2**31)))
         target = _target(rng, env, config, random_only=split == 2)
         steps = kept_steps(rng, config.episode_length, config.k, config.first_keep)
         if kind == "pose":
             frames = _pose_rollout(rng, env, config, target, steps)
+        elif kind == "posture":
+            frames = _posture_rollout(rng, env, config, target, steps)
         else:
             frames = _simulated_rollout(rng, env, config, target, steps, kind)
         for t, qpos in frames:
@@ -264,7 +363,7 @@ def collect(
     if manifest_path.is_file():
         old = json.loads(manifest_path.read_text())
         if old.get("config") != _config_dict(config):
-            raise ValueError(
+            raise UsageError(
                 f"{out} holds a dataset with a different config ({old.get('config')}); "
                 "choose another --out or delete it."
             )
@@ -328,19 +427,19 @@ def load_dataset(path: str | Path, splits: tuple[str, ...] | None = None) -> dic
     path = Path(path)
     manifest_path = path / "manifest.json"
     if not manifest_path.is_file():
-        raise ValueError(
+        raise UsageError(
             f"{path} has no manifest.json; create a dataset with "
             f"`seqreward collect humanoid --out {path}`."
         )
     manifest = json.loads(manifest_path.read_text())
     if not manifest.get("complete"):
-        raise ValueError(f"{path} is incomplete; rerun the same `seqreward collect` to finish it.")
+        raise UsageError(f"{path} is incomplete; rerun the same `seqreward collect` to finish it.")
     wanted = None if splits is None else [SPLITS.index(s) for s in splits]
     parts: dict[str, list[np.ndarray]] = {}
     for shard in manifest["shards"]:
         file = path / shard["file"]
         if _sha256(file) != shard["sha256"]:
-            raise ValueError(f"{file} does not match its manifest hash; recollect that dataset.")
+            raise UsageError(f"{file} does not match its manifest hash; recollect that dataset.")
         with np.load(file) as data:
             keep = slice(None) if wanted is None else np.isin(data["split"], wanted)
             for key in data.files:

@@ -22,6 +22,7 @@ import torch
 from torch import nn
 
 from seqreward.distance.visual import ENCODING_DIM, N_GEOMS, uncertainty
+from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_json
 from seqreward.visual.backbones import build_backbone, check_backbone
 
@@ -42,6 +43,9 @@ class EncoderSpec:
         bottleneck: autoencoder code size (32).
         frame_size: side of the rendered frames the model was trained on (the dataset's; the
             env renders learner frames at this size).
+        view, scene: the camera's field of view and the scene of those frames (the dataset's
+            :class:`~seqreward.envs.humanoid.RenderSpec`; learner and demo frames are rendered
+            the same way).
         k_sigma, epsilon: the uncertainty's spread and floor (2 and 1).
         recon_mean, recon_std: offline reconstruction-loss statistics (set by training).
     """
@@ -52,6 +56,8 @@ class EncoderSpec:
     head_width: int = 256
     bottleneck: int = 32
     frame_size: int = 128
+    view: float = 1.0
+    scene: str = "fast"
     k_sigma: float = 2.0
     epsilon: float = 1.0
     recon_mean: float = 0.0
@@ -63,6 +69,13 @@ class EncoderSpec:
             raise ValueError(f"crop must be in [0.1, 1], got {self.crop}.")
         if self.k_sigma <= 0 or self.epsilon <= 0:
             raise ValueError("k_sigma and epsilon must be > 0.")
+        self.render_spec()  # validates frame_size, view and scene
+
+    def render_spec(self):
+        """How frames for this model are rendered (:class:`~seqreward.envs.humanoid.RenderSpec`)."""
+        from seqreward.envs.humanoid import RenderSpec
+
+        return RenderSpec(self.frame_size, self.view, self.scene)
 
 
 class JointPredictor(nn.Module):
@@ -171,12 +184,11 @@ class VisualEncoder:
             directory = default_encoder_dir()
         directory = Path(directory)
         if not (directory / "encoder.json").is_file():
-            raise ValueError(
+            raise UsageError(
                 f"{directory} is not an encoder directory (no encoder.json); train one with "
                 "`seqreward encoder train --data DIR --out MODEL_DIR`."
             )
-        spec = EncoderSpec(**json.loads((directory / "encoder.json").read_text())["spec"])
-        model = JointPredictor(spec)
+        model = JointPredictor(load_spec(directory))
         model.load_state_dict(
             torch.load(directory / "model.pt", map_location="cpu", weights_only=True)
         )
@@ -235,6 +247,11 @@ class VisualEncoder:
             "k_sigma": s.k_sigma,
             "epsilon": s.epsilon,
         }
+
+
+def load_spec(directory: str | Path) -> EncoderSpec:
+    """The :class:`EncoderSpec` of a model directory (its ``encoder.json``)."""
+    return EncoderSpec(**json.loads((Path(directory) / "encoder.json").read_text())["spec"])
 
 
 def default_encoder_dir() -> Path:

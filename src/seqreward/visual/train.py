@@ -4,9 +4,12 @@ Training follows the paper's Appendix B.2: the joint predictor (backbone + head)
 18 torso-relative geom positions with SGD (lr 0.008, momentum 0.875, batch 16); then the backbone
 is frozen and the autoencoder is trained on its features with the same optimiser; finally the
 offline mean and standard deviation of the reconstruction loss on the training frames are stored
-for eq. (4). The model with the lowest validation error is kept. The output directory holds the
-model (``model.pt``, ``encoder.json``), ``metrics.csv`` (one row per epoch), ``tb/`` and
-``checkpoint.pt`` (written atomically every epoch; a rerun with the same arguments resumes).
+for eq. (4). The model with the lowest validation error is kept. Options beyond the paper:
+random shifts of the input (``shift``, DrQ-style: replicate-pad, then crop back at a random
+offset) and a loss weighted toward the arm geoms (``arm_weight``), the only geoms the reward
+reads. The output directory holds the model (``model.pt``, ``encoder.json``), ``metrics.csv``
+(one row per epoch), ``tb/`` and ``checkpoint.pt`` (written atomically every epoch; a rerun
+with the same arguments resumes).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from torch import nn
 
 from seqreward.distance.pose import ARM_GEOMS
 from seqreward.distance.visual import split_encoding
+from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_csv, write_json
 from seqreward.visual.backbones import BACKBONES, check_backbone, load_pretrained
 from seqreward.visual.dataset import load_dataset
@@ -38,11 +42,14 @@ class EncoderTrainConfig:
         data: dataset directory (``seqreward collect humanoid``).
         backbone: ``cnn`` (CPU default), ``resnet18`` or ``resnet50`` (the paper's).
         input_size: network input side; None = the backbone's default (64 / 224).
-        crop: centre-crop fraction before resizing.
+        crop: centre-crop fraction before resizing (1: none; datasets rendered with a narrowed
+            ``view`` already hold only what the encoder reads).
         epochs: joint-predictor epochs (100 in the paper).
         ae_epochs: autoencoder epochs on the frozen features.
         batch_size, learning_rate, momentum: SGD settings (16, 0.008, 0.875).
         pretrained: a torchvision state dict for the ResNet backbones (ImageNet weights).
+        shift: random-shift augmentation, in network-input pixels (0: none).
+        arm_weight: weight of the arm geoms' (12-17) squared errors relative to the others'.
         seed: RNG seed.
         threads: torch threads.
     """
@@ -50,13 +57,15 @@ class EncoderTrainConfig:
     data: str
     backbone: str = "cnn"
     input_size: int | None = None
-    crop: float = 0.75
+    crop: float = 1.0
     epochs: int = 30
     ae_epochs: int = 20
     batch_size: int = 16
     learning_rate: float = 0.008
     momentum: float = 0.875
     pretrained: str | None = None
+    shift: int = 0
+    arm_weight: float = 1.0
     seed: int = 0
     threads: int = 2
 
@@ -65,6 +74,10 @@ class EncoderTrainConfig:
         for name in ("epochs", "ae_epochs", "batch_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        if int(self.shift) < 0:
+            raise ValueError(f"shift must be >= 0 pixels, got {self.shift}.")
+        if not self.arm_weight > 0:
+            raise ValueError(f"arm_weight must be > 0, got {self.arm_weight}.")
         if self.pretrained and self.backbone == "cnn":
             raise ValueError(
                 "--pretrained loads torchvision ResNet weights; use a resnet backbone."
@@ -88,6 +101,40 @@ def _preprocessed(model: JointPredictor, images: np.ndarray, chunk: int = 512) -
             for i in range(0, len(images), chunk)
         ]
     return torch.cat(parts)
+
+
+def random_shift(x: torch.Tensor, pad: int, generator: torch.Generator | None = None):
+    """(N, C, S, S) -> (N, C, S, S): each image replicate-padded by ``pad`` pixels and cropped
+    back to S x S at a random integer offset (0 .. 2 pad in each direction)."""
+    if pad == 0:
+        return x
+    side = x.shape[-1]
+    padded = nn.functional.pad(x, (pad, pad, pad, pad), mode="replicate")
+    offsets = torch.randint(0, 2 * pad + 1, (len(x), 2), generator=generator)
+    return torch.stack(
+        [
+            padded[i, :, dy : dy + side, dx : dx + side]
+            for i, (dy, dx) in enumerate(offsets.tolist())
+        ]
+    )
+
+
+def output_weights(arm_weight: float) -> torch.Tensor:
+    """(54,) weights of the flattened geom outputs: ``arm_weight`` on geoms 12-17, 1 elsewhere,
+    scaled to mean 1 (so ``arm_weight`` 1 is the plain mean squared error)."""
+    from seqreward.distance.visual import N_GEOMS
+
+    w = torch.ones(N_GEOMS, 3)
+    w[ARM_GEOMS] = float(arm_weight)
+    w = w.reshape(-1)
+    return w / w.mean()
+
+
+def dataset_render(data: str | Path) -> dict[str, Any]:
+    """``view`` and ``scene`` of a dataset's frames, from its manifest (datasets collected
+    before they were recorded: full view, reflective scene)."""
+    config = json.loads((Path(data) / "manifest.json").read_text())["config"]
+    return {"view": float(config.get("view", 1.0)), "scene": config.get("scene", "reflective")}
 
 
 def geom_error_cm(pred: np.ndarray, true: np.ndarray, geoms: slice = slice(None)) -> float:
@@ -132,9 +179,11 @@ class EncoderTraining:
         train = load_dataset(c.data, ("train",))
         val = load_dataset(c.data, ("val",))
         if len(train["images"]) < c.batch_size or not len(val["images"]):
-            raise ValueError(f"{c.data} has too few train/val frames; collect more --samples.")
+            raise UsageError(f"{c.data} has too few train/val frames; collect more --samples.")
         spec = c.spec()
         spec.frame_size = int(train["images"].shape[1])
+        for key, value in dataset_render(c.data).items():
+            setattr(spec, key, value)
         model = JointPredictor(spec)
         if c.pretrained:
             load_pretrained(model.backbone, c.pretrained)
@@ -152,6 +201,8 @@ class EncoderTraining:
         ae_optimizer = torch.optim.SGD(
             model.autoencoder.parameters(), lr=c.learning_rate, momentum=c.momentum
         )
+        self.weights = output_weights(c.arm_weight)
+        self.features: torch.Tensor | None = None  # frozen-backbone features (autoencoder stage)
         rows: list[dict[str, Any]] = []
         best = {"val_error_cm": float("inf"), "state": None, "epoch": 0}
         start_epoch, elapsed_before = 0, 0.0
@@ -249,14 +300,14 @@ class EncoderTraining:
         for start in range(0, len(x) - c.batch_size + 1, c.batch_size):
             index = order[start : start + c.batch_size]
             if stage == "joints":
-                joints, _ = model.predict(x[index])
-                loss = ((joints.view(len(index), -1) - y[index]) / model.target_std).square().mean()
+                joints, _ = model.predict(random_shift(x[index], c.shift))
+                error = (joints.view(len(index), -1) - y[index]) / model.target_std
+                loss = (error.square() * self.weights).mean()
                 optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 optimizer.step()
             else:
-                with torch.no_grad():
-                    z = model.backbone(x[index])
+                z = self._frozen_features(model, x)[index]
                 loss = model.reconstruction_loss(z).mean()
                 ae_optimizer.zero_grad(set_to_none=True)
                 loss.backward()
@@ -264,6 +315,15 @@ class EncoderTraining:
             total += float(loss.detach()) * len(index)
             count += len(index)
         return total / max(count, 1)
+
+    def _frozen_features(self, model: JointPredictor, x: torch.Tensor) -> torch.Tensor:
+        """(N, d) backbone features of the training inputs, computed once: the backbone is
+        frozen (eval mode) for the whole autoencoder stage."""
+        if self.features is None:
+            with torch.inference_mode():
+                feats = [model.backbone(x[i : i + 512]) for i in range(0, len(x), 512)]
+            self.features = torch.cat(feats).clone()
+        return self.features
 
 
 def _copy_state(model: nn.Module) -> dict[str, torch.Tensor]:
@@ -310,7 +370,7 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
     test = load_dataset(data, ("test",))
     fallen = load_dataset(data, ("fallen",))
     if not len(test["images"]) or not len(fallen["images"]):
-        raise ValueError(f"{data} needs test and fallen frames; collect more --samples.")
+        raise UsageError(f"{data} needs test and fallen frames; collect more --samples.")
     enc_test = encoder.encode(test["images"])
     enc_fallen = encoder.encode(fallen["images"])
     pred, u_test = split_encoding(enc_test)
