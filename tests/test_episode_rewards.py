@@ -404,3 +404,27 @@ def test_wrapper_requires_the_frame_in_info():
     venv.reset()
     with pytest.raises(KeyError, match="info\\['frame'\\]"):
         venv.step(np.array([0]))
+
+
+def test_replay_buffer_keeps_float64_observations_as_the_float32_the_networks_read():
+    ledger = EpisodeRewardLedger(1)
+    space = spaces.Box(-np.inf, np.inf, (3,), dtype=np.float64)
+    buffer = SequenceReplayBuffer(
+        8, space, spaces.Box(-1, 1, (1,)), n_envs=1, episode_rewards=ledger, device="cpu"
+    )
+    assert buffer.observations.dtype == buffer.next_observations.dtype == np.float32
+    rng = np.random.default_rng(0)
+    stored = []
+    for t in range(4):
+        obs = rng.normal(size=(1, 3))
+        stored.append(obs[0].astype(np.float32))
+        done = np.array([t == 3], dtype=float)
+        if done[0]:
+            ledger.record(0, 0, np.arange(4.0))
+        info = [{"episode_id": 0, "episode_step": t}]
+        buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), done, info)
+    batch = buffer.sample(16)
+    got = batch.observations.numpy()
+    assert got.dtype == np.float32
+    for row, reward in zip(got, batch.rewards.numpy()[:, 0], strict=True):
+        np.testing.assert_array_equal(row, stored[int(reward)])  # reward t labels step t
