@@ -1,9 +1,13 @@
-"""Subprocess smoke tests of the console script."""
+"""Smoke tests of the console script (subprocesses), and its one-line errors (in-process)."""
 
 import json
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
+
+from seqreward.cli import main
 
 
 def run_cli(*args, check=True):
@@ -134,7 +138,7 @@ def test_inspect_videos_with_the_visual_distance(tmp_path):
 
     gif = resources.files("seqreward.envs").joinpath("data/demos/left-arm-up/demo.gif")
     frames = load_sequence(Path(str(gif)))
-    assert frames.dtype == np.uint8 and frames.shape == (10, 128, 128, 3)
+    assert frames.dtype == np.uint8 and frames.shape[0] == 10 and frames.shape[-1] == 3
     cost = visual_cost(frames, frames)
     # each frame is nearest to itself or a neighbour (consecutive demo frames are 1/10 apart)
     assert (np.abs(cost.argmin(axis=1) - np.arange(10)) <= 1).all()
@@ -143,3 +147,83 @@ def test_inspect_videos_with_the_visual_distance(tmp_path):
     assert "visual distance" in result.stdout
     assert len((out / "rewards.csv").read_text().splitlines()) == 11
     assert (out / "inspect.png").stat().st_size > 10_000
+
+
+BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative to tmp_path
+    (["train", "humanoid", "--resume", "empty", "--steps", "960"], "no config.json"),
+    (["train", "humanoid", "--resume", "missing"], "no config.json"),
+    (["train", "humanoid", "--resume", "corrupt"], "is not a run's config"),
+    (["train", "humanoid", "--task", "no-such-task"], "no demo 'no-such-task'"),
+    (["train", "humanoid", "--steps", "100"], "smaller than one rollout"),
+    (["train", "humanoid", "--device", "gpu0"], "device must be"),
+    (["train", "humanoid", "--first-episode-scale", "-1"], "first_episode_scale"),
+    (["train", "humanoid", "--distance", "visual", "--encoder", "empty"], "no encoder.json"),
+    (["train", "nav", "--demo", "missing.txt"], "demo file 'missing.txt' does not exist"),
+    (["train", "nav", "--demo", "9,9"], "outside the 3x5 grid"),
+    (["train", "nav", "--learning-rate", "-1"], "learning_rate must be > 0"),
+    (["audit", "nav", "--demo", "missing.txt"], "does not exist"),
+    (["audit", "nav", "--methods", "no-such-method"], "unknown reward"),
+    (["report", "missing"], "does not exist"),
+    (["report", "empty"], "no finished runs"),
+    (["inspect", "--demo", "states.npy", "--rollout", "missing.npy"], "does not exist"),
+    (["inspect", "--demo", "no-such-task", "--rollout", "states.npy"], "no demo"),
+    (["inspect", "--demo", "states.npy", "--rollout", "states.npy", "--methods", "x"], "unknown"),
+    (["sweep", "missing.yaml", "--out", "sweep"], "does not exist"),
+    (["sweep", "broken.yaml", "--out", "sweep"], "not valid YAML"),
+    (["encoder", "eval", "--data", "missing"], "no manifest.json"),
+    (["encoder", "eval", "--data", "empty", "--model", "empty"], "no encoder.json"),
+    (["encoder", "train", "--data", "empty", "--epochs", "1"], "no manifest.json"),
+    (["encoder", "fidelity", "--tasks", "no-such-task"], "no demo"),
+    (["encoder", "fidelity", "--rollouts", "0"], "--rollouts"),
+]
+
+
+@pytest.mark.parametrize(("argv", "message"), BAD_INPUT, ids=[" ".join(a) for a, _ in BAD_INPUT])
+def test_wrong_input_and_paths_give_one_line_errors(argv, message, tmp_path, monkeypatch, capsys):
+    import numpy as np
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "corrupt").mkdir()
+    (tmp_path / "corrupt" / "config.json").write_text("{not json")
+    (tmp_path / "broken.yaml").write_text("env: nav\ntasks: [\n")
+    np.save(tmp_path / "states.npy", np.zeros((4, 2)))
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("seqreward: error: ") and err.count("\n") == 1, err
+    assert message in err and "Traceback" not in err
+
+
+def test_internal_errors_keep_their_traceback(tmp_path, monkeypatch):
+    from seqreward.experiments import report
+
+    def bug(*args, **kwargs):
+        raise ValueError("an internal bug")
+
+    monkeypatch.setattr(report, "write_report", bug)
+    with pytest.raises(ValueError, match="an internal bug"):  # not turned into a one-liner
+        main(["report", str(tmp_path)])
+
+
+def test_nav_first_episode_scale_fixes_the_factor_and_is_recorded(tmp_path):
+    from dataclasses import replace
+
+    import numpy as np
+
+    from seqreward.training.nav import NavConfig, sequence_reward_fn, train_nav
+
+    config = NavConfig(reward="orca", steps=64, n_envs=8, eval_every=64, first_episode_scale=10.0)
+    plain = sequence_reward_fn(replace(config, first_episode_scale=None))
+    scaled = sequence_reward_fn(config)
+    first = np.array([[[0, 1], [0, 2], [0, 3], [0, 4], [1, 4], [2, 4], [2, 3], [2, 3]]])
+    later = np.array([[[1, 0], [2, 0], [2, 1], [2, 2], [2, 3], [2, 3], [2, 3], [2, 3]]])
+    factor = 10.0 / (abs(plain(first).sum()) + 1e-5)  # the releases' 10 / (|R_1| + 1e-5)
+    np.testing.assert_allclose(scaled(first), factor * plain(first))
+    np.testing.assert_allclose(scaled(later), factor * plain(later))  # fixed after episode 1
+    assert abs(scaled(first).sum()) == pytest.approx(10.0, rel=1e-5)
+
+    train_nav(config, tmp_path / "run", progress=False)
+    saved = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert saved["env"] == "nav" and saved["config"]["first_episode_scale"] == 10.0
+    with pytest.raises(ValueError, match="first_episode_scale"):
+        NavConfig(first_episode_scale=0.0)

@@ -1,4 +1,5 @@
-"""SAC on the humanoid: a short run, and a killed run resumed with no lost or repeated steps."""
+"""SAC on the humanoid: a short run, a killed run resumed with no lost or repeated steps, and a
+finished run resumed with a larger step budget."""
 
 import csv
 import json
@@ -70,6 +71,66 @@ def test_killed_run_resumes_without_lost_or_repeated_steps(tmp_path):
     assert config["task"] == "left-arm-out" and config["gradient_steps"] == 5
     for name in ("model.zip", "policy.gif", "metrics.csv"):
         assert (run / name).is_file()
+
+
+def replay_buffer(run):
+    import pickle
+
+    return pickle.loads((run / "checkpoint" / "replay_buffer.pkl").read_bytes())
+
+
+@pytest.mark.slow
+def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale(tmp_path, capsys):
+    import pickle
+
+    import numpy as np
+
+    from seqreward.cli import main
+    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+
+    run = tmp_path / "run"
+    config = HumanoidConfig(
+        steps=960,
+        n_envs=4,
+        episode_length=60,
+        learning_starts=240,
+        gradient_steps=4,
+        eval_every=480,
+        eval_episodes=1,
+        eval_varied_episodes=0,
+        checkpoint_every=240,
+        first_episode_scale=10.0,
+    )
+    train_humanoid(config, run, progress=False)
+    first = replay_buffer(run)
+    assert first.buffer_size * first.n_envs == 960  # min(1e6, steps) of the first budget
+    assert first.full and first.labelled.all()
+    scale = pickle.loads((run / "checkpoint" / "state.pkl").read_bytes())["episode_scale"]
+    assert scale is not None and scale > 0
+
+    assert (
+        main(["train", "humanoid", "--resume", str(run), "--steps", "2400", "--no-progress"]) == 0
+    )
+    assert "after 2400 steps" in capsys.readouterr().out
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["steps"] == 2400
+    with (run / "metrics.csv").open() as handle:
+        steps = [int(row["step"]) for row in csv.DictReader(handle)]
+    assert steps == [480, 960, 1440, 1920, 2400]  # every evaluation once, none repeated or lost
+    grown = replay_buffer(run)
+    # the capacity follows the new budget: min(1e6, 2400), and holds every step exactly once
+    assert grown.buffer_size * grown.n_envs == 2400
+    assert grown.full and grown.pos == 0 and grown.labelled.all()
+    per_env = 960 // 4  # the first run's transitions kept, oldest first, then the new ones
+    np.testing.assert_array_equal(grown.observations[:per_env], first.observations)
+    np.testing.assert_array_equal(grown.actions[:per_env], first.actions)
+    new = grown.observations[per_env:].reshape(-1, grown.observations.shape[-1])
+    assert len(np.unique(new, axis=0)) == len(new)  # no transition stored twice
+    state = pickle.loads((run / "checkpoint" / "state.pkl").read_bytes())
+    assert state["num_timesteps"] == 2400
+    assert state["episode_scale"] == scale  # fixed by the first run's first episode, kept
+    saved = json.loads((run / "config.json").read_text())
+    assert saved["env"] == "humanoid" and saved["config"]["first_episode_scale"] == 10.0
 
 
 @pytest.mark.slow

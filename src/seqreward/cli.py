@@ -209,10 +209,10 @@ def _cmd_demo_humanoid(args: argparse.Namespace) -> int:
 
 
 def _cmd_train_humanoid(args: argparse.Namespace) -> int:
-    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+    from seqreward.training.humanoid import HumanoidConfig, resume_config, train_humanoid
 
     if args.resume:
-        config = _user_input(HumanoidConfig, steps=args.steps)
+        config = resume_config(args.resume, args.steps)
         out = args.resume
     else:
         config = _user_input(
@@ -235,6 +235,7 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
             distance=args.distance,
             encoder=args.encoder,
             uncertainty=args.uncertainty,
+            first_episode_scale=args.first_episode_scale,
             reward_options=_reward_options(args.reward_option),
         )
         suffix = "" if config.distance == "state" else "-visual"
@@ -544,6 +545,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="visual: scale distances (eq. 5), or rewards by confidence, or neither",
     )
     p.add_argument("--reward-option", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument(
+        "--first-episode-scale",
+        type=float,
+        default=None,
+        metavar="TARGET",
+        help="the ORCA/TemporalOT releases' scaling: the first episode's return fixes the "
+        "reward factor TARGET / |return| (releases: 10); default off",
+    )
     p.add_argument("--out", default=None, help="run directory")
     p.add_argument(
         "--resume",

@@ -19,6 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 from seqreward.distance import GridDistance
+from seqreward.errors import UsageError
 
 N_ROWS, N_COLS = 3, 5
 START = (1, 0)
@@ -58,7 +59,7 @@ def parse_demo(spec: str) -> tuple[tuple[int, int], ...]:
     path = Path(spec)
     if path.suffix in {".txt", ".json", ".csv"} or path.is_file():
         if not path.is_file():
-            raise ValueError(f"demo file {spec!r} does not exist.")
+            raise UsageError(f"demo file {spec!r} does not exist.")
         text = path.read_text()
     tokens = [token for token in re.split(r"[\s,;()\[\]]+", text) if token]
     numbers = (
@@ -66,7 +67,7 @@ def parse_demo(spec: str) -> tuple[tuple[int, int], ...]:
     )
     if not numbers or len(numbers) % 2:
         names = ", ".join(DEMOS)
-        raise ValueError(
+        raise UsageError(
             f"demo {spec!r} is neither a known demo ({names}) nor a list of row,col cells "
             "such as '0,3 2,3'."
         )
@@ -74,7 +75,7 @@ def parse_demo(spec: str) -> tuple[tuple[int, int], ...]:
     free = free_cells()
     for r, c in cells:
         if not (0 <= r < N_ROWS and 0 <= c < N_COLS) or not free[r, c]:
-            raise ValueError(f"demo cell ({r},{c}) is outside the 3x5 grid or an obstacle.")
+            raise UsageError(f"demo cell ({r},{c}) is outside the 3x5 grid or an obstacle.")
     return cells
 
 

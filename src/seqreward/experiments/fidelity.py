@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from seqreward.errors import UsageError
 from seqreward.io import save_figure, write_csv, write_json
 
 
@@ -71,6 +72,13 @@ def reward_fidelity(
     from seqreward.visual.dataset import FALLEN_HEIGHT, KINDS
 
     tasks = tasks or list(load_tasks())
+    if n_rollouts < 1:
+        raise UsageError(f"n_rollouts (--rollouts) must be >= 1, got {n_rollouts}.")
+    for task in tasks:  # the user's tasks, checked before anything renders
+        try:
+            load_demo_geoms(task)
+        except ValueError as error:
+            raise UsageError(f"--tasks {task}: {error}") from error
     data = heldout_rollouts(n_rollouts, encoder.spec.render_spec(), seed)
     learner = encoder.encode(data["images"])
     joints, uncertainty = split_encoding(learner)

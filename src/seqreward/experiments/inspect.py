@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.distance import pose_distance
+from seqreward.errors import UsageError
 from seqreward.io import save_figure, write_csv
 from seqreward.rewards import METHODS, coupling, sequence_reward
 
@@ -29,7 +30,7 @@ def load_sequence(path: str | Path) -> np.ndarray:
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"{path} does not exist; give a .npy state sequence or a video.")
+        raise UsageError(f"{path} does not exist; give a .npy state sequence or a video.")
     suffix = path.suffix.lower()
     if suffix in VIDEO_SUFFIXES:
         import imageio.v3 as iio
@@ -41,10 +42,10 @@ def load_sequence(path: str | Path) -> np.ndarray:
     if suffix == ".npz":
         with np.load(path) as data:
             if "frames" not in data.files:
-                raise ValueError(f"{path} has no 'frames' array (found {data.files}).")
+                raise UsageError(f"{path} has no 'frames' array (found {data.files}).")
             return data["frames"]
     if suffix != ".npy":
-        raise ValueError(
+        raise UsageError(
             f"{path}: unsupported file type {suffix!r}; use .npy states or a video "
             f"({', '.join(VIDEO_SUFFIXES)}, .npz with frames)."
         )
@@ -52,7 +53,7 @@ def load_sequence(path: str | Path) -> np.ndarray:
     if is_video(states):
         return states
     if states.ndim < 2 or len(states) == 0:
-        raise ValueError(f"{path}: expected (T, d) or (T, ...) states, got shape {states.shape}.")
+        raise UsageError(f"{path}: expected (T, d) or (T, ...) states, got shape {states.shape}.")
     return states.astype(np.float64)
 
 
@@ -65,7 +66,7 @@ def load_states(path: str | Path) -> np.ndarray:
     """(T, ...) float64 states from a ``.npy`` file; a video is an error naming the fix."""
     sequence = load_sequence(path)
     if is_video(sequence):
-        raise ValueError(f"{path} is a video; use --distance visual to compare videos.")
+        raise UsageError(f"{path} is a video; use --distance visual to compare videos.")
     return sequence
 
 
@@ -80,7 +81,7 @@ def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
     try:
         geoms = load_demo_geoms(demo)
     except ValueError as error:
-        raise ValueError(f"--demo {demo}: not a file, and {error}") from error
+        raise UsageError(f"--demo {demo}: not a file, and {error}") from error
     if not video:
         return geoms.astype(np.float64)
     from seqreward.envs.demos import load_demo_frames
@@ -95,7 +96,7 @@ def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
     """(T, M) cost: the humanoid arm distance for (., 18, 3) geoms, else Euclidean distance."""
     if rollout.shape[1:] != demo.shape[1:]:
-        raise ValueError(
+        raise UsageError(
             f"rollout frames {rollout.shape[1:]} and demo frames {demo.shape[1:]} differ in shape."
         )
     if rollout.shape[1:] == (18, 3):
@@ -114,7 +115,7 @@ def visual_cost(
 
     for name, video in (("rollout", rollout), ("demo", demo)):
         if not is_video(video):
-            raise ValueError(
+            raise UsageError(
                 f"--distance visual needs videos; the {name} is {video.dtype} "
                 f"{video.shape}, not uint8 (T, H, W, 3) frames."
             )
@@ -147,7 +148,10 @@ def inspect_rewards(
     methods = methods or list(METHODS)
     if cost is None:
         cost = state_cost(rollout, demo)
-    rewards = {m: sequence_reward(cost, m, **options) for m in methods}
+    try:  # the user's methods and options
+        rewards = {m: sequence_reward(cost, m, **options) for m in methods}
+    except ValueError as error:
+        raise UsageError(str(error)) from error
     out = Path(out)
     rows = [{"step": t, **{m: float(rewards[m][t]) for m in methods}} for t in range(len(cost))]
     write_csv(out / "rewards.csv", rows, ["step", *methods])

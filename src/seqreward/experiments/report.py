@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from seqreward.errors import UsageError
 from seqreward.experiments.plots import (
     plot_intervals,
     plot_nav_trajectories,
@@ -240,7 +241,7 @@ def discover_runs(root: str | Path) -> tuple[list[RunRecord], list[Path]]:
     """
     root = Path(root)
     if not root.is_dir():
-        raise ValueError(f"report directory {str(root)!r} does not exist.")
+        raise UsageError(f"report directory {str(root)!r} does not exist.")
     finished, started = _walk_runs(root)
     runs = [r for r in (_read_run(p) for p in finished) if r is not None]
     records = [
@@ -429,7 +430,7 @@ def improvement_estimates(
     from rliable import metrics
 
     if reference not in matrices:
-        raise ValueError(
+        raise UsageError(
             f"reference method {reference!r} has no runs here; choose one of {', '.join(matrices)}."
         )
     pairs = {m: [matrices[reference], x] for m, x in matrices.items() if m != reference}
@@ -803,10 +804,10 @@ def write_report(
     root = Path(root)
     out = Path(out) if out is not None else root
     if reps < 10:
-        raise ValueError(f"reps must be >= 10 bootstrap resamples, got {reps}.")
+        raise UsageError(f"reps must be >= 10 bootstrap resamples, got {reps}.")
     records, unfinished = discover_runs(root)
     if not records:
-        raise ValueError(
+        raise UsageError(
             f"no finished runs under {root} (a run directory holds summary.json and config.json)."
         )
     expected = expected_runs(root)

@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from seqreward.errors import UsageError
 from seqreward.io import write_json
 
 BACKENDS = ("local", "ray")
@@ -381,7 +382,8 @@ def load_sweep(path: str | Path) -> Sweep:
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
-        raise ValueError(f"{path}: not valid YAML: {error}") from None
+        message = " ".join(str(error).split())  # one line
+        raise UsageError(f"{path}: not valid YAML: {message}") from None
     return sweep_from_mapping(data, source=str(path))
 
 
@@ -411,7 +413,7 @@ def run_status(run: RunSpec) -> str:
         wanted = json.loads(json.dumps(dataclasses.asdict(run.config), default=str))
         for key, value in wanted.items():
             if key != "steps" and key in saved["config"] and saved["config"][key] != value:
-                raise ValueError(
+                raise UsageError(
                     f"{run.path} holds a run with {key}={saved['config'][key]!r}, but the sweep "
                     f"asks for {key}={value!r}; give the sweep another --out or delete that run."
                 )
@@ -474,7 +476,7 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
         try:
             import ray
         except ImportError as error:
-            raise ValueError(
+            raise UsageError(
                 "--backend ray needs Ray: pip install 'seqreward[cluster]' (or pip install ray)."
             ) from error
 
@@ -511,7 +513,7 @@ def _sweep_lock(out: Path) -> Iterator[None]:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise ValueError(
+            raise UsageError(
                 f"another sweep is writing to {out} (it holds {out / '.sweep.lock'}); "
                 "wait for it to finish or give this one another --out."
             ) from None
@@ -554,11 +556,11 @@ def run_sweep(
     from tqdm.auto import tqdm
 
     if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
+        raise UsageError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
     if workers is not None and workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}.")
+        raise UsageError(f"workers must be >= 1, got {workers}.")
     if address and backend != "ray":
-        raise ValueError("--address is for --backend ray; add --backend ray or drop --address.")
+        raise UsageError("--address is for --backend ray; add --backend ray or drop --address.")
     out = Path(out)
     plan = plan_sweep(sweep, out)
     with _sweep_lock(out):

@@ -14,6 +14,7 @@ import dataclasses
 import json
 import pickle
 import random
+import re
 import shutil
 import time
 from dataclasses import dataclass, field
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_csv, write_json
 from seqreward.training.common import configure_threads, run_record
 
@@ -90,6 +92,10 @@ class HumanoidConfig:
             uncertainties before matching (eq. 5), ``reward`` multiplies each step's reward by
             its confidence after matching (the release's default), ``none`` neither.
         reward_scale: multiplies the sequence reward before it is added to the stability reward.
+        first_episode_scale: None (default: off) or the ORCA / TemporalOT releases' target
+            (10): the first training episode's return fixes the factor every sequence reward is
+            multiplied by (:class:`~seqreward.integration.SequenceReward`); checkpoints keep the
+            factor, so a resumed run goes on with the same one.
         reward_options: further :func:`seqreward.sequence_reward` options.
         threads: torch and numba threads.
         device: torch device of SAC's networks (``cpu``, ``cuda``, ``auto``); CrossQ runs on JAX's
@@ -125,6 +131,7 @@ class HumanoidConfig:
     encoder: str | None = None
     uncertainty: str = "distance"
     reward_scale: float = 1.0
+    first_episode_scale: float | None = None
     reward_options: dict[str, Any] = field(default_factory=dict)
     threads: int = 1
     device: str = "cpu"
@@ -133,28 +140,51 @@ class HumanoidConfig:
         from seqreward.rewards import METHODS
 
         if self.reward not in (*METHODS, *VIDEO_REWARDS):
-            raise ValueError(
+            raise UsageError(
                 f"unknown reward {self.reward!r}; valid rewards are "
                 f"{', '.join((*METHODS, *VIDEO_REWARDS))}."
             )
         if self.distance not in ("state", "visual"):
-            raise ValueError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
+            raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
-            raise ValueError(f"--reward {self.reward} compares videos: add --distance visual.")
+            raise UsageError(f"--reward {self.reward} compares videos: add --distance visual.")
         if self.uncertainty not in ("distance", "reward", "none"):
-            raise ValueError(
+            raise UsageError(
                 f"uncertainty must be 'distance', 'reward' or 'none', got {self.uncertainty!r}."
             )
         if self.algo not in ALGOS:
-            raise ValueError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
+            raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.geoms not in ("arms", "all"):
-            raise ValueError(f"geoms must be 'arms' or 'all', got {self.geoms!r}.")
-        for name in ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes"):
+            raise UsageError(f"geoms must be 'arms' or 'all', got {self.geoms!r}.")
+        if not re.fullmatch(r"cpu|auto|mps|cuda(:\d+)?", str(self.device)):
+            raise UsageError(f"device must be cpu, cuda, cuda:N, mps or auto, got {self.device!r}.")
+        names = ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes", "batch_size")
+        for name in (*names, "crossq_critic_width"):
             if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        for name in ("eval_varied_episodes", "late_evals", "eval_varied_noise"):
+                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        for name in ("eval_varied_episodes", "late_evals", "eval_varied_noise", "learning_starts"):
             if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}.")
+                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        if not self.learning_rate > 0:
+            raise UsageError(f"learning_rate must be > 0, got {self.learning_rate}.")
+        if replay_capacity(self) < self.rollout_steps:
+            raise UsageError(
+                f"the replay buffer ({replay_capacity(self)}: buffer_size, or min(1e6, steps)) "
+                f"is smaller than one rollout (n_envs * episode_length = {self.rollout_steps}); "
+                "raise --steps."
+            )
+        if self.first_episode_scale is not None:
+            if not self.first_episode_scale > 0:
+                raise UsageError(
+                    "first_episode_scale must be None (off) or a positive target (10 in the "
+                    f"releases), got {self.first_episode_scale!r}."
+                )
+            if self.reward in VIDEO_REWARDS:
+                raise UsageError(f"first_episode_scale is for matching rewards, not {self.reward}.")
+        try:  # a shipped task or a demo directory
+            load_demo_geoms(self.task)
+        except ValueError as error:
+            raise UsageError(f"task: {error}") from error
 
     def eval_steps(self) -> list[int]:
         """The env steps after which the run evaluates (each at the next rollout boundary):
@@ -197,7 +227,12 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
         options = reward_options(config)
         distance = partial(pose_distance, geoms=geoms)
         return SequenceReward(
-            _demo(config), distance, config.reward, config.reward_scale, **options
+            _demo(config),
+            distance,
+            config.reward,
+            config.reward_scale,
+            first_episode_scale=config.first_episode_scale,
+            **options,
         )
 
     from seqreward.distance import encoding_confidence, visual_distance
@@ -218,6 +253,7 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
         config.reward_scale,
         featurize=encoder.encode,
         step_weight=encoding_confidence if config.uncertainty == "reward" else None,
+        first_episode_scale=config.first_episode_scale,
         **reward_options(config),
     )
 
@@ -307,7 +343,7 @@ class HumanoidRun:
             try:
                 from sbx import CrossQ
             except ImportError as error:
-                raise ValueError("--algo crossq needs SBX: pip install sbx-rl") from error
+                raise UsageError("--algo crossq needs SBX: pip install sbx-rl") from error
             return CrossQ
         from stable_baselines3 import SAC
 
@@ -431,6 +467,7 @@ class HumanoidRun:
             "elapsed": self.elapsed_before + time.perf_counter() - self.started,
             "reward_seconds": venv.ledger.seconds,
             "num_timesteps": model.num_timesteps,
+            "episode_scale": getattr(self.reward_fn, "episode_scale", None),  # first-episode rule
         }
         (tmp / "state.pkl").write_bytes(pickle.dumps(state))
         old = self.out / ".checkpoint.old"
@@ -455,6 +492,8 @@ class HumanoidRun:
         self.rows = state["rows"]
         self.elapsed_before = state["elapsed"]
         venv.ledger.seconds = state["reward_seconds"]
+        if state.get("episode_scale") is not None:  # the factor fixed by the first run's episode
+            self.reward_fn.episode_scale = state["episode_scale"]
         return model
 
     # -- the run --------------------------------------------------------------------------------
@@ -613,8 +652,30 @@ def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
 def train_humanoid(
     config: HumanoidConfig, out: str | Path, resume: bool = False, progress: bool = True
 ) -> dict[str, Any]:
-    """Train (or, with ``resume``, continue) one run into ``out``; returns its summary."""
+    """Train (or, with ``resume``, continue) one run into ``out``; returns its summary. With
+    ``resume`` only ``config.steps`` is used: the rest comes from ``out/config.json``."""
     if resume:
-        saved = json.loads((Path(out) / "config.json").read_text())["config"]
-        config = dataclasses.replace(HumanoidConfig(**saved), steps=config.steps)
+        config = resume_config(out, config.steps)
     return HumanoidRun(config, out, progress).run(resume=resume)
+
+
+def resume_config(run_dir: str | Path, steps: int) -> HumanoidConfig:
+    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget."""
+    path = Path(run_dir) / "config.json"
+    if not path.is_file():
+        raise UsageError(
+            f"{run_dir} is not a humanoid run directory (no config.json); --resume takes a "
+            "directory written by `seqreward train humanoid --out DIR`."
+        )
+    try:
+        saved = json.loads(path.read_text())["config"]
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise UsageError(f"{path} is not a run's config ({error}); start a new run.") from error
+    known = {f.name for f in dataclasses.fields(HumanoidConfig)}
+    unknown = sorted(set(saved) - known)
+    if unknown:
+        raise UsageError(
+            f"{path} has settings this version does not know ({', '.join(unknown)}); "
+            "resume it with the seqreward version that started it."
+        )
+    return HumanoidConfig(**{**saved, "steps": steps})
