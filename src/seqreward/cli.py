@@ -64,7 +64,7 @@ def _nav_config(args: argparse.Namespace):
         "n_envs": args.n_envs,
     }
     settings.update({k: v for k, v in given.items() if v is not None})
-    return NavConfig(
+    config = NavConfig(
         demo=args.demo,
         reward=args.reward,
         seed=args.seed,
@@ -79,6 +79,25 @@ def _nav_config(args: argparse.Namespace):
         learning_rate=settings.get("learning_rate", base.learning_rate),
         n_envs=settings.get("n_envs", base.n_envs),
     )
+    return _with_fields(config, args.set)
+
+
+def _with_fields(config, pairs: list[str]):
+    """``config`` with ``--set KEY=VALUE`` fields replaced (values parsed as YAML)."""
+    import dataclasses
+
+    import yaml
+
+    names = [f.name for f in dataclasses.fields(config)]
+    changes = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in names:
+            raise UsageError(
+                f"--set expects FIELD=VALUE with FIELD one of {', '.join(names)}; got {pair!r}."
+            )
+        changes[key] = yaml.safe_load(value)
+    return dataclasses.replace(config, **changes) if changes else config
 
 
 def _cmd_train_nav(args: argparse.Namespace) -> int:
@@ -493,6 +512,14 @@ def build_parser() -> argparse.ArgumentParser:
             "--learning-rate", type=float, default=None, help="PPO learning rate (2.5e-4)"
         )
         p.add_argument("--n-envs", type=int, default=None, help="parallel envs (8)")
+        p.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="FIELD=VALUE",
+            help="any NavConfig field (YAML value), e.g. algo=dqn or "
+            "ent_coef_schedule=[[0,0.1],[0.6,0.02]]",
+        )
         p.add_argument(
             "--paper-settings",
             action="store_true",

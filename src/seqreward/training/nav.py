@@ -41,6 +41,12 @@ class NavConfig:
         n_envs: parallel envs (8); PPO's ``n_steps`` equals ``episode_length``.
         learning_rate, n_epochs, batch_size, gamma, ent_coef, vf_coef, gae_lambda,
             normalize_advantage: PPO settings.
+        algo: ``ppo`` (the paper's) or ``dqn`` (a value-based learner through
+            :class:`~seqreward.integration.SequenceReplayBuffer`: one gradient step per env step,
+            trained at each episode end, batch ``batch_size``, ``learning_rate``, ``gamma``).
+        dqn_exploration_fraction, dqn_final_eps, dqn_learning_starts, dqn_target_update: DQN's
+            epsilon decays linearly from 1 to ``dqn_final_eps`` over this fraction of
+            ``steps``; steps before learning; steps between target-network updates.
         ent_coef_schedule: optional piecewise-constant entropy weight over training,
             ``[[fraction, ent_coef], ...]`` with fractions of ``steps`` starting at 0 (e.g.
             ``[[0, 0.1], [0.6, 0.02]]``); replaces ``ent_coef`` when given.
@@ -67,6 +73,7 @@ class NavConfig:
     reward: str = "sdtw+"
     seed: int = 9
     steps: int = 100_000
+    algo: str = "ppo"
     episode_length: int = 8
     n_envs: int = 8
     learning_rate: float = 2.5e-4
@@ -79,6 +86,10 @@ class NavConfig:
     normalize_advantage: bool = True
     ent_coef_schedule: list[list[float]] | None = None
     rollout_episodes: int = 1
+    dqn_exploration_fraction: float = 0.5
+    dqn_final_eps: float = 0.02
+    dqn_learning_starts: int = 2_000
+    dqn_target_update: int = 2_000
     eval_every: int = 2_000
     transform: str = "linear"
     max_cost: float | None = None
@@ -97,6 +108,8 @@ class NavConfig:
             raise UsageError(
                 f"observation must be one of {', '.join(OBSERVATIONS)}, got {self.observation!r}."
             )
+        if self.algo not in ("ppo", "dqn"):
+            raise UsageError(f"algo must be ppo or dqn, got {self.algo!r}.")
         if self.reward not in METHODS:
             raise UsageError(
                 f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
@@ -187,7 +200,7 @@ def entropy_weight(config: NavConfig, step: int) -> float:
 
 
 def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
-    """Train one PPO policy and write the run directory ``out``. Returns the summary dict."""
+    """Train one policy (PPO or DQN) and write the run directory ``out``. Returns the summary."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.utils import set_random_seed
@@ -212,25 +225,48 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
 
     venv = EpisodeRewardVecEnv(DummyVecEnv([make_env] * config.n_envs), reward_fn, frame_key="cell")
     venv.seed(config.seed)
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        learning_rate=config.learning_rate,
-        n_steps=config.episode_length * config.rollout_episodes,
-        batch_size=config.batch_size,
-        n_epochs=config.n_epochs,
-        gamma=config.gamma,
-        ent_coef=entropy_weight(config, 0),
-        vf_coef=config.vf_coef,
-        gae_lambda=config.gae_lambda,
-        normalize_advantage=config.normalize_advantage,
-        rollout_buffer_class=SequenceRolloutBuffer,
-        rollout_buffer_kwargs={"episode_rewards": venv.ledger},
-        tensorboard_log=str(out / "tb"),
-        seed=config.seed,
-        device="cpu",
-        verbose=0,
-    )
+    common = {
+        "learning_rate": config.learning_rate,
+        "batch_size": config.batch_size,
+        "gamma": config.gamma,
+        "tensorboard_log": str(out / "tb"),
+        "seed": config.seed,
+        "device": "cpu",
+        "verbose": 0,
+    }
+    if config.algo == "ppo":
+        model = PPO(
+            "MlpPolicy",
+            venv,
+            n_steps=config.episode_length * config.rollout_episodes,
+            n_epochs=config.n_epochs,
+            ent_coef=entropy_weight(config, 0),
+            vf_coef=config.vf_coef,
+            gae_lambda=config.gae_lambda,
+            normalize_advantage=config.normalize_advantage,
+            rollout_buffer_class=SequenceRolloutBuffer,
+            rollout_buffer_kwargs={"episode_rewards": venv.ledger},
+            **common,
+        )
+    else:
+        from stable_baselines3 import DQN
+
+        from seqreward.integration import SequenceReplayBuffer
+
+        model = DQN(
+            "MlpPolicy",
+            venv,
+            buffer_size=min(config.steps, 1_000_000),
+            learning_starts=config.dqn_learning_starts,
+            train_freq=(config.episode_length, "step"),
+            gradient_steps=config.episode_length,
+            target_update_interval=config.dqn_target_update,
+            exploration_fraction=config.dqn_exploration_fraction,
+            exploration_final_eps=config.dqn_final_eps,
+            replay_buffer_class=SequenceReplayBuffer,
+            replay_buffer_kwargs={"episode_rewards": venv.ledger},
+            **common,
+        )
     eval_env = make_env()
     rows: list[dict[str, Any]] = []
     started = time.perf_counter()
@@ -267,7 +303,8 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
             )
 
         def _on_rollout_start(self) -> None:
-            self.model.ent_coef = entropy_weight(config, self.num_timesteps)
+            if config.algo == "ppo":
+                self.model.ent_coef = entropy_weight(config, self.num_timesteps)
 
         def _on_step(self) -> bool:
             self.bar.update(self.training_env.num_envs)
@@ -283,7 +320,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
             self.bar.close()
 
     callback = Evaluate()
-    model.learn(total_timesteps=config.steps, callback=callback, tb_log_name="ppo")
+    model.learn(total_timesteps=config.steps, callback=callback, tb_log_name=config.algo)
     if not rows or rows[-1]["step"] != model.num_timesteps:
         evaluate(model.num_timesteps)
     wall = time.perf_counter() - started
@@ -295,6 +332,7 @@ def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict
     summary = {
         "demo": config.demo,
         "reward": config.reward,
+        "algo": config.algo,
         "seed": config.seed,
         "steps": int(model.num_timesteps),
         "final_success": rows[-1]["success"],
