@@ -82,6 +82,16 @@ def _nav_config(args: argparse.Namespace):
     return _with_fields(config, args.set)
 
 
+def _numbers(flag: str, text: str, kind: Callable[[str], Any]) -> list[Any]:
+    """Comma-separated numbers of a flag, or a one-line error naming the flag."""
+    try:
+        return [kind(part) for part in text.split(",")]
+    except ValueError:
+        raise UsageError(
+            f"{flag} expects comma-separated {kind.__name__}s such as 9,1,2; got {text!r}."
+        ) from None
+
+
 def _with_fields(config, pairs: list[str]):
     """``config`` with ``--set KEY=VALUE`` fields replaced (values parsed as YAML)."""
     import dataclasses
@@ -158,7 +168,9 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             f"{r.method:<13}{r.best_return:>12.3f}{r.n_best:>7}{success:>17}"
             f"{r.correct_path_rank:>15}  {r.example_path}"
         )
-    alphas = tuple(float(a) for a in args.alphas.split(","))
+    alphas = tuple(_numbers("--alphas", args.alphas, float))
+    if any(a < 0 for a in alphas):
+        raise UsageError(f"--alphas must be >= 0, got {args.alphas!r}.")
     soft = soft_optimal_audit(
         reward_fn,
         parse_demo(base.demo),
@@ -203,7 +215,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
 def _cmd_main(args: argparse.Namespace) -> int:
     from seqreward.experiments.figure6 import run_figure6
 
-    seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = _numbers("--seeds", args.seeds, int)
     run_figure6(
         args.out,
         methods=args.methods,
