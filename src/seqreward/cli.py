@@ -205,10 +205,25 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             row.update({f"p_first_{name}": p for name, p in zip(ACTION_NAMES, first, strict=True)})
             soft_rows.append(row)
         write_csv(f"{args.out}/soft_optimal.csv", soft_rows, list(soft_rows[0]))
+        pivot = [  # the printed table: greedy success (P(first move up)) per alpha
+            {
+                "method": method,
+                **{
+                    f"alpha {r.alpha:g}": f"{r.greedy_success:.2f} ({r.first_move[up]:.2f})"
+                    for r in soft
+                    if r.method == method
+                },
+            }
+            for method in methods
+        ]
+        write_csv(f"{args.out}/soft_optimal_table.csv", pivot, list(pivot[0]))
         plot_soft_optimal(
             soft, f"{args.out}/soft_optimal.png", title=f"2D-Navigation, {base.demo} demo"
         )
-        print(f"wrote {args.out}/audit.csv, soft_optimal.csv, soft_optimal.png")
+        print(
+            f"wrote {args.out}/audit.csv, soft_optimal.csv, soft_optimal_table.csv, "
+            "soft_optimal.png"
+        )
     return 0
 
 
