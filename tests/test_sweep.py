@@ -232,7 +232,13 @@ def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
         ).read_text()
     )["config"]
     assert paper_config["observation"] == "release" and paper_config["ent_coef"] == 0.25
-    for name in ("learning_curves.png", "trajectories.png", "results.csv", "results.md"):
+    for name in (
+        "learning_curves.png",
+        "trajectories.png",
+        "results.csv",
+        "results.md",
+        "results_table.csv",
+    ):
         assert (out / name).is_file()
     assert "| paper | sdtw+ |" in (out / "results.md").read_text()
 

@@ -9,6 +9,7 @@ interrupted job picks up where it stopped, then writes into ``out``::
                                     paper-settings runs dashed
     trajectories.png                final trajectory per method and demo, seed 9 (Fig. 12)
     results.csv, results.md         final success per run and per (setting, demo, method)
+    results_table.csv               the table of results.md (what the README renders)
 
 The runs of ``paper_methods`` with the paper's literal settings
 (:data:`seqreward.training.nav.PAPER_SETTINGS`) go to the sibling ``<out>-paper-settings/``, so
@@ -102,6 +103,7 @@ def write_reports(
     rows = [("default", m) for m in methods]
     rows += [("paper", m) for m in methods if ("paper", demos[0], m) in by_key]
     lines = ["| setting | method | " + " | ".join(demos) + " |", "|---|---|" + "---|" * len(demos)]
+    table = []
     for setting, m in rows:
         cells = []
         for d in demos:
@@ -113,6 +115,8 @@ def write_reports(
                 text += f" (mean {np.mean(values):.2f}, min {min(values):.2f} over {len(values)})"
             cells.append(text)
         lines.append(f"| {setting} | {m} | " + " | ".join(cells) + " |")
+        table.append({"setting": setting, "method": m, **dict(zip(demos, cells, strict=True))})
+    write_csv(out / "results_table.csv", table, ["setting", "method", *demos])
     shares = [s["reward_share"] for s in summaries]
     walls = [s["wall_seconds"] for s in summaries]
     lines += [
