@@ -4,14 +4,34 @@ from pathlib import Path
 
 import pytest
 
-from seqreward.experiments.results_tables import markdown_table, render_tables, stale_tables
+from seqreward.experiments.results_tables import (
+    csv_text,
+    markdown_table,
+    render_tables,
+    stale_derived,
+    stale_tables,
+)
+from seqreward.io import write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_every_readme_table_matches_its_csv():
-    text = (ROOT / "README.md").read_text()
+@pytest.mark.parametrize("name", ["README.md", "docs/RESULTS.md"])
+def test_every_results_table_matches_its_csv(name):
+    if not (ROOT / name).is_file():
+        pytest.skip(f"{name} does not exist")
+    text = (ROOT / name).read_text()
     assert stale_tables(text, ROOT) == [], "run: .venv/bin/python scripts/render-results.py"
+
+
+def test_derived_csvs_match_their_records():
+    assert stale_derived(ROOT) == [], "run: .venv/bin/python scripts/render-results.py"
+
+
+def test_csv_text_is_what_write_csv_writes(tmp_path):
+    rows = [{"a": "1", "b": "x,y"}, {"a": "2", "b": ""}]
+    write_csv(tmp_path / "r.csv", rows, ["a", "b"])
+    assert (tmp_path / "r.csv").read_bytes().decode() == csv_text(rows)
 
 
 def test_a_table_is_rendered_from_its_csv_and_a_stale_one_is_found(tmp_path):

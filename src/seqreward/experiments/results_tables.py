@@ -16,7 +16,10 @@ those columns in that order. ``scripts/render-results.py`` applies it to the REA
 from __future__ import annotations
 
 import csv
+import io
+import json
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 MARKER = re.compile(
@@ -74,4 +77,71 @@ def stale_tables(text: str, root: str | Path) -> list[str]:
     return stale
 
 
-__all__ = ["markdown_table", "render_tables", "stale_tables"]
+def humanoid_runs_rows(root: str | Path) -> list[dict[str, str]]:
+    """One row per single-run record, ``docs/humanoid_runs/<task>_<reward>_<algo>-seed<k>``
+    ``.summary.json``.
+
+    ``<reward>`` may carry ``-visual`` (visual distance) and ``-confidence`` (rewards scaled by
+    the encoder's confidence); ``<algo>`` is ``sac`` or ``crossq<critic width>``.
+    """
+    rows = []
+    for path in sorted((Path(root) / "docs" / "humanoid_runs").glob("*.summary.json")):
+        task, reward, algo_seed = path.name.removesuffix(".summary.json").split("_")
+        algo = algo_seed.split("-seed")[0]
+        if algo.startswith("crossq"):
+            algo = f"CrossQ (critic {algo.removeprefix('crossq')})"
+        else:
+            algo = algo.upper()
+        s = json.loads(path.read_text())
+        floor = s.get("still_standing_floor")
+        rows.append(
+            {
+                "task": task,
+                "reward": reward,
+                "algo": algo,
+                "steps": f"{round(s['steps'] / 1000)}k",
+                "final success": f"{s['final_success']:.2f}",
+                "best success": f"{s['best_success']:.2f}",
+                "floor": "-" if floor is None else f"{floor:.1f}",
+                "final torso height": f"{s['final_torso_height']:.2f}",
+                "env steps/s": f"{s['steps_per_second']:.0f}",
+            }
+        )
+    return rows
+
+
+#: CSVs derived from committed records (path relative to the repository root -> rows builder).
+DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
+    "docs/humanoid_runs/runs.csv": humanoid_runs_rows,
+}
+
+
+def csv_text(rows: list[dict[str, str]]) -> str:
+    """The CSV file :func:`seqreward.io.write_csv` writes for ``rows``."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\r\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def stale_derived(root: str | Path) -> list[str]:
+    """Derived CSVs (:data:`DERIVED`) that differ from what their records give today."""
+    root = Path(root)
+    stale = []
+    for name, build in DERIVED.items():
+        path = root / name
+        if not path.is_file() or path.read_bytes().decode() != csv_text(build(root)):
+            stale.append(name)
+    return stale
+
+
+__all__ = [
+    "DERIVED",
+    "csv_text",
+    "humanoid_runs_rows",
+    "markdown_table",
+    "render_tables",
+    "stale_derived",
+    "stale_tables",
+]
