@@ -37,7 +37,9 @@ def main() -> int:
             status = 1
     else:
         for name, build in DERIVED.items():
-            write_text(ROOT / name, csv_text(build(ROOT)))
+            rows = build(ROOT)
+            if rows:
+                write_text(ROOT / name, csv_text(rows))
     for name in args.files:
         if not (ROOT / name).is_file():
             continue

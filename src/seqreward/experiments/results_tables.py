@@ -2,7 +2,7 @@
 
 A table in a Markdown file sits between two marker lines::
 
-    <!-- results-table: docs/sweep-nav/aggregate.csv -->
+    <!-- results-table: docs/nav/figure6.csv -->
     | method | demo | ... |
     <!-- /results-table -->
 
@@ -110,9 +110,57 @@ def humanoid_runs_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
-#: CSVs derived from committed records (path relative to the repository root -> rows builder).
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
+    """Figure 6 over seeds from ``results/nav`` (its runs and ``seqreward report`` CSVs).
+
+    Per method: each demo's mean final ordered success with its 95% bootstrap CI over seeds and
+    how many seeds end at 1.0, then the IQM over demos x seeds with rliable's CI and the
+    probability that SDTW+ beats the method.
+    """
+    sweep = Path(root) / "results" / "nav"
+    if not (sweep / "per_task.csv").is_file():
+        return []  # not reported yet: nothing to derive
+    per_task = [r for r in _read_csv(sweep / "per_task.csv") if r["score"] == "final_success"]
+    aggregate = {
+        r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == "final_success"
+    }
+    demos = list(dict.fromkeys(r["task"] for r in per_task))
+    methods = list(dict.fromkeys(r["method"] for r in per_task))
+
+    def interval(value: str, low: str, high: str) -> str:
+        return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
+
+    rows = []
+    for method in methods:
+        row = {"method": method}
+        for demo in demos:
+            cell = next(r for r in per_task if r["task"] == demo and r["method"] == method)
+            finals = [
+                json.loads(path.read_text())["final_success"]
+                for path in sorted((sweep / "runs" / demo / method).glob("seed*/summary.json"))
+            ]
+            row[f"{demo}: mean [95% CI]"] = interval(cell["mean"], cell["ci_low"], cell["ci_high"])
+            row[f"{demo}: seeds at 1.0"] = f"{sum(f == 1.0 for f in finals)}/{len(finals)}"
+        agg = aggregate[method]
+        row["IQM, both demos [95% CI]"] = interval(agg["iqm"], agg["iqm_low"], agg["iqm_high"])
+        p_better = agg.get("p_sdtw+_better", "")
+        row["P(SDTW+ > method)"] = (
+            "-" if not p_better else interval(p_better, agg["p_low"], agg["p_high"])
+        )
+        rows.append(row)
+    return rows
+
+
+#: CSVs derived from committed records (path relative to the repository root -> rows builder;
+#: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid_runs/runs.csv": humanoid_runs_rows,
+    "docs/nav/ten_seeds.csv": nav_ten_seed_rows,
 }
 
 
@@ -130,8 +178,9 @@ def stale_derived(root: str | Path) -> list[str]:
     root = Path(root)
     stale = []
     for name, build in DERIVED.items():
+        rows = build(root)
         path = root / name
-        if not path.is_file() or path.read_bytes().decode() != csv_text(build(root)):
+        if rows and (not path.is_file() or path.read_bytes().decode() != csv_text(rows)):
             stale.append(name)
     return stale
 
@@ -141,6 +190,7 @@ __all__ = [
     "csv_text",
     "humanoid_runs_rows",
     "markdown_table",
+    "nav_ten_seed_rows",
     "render_tables",
     "stale_derived",
     "stale_tables",
