@@ -107,6 +107,12 @@ def attempt_config(overrides: dict, seed: int) -> NavConfig:
     return NavConfig(demo="constant-pace", reward="sdtw+", seed=seed, **overrides)
 
 
+def set_value(key: str, value: object) -> str:
+    """``KEY=VALUE`` as ``seqreward train nav --set`` reads it (quoted when the shell needs)."""
+    text = value if isinstance(value, str) else json.dumps(value).replace(" ", "")
+    return f"'{key}={text}'" if "[" in text else f"{key}={text}"
+
+
 def recorded_config(run: Path) -> dict | None:
     path = run / "config.json"
     return json.loads(path.read_text())["config"] if path.is_file() else None
@@ -132,9 +138,7 @@ def main() -> int:
             finals.append(summary["final_success"])
             bests.append(max(r["success"] for r in load_metrics(run)))
             path = path or summary["final_cells"]
-        flags = " ".join(
-            f"--set {k}={json.dumps(v).replace(' ', '')}" for k, v in overrides.items()
-        )
+        flags = " ".join(f"--set {set_value(k, v)}" for k, v in overrides.items())
         rows.append(
             {
                 "attempt": what,
