@@ -1,10 +1,13 @@
 """Visual-encoder speed on this machine: encoder frames/s (fp32 vs bf16, against a ResNet-18 of
-the same input in the same run) and the encoder's share of one SAC rollout trained from pixels.
+the same input in the same run), and the share of rendering plus encoding in one SAC rollout
+trained from pixels, for the shipped encoder's frames and the first (128 px, reflective) path.
 
     .venv/bin/python benchmarks/bench_visual.py [--threads 2]
 
 A SAC rollout here is what ``seqreward train humanoid`` does per rollout: 8 envs x 120 steps,
-120 gradient steps; from pixels it also renders 960 frames and encodes them at episode end.
+120 gradient steps; from pixels it also renders 960 frames (as the encoder's ``RenderSpec``
+says) and encodes them at episode end. The last line is the env steps/s of a pixel run alone:
+8 envs stepping with random actions, every frame rendered and encoded, no learning.
 """
 
 from __future__ import annotations
@@ -12,15 +15,19 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
 import torch
 
 from bench_matching import best_time  # the benchmarks' one timing helper
+from seqreward.envs.humanoid import RenderSpec
 from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
 from seqreward.visual.train import throughput
 
+LEGACY = RenderSpec(128, 1.0, "reflective")  # the first shipped encoder's frames
 
-def sac_rollout_seconds(threads: int) -> tuple[float, float]:
-    """(seconds of 960 env steps + 120 SAC updates, seconds to render 960 frames at 128 px)."""
+
+def sac_rollout_seconds(threads: int) -> float:
+    """Seconds of 960 env steps + 120 SAC updates (state observations, no rendering)."""
     from stable_baselines3 import SAC
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -43,13 +50,48 @@ def sac_rollout_seconds(threads: int) -> tuple[float, float]:
     start = time.perf_counter()
     model.learn(960, reset_num_timesteps=False)
     rollout = time.perf_counter() - start
-    env = HumanoidSequenceEnv(render_mode="rgb_array", width=128, height=128)
+    venv.close()
+    return rollout
+
+
+def render_seconds(render: RenderSpec) -> float:
+    """Seconds to render 960 frames as ``render`` says (the physics step not included)."""
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    env = HumanoidSequenceEnv(render_mode="rgb_array", **render.env_kwargs())
     env.reset(seed=0)
     env.render()
-    render = best_time(lambda: [env.render() for _ in range(96)], 2) * 10
+    seconds = best_time(lambda: [env.render() for _ in range(96)], 3) * 10
     env.close()
-    venv.close()
-    return rollout, render
+    return seconds
+
+
+def pixel_steps_per_second(encoder: VisualEncoder, episodes: int = 1) -> float:
+    """Env steps/s of 8 envs stepping, rendering every frame and encoding each episode."""
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+
+    envs = [
+        HumanoidSequenceEnv(
+            render_mode="rgb_array", frame_in_info=True, **encoder.spec.render_spec().env_kwargs()
+        )
+        for _ in range(8)
+    ]
+    rng = np.random.default_rng(0)
+    for k, env in enumerate(envs):
+        env.reset(seed=k)
+        env.render()  # the renderer is made once, before timing
+    start = time.perf_counter()
+    for _ in range(episodes):
+        frames = []
+        for _ in range(120):
+            for env in envs:
+                action = rng.uniform(-0.4, 0.4, env.action_space.shape)
+                frames.append(env.step(action)[4]["frame"])
+        encoder.encode(np.stack(frames))
+    seconds = time.perf_counter() - start
+    for env in envs:
+        env.close()
+    return episodes * 960 / seconds
 
 
 def main() -> None:
@@ -59,32 +101,43 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     print(f"torch {torch.__version__}, {args.threads} threads")
     default = VisualEncoder.load(threads=args.threads)
+    render = default.spec.render_spec()
     fps = {}
     for bf16 in (False, True):
         encoder = VisualEncoder(default.model, bf16=bf16, threads=args.threads)
-        fps[bf16] = throughput(encoder, 128, 2048)
-        print(f"default encoder (cnn, 64 px input), bf16={bf16}: {fps[bf16]:8.0f} frames/s")
+        fps[bf16] = throughput(encoder, render.size, 2048)
+        print(
+            f"default encoder ({default.spec.backbone}, {render.size} px frames), "
+            f"bf16={bf16}: {fps[bf16]:8.0f} frames/s"
+        )
     resnet = VisualEncoder(
         JointPredictor(EncoderSpec(backbone="resnet18", input_size=64, head_width=1024)),
         bf16=True,
         threads=args.threads,
     )
-    resnet_fps = throughput(resnet, 128, 512, 2)
+    resnet_fps = throughput(resnet, 64, 512, 2)
     print(
-        f"resnet18 at the same 64 px input, bf16:    {resnet_fps:8.0f} frames/s "
+        f"resnet18 at a 64 px input, bf16:             {resnet_fps:8.0f} frames/s "
         f"(default is {fps[True] / resnet_fps:.1f}x faster)"
     )
-    rollout, render = sac_rollout_seconds(args.threads)
+    rollout = sac_rollout_seconds(args.threads)
     encode = 960 / fps[True]
-    total = rollout + render + encode
     print(f"SAC rollout (960 env steps + 120 updates): {rollout:6.2f} s")
+    seconds = render_seconds(render)
+    share = 100 * (seconds + encode) / (rollout + seconds + encode)
     print(
-        f"render 960 frames at 128 px:               {render:6.2f} s ({100 * render / total:.0f}%)"
+        f"default encoder's frames ({render.size} px, view {render.view}, {render.scene}): "
+        f"render 960 in {seconds:5.2f} s, encode {encode:4.2f} s: render + encode {share:.0f}% "
+        "of a rollout from pixels"
     )
-    print(
-        f"encode 960 frames:                         {encode:6.2f} s ({100 * encode / total:.1f}%"
-        " of a rollout from pixels)"
-    )
+    if render != LEGACY:
+        legacy = render_seconds(LEGACY)
+        print(
+            f"first encoder's frames (128 px, view 1.0, reflective): render 960 in {legacy:5.2f}"
+            f" s ({100 * legacy / (rollout + legacy):.0f}% of a rollout, encoding aside)"
+        )
+    steps = pixel_steps_per_second(VisualEncoder(default.model, threads=args.threads))
+    print(f"pixel run alone (8 envs, render + encode, no learning): {steps:6.0f} env steps/s")
 
 
 if __name__ == "__main__":

@@ -122,6 +122,18 @@ class FrameRenderer:
         self.renderer.close()
 
 
+_RENDERERS: dict[tuple, FrameRenderer] = {}
+
+
+def shared_renderer(model, width: int, height: int, view: float, scene: str) -> FrameRenderer:
+    """The process's :class:`FrameRenderer` for this size, view and scene, made on ``model``
+    the first time (it then renders any humanoid env's ``MjData``)."""
+    key = (int(width), int(height), float(view), scene)
+    if key not in _RENDERERS:
+        _RENDERERS[key] = FrameRenderer(model, width, height, view, scene)
+    return _RENDERERS[key]
+
+
 @dataclass(frozen=True)
 class HumanoidTask:
     """A target arm pose. ``arm_qpos``: (6,) radians for qpos[18:24]."""
@@ -217,18 +229,20 @@ class HumanoidSequenceEnv(HumanoidEnv):
         self.t = 0
 
     def render(self):
-        """(height, width, 3) uint8 frame with ``render_mode="rgb_array"`` (one
-        :class:`FrameRenderer` per env); other modes as gymnasium renders them."""
+        """(height, width, 3) uint8 frame with ``render_mode="rgb_array"``; other modes as
+        gymnasium renders them. The envs of a process that render the same way share one
+        :class:`FrameRenderer` (their models are the same XML): one GL context per env, switched
+        on every frame, cost ~20% of the frame rate with eight envs."""
         if self.render_mode != "rgb_array":
             return super().render()
         if self._frames is None:
-            self._frames = FrameRenderer(self.model, self.width, self.height, self.view, self.scene)
+            self._frames = shared_renderer(
+                self.model, self.width, self.height, self.view, self.scene
+            )
         return self._frames.render(self.data)
 
     def close(self) -> None:
-        if self._frames is not None:
-            self._frames.close()
-            self._frames = None
+        self._frames = None  # the shared renderer lives as long as the process
         super().close()
 
     def geom_positions(self) -> np.ndarray:
