@@ -248,7 +248,7 @@ def _cmd_demo_humanoid(args: argparse.Namespace) -> int:
     from seqreward.envs.demos import write_demo
     from seqreward.envs.humanoid import RenderSpec
 
-    render = _user_input(RenderSpec, args.size, args.view, args.scene)
+    render = _user_input(RenderSpec, **_render_given(args))
     out = write_demo(args.task, args.out, render=render, tasks_file=args.tasks_file)
     print(f"wrote {out}/ (geom_xpos.npy, frames.npz, demo.gif, demo.mp4, demo.json)")
     return 0
@@ -325,11 +325,9 @@ def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
     config = _user_input(
         CollectConfig,
         samples=args.samples,
-        size=args.size,
-        view=args.view,
-        scene=args.scene,
         seed=args.seed,
-        kind_weights=tuple(args.kind_weights),
+        **_render_given(args),
+        **({"kind_weights": tuple(args.kind_weights)} if args.kind_weights else {}),
     )
     manifest = collect(config, args.out, workers=args.workers, progress=not args.no_progress)
     splits = ", ".join(f"{k} {v}" for k, v in manifest["splits"].items())
@@ -457,12 +455,18 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 
 
 def render_options(p: argparse.ArgumentParser) -> None:
-    """How frames are rendered (``RenderSpec``): the defaults are the shipped encoder's."""
-    p.add_argument("--size", type=int, default=64, help="frame side in pixels")
+    """How frames are rendered (``RenderSpec``); left out: its defaults, the shipped encoder's."""
+    p.add_argument("--size", type=int, default=None, help="frame side in pixels (64)")
     p.add_argument(
-        "--view", type=float, default=0.75, help="field of view, fraction of the default camera's"
+        "--view", type=float, default=None, help="field of view, fraction of the default (0.75)"
     )
-    p.add_argument("--scene", default="fast", choices=["fast", "reflective"])
+    p.add_argument("--scene", default=None, choices=["fast", "reflective"], help="(fast)")
+
+
+def _render_given(args: argparse.Namespace) -> dict[str, Any]:
+    """The render options the user gave (``size``, ``view``, ``scene``)."""
+    given = {"size": args.size, "view": args.view, "scene": args.scene}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -718,9 +722,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--kind-weights",
         type=float,
         nargs="+",
-        default=[0.5, 0.2, 0.1, 0.2],
+        default=None,
         metavar="W",
-        help="rollout kinds pose, reach, random[, posture] (crouch/kneel/lean)",
+        help="rollout kinds pose, reach, random[, posture] (crouch/kneel/lean); 0.5 0.2 0.1 0.2",
     )
     p.add_argument("--workers", type=int, default=1, help="rendering processes")
     p.add_argument("--out", default="data/humanoid-poses", help="dataset directory")
