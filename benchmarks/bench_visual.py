@@ -2,7 +2,9 @@
 the same input in the same run), and the share of rendering plus encoding in one SAC rollout
 trained from pixels, for the shipped encoder's frames and the first (128 px, reflective) path.
 
-    .venv/bin/python benchmarks/bench_visual.py [--threads 2]
+    .venv/bin/python benchmarks/bench_visual.py [--threads 2] [--csv docs/bench_visual.csv]
+
+``--csv`` also writes the measurements as a table (``what``, ``value``) that the README renders.
 
 A SAC rollout here is what ``seqreward train humanoid`` does per rollout: 8 envs x 120 steps,
 120 gradient steps; from pixels it also renders 960 frames (as the encoder's ``RenderSpec``
@@ -97,7 +99,9 @@ def pixel_steps_per_second(encoder: VisualEncoder, episodes: int = 1) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--csv", default=None, help="also write the table to this CSV file")
     args = parser.parse_args()
+    table: list[dict[str, str]] = []
     torch.set_num_threads(args.threads)
     print(f"torch {torch.__version__}, {args.threads} threads")
     default = VisualEncoder.load(threads=args.threads)
@@ -138,6 +142,39 @@ def main() -> None:
         )
     steps = pixel_steps_per_second(VisualEncoder(default.model, threads=args.threads))
     print(f"pixel run alone (8 envs, render + encode, no learning): {steps:6.0f} env steps/s")
+    table += [
+        {
+            "what": f"default encoder ({render.size} px), fp32 / bf16, {args.threads} thread(s)",
+            "value": f"{fps[False]:,.0f} / {fps[True]:,.0f} frames/s",
+        },
+        {
+            "what": "ResNet-18 at a 64 px input, bf16",
+            "value": f"{resnet_fps:,.0f} frames/s (the default is {fps[True] / resnet_fps:.1f}x "
+            "faster)",
+        },
+        {"what": "one SAC rollout: 960 env steps + 120 updates", "value": f"{rollout:.2f} s"},
+        {
+            "what": f"rendering its 960 frames ({render.size} px, view {render.view}, "
+            f"{render.scene})",
+            "value": f"{seconds:.2f} s",
+        },
+        {"what": "encoding its 960 frames (bf16)", "value": f"{encode:.2f} s"},
+        {"what": "render + encode, share of a rollout from pixels", "value": f"{share:.0f}%"},
+        {"what": "pixel run alone (8 envs, render + encode)", "value": f"{steps:,.0f} env steps/s"},
+    ]
+    if render != LEGACY:
+        table.insert(
+            4,
+            {
+                "what": "rendering them as the first encoder read them (128 px, reflective)",
+                "value": f"{legacy:.2f} s",
+            },
+        )
+    if args.csv:
+        from seqreward.io import write_csv
+
+        write_csv(args.csv, table, ["what", "value"])
+        print(f"wrote {args.csv}")
 
 
 if __name__ == "__main__":
