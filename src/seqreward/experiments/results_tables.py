@@ -110,17 +110,48 @@ def humanoid_runs_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: Single runs compared in the README's "training from video" table (left-arm-out, CrossQ with a
+#: 256-wide critic, seed 9): record name -> row label.
+FROM_VIDEO_RUNS = {
+    "left-arm-out_sdtw+_crossq256-seed9": "state",
+    "left-arm-out_sdtw+-visual_crossq256-seed9": "visual (eq. 5)",
+    "left-arm-out_sdtw+-visual-confidence_crossq256-seed9": "visual (confidence x reward)",
+    "left-arm-out_roboclip-visual_crossq256-seed9": "visual, RoboCLIP-style",
+}
+
+
+def from_video_rows(root: str | Path) -> list[dict[str, str]]:
+    """Ordered success at every 20k steps of the state- and visual-distance single runs."""
+    records = Path(root) / "docs" / "humanoid_runs"
+    rows = []
+    for name, label in FROM_VIDEO_RUNS.items():
+        if not (records / f"{name}.metrics.csv").is_file():
+            return []
+        metrics = _read_csv(records / f"{name}.metrics.csv")
+        summary = json.loads((records / f"{name}.summary.json").read_text())
+        row = {"distance": label}
+        for k in range(20_000, 200_001, 20_000):
+            # evaluations land at the first rollout boundary past each 20k
+            hit = [m for m in metrics if k <= int(m["step"]) < k + 1_000]
+            row[f"{k // 1000}k"] = f"{float(hit[0]['success']):.2f}" if hit else "-"
+        row["env steps/s"] = f"{summary['steps_per_second']:.0f}"
+        row["reward share"] = f"{100 * summary['reward_share']:.2f}%"
+        rows.append(row)
+    return rows
+
+
 def _read_csv(path: Path) -> list[dict[str, str]]:
     with path.open(newline="") as handle:
         return list(csv.DictReader(handle))
 
 
 def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
-    """Figure 6 over seeds from ``results/nav`` (its runs and ``seqreward report`` CSVs).
+    """Figure 6 over seeds from ``results/nav`` (the CSVs ``seqreward report`` wrote there).
 
-    Per method: each demo's mean final ordered success with its 95% bootstrap CI over seeds and
-    how many seeds end at 1.0, then the IQM over demos x seeds with rliable's CI and the
-    probability that SDTW+ beats the method.
+    Per method: each demo's mean final ordered success with its 95% bootstrap CI over seeds, how
+    many seeds end at 1.0 and the ordered success of the greedy soft-optimal path at the sweep's
+    ent_coef (``docs/nav/audit-<demo>/soft_optimal.csv``), then the IQM over demos x seeds with
+    rliable's CI and the probability that SDTW+ beats the method.
     """
     sweep = Path(root) / "results" / "nav"
     if not (sweep / "per_task.csv").is_file():
@@ -131,6 +162,8 @@ def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
     }
     demos = list(dict.fromkeys(r["task"] for r in per_task))
     methods = list(dict.fromkeys(r["method"] for r in per_task))
+    ent_coef = json.loads((sweep / "sweep.json").read_text()).get("ent_coef", 0.25)
+    runs = _read_csv(sweep / "summary.csv")  # the runs the report saw
 
     def interval(value: str, low: str, high: str) -> str:
         return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
@@ -141,11 +174,19 @@ def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
         for demo in demos:
             cell = next(r for r in per_task if r["task"] == demo and r["method"] == method)
             finals = [
-                json.loads(path.read_text())["final_success"]
-                for path in sorted((sweep / "runs" / demo / method).glob("seed*/summary.json"))
+                float(r["final_success"])
+                for r in runs
+                if r["task"] == demo and r["reward"] == method
             ]
             row[f"{demo}: mean [95% CI]"] = interval(cell["mean"], cell["ci_low"], cell["ci_high"])
             row[f"{demo}: seeds at 1.0"] = f"{sum(f == 1.0 for f in finals)}/{len(finals)}"
+            audit = Path(root) / "docs" / "nav" / f"audit-{demo}" / "soft_optimal.csv"
+            predicted = [
+                r["greedy_success"]
+                for r in (_read_csv(audit) if audit.is_file() else [])
+                if r["method"] == method and float(r["alpha"]) == ent_coef
+            ]
+            row[f"{demo}: soft optimum"] = f"{float(predicted[0]):.2f}" if predicted else "-"
         agg = aggregate[method]
         row["IQM, both demos [95% CI]"] = interval(agg["iqm"], agg["iqm_low"], agg["iqm_high"])
         p_better = agg.get("p_sdtw+_better", "")
@@ -161,6 +202,7 @@ def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid_runs/runs.csv": humanoid_runs_rows,
     "docs/nav/ten_seeds.csv": nav_ten_seed_rows,
+    "docs/visual/from_video.csv": from_video_rows,
 }
 
 
@@ -188,6 +230,7 @@ def stale_derived(root: str | Path) -> list[str]:
 __all__ = [
     "DERIVED",
     "csv_text",
+    "from_video_rows",
     "humanoid_runs_rows",
     "markdown_table",
     "nav_ten_seed_rows",
