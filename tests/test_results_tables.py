@@ -57,3 +57,35 @@ def test_columns_select_and_order_and_unknown_ones_are_named(tmp_path):
         markdown_table(tmp_path / "r.csv", ["z"])
     with pytest.raises(FileNotFoundError, match="regenerate"):
         markdown_table(tmp_path / "missing.csv")
+
+
+def test_humanoid_sweep_table_pivots_the_report_and_adds_the_paper(tmp_path):
+    from seqreward.experiments.results_tables import humanoid_sweep_rows
+
+    sweep = tmp_path / "results" / "humanoid-cpu"
+    sweep.mkdir(parents=True)
+    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
+    (sweep / "per_task.csv").write_text(
+        header
+        + "crossq,final_success,left-arm-out,sdtw+,2,9 1,0.75,0.5,1.0,0.5,100800\n"
+        + "crossq,final_success,left-arm-out,ot,1,9,0.5,,,0.5,100800\n"
+        + "crossq,final_standing_success,left-arm-out,sdtw+,2,9 1,0.25,0.0,0.5,0.5,100800\n"
+    )
+    (sweep / "aggregate.csv").write_text(
+        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
+        "crossq,final_success,sdtw+,1,2,0.75,0.5,1.0,,,\n"
+        "crossq,final_success,ot,1,1,0.5,,,0.75,0.5,1.0\n"
+    )
+    rows = humanoid_sweep_rows(tmp_path)
+    assert rows[0] == {
+        "task": "left-arm-out",
+        "sdtw+": "0.75 [0.50, 1.00] (2 seeds)",
+        "ot": "0.50 (1 seeds)",
+        "floor": "0.5",
+    }
+    assert rows[1]["sdtw+"] == "0.75 [0.50, 1.00]" and rows[2]["ot"] == "0.75 [0.50, 1.00]"
+    assert rows[2]["sdtw+"] == "-"  # no P(SDTW+ > SDTW+)
+    assert rows[3] == {"task": "paper, Fig. 7 (IQM)", "sdtw+": "0.917", "ot": "0.355", "floor": ""}
+    standing = humanoid_sweep_rows(tmp_path, "final_standing_success")
+    assert standing[0]["sdtw+"] == "0.25 [0.00, 0.50] (2 seeds)" and standing[0]["ot"] == "-"
+    assert len(standing) == 3  # no paper row: the paper has no standing-aware score

@@ -197,12 +197,70 @@ def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: The paper's Fig. 7 (IQM of final success, six tasks, 8 seeds, SAC 2M steps, visual distance):
+#: SDTW+ 91.7%, "outperforming OT by 56.2%"; the other methods' values are only drawn.
+PAPER_FIG7 = {"sdtw+": 0.917, "ot": 0.917 - 0.562}
+
+
+def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[dict[str, str]]:
+    """The six-task humanoid sweep (``results/humanoid-cpu``) as the paper's Fig. 7 table.
+
+    One row per task (mean of ``score`` over seeds with its 95% bootstrap CI and the seed
+    count), then the IQM over tasks x seeds and P(SDTW+ > method) with rliable's CIs, then the
+    paper's numbers (success only).
+    """
+    sweep = Path(root) / "results" / "humanoid-cpu"
+    if not (sweep / "per_task.csv").is_file():
+        return []
+    every = _read_csv(sweep / "per_task.csv")
+    per_task = [r for r in every if r["score"] == score]
+    aggregate = {r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == score}
+    methods = list(dict.fromkeys(r["method"] for r in every))  # the same columns for every score
+    tasks = list(dict.fromkeys(r["task"] for r in every))
+
+    def interval(value: str, low: str, high: str) -> str:
+        return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
+
+    rows = []
+    for task in tasks:
+        row = {"task": task}
+        for method in methods:
+            cell = [r for r in per_task if r["task"] == task and r["method"] == method]
+            row[method] = (
+                f"{interval(cell[0]['mean'], cell[0]['ci_low'], cell[0]['ci_high'])} "
+                f"({cell[0]['n_seeds']} seeds)"
+                if cell
+                else "-"
+            )
+        floors = {r["floor"] for r in per_task if r["task"] == task and r["floor"]}
+        row["floor"] = f"{float(floors.pop()):.1f}" if len(floors) == 1 else "-"
+        rows.append(row)
+    iqm = {"task": "**IQM** over tasks x seeds"}
+    better = {"task": "P(SDTW+ > method)"}
+    for method in methods:
+        agg = aggregate.get(method)
+        iqm[method] = interval(agg["iqm"], agg["iqm_low"], agg["iqm_high"]) if agg else "-"
+        p_better = agg.get("p_sdtw+_better", "") if agg else ""
+        better[method] = interval(p_better, agg["p_low"], agg["p_high"]) if p_better else "-"
+    rows += [{**iqm, "floor": ""}, {**better, "floor": ""}]
+    if score == "final_success":
+        paper = {"task": "paper, Fig. 7 (IQM)"}
+        for method in methods:
+            paper[method] = f"{PAPER_FIG7[method]:.3f}" if method in PAPER_FIG7 else "below SDTW+"
+        rows.append({**paper, "floor": ""})
+    return rows
+
+
 #: CSVs derived from committed records (path relative to the repository root -> rows builder;
 #: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid_runs/runs.csv": humanoid_runs_rows,
     "docs/nav/ten_seeds.csv": nav_ten_seed_rows,
     "docs/visual/from_video.csv": from_video_rows,
+    "docs/humanoid/six_tasks_success.csv": humanoid_sweep_rows,
+    "docs/humanoid/six_tasks_standing.csv": lambda root: humanoid_sweep_rows(
+        root, "final_standing_success"
+    ),
 }
 
 
@@ -232,6 +290,7 @@ __all__ = [
     "csv_text",
     "from_video_rows",
     "humanoid_runs_rows",
+    "humanoid_sweep_rows",
     "markdown_table",
     "nav_ten_seed_rows",
     "render_tables",
