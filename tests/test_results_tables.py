@@ -79,13 +79,13 @@ def test_humanoid_sweep_table_pivots_the_report_and_adds_the_paper(tmp_path):
     rows = humanoid_sweep_rows(tmp_path)
     assert rows[0] == {
         "task": "left-arm-out",
-        "sdtw+": "0.75 [0.50, 1.00] (2 seeds)",
-        "ot": "0.50 (1 seeds)",
+        "sdtw+": "0.75 [0.50, 1.00] (n=2)",
+        "ot": "0.50 (n=1)",
         "floor": "0.5",
     }
     assert rows[1]["sdtw+"] == "0.75 [0.50, 1.00]" and rows[2]["ot"] == "0.75 [0.50, 1.00]"
     assert rows[2]["sdtw+"] == "-"  # no P(SDTW+ > SDTW+)
     assert rows[3] == {"task": "paper, Fig. 7 (IQM)", "sdtw+": "0.917", "ot": "0.355", "floor": ""}
     standing = humanoid_sweep_rows(tmp_path, "final_standing_success")
-    assert standing[0]["sdtw+"] == "0.25 [0.00, 0.50] (2 seeds)" and standing[0]["ot"] == "-"
+    assert standing[0]["sdtw+"] == "0.25 [0.00, 0.50] (n=2)" and standing[0]["ot"] == "-"
     assert len(standing) == 3  # no paper row: the paper has no standing-aware score

@@ -206,7 +206,7 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
     """The six-task humanoid sweep (``results/humanoid-cpu``) as the paper's Fig. 7 table.
 
     One row per task (mean of ``score`` over seeds with its 95% bootstrap CI and the seed
-    count), then the IQM over tasks x seeds and P(SDTW+ > method) with rliable's CIs, then the
+    count ``n``), then the IQM over tasks x seeds and P(SDTW+ > method) with rliable's CIs, then the
     paper's numbers (success only).
     """
     sweep = Path(root) / "results" / "humanoid-cpu"
@@ -216,6 +216,9 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
     per_task = [r for r in every if r["score"] == score]
     aggregate = {r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == score}
     methods = list(dict.fromkeys(r["method"] for r in every))  # the same columns for every score
+    if (sweep / "sweep.json").is_file():  # in the sweep file's order
+        order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
+        methods.sort(key=lambda m: order.index(m) if m in order else len(order))
     tasks = list(dict.fromkeys(r["task"] for r in every))
 
     def interval(value: str, low: str, high: str) -> str:
@@ -228,7 +231,7 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
             cell = [r for r in per_task if r["task"] == task and r["method"] == method]
             row[method] = (
                 f"{interval(cell[0]['mean'], cell[0]['ci_low'], cell[0]['ci_high'])} "
-                f"({cell[0]['n_seeds']} seeds)"
+                f"(n={cell[0]['n_seeds']})"
                 if cell
                 else "-"
             )
