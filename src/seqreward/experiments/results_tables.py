@@ -140,6 +140,11 @@ def from_video_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+def interval(value: str, low: str, high: str) -> str:
+    """``"0.50 [0.33, 0.67]"`` from a report's value and CI bounds (just the value without a CI)."""
+    return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
+
+
 def _read_csv(path: Path) -> list[dict[str, str]]:
     with path.open(newline="") as handle:
         return list(csv.DictReader(handle))
@@ -164,9 +169,6 @@ def nav_ten_seed_rows(root: str | Path) -> list[dict[str, str]]:
     methods = list(dict.fromkeys(r["method"] for r in per_task))
     ent_coef = json.loads((sweep / "sweep.json").read_text()).get("ent_coef", 0.25)
     runs = _read_csv(sweep / "summary.csv")  # the runs the report saw
-
-    def interval(value: str, low: str, high: str) -> str:
-        return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
 
     rows = []
     for method in methods:
@@ -220,9 +222,6 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
         order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
         methods.sort(key=lambda m: order.index(m) if m in order else len(order))
     tasks = list(dict.fromkeys(r["task"] for r in every))
-
-    def interval(value: str, low: str, high: str) -> str:
-        return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
 
     rows = []
     for task in tasks:
