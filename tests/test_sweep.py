@@ -96,7 +96,13 @@ def test_every_config_is_validated_before_anything_starts(tmp_path):
 
 
 def test_shipped_experiment_files_are_valid(tmp_path):
-    sizes = {"nav.yaml": 140, "humanoid.yaml": 288, "humanoid-cpu.yaml": 72}
+    sizes = {
+        "nav.yaml": 140,
+        "humanoid.yaml": 288,
+        "humanoid-cpu.yaml": 72,
+        "visual-cpu.yaml": 18,
+        "visual-cpu-confidence.yaml": 3,
+    }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
         runs = sweep.runs(tmp_path)

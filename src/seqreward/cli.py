@@ -780,6 +780,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as error:  # invalid input: one clear line; anything else: a traceback
         print(f"seqreward: error: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and the like: stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":
