@@ -89,3 +89,82 @@ def test_humanoid_sweep_table_pivots_the_report_and_adds_the_paper(tmp_path):
     standing = humanoid_sweep_rows(tmp_path, "final_standing_success")
     assert standing[0]["sdtw+"] == "0.25 [0.00, 0.50] (n=2)" and standing[0]["ot"] == "-"
     assert len(standing) == 3  # no paper row: the paper has no standing-aware score
+
+
+def _write_sweep(tmp_path, curves, p_ot=("0.9", "0.7", "1.0")):
+    """A hand-built results/humanoid-cpu: one task (left-arm-up), two seeds of SDTW+ and OT.
+
+    ``curves[(method, seed)]`` lists ordered success at 20k, 40k, ... (plus one late evaluation
+    between the last two, which the regular curve must skip).
+    """
+    sweep = tmp_path / "results" / "humanoid-cpu"
+    summary = ["setting,task,reward,seed,final_success,path"]
+    for (method, seed), curve in curves.items():
+        run = sweep / "runs" / "left-arm-up" / method / f"s{seed}"
+        run.mkdir(parents=True)
+        steps = [20_160 * (k + 1) for k in range(len(curve))]
+        lines = [f"{s},{v}" for s, v in zip(steps, curve, strict=True)]
+        lines.insert(-1, f"{steps[-2] + 5_000},0.0")  # a late evaluation, not on the curve
+        (run / "metrics.csv").write_text("step,success\n" + "\n".join(lines) + "\n")
+        summary.append(f"crossq,left-arm-up,{method},{seed},{curve[-1]},{run.relative_to(sweep)}")
+    (sweep / "summary.csv").write_text("\n".join(summary) + "\n")
+    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
+    (sweep / "per_task.csv").write_text(
+        header
+        + "crossq,final_success,left-arm-up,sdtw+,2,9 1,0.9,0.8,1.0,0.4,100800\n"
+        + "crossq,final_success,left-arm-up,ot,2,9 1,0.5,0.4,0.6,0.4,100800\n"
+    )
+    (sweep / "aggregate.csv").write_text(
+        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
+        "crossq,final_success,ot,1,2,0.5,0.4,0.6," + ",".join(p_ot) + "\n"
+        "crossq,final_success,sdtw+,1,2,0.9,0.8,1.0,,,\n"
+    )
+    (sweep / "sweep.json").write_text('{"rewards": ["sdtw+", "ot"]}')
+
+
+def test_humanoid_claims_are_checked_against_the_records(tmp_path):
+    from seqreward.experiments.results_tables import humanoid_budget_rows, humanoid_claim_rows
+
+    curves = {
+        ("sdtw+", 9): [0.5, 0.9, 0.9],
+        ("sdtw+", 1): [0.5, 0.9, 0.9],
+        ("ot", 9): [0.4, 1.0, 0.5],  # OT peaks at 0.8 (seed mean) and ends at 0.5: degrades
+        ("ot", 1): [0.4, 0.6, 0.5],
+    }
+    _write_sweep(tmp_path, curves)
+    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path)}
+    top = claims["SDTW+ has the highest IQM success (Fig. 7)"]
+    assert top["this sweep"] == "SDTW+ 0.90, OT 0.50" and top["verdict"] == "reproduces"
+    gap = claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]
+    assert gap["this sweep"].startswith("0.90 - 0.50 = +0.40")
+    assert gap["verdict"] == "reproduces (in sign)"
+    # the paper has DTW+ best on left-arm-up; here only SDTW+ and OT ran
+    assert claims["left-arm-up: DTW+ best (Fig. 8)"]["verdict"] == "other best (sdtw+)"
+    stable = claims["SDTW+ trains more stably than the baselines (Sec. 4.3)"]
+    # SDTW+'s mean curve 0.5, 0.9, 0.9 ends at its peak; OT's 0.4, 0.8, 0.5 drops 0.3
+    assert (
+        stable["this sweep"].endswith("SDTW+ 0.00, OT 0.30") and stable["verdict"] == "reproduces"
+    )
+    assert {r["seeds per task"] for r in claims.values()} == {"2"}
+    # IQM CIs of half-width 0.1 each: the gap 0.4 clears sqrt(0.02) = 0.14 already at 2 seeds
+    (budget,) = humanoid_budget_rows(tmp_path)
+    assert budget["IQM gap SDTW+ - method"] == "+0.40"
+    assert budget["gap CI half-width at 2 seeds"] == "0.14"
+    assert budget["seeds per task to separate"] == "2"
+
+
+def test_humanoid_claims_say_when_the_cis_do_not_separate(tmp_path):
+    from seqreward.experiments.results_tables import humanoid_claim_rows
+
+    flat = {(m, s): [0.5, 0.5, 0.5] for m in ("sdtw+", "ot") for s in (9, 1)}
+    _write_sweep(tmp_path, flat, p_ot=("0.6", "0.4", "0.8"))
+    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path)}
+    assert claims["SDTW+ has the highest IQM success (Fig. 7)"]["verdict"] == (
+        "SDTW+ highest, not separated from ot"
+    )
+    assert claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]["verdict"] == (
+        "not reproduced: not separated"
+    )
+    _write_sweep(tmp_path / "behind", flat, p_ot=("0.2", "0.1", "0.3"))
+    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path / "behind")}
+    assert claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]["verdict"] == "refuted: OT ahead"

@@ -253,6 +253,208 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
     return rows
 
 
+#: The paper's per-task verdicts (Sec. 4.3, Fig. 8): SDTW+ best on four tasks, "slightly worse
+#: than DTW+" on the two arm-up tasks.
+PAPER_FIG8_BEST = {
+    "both-arms-out": "sdtw+",
+    "both-arms-down": "sdtw+",
+    "left-arm-out": "sdtw+",
+    "right-arm-out": "sdtw+",
+    "left-arm-up": "dtw+",
+    "right-arm-up": "dtw+",
+}
+
+#: A method "degrades" on a task when its seed-mean learning curve ends this far below its peak.
+DEGRADE_DROP = 0.1
+
+
+def _sweep_inputs(root: str | Path):
+    """``results/humanoid-cpu``'s runs, per-task means and aggregates, or None before a report."""
+    sweep = Path(root) / "results" / "humanoid-cpu"
+    if not (sweep / "per_task.csv").is_file():
+        return None
+    runs = _read_csv(sweep / "summary.csv")
+    per_task = {
+        (r["task"], r["method"]): r
+        for r in _read_csv(sweep / "per_task.csv")
+        if r["score"] == "final_success"
+    }
+    aggregate = {
+        r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == "final_success"
+    }
+    if (sweep / "sweep.json").is_file():  # in the sweep file's order
+        order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
+        ranked = sorted(aggregate, key=lambda m: order.index(m) if m in order else len(order))
+        aggregate = {m: aggregate[m] for m in ranked}
+    return sweep, runs, per_task, aggregate
+
+
+def _mean_curve(sweep: Path, runs: list[dict[str, str]], task: str, method: str) -> list[float]:
+    """Seed-mean ordered success at each regular evaluation (every 20k) of one (task, method)."""
+    curves = []
+    for run in runs:
+        if run["task"] == task and run["reward"] == method:
+            metrics = _read_csv(sweep / run["path"] / "metrics.csv")
+            # the regular evaluations: the first row past each 20k boundary (late ones excluded)
+            by_block: dict[int, float] = {}
+            for m in metrics:
+                by_block.setdefault(int(m["step"]) // 20_000, float(m["success"]))
+            curves.append([by_block[k] for k in sorted(by_block)])
+    length = min(len(c) for c in curves)
+    return [sum(c[i] for c in curves) / len(curves) for i in range(length)]
+
+
+def _separated(p_row: dict[str, str]) -> str:
+    """How P(SDTW+ > method) and its CI read: ahead, behind, or not separated."""
+    if not p_row.get("p_low"):
+        return "no CI (1 seed)"
+    low, high = float(p_row["p_low"]), float(p_row["p_high"])
+    return "SDTW+ ahead" if low > 0.5 else "SDTW+ behind" if high < 0.5 else "not separated"
+
+
+def humanoid_claim_rows(root: str | Path) -> list[dict[str, str]]:
+    """The paper's humanoid claims (Sec. 4.3, Figs. 7-8) checked one by one on the sweep.
+
+    A claim about a ranking counts as reproduced only when the ranking holds *and* the CI of
+    P(SDTW+ > method) (rliable, over tasks x seeds) excludes 0.5; per-task rankings go by the
+    seed mean, with the per-task CIs in ``six_tasks_success.csv``. "Degrades" means the seed-mean
+    learning curve ends at least :data:`DEGRADE_DROP` below its peak.
+    """
+    inputs = _sweep_inputs(root)
+    if inputs is None:
+        return []
+    sweep, runs, per_task, aggregate = inputs
+    methods = list(aggregate)
+    tasks = list(dict.fromkeys(r["task"] for r in runs))
+    n_seeds = min(int(r["n_seeds"]) for r in per_task.values())
+    iqm = {m: float(aggregate[m]["iqm"]) for m in methods}
+    ranked = sorted(methods, key=lambda m: -iqm[m])
+    rows = []
+
+    def add(claim: str, paper: str, ours: str, verdict: str) -> None:
+        rows.append(
+            {"paper's claim": claim, "paper": paper, "this sweep": ours, "verdict": verdict}
+        )
+
+    others = [m for m in methods if m != "sdtw+"]
+    reads = {m: _separated(aggregate[m]) for m in others}
+    if any(r == "no CI (1 seed)" for r in reads.values()):
+        verdict = "open: one seed per task, no CI"
+    elif ranked[0] == "sdtw+":
+        verdict = (
+            "reproduces"
+            if all(r == "SDTW+ ahead" for r in reads.values())
+            else "SDTW+ highest, not separated from "
+            + ", ".join(m for m, r in reads.items() if r != "SDTW+ ahead")
+        )
+    else:
+        behind = [m for m, r in reads.items() if r == "SDTW+ behind"]
+        verdict = (
+            "refuted: SDTW+ is behind " + ", ".join(behind)
+            if behind
+            else f"not reproduced: {ranked[0].upper()} higher, not separated"
+        )
+    add(
+        "SDTW+ has the highest IQM success (Fig. 7)",
+        "SDTW+ 0.917, highest of six methods",
+        ", ".join(f"{m.upper()} {iqm[m]:.2f}" for m in ranked),
+        verdict,
+    )
+    if "ot" in methods:
+        ot = aggregate["ot"]
+        add(
+            "SDTW+ beats OT by 56.2 points (Fig. 7)",
+            f"{PAPER_FIG7['sdtw+']:.3f} - {PAPER_FIG7['ot']:.3f} = 0.562",
+            f"{iqm['sdtw+']:.2f} - {iqm['ot']:.2f} = {iqm['sdtw+'] - iqm['ot']:+.2f}; "
+            f"P(SDTW+ > OT) {interval(ot['p_sdtw+_better'], ot['p_low'], ot['p_high'])}",
+            {
+                "SDTW+ ahead": "reproduces (in sign)",
+                "SDTW+ behind": "refuted: OT ahead",
+                "no CI (1 seed)": "open: one seed per task, no CI",
+            }.get(reads["ot"], "not reproduced: not separated"),
+        )
+    for task in tasks:
+        means = {m: float(per_task[(task, m)]["mean"]) for m in methods if (task, m) in per_task}
+        best = max(means, key=lambda m: means[m])
+        expected = PAPER_FIG8_BEST.get(task)
+        if expected is None:
+            continue
+        ties = [m for m in means if means[m] == means[best]]
+        add(
+            f"{task}: {expected.upper()} best (Fig. 8)",
+            f"best: {expected.upper()}",
+            "best: "
+            + ", ".join(m.upper() for m in ties)
+            + f" {means[best]:.2f}; "
+            + ", ".join(f"{m.upper()} {v:.2f}" for m, v in means.items() if m not in ties),
+            "same best (by the mean)" if expected in ties else f"other best ({'/'.join(ties)})",
+        )
+    drops = {
+        m: {t: max(c) - c[-1] for t in tasks if (c := _mean_curve(sweep, runs, t, m))}
+        for m in methods
+    }
+    degrading = {m: [t for t, d in drops[m].items() if d >= DEGRADE_DROP] for m in methods}
+    add(
+        "DTW+ degrades during training on 4/6 tasks (Fig. 8)",
+        "DTW+ on 4/6",
+        "; ".join(f"{m.upper()} on {len(degrading[m])}/{len(tasks)}" for m in methods),
+        "reproduces"
+        if len(degrading.get("dtw+", [])) >= 4
+        else f"not reproduced: DTW+ on {len(degrading.get('dtw+', []))}/{len(tasks)}",
+    )
+    mean_drop = {m: sum(drops[m].values()) / len(drops[m]) for m in methods}
+    steadiest = min(methods, key=lambda m: mean_drop[m])
+    add(
+        "SDTW+ trains more stably than the baselines (Sec. 4.3)",
+        "qualitative (Fig. 8 curves)",
+        "mean drop from the curve's peak: "
+        + ", ".join(f"{m.upper()} {mean_drop[m]:.2f}" for m in methods),
+        "reproduces" if steadiest == "sdtw+" else f"not reproduced: {steadiest.upper()} steadiest",
+    )
+    for row in rows:
+        row["seeds per task"] = str(n_seeds)
+    return rows
+
+
+def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
+    """Seeds per task at which the IQM gap SDTW+ - method would leave its 95% CI, if real.
+
+    The gap's CI half-width is taken as sqrt(h_SDTW+^2 + h_method^2) from the two IQM CIs at
+    today's ``n`` seeds per task, shrinking like 1/sqrt(n): the gap clears it at
+    ``n * (half-width / |gap|)^2`` seeds. An estimate for planning, not a power analysis.
+    """
+    inputs = _sweep_inputs(root)
+    if inputs is None:
+        return []
+    _, _, per_task, aggregate = inputs
+    if "sdtw+" not in aggregate or not aggregate["sdtw+"]["iqm_low"]:
+        return []
+    n = min(int(r["n_seeds"]) for r in per_task.values())
+
+    def half(row: dict[str, str]) -> float:
+        return (float(row["iqm_high"]) - float(row["iqm_low"])) / 2
+
+    ref = aggregate["sdtw+"]
+    rows = []
+    for method, row in aggregate.items():
+        if method == "sdtw+":
+            continue
+        gap = float(ref["iqm"]) - float(row["iqm"])
+        width = (half(ref) ** 2 + half(row) ** 2) ** 0.5
+        needed = n * (width / abs(gap)) ** 2 if gap else float("inf")
+        rows.append(
+            {
+                "method": method,
+                "IQM gap SDTW+ - method": f"{gap:+.2f}",
+                f"gap CI half-width at {n} seeds": f"{width:.2f}",
+                "seeds per task to separate": (
+                    f"{max(n, round(needed))}" if needed < 1000 else "> 1000"
+                ),
+            }
+        )
+    return rows
+
+
 #: CSVs derived from committed records (path relative to the repository root -> rows builder;
 #: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
@@ -263,6 +465,8 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_standing.csv": lambda root: humanoid_sweep_rows(
         root, "final_standing_success"
     ),
+    "docs/humanoid/six_tasks_claims.csv": humanoid_claim_rows,
+    "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
 }
 
 
@@ -291,6 +495,8 @@ __all__ = [
     "DERIVED",
     "csv_text",
     "from_video_rows",
+    "humanoid_budget_rows",
+    "humanoid_claim_rows",
     "humanoid_runs_rows",
     "humanoid_sweep_rows",
     "markdown_table",
