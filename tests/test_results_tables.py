@@ -168,3 +168,44 @@ def test_humanoid_claims_say_when_the_cis_do_not_separate(tmp_path):
     _write_sweep(tmp_path / "behind", flat, p_ot=("0.2", "0.1", "0.3"))
     claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path / "behind")}
     assert claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]["verdict"] == "refuted: OT ahead"
+
+
+def test_visual_sweep_table_sits_beside_the_state_sdtw_plus(tmp_path):
+    from seqreward.experiments.results_tables import visual_sweep_rows
+
+    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
+    runs_header = "task,reward,seed,last3_success\n"
+    visual = tmp_path / "results" / "visual-cpu"
+    visual.mkdir(parents=True)
+    assert visual_sweep_rows(tmp_path) == []  # no report yet: nothing to derive
+    (visual / "per_task.csv").write_text(
+        header
+        + "crossq,final_success,left-arm-out,sdtw+,2,9 1,0.9,0.8,1.0,0.5,201600\n"
+        + "crossq,last3_success,left-arm-out,sdtw+,2,9 1,0.85,0.8,0.9,0.5,201600\n"
+        + "crossq,final_success,left-arm-out,roboclip,1,9,0.4,,,0.5,201600\n"
+    )
+    (visual / "summary.csv").write_text(
+        runs_header + "left-arm-out,sdtw+,9,0.95\nleft-arm-out,sdtw+,1,0.75\n"
+        "left-arm-out,roboclip,9,0.4\n"
+    )
+    state = tmp_path / "results" / "humanoid-cpu"
+    state.mkdir(parents=True)
+    (state / "per_task.csv").write_text(
+        header
+        + "crossq,final_success,left-arm-out,sdtw+,3,9 1 2,1.0,1.0,1.0,0.5,100800\n"
+        + "crossq,final_success,left-arm-out,ot,3,9 1 2,0.9,0.8,1.0,0.5,100800\n"
+        + "crossq,final_success,right-arm-up,sdtw+,3,9 1 2,0.5,0.4,0.6,0.4,100800\n"
+    )
+    (state / "summary.csv").write_text(runs_header + "left-arm-out,sdtw+,9,1.0\n")
+    rows = visual_sweep_rows(tmp_path)
+    # only the visual sweep's task, and only SDTW+ from the state sweep
+    assert [(r["task"], r["reward"]) for r in rows] == [
+        ("left-arm-out", "sdtw+ (visual)"),
+        ("left-arm-out", "roboclip"),
+        ("left-arm-out", "sdtw+ (state)"),
+    ]
+    assert rows[0]["final success"] == "0.90 [0.80, 1.00]"
+    assert rows[0]["last-3 success"] == "0.85 [0.80, 0.90]"
+    assert rows[0]["seeds with last-3 >= 0.9"] == "1/2" and rows[0]["steps"] == "202k"
+    assert rows[1]["last-3 success"] == "-" and rows[1]["final success"] == "0.40"
+    assert rows[2]["seeds"] == "3" and rows[2]["seeds with last-3 >= 0.9"] == "1/1"

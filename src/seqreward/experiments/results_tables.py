@@ -455,6 +455,68 @@ def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: The learning-from-video experiment (issue 12, part 3): sweep directory -> row label prefix.
+#: The state-distance SDTW+ comes from the six-task sweep, the same algorithm and seeds.
+VISUAL_SWEEPS = {
+    "results/visual-cpu": "visual",
+    "results/visual-cpu-confidence": "visual, confidence x reward",
+    "results/humanoid-cpu": "state",
+}
+
+
+def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
+    """Learning from video over tasks x seeds beside the state distance (``results/visual-cpu``).
+
+    One row per (task, reward): the mean over seeds of the final success, of the mean of the
+    last three evaluations and of the standing-aware final score (each with its 95% bootstrap
+    CI), and how many seeds end with the last-three mean at >= 0.9 (the issue's goal). Only the
+    tasks of ``results/visual-cpu`` appear, and from the state sweep only SDTW+.
+    """
+    root = Path(root)
+    if not (root / "results" / "visual-cpu" / "per_task.csv").is_file():
+        return []
+    tasks: list[str] = []
+    rows = []
+    for name, label in VISUAL_SWEEPS.items():
+        sweep = root / name
+        if not (sweep / "per_task.csv").is_file():
+            continue
+        per_task = _read_csv(sweep / "per_task.csv")
+        runs = _read_csv(sweep / "summary.csv")
+        if not tasks:
+            tasks = list(dict.fromkeys(r["task"] for r in per_task))
+        cells = dict.fromkeys((r["task"], r["method"]) for r in per_task)
+        for task, method in cells:
+            if task not in tasks or (label == "state" and method != "sdtw+"):
+                continue
+            score = {r["score"]: r for r in per_task if r["task"] == task and r["method"] == method}
+
+            def cell(name: str, score: dict = score) -> str:
+                r = score.get(name)
+                return interval(r["mean"], r["ci_low"], r["ci_high"]) if r else "-"
+
+            last3 = [
+                float(r["last3_success"])
+                for r in runs
+                if r["task"] == task and r["reward"] == method and r["last3_success"]
+            ]
+            final = score["final_success"]
+            rows.append(
+                {
+                    "task": task,
+                    "reward": f"{method} ({label})" if method != "roboclip" else "roboclip",
+                    "seeds": final["n_seeds"],
+                    "final success": cell("final_success"),
+                    "last-3 success": cell("last3_success"),
+                    "seeds with last-3 >= 0.9": f"{sum(v >= 0.9 for v in last3)}/{len(last3)}",
+                    "standing success (final)": cell("final_standing_success"),
+                    "floor": f"{float(final['floor']):.1f}" if final["floor"] else "-",
+                    "steps": f"{round(int(final['steps']) / 1000)}k",
+                }
+            )
+    return sorted(rows, key=lambda r: tasks.index(r["task"]))
+
+
 #: CSVs derived from committed records (path relative to the repository root -> rows builder;
 #: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
@@ -467,6 +529,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     ),
     "docs/humanoid/six_tasks_claims.csv": humanoid_claim_rows,
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
+    "docs/visual/from_video_sweep.csv": visual_sweep_rows,
 }
 
 
@@ -504,4 +567,5 @@ __all__ = [
     "render_tables",
     "stale_derived",
     "stale_tables",
+    "visual_sweep_rows",
 ]
