@@ -47,6 +47,41 @@ def test_resnet_matches_torchvision_parameter_count_and_names(name, params_with_
     assert out.shape == (2, backbone.feature_dim)
 
 
+def test_spatial_softmax_reads_where_each_channel_fires():
+    from seqreward.visual.backbones import SpatialSoftmax
+
+    layer = SpatialSoftmax(5, 9)
+    maps = torch.full((2, 3, 5, 9), -1e4)
+    for n, c, row, col in [(0, 0, 0, 0), (0, 1, 4, 8), (0, 2, 2, 4), (1, 0, 1, 6), (1, 1, 3, 2)]:
+        maps[n, c, row, col] = 0.0  # a one-hot map: the expectation is that cell's coordinate
+    maps[1, 2] = 0.0  # a flat map: the mean of the grid, the centre
+    xy = layer(maps).view(2, 3, 2)
+    expected = [
+        [[-1, -1], [1, 1], [0, 0]],
+        [[0.5, -0.5], [-0.5, 0.5], [0, 0]],  # col 6 of 9 -> x = 0.5; row 1 of 5 -> y = -0.5
+    ]
+    torch.testing.assert_close(xy, torch.tensor(expected, dtype=torch.float32), atol=1e-6, rtol=0)
+
+
+def test_keypoint_cnn_features_keep_position_and_appearance():
+    backbone = build_backbone("cnn-keypoints").eval()
+    with torch.no_grad():  # a sharp softmax, as training makes it: an untrained one is near flat
+        backbone.keypoints.log_temperature.fill_(-6.0)
+    image = torch.zeros(1, 3, 64, 64)
+    left, right = image.clone(), image.clone()
+    left[..., 20:28, 4:12] = 3.0
+    right[..., 20:28, 52:60] = 3.0
+    with torch.no_grad():
+        f_left, f_right = backbone(torch.cat([left, right]))
+    assert f_left.shape == (backbone.feature_dim,)
+    keypoints = 2 * 64  # (x, y) per channel of the 64-channel map, first in the features
+    x_left, x_right = f_left[:keypoints:2], f_right[:keypoints:2]
+    # a bright patch moved from the left edge to the right edge moves the mean keypoint right
+    assert (x_right - x_left).mean() > 0.2
+    with pytest.raises(ValueError, match="multiple of 16"):
+        build_backbone("cnn-keypoints", 40)
+
+
 def test_load_pretrained_accepts_a_classifier_checkpoint_and_rejects_others(tmp_path):
     source = build_backbone("resnet18")
     state = {

@@ -735,7 +735,9 @@ def build_parser() -> argparse.ArgumentParser:
     encoder_sub = encoder.add_subparsers(dest="action", required=True, metavar="ACTION")
     p = encoder_sub.add_parser("train", help="joint predictor, then autoencoder, on a dataset")
     p.add_argument("--data", required=True, help="dataset directory (`seqreward collect`)")
-    p.add_argument("--backbone", default="cnn", choices=["cnn", "resnet18", "resnet50"])
+    p.add_argument(
+        "--backbone", default="cnn", choices=["cnn", "cnn-keypoints", "resnet18", "resnet50"]
+    )
     p.add_argument("--input-size", type=int, default=None, help="network input side (pixels)")
     p.add_argument("--crop", type=float, default=1.0, help="centre-crop fraction (1: none)")
     p.add_argument("--shift", type=int, default=0, help="random-shift augmentation (pixels)")

@@ -1,4 +1,5 @@
-"""Image backbones in plain torch: a small CNN (the CPU default) and ResNet-18/50.
+"""Image backbones in plain torch: small CNNs for the CPU (a flattened-map one, the default, and
+one read out by spatial-softmax keypoints) and ResNet-18/50.
 
 The ResNets use torchvision's parameter names (``conv1``, ``bn1``, ``layer1.0.conv1``,
 ``layer1.0.downsample.0``, ...), so an ImageNet checkpoint saved by torchvision
@@ -42,6 +43,67 @@ class SmallCNN(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.project(self.features(x))
+
+
+class SpatialSoftmax(nn.Module):
+    """(N, C, H, W) maps -> (N, 2C) expected image coordinates in [-1, 1], one (x, y) per channel.
+
+    A softmax over each channel's H x W positions (learned temperature) weights a coordinate grid:
+    a differentiable arg-max, so a channel that fires on a hand reports where the hand is to
+    sub-pixel precision (Levine et al., deep spatial autoencoders), which a linear layer over a
+    4 x 4 map cannot.
+    """
+
+    def __init__(self, height: int, width: int) -> None:
+        super().__init__()
+        ys, xs = torch.meshgrid(
+            torch.linspace(-1.0, 1.0, height), torch.linspace(-1.0, 1.0, width), indexing="ij"
+        )
+        self.register_buffer("grid", torch.stack([xs.reshape(-1), ys.reshape(-1)], dim=1))
+        self.log_temperature = nn.Parameter(torch.zeros(()))
+
+    def forward(self, maps: torch.Tensor) -> torch.Tensor:
+        n, c = maps.shape[:2]
+        weights = torch.softmax(maps.flatten(2) / self.log_temperature.exp(), dim=-1)  # (N, C, HW)
+        return (weights @ self.grid.to(weights.dtype)).reshape(n, 2 * c)
+
+
+class KeypointCNN(nn.Module):
+    """Four 3x3 convolutions down to a quarter-resolution map, read two ways: spatial-softmax
+    keypoints (where each channel fires) and a linear layer over the map pooled to 4 x 4 (what
+    the scene looks like, which the autoencoder's uncertainty needs).
+    """
+
+    def __init__(self, input_size: int = 64, width: int = 32, feature_dim: int = 256) -> None:
+        super().__init__()
+        if input_size % 16:
+            raise ValueError(f"input_size must be a multiple of 16, got {input_size}.")
+        spec = [(3, width, 2), (width, 2 * width, 2)]
+        spec += [(2 * width, 2 * width, 1), (2 * width, 2 * width, 1)]
+        layers: list[nn.Module] = []
+        for c_in, c_out, stride in spec:
+            layers += [
+                nn.Conv2d(c_in, c_out, 3, stride=stride, padding=1, bias=False),
+                nn.BatchNorm2d(c_out),
+                nn.ReLU(inplace=True),
+            ]
+        self.features = nn.Sequential(*layers)
+        side = input_size // 4
+        self.keypoints = SpatialSoftmax(side, side)
+        channels = 2 * width
+        self.appearance = nn.Sequential(
+            nn.AdaptiveAvgPool2d(4),
+            nn.Flatten(),
+            nn.Linear(channels * 16, feature_dim - 2 * channels),
+            nn.ReLU(inplace=True),
+        )
+        if feature_dim <= 2 * channels:
+            raise ValueError(f"feature_dim must exceed {2 * channels}, got {feature_dim}.")
+        self.feature_dim = feature_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        maps = self.features(x)
+        return torch.cat([self.keypoints(maps), self.appearance(maps)], dim=1)
 
 
 class BasicBlock(nn.Module):
@@ -126,6 +188,7 @@ class ResNet(nn.Module):
 
 BACKBONES = {
     "cnn": {"input_size": 64, "head_width": 256},
+    "cnn-keypoints": {"input_size": 64, "head_width": 256},
     "resnet18": {"input_size": 224, "head_width": 1024},
     "resnet50": {"input_size": 224, "head_width": 1024},
 }
@@ -141,6 +204,8 @@ def build_backbone(name: str, input_size: int | None = None) -> nn.Module:
     """A backbone by name (:data:`BACKBONES`); ``input_size`` only shapes the small CNN."""
     if name == "cnn":
         return SmallCNN(input_size or BACKBONES["cnn"]["input_size"])
+    if name == "cnn-keypoints":
+        return KeypointCNN(input_size or BACKBONES["cnn-keypoints"]["input_size"])
     if name == "resnet18":
         return ResNet(BasicBlock, [2, 2, 2, 2])
     if name == "resnet50":

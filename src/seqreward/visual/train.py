@@ -78,7 +78,7 @@ class EncoderTrainConfig:
             raise ValueError(f"shift must be >= 0 pixels, got {self.shift}.")
         if not self.arm_weight > 0:
             raise ValueError(f"arm_weight must be > 0, got {self.arm_weight}.")
-        if self.pretrained and self.backbone == "cnn":
+        if self.pretrained and not self.backbone.startswith("resnet"):
             raise ValueError(
                 "--pretrained loads torchvision ResNet weights; use a resnet backbone."
             )
