@@ -455,6 +455,79 @@ def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: The encoders compared in the README (``seqreward encoder eval --out`` JSONs and training
+#: ``metrics.csv`` copied to docs/visual/): what each row is; the numbers come from the files.
+ENCODER_EVALS = [
+    {
+        "encoder": "cnn, first shipped (128 px, full view, reflective; crop 0.75 -> 64)",
+        "trained on": "seed 0, 9k frames: 3 kinds",
+        "evaluated on": "test split of its dataset",
+        "eval": "eval_cnn64.json",
+        "metrics": "metrics_cnn64.csv",
+        "training": "2 threads",
+    },
+    {
+        "encoder": "resnet18, no pretraining (same frames)",
+        "trained on": "seed 0, 9k frames: 3 kinds",
+        "evaluated on": "test split of its dataset",
+        "eval": "eval_resnet18_64.json",
+        "metrics": "metrics_resnet18_64.csv",
+        "training": "3 + 1 epochs, shared CPU",
+    },
+    {
+        "encoder": "cnn, first shipped",
+        "trained on": "seed 0, 9k frames: 3 kinds",
+        "evaluated on": "fresh set, seed 31 (postures included)",
+        "eval": "eval_cnn64_first_heldout_s31.json",
+    },
+    {
+        "encoder": "cnn v2 (64 px, view 0.75, fast scene; --shift 3 --arm-weight 3)",
+        "trained on": "seed 7, 20k frames: 4 kinds",
+        "evaluated on": "test split of its dataset",
+        "eval": "eval_cnn64_v2.json",
+        "metrics": "metrics_cnn64_v2.csv",
+        "training": "1 thread",
+    },
+    {
+        "encoder": "cnn v2",
+        "trained on": "seed 7, 20k frames: 4 kinds",
+        "evaluated on": "fresh set, seed 31 (same poses as above)",
+        "eval": "eval_cnn64_v2_heldout_s31.json",
+    },
+]
+
+
+def encoder_rows(root: str | Path) -> list[dict[str, str]]:
+    """The encoder comparison table from the eval JSONs and training metrics in docs/visual/."""
+    visual = Path(root) / "docs" / "visual"
+    rows = []
+    for entry in ENCODER_EVALS:
+        if not (visual / entry["eval"]).is_file():
+            continue
+        e = json.loads((visual / entry["eval"]).read_text())
+        train_time = "-"
+        if entry.get("metrics") and (visual / entry["metrics"]).is_file():
+            seconds = float(_read_csv(visual / entry["metrics"])[-1]["seconds"])
+            train_time = f"{seconds:,.0f} s ({entry['training']})"
+        threads = int(e["threads"])
+        rows.append(
+            {
+                "encoder": entry["encoder"],
+                "trained on": entry["trained on"],
+                "evaluated on": entry["evaluated on"],
+                "test / fallen frames": f"{e['test_frames']} / {e['fallen_frames']}",
+                "all geoms (cm)": f"{e['mean_geom_error_cm']:.2f}",
+                "arm geoms (cm)": f"{e['mean_arm_error_cm']:.2f}",
+                "OOD AUROC": f"{e['ood_auroc']:.3f}",
+                "train time": train_time,
+                "encode frames/s": f"{e['frames_per_second']:,.0f} "
+                f"({'bf16' if e.get('bf16') else 'fp32'}, "
+                f"{threads} thread{'s' if threads > 1 else ''})",
+            }
+        )
+    return rows
+
+
 #: The learning-from-video experiment (issue 12, part 3): sweep directory -> row label prefix.
 #: The state-distance SDTW+ comes from the six-task sweep, the same algorithm and seeds.
 VISUAL_SWEEPS = {
@@ -530,6 +603,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_claims.csv": humanoid_claim_rows,
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
+    "docs/visual/encoders.csv": encoder_rows,
 }
 
 
@@ -557,6 +631,7 @@ def stale_derived(root: str | Path) -> list[str]:
 __all__ = [
     "DERIVED",
     "csv_text",
+    "encoder_rows",
     "from_video_rows",
     "humanoid_budget_rows",
     "humanoid_claim_rows",
