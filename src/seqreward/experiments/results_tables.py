@@ -528,6 +528,48 @@ def encoder_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: Reward-fidelity runs (``seqreward encoder fidelity --out``, summary JSON copied to
+#: docs/visual/) -> (encoder label, the per-rollout CSV of the same rollouts, rollouts label).
+FIDELITY_RUNS = {
+    "fidelity.json": ("first shipped", "fidelity.csv", "rollouts before postures"),
+    "fidelity_first_current_rollouts.json": (
+        "first shipped",
+        "fidelity_v2.csv",
+        "current rollouts",
+    ),
+    "fidelity_v2.json": ("v2", "fidelity_v2.csv", "current rollouts"),
+}
+
+#: (reward, uncertainty) rows of the fidelity table: label -> the summary JSON's key parts.
+FIDELITY_ROWS = {
+    ("SDTW+", "none"): ("sdtw+", "none"),
+    ("SDTW+", "eq. 5 (scaled distance)"): ("sdtw+", "distance"),
+    ("SDTW+", "confidence x reward"): ("sdtw+", "reward"),
+    ("SDTW (no bonus)", "none"): ("sdtw", "none"),
+    ("SDTW (no bonus)", "eq. 5"): ("sdtw", "distance"),
+}
+
+
+def fidelity_rows(root: str | Path) -> list[dict[str, str]]:
+    """Mean Spearman correlation of visual- and state-distance rewards, per encoder and subset."""
+    visual = Path(root) / "docs" / "visual"
+    rows = []
+    for (reward, uncertainty), (method, mode) in FIDELITY_ROWS.items():
+        for name, (encoder, rollouts_csv, rollouts) in FIDELITY_RUNS.items():
+            if not (visual / name).is_file():
+                continue
+            summary = json.loads((visual / name).read_text())
+            fell = {r["rollout"]: r["fell"] == "True" for r in _read_csv(visual / rollouts_csv)}
+            label = f"{rollouts} ({len(fell) - sum(fell.values())} standing, "
+            label += f"{sum(fell.values())} fall)"
+            row = {"reward": reward, "uncertainty": uncertainty, "encoder": encoder}
+            row["rollouts"] = label
+            for subset in ("standing", "fell", "all"):
+                row[subset] = f"{summary[f'spearman_{method}_{mode}_{subset}_mean']:.3f}"
+            rows.append(row)
+    return rows
+
+
 #: The learning-from-video experiment (issue 12, part 3): sweep directory -> row label prefix.
 #: The state-distance SDTW+ comes from the six-task sweep, the same algorithm and seeds.
 VISUAL_SWEEPS = {
@@ -604,6 +646,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
     "docs/visual/encoders.csv": encoder_rows,
+    "docs/visual/fidelity_summary.csv": fidelity_rows,
 }
 
 
@@ -632,6 +675,7 @@ __all__ = [
     "DERIVED",
     "csv_text",
     "encoder_rows",
+    "fidelity_rows",
     "from_video_rows",
     "humanoid_budget_rows",
     "humanoid_claim_rows",
