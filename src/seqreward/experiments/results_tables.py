@@ -494,6 +494,20 @@ ENCODER_EVALS = [
         "evaluated on": "fresh set, seed 31 (same poses as above)",
         "eval": "eval_cnn64_v2_heldout_s31.json",
     },
+    {
+        "encoder": "cnn v3, default now (v2's flags, 3x the data, 15 epochs)",
+        "trained on": "seed 8, 60k frames: 4 kinds",
+        "evaluated on": "test split of its dataset",
+        "eval": "eval_cnn64_v3.json",
+        "metrics": "metrics_cnn64_v3.csv",
+        "training": "1 thread, a sweep on both cores",
+    },
+    {
+        "encoder": "cnn v3, default now",
+        "trained on": "seed 8, 60k frames: 4 kinds",
+        "evaluated on": "fresh set, seed 31 (same poses as above)",
+        "eval": "eval_cnn64_v3_heldout_s31.json",
+    },
 ]
 
 
@@ -538,6 +552,7 @@ FIDELITY_RUNS = {
         "current rollouts",
     ),
     "fidelity_v2.json": ("v2", "fidelity_v2.csv", "current rollouts"),
+    "fidelity_v3.json": ("v3, default now", "fidelity_v3.csv", "current rollouts"),
 }
 
 #: (reward, uncertainty) rows of the fidelity table: label -> the summary JSON's key parts.
