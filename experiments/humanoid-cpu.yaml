@@ -1,8 +1,9 @@
 # The paper's six-task humanoid comparison (Figs. 7-8) sized for a 2-core machine: CrossQ with a
 # 256-wide critic, state distance, 100k steps, 6 tasks x 4 rewards x 3 seeds = 72 runs.
-# Cost: a 100k-step run takes about 5-6 minutes alone and 8-10 minutes with two side by side
-# (2 cores), so the sweep takes about 5-6 hours with 2 workers; on a Ray cluster of N cores
-# (cpus_per_run 1) about 72 / N runs in parallel, i.e. ~10 minutes x ceil(72 / N).
+# Cost (measured, results/humanoid-cpu/summary.csv): a 100k-step run took 5.4 minutes on average
+# with two side by side on 2 cores (~310 env steps/s each), so the sweep takes about 3.3 hours
+# with 2 workers on an idle machine; on a Ray cluster of N cores (cpus_per_run 1) about
+# 5 minutes x ceil(72 / N).
 # Evaluation: the paper's 8 deterministic episodes every 20k steps (the headline), 8 more from
 # varied initial states (reset noise 0.1, fixed seeds), and 4 extra evaluations over the last
 # 20k steps so the mean of the last three evaluations averages nearby policies (~2-3% of a run).
