@@ -145,6 +145,14 @@ def interval(value: str, low: str, high: str) -> str:
     return f"{float(value):.2f}" + (f" [{float(low):.2f}, {float(high):.2f}]" if low else "")
 
 
+def _in_sweep_order(sweep: Path, methods: list[str]) -> list[str]:
+    """``methods`` in the order of the sweep file's ``rewards`` (unknown ones last), when known."""
+    if not (sweep / "sweep.json").is_file():
+        return methods
+    order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
+    return sorted(methods, key=lambda m: order.index(m) if m in order else len(order))
+
+
 def _read_csv(path: Path) -> list[dict[str, str]]:
     with path.open(newline="") as handle:
         return list(csv.DictReader(handle))
@@ -217,10 +225,8 @@ def humanoid_sweep_rows(root: str | Path, score: str = "final_success") -> list[
     every = _read_csv(sweep / "per_task.csv")
     per_task = [r for r in every if r["score"] == score]
     aggregate = {r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == score}
-    methods = list(dict.fromkeys(r["method"] for r in every))  # the same columns for every score
-    if (sweep / "sweep.json").is_file():  # in the sweep file's order
-        order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
-        methods.sort(key=lambda m: order.index(m) if m in order else len(order))
+    # the same columns for every score
+    methods = _in_sweep_order(sweep, list(dict.fromkeys(r["method"] for r in every)))
     tasks = list(dict.fromkeys(r["task"] for r in every))
 
     rows = []
@@ -282,10 +288,7 @@ def _sweep_inputs(root: str | Path):
     aggregate = {
         r["method"]: r for r in _read_csv(sweep / "aggregate.csv") if r["score"] == "final_success"
     }
-    if (sweep / "sweep.json").is_file():  # in the sweep file's order
-        order = json.loads((sweep / "sweep.json").read_text()).get("rewards", [])
-        ranked = sorted(aggregate, key=lambda m: order.index(m) if m in order else len(order))
-        aggregate = {m: aggregate[m] for m in ranked}
+    aggregate = {m: aggregate[m] for m in _in_sweep_order(sweep, list(aggregate))}
     return sweep, runs, per_task, aggregate
 
 
@@ -568,15 +571,17 @@ FIDELITY_ROWS = {
 def fidelity_rows(root: str | Path) -> list[dict[str, str]]:
     """Mean Spearman correlation of visual- and state-distance rewards, per encoder and subset."""
     visual = Path(root) / "docs" / "visual"
+    runs = []  # (encoder, rollouts label, summary) of each fidelity run on disk, read once
+    for name, (encoder, rollouts_csv, rollouts) in FIDELITY_RUNS.items():
+        if not (visual / name).is_file():
+            continue
+        fell = {r["rollout"]: r["fell"] == "True" for r in _read_csv(visual / rollouts_csv)}
+        falls = sum(fell.values())
+        label = f"{rollouts} ({len(fell) - falls} standing, {falls} fall)"
+        runs.append((encoder, label, json.loads((visual / name).read_text())))
     rows = []
     for (reward, uncertainty), (method, mode) in FIDELITY_ROWS.items():
-        for name, (encoder, rollouts_csv, rollouts) in FIDELITY_RUNS.items():
-            if not (visual / name).is_file():
-                continue
-            summary = json.loads((visual / name).read_text())
-            fell = {r["rollout"]: r["fell"] == "True" for r in _read_csv(visual / rollouts_csv)}
-            label = f"{rollouts} ({len(fell) - sum(fell.values())} standing, "
-            label += f"{sum(fell.values())} fall)"
+        for encoder, label, summary in runs:
             row = {"reward": reward, "uncertainty": uncertainty, "encoder": encoder}
             row["rollouts"] = label
             for subset in ("standing", "fell", "all"):

@@ -16,6 +16,18 @@ import torch
 from torch import nn
 
 
+def conv_stack(layers: list[tuple[int, int, int]]) -> nn.Sequential:
+    """3x3 convolution, batch norm and ReLU per ``(c_in, c_out, stride)``, in one Sequential."""
+    modules: list[nn.Module] = []
+    for c_in, c_out, stride in layers:
+        modules += [
+            nn.Conv2d(c_in, c_out, 3, stride=stride, padding=1, bias=False),
+            nn.BatchNorm2d(c_out),
+            nn.ReLU(inplace=True),
+        ]
+    return nn.Sequential(*modules)
+
+
 class SmallCNN(nn.Module):
     """Four stride-2 3x3 convolutions, then a linear layer over the flattened 4x4 map.
 
@@ -27,14 +39,7 @@ class SmallCNN(nn.Module):
         if input_size % 16:
             raise ValueError(f"input_size must be a multiple of 16, got {input_size}.")
         channels = [3, width, 2 * width, 4 * width, 4 * width]
-        layers: list[nn.Module] = []
-        for c_in, c_out in itertools.pairwise(channels):
-            layers += [
-                nn.Conv2d(c_in, c_out, 3, stride=2, padding=1, bias=False),
-                nn.BatchNorm2d(c_out),
-                nn.ReLU(inplace=True),
-            ]
-        self.features = nn.Sequential(*layers)
+        self.features = conv_stack([(a, b, 2) for a, b in itertools.pairwise(channels)])
         side = input_size // 16
         self.project = nn.Sequential(
             nn.Flatten(), nn.Linear(channels[-1] * side * side, feature_dim), nn.ReLU(inplace=True)
@@ -78,27 +83,20 @@ class KeypointCNN(nn.Module):
         super().__init__()
         if input_size % 16:
             raise ValueError(f"input_size must be a multiple of 16, got {input_size}.")
-        spec = [(3, width, 2), (width, 2 * width, 2)]
-        spec += [(2 * width, 2 * width, 1), (2 * width, 2 * width, 1)]
-        layers: list[nn.Module] = []
-        for c_in, c_out, stride in spec:
-            layers += [
-                nn.Conv2d(c_in, c_out, 3, stride=stride, padding=1, bias=False),
-                nn.BatchNorm2d(c_out),
-                nn.ReLU(inplace=True),
-            ]
-        self.features = nn.Sequential(*layers)
+        channels = 2 * width
+        if feature_dim <= 2 * channels:
+            raise ValueError(f"feature_dim must exceed {2 * channels}, got {feature_dim}.")
+        self.features = conv_stack(
+            [(3, width, 2), (width, channels, 2), (channels, channels, 1), (channels, channels, 1)]
+        )
         side = input_size // 4
         self.keypoints = SpatialSoftmax(side, side)
-        channels = 2 * width
         self.appearance = nn.Sequential(
             nn.AdaptiveAvgPool2d(4),
             nn.Flatten(),
             nn.Linear(channels * 16, feature_dim - 2 * channels),
             nn.ReLU(inplace=True),
         )
-        if feature_dim <= 2 * channels:
-            raise ValueError(f"feature_dim must exceed {2 * channels}, got {feature_dim}.")
         self.feature_dim = feature_dim
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
