@@ -346,6 +346,41 @@ def test_fast_scene_drops_the_reflection_and_skybox():
         RenderSpec(64, 1.0, "glossy")
 
 
+def test_fast_scene_floor_is_one_quad_and_looks_like_the_grid(monkeypatch):
+    """The fast scene draws the floor as one quad instead of MuJoCo's 0.125 m grid (~100k quads):
+    the frames match the grid floor's within 1/255, and the env's physics model is untouched."""
+    import mujoco
+
+    from seqreward.envs import humanoid
+    from seqreward.envs.humanoid import FrameRenderer, HumanoidSequenceEnv
+
+    env = HumanoidSequenceEnv()
+    model, data = env.unwrapped.model, env.unwrapped.data
+    sizes = model.geom_size.copy()
+    one_quad = FrameRenderer(model, 48, 48, 0.75, "fast")
+    np.testing.assert_array_equal(model.geom_size, sizes)
+    assert one_quad.model.geom_size[0, 2] == 40.0  # the 20 x 20 m half-size floor, one quad
+
+    make = humanoid._render_model
+
+    def grid_floor(*args):
+        render_model = make(*args)
+        render_model.geom_size[0, 2] = sizes[0, 2]
+        return render_model
+
+    monkeypatch.setattr(humanoid, "_render_model", grid_floor)
+    grid = FrameRenderer(model, 48, 48, 0.75, "fast")
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    diffs = []
+    for _ in range(40):  # a staggering, falling body: the floor fills more of the frame
+        env.step(rng.uniform(-0.4, 0.4, env.action_space.shape))
+        mujoco.mj_forward(model, data)
+        diffs.append(np.abs(one_quad.render(data).astype(int) - grid.render(data)))
+    assert np.max(diffs) <= 1 and np.mean(np.array(diffs) > 0) < 0.01
+    env.close()
+
+
 def test_random_shift_is_a_crop_of_the_padded_image():
     from seqreward.visual.train import random_shift
 

@@ -82,12 +82,35 @@ class RenderSpec:
         return {"width": self.size, "height": self.size, "view": self.view, "scene": self.scene}
 
 
+def _render_model(model, view: float, scene: str):
+    """A copy of ``model`` with the visual settings of ``view`` and ``scene`` (the env's physics
+    model is untouched)."""
+    import copy
+
+    import mujoco
+
+    model = copy.deepcopy(model)
+    model.vis.global_.fovy = float(
+        2.0 * np.degrees(np.arctan(view * np.tan(np.radians(DEFAULT_FOVY / 2.0))))
+    )
+    if scene == "fast":
+        model.vis.quality.numslices = 8
+        model.vis.quality.numstacks = 4
+        # MuJoCo draws a plane as a grid of quads `size[2]` apart (0.125 m: ~100k quads on the
+        # 40 m floor), and software rasterisation pays per quad: ~2.5 ms a frame at any
+        # resolution. Under the model's directional light one quad looks the same (at most 1/255
+        # on a few pixels in a thousand) and renders ~5x faster.
+        planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        model.geom_size[planes, 2] = 2.0 * model.geom_size[planes, :2].max(axis=1)
+    return model
+
+
 class FrameRenderer:
     """Offscreen RGB frames of a model from the release's camera (``mujoco.Renderer``).
 
     Args:
-        model: the env's ``MjModel``; its visual settings (field of view, tessellation) are set
-            here, before the rendering context is made.
+        model: the env's ``MjModel``; the renderer draws a copy of it with the visual settings
+            of ``view`` and ``scene`` (field of view, tessellation, floor), so physics is untouched.
         width, height: frame size in pixels.
         view, scene: as in :class:`RenderSpec`.
     """
@@ -96,13 +119,8 @@ class FrameRenderer:
         import mujoco
 
         RenderSpec(max(width, height), view, scene)  # validates view and scene
-        model.vis.global_.fovy = float(
-            2.0 * np.degrees(np.arctan(view * np.tan(np.radians(DEFAULT_FOVY / 2.0))))
-        )
-        if scene == "fast":
-            model.vis.quality.numslices = 8
-            model.vis.quality.numstacks = 4
-        self.renderer = mujoco.Renderer(model, height, width)
+        self.model = _render_model(model, view, scene)
+        self.renderer = mujoco.Renderer(self.model, height, width)
         if scene == "fast":
             flags = self.renderer.scene.flags
             for flag in ("mjRND_REFLECTION", "mjRND_SKYBOX", "mjRND_HAZE"):
