@@ -23,6 +23,7 @@ from seqreward.visual.encoder import VisualEncoder
 from seqreward.visual.train import (
     EncoderTrainConfig,
     auroc,
+    depth_and_image_plane_error_cm,
     geom_error_cm,
     train_encoder,
 )
@@ -239,6 +240,24 @@ def test_geom_error_is_mean_euclidean_in_cm():
     pred = np.zeros((2, 18, 3))
     pred[0, :, 0] = 0.03  # 3 cm off on every geom of the first frame
     assert geom_error_cm(pred, true) == pytest.approx(1.5)
+
+
+def test_error_splits_into_the_cameras_depth_and_its_image_plane():
+    from seqreward.envs.humanoid import camera_forward
+
+    forward = camera_forward()
+    # azimuth 180, elevation -10: the camera looks along -x, tilted down by 10 degrees
+    np.testing.assert_allclose(
+        forward, [-np.cos(np.radians(10)), 0, -np.sin(np.radians(10))], atol=1e-12
+    )
+    true = np.zeros((2, 18, 3))
+    pred = true + 0.04 * forward  # 4 cm along the line of sight on every geom
+    pred[1] += [0.0, 0.03, 0.0]  # and 3 cm sideways on the second frame
+    depth, image_plane = depth_and_image_plane_error_cm(pred, true, forward)
+    assert depth == pytest.approx(4.0) and image_plane == pytest.approx(1.5)
+    assert depth_and_image_plane_error_cm(pred, true, forward, slice(12, 18))[1] == pytest.approx(
+        1.5
+    )
 
 
 # -- rewards from encodings -------------------------------------------------------------------

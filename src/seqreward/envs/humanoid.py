@@ -45,6 +45,19 @@ CAMERA = {
 }
 
 
+def camera_forward() -> np.ndarray:
+    """(3,) unit vector the release's camera looks along, in the world frame (MuJoCo's free
+    camera from its azimuth and elevation): the depth axis a single frame cannot see."""
+    azimuth, elevation = np.radians(CAMERA["azimuth"]), np.radians(CAMERA["elevation"])
+    return np.array(
+        [
+            np.cos(elevation) * np.cos(azimuth),
+            np.cos(elevation) * np.sin(azimuth),
+            np.sin(elevation),
+        ]
+    )
+
+
 SCENES = ("fast", "reflective")
 DEFAULT_FOVY = 45.0  # MuJoCo's default free-camera field of view (degrees)
 

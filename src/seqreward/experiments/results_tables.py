@@ -535,6 +535,11 @@ def encoder_rows(root: str | Path) -> list[dict[str, str]]:
                 "test / fallen frames": f"{e['test_frames']} / {e['fallen_frames']}",
                 "all geoms (cm)": f"{e['mean_geom_error_cm']:.2f}",
                 "arm geoms (cm)": f"{e['mean_arm_error_cm']:.2f}",
+                "arms: depth / image plane (cm)": (
+                    f"{e['mean_arm_depth_error_cm']:.2f} / {e['mean_arm_image_plane_error_cm']:.2f}"
+                    if "mean_arm_depth_error_cm" in e
+                    else "-"
+                ),
                 "OOD AUROC": f"{e['ood_auroc']:.3f}",
                 "train time": train_time,
                 "encode frames/s": f"{e['frames_per_second']:,.0f} "

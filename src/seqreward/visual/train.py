@@ -146,6 +146,24 @@ def geom_error_cm(pred: np.ndarray, true: np.ndarray, geoms: slice = slice(None)
     return float(100.0 * np.linalg.norm(pred[:, geoms] - true[:, geoms], axis=-1).mean())
 
 
+def depth_and_image_plane_error_cm(
+    pred: np.ndarray, true: np.ndarray, forward: np.ndarray, geoms: slice = slice(None)
+) -> tuple[float, float]:
+    """The position error split along the camera's viewing direction: mean over frames and geoms
+    of ``|e . f|`` (depth) and of ``||e - (e . f) f||`` (the image plane), in centimetres.
+
+    Args:
+        pred, true: (N, 18, 3) geom positions in metres.
+        forward: (3,) unit viewing direction (:func:`seqreward.envs.humanoid.camera_forward`).
+    """
+    error = pred[:, geoms] - true[:, geoms]
+    along = error @ forward
+    across = error - along[..., None] * forward
+    return float(100.0 * np.abs(along).mean()), float(
+        100.0 * np.linalg.norm(across, axis=-1).mean()
+    )
+
+
 def _predict(
     model: JointPredictor, x: torch.Tensor, batch: int = 512
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -366,7 +384,10 @@ def throughput(
 
 
 def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]:
-    """Held-out error (test split: unseen poses), OOD AUROC (test vs fallen frames), speed."""
+    """Held-out error (test split: unseen poses; the arms' also split into the camera's depth
+    axis and its image plane), OOD AUROC (test vs fallen frames), speed."""
+    from seqreward.envs.humanoid import camera_forward
+
     test = load_dataset(data, ("test",))
     fallen = load_dataset(data, ("fallen",))
     if not len(test["images"]) or not len(fallen["images"]):
@@ -376,11 +397,16 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
     pred, u_test = split_encoding(enc_test)
     _, u_fallen = split_encoding(enc_fallen)
     size = int(test["images"].shape[1])
+    depth, image_plane = depth_and_image_plane_error_cm(
+        pred, test["geom_xpos"], camera_forward(), ARM_GEOMS
+    )
     result = {
         "test_frames": len(pred),
         "fallen_frames": len(enc_fallen),
         "mean_geom_error_cm": round(geom_error_cm(pred, test["geom_xpos"]), 3),
         "mean_arm_error_cm": round(geom_error_cm(pred, test["geom_xpos"], ARM_GEOMS), 3),
+        "mean_arm_depth_error_cm": round(depth, 3),
+        "mean_arm_image_plane_error_cm": round(image_plane, 3),
         "ood_auroc": round(auroc(u_test, u_fallen), 4),
         "ood_auroc_reconstruction": round(
             auroc(
