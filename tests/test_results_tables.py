@@ -209,3 +209,43 @@ def test_visual_sweep_table_sits_beside_the_state_sdtw_plus(tmp_path):
     assert rows[0]["seeds with last-3 >= 0.9"] == "1/2" and rows[0]["steps"] == "202k"
     assert rows[1]["last-3 success"] == "-" and rows[1]["final success"] == "0.40"
     assert rows[2]["seeds"] == "3" and rows[2]["seeds with last-3 >= 0.9"] == "1/1"
+
+
+def test_visual_claims_read_the_from_video_sweep(tmp_path):
+    from seqreward.experiments.results_tables import visual_claim_rows
+
+    visual = tmp_path / "results" / "visual-cpu"
+    visual.mkdir(parents=True)
+    assert visual_claim_rows(tmp_path) == []  # no report yet
+    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
+    (visual / "per_task.csv").write_text(
+        header
+        + "crossq,final_success,left-arm-out,sdtw+,3,9 1 2,0.9,0.8,1.0,0.5,201600\n"
+        + "crossq,final_success,left-arm-out,ot,3,9 1 2,0.95,0.9,1.0,0.5,201600\n"
+        + "crossq,final_success,left-arm-out,roboclip,3,9 1 2,0.4,0.3,0.5,0.5,201600\n"
+        + "crossq,final_success,left-arm-up,sdtw+,3,9 1 2,0.8,0.7,0.9,0.4,201600\n"
+        + "crossq,final_success,left-arm-up,ot,3,9 1 2,0.6,0.5,0.7,0.4,201600\n"
+        + "crossq,final_success,left-arm-up,roboclip,3,9 1 2,0.3,0.2,0.4,0.4,201600\n"
+    )
+    (visual / "aggregate.csv").write_text(
+        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
+        "crossq,final_success,sdtw+,2,3,0.85,0.8,0.9,,,\n"
+        "crossq,final_success,ot,2,3,0.8,0.6,0.95,0.55,0.3,0.8\n"
+        "crossq,final_success,roboclip,2,3,0.35,0.3,0.4,0.95,0.9,1.0\n"
+    )
+    (visual / "summary.csv").write_text(
+        "task,reward,seed,last3_success\n"
+        "left-arm-out,sdtw+,9,0.95\nleft-arm-out,sdtw+,1,0.85\nleft-arm-out,sdtw+,2,0.92\n"
+    )
+    claims = {r["paper's claim"]: r for r in visual_claim_rows(tmp_path)}
+    ot = claims["SDTW+ beats OT, from video (Fig. 7)"]
+    assert ot["this sweep"] == "IQM SDTW+ 0.85, OT 0.80; P(SDTW+ > OT) 0.55 [0.30, 0.80]"
+    assert ot["verdict"] == "not reproduced: not separated"
+    assert claims["RoboCLIP has the worst performance (Sec. 4.3)"]["verdict"] == "reproduces"
+    out = claims["left-arm-out: SDTW+ above the other methods run here (Fig. 8)"]
+    assert out["this sweep"] == "OT 0.95, SDTW+ 0.90, ROBOCLIP 0.40"
+    assert out["verdict"] == "not reproduced: OT at or above SDTW+"
+    up = claims["left-arm-up: SDTW+ above the other methods run here (Fig. 8)"]
+    assert up["verdict"] == "same (by the mean)"
+    goal = claims["issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"]
+    assert goal["verdict"] == "met (2/3 seeds)"

@@ -274,9 +274,10 @@ PAPER_FIG8_BEST = {
 DEGRADE_DROP = 0.1
 
 
-def _sweep_inputs(root: str | Path):
-    """``results/humanoid-cpu``'s runs, per-task means and aggregates, or None before a report."""
-    sweep = Path(root) / "results" / "humanoid-cpu"
+def _sweep_inputs(root: str | Path, name: str = "humanoid-cpu"):
+    """``results/<name>``'s runs, per-task means and aggregates (final success), or None before
+    a report."""
+    sweep = Path(root) / "results" / name
     if not (sweep / "per_task.csv").is_file():
         return None
     runs = _read_csv(sweep / "summary.csv")
@@ -657,6 +658,103 @@ def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
     return sorted(rows, key=lambda r: tasks.index(r["task"]))
 
 
+#: Fig. 8's per-task reading for the two from-video tasks (SDTW+ against the baselines run here).
+PAPER_VISUAL_TASKS = {
+    "left-arm-out": "SDTW+ best of all methods",
+    "left-arm-up": "SDTW+ second, slightly behind DTW+ (not run here)",
+}
+
+
+def visual_claim_rows(root: str | Path) -> list[dict[str, str]]:
+    """The paper's claims about learning from video checked on ``results/visual-cpu`` (its Figs.
+    7-8 use the visual distance), then the issue's goal.
+
+    Aggregate claims go by the IQM over tasks x seeds and P(SDTW+ > method) with rliable's CI
+    (reproduced only when the CI excludes 0.5); per-task claims by the seed mean of the final
+    success, whose CIs are in ``from_video_sweep.csv``.
+    """
+    inputs = _sweep_inputs(root, "visual-cpu")
+    if inputs is None:
+        return []
+    _, runs, per_task, aggregate = inputs
+    methods = list(aggregate)
+    if "sdtw+" not in methods:
+        return []
+    iqm = {m: float(aggregate[m]["iqm"]) for m in methods}
+    rows = []
+
+    def add(claim: str, paper: str, ours: str, verdict: str) -> None:
+        rows.append(
+            {"paper's claim": claim, "paper": paper, "this sweep": ours, "verdict": verdict}
+        )
+
+    def against(method: str) -> str:
+        p = aggregate[method]
+        return (
+            f"IQM SDTW+ {iqm['sdtw+']:.2f}, {method.upper()} {iqm[method]:.2f}; P(SDTW+ > "
+            f"{method.upper()}) {interval(p['p_sdtw+_better'], p['p_low'], p['p_high'])}"
+        )
+
+    reading = {
+        "SDTW+ ahead": "reproduces",
+        "SDTW+ behind": "refuted: SDTW+ behind",
+        "no CI (1 seed)": "open: one seed per task, no CI",
+    }
+    if "ot" in methods:
+        add(
+            "SDTW+ beats OT, from video (Fig. 7)",
+            f"{PAPER_FIG7['sdtw+']:.3f} against {PAPER_FIG7['ot']:.3f}",
+            against("ot"),
+            reading.get(_separated(aggregate["ot"]), "not reproduced: not separated"),
+        )
+    if "roboclip" in methods:
+        lowest = min(methods, key=lambda m: iqm[m])
+        add(
+            "RoboCLIP has the worst performance (Sec. 4.3)",
+            "lowest of six methods",
+            against("roboclip") + f"; lowest IQM: {lowest.upper()}",
+            "reproduces"
+            if lowest == "roboclip" and _separated(aggregate["roboclip"]) == "SDTW+ ahead"
+            else "lowest, not separated from SDTW+"
+            if lowest == "roboclip"
+            else f"not reproduced: {lowest.upper()} lowest",
+        )
+    for task, paper in PAPER_VISUAL_TASKS.items():
+        means = {m: float(per_task[(task, m)]["mean"]) for m in methods if (task, m) in per_task}
+        if "sdtw+" not in means or len(means) < 2:
+            continue
+        others = [m for m in means if m != "sdtw+"]
+        behind = [m.upper() for m in others if means["sdtw+"] <= means[m]]
+        seeds = min(int(per_task[(task, m)]["n_seeds"]) for m in means)
+        verdict = (
+            "same (by the mean)"
+            if not behind
+            else "not reproduced: " + ", ".join(behind) + " at or above SDTW+"
+        )
+        ranked = sorted(means.items(), key=lambda item: -item[1])
+        add(
+            f"{task}: SDTW+ above the other methods run here (Fig. 8)",
+            paper,
+            ", ".join(f"{m.upper()} {v:.2f}" for m, v in ranked),
+            verdict if seeds > 1 else f"open: one seed so far ({verdict})",
+        )
+    last3 = [
+        float(r["last3_success"])
+        for r in runs
+        if r["task"] == "left-arm-out" and r["reward"] == "sdtw+" and r["last3_success"]
+    ]
+    if last3:
+        reached = sum(v >= 0.9 for v in last3)
+        add(
+            "issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds",
+            "-",
+            "last-3 per seed: " + ", ".join(f"{v:.2f}" for v in last3),
+            ("met" if reached >= 2 else "open" if reached + 3 - len(last3) >= 2 else "not met")
+            + f" ({reached}/{len(last3)} seeds)",
+        )
+    return rows
+
+
 #: CSVs derived from committed records (path relative to the repository root -> rows builder;
 #: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
@@ -670,6 +768,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_claims.csv": humanoid_claim_rows,
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
+    "docs/visual/from_video_claims.csv": visual_claim_rows,
     "docs/visual/encoders.csv": encoder_rows,
     "docs/visual/fidelity_summary.csv": fidelity_rows,
 }
