@@ -1,8 +1,11 @@
 # Issue 12 part 3, learning from video on 2 CPU cores: left-arm-out and left-arm-up x {visual
 # SDTW+ (eq. 5 uncertainty), visual OT, RoboCLIP-style} x 3 seeds = 18 runs, CrossQ (critic 256),
-# 200k steps, the shipped encoder. A pixel run renders and encodes every frame (~343 env steps/s
-# alone for stepping, rendering and encoding; with the CrossQ update ~150-200), so a run takes
-# ~20-25 minutes alone: about 4 hours with 2 workers. Not run yet.
+# 200k steps, the shipped encoder (v3). A pixel run renders and encodes every frame; with the
+# one-quad floor (commit cbcbdc5) a run does ~275 env steps/s with two side by side, ~12 min a
+# run: about 2 hours for the sweep with 2 workers. The first run (SDTW+, left-arm-out, seed 9),
+# the first 140k steps of OT seed 9 and the first 40k of RoboCLIP seed 9 rendered MuJoCo's
+# 0.125 m floor grid at ~180 env steps/s; its frames differ from the one-quad floor's by at most
+# 1/255 on 0.02% of the pixels.
 #   seqreward sweep experiments/visual-cpu.yaml --out results/visual-cpu --workers 2
 #   seqreward report results/visual-cpu
 # The confidence-weighted SDTW+ (left-arm-out only) is experiments/visual-cpu-confidence.yaml.
