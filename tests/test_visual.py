@@ -260,6 +260,28 @@ def test_error_splits_into_the_cameras_depth_and_its_image_plane():
     )
 
 
+def test_oracle_takes_one_part_of_the_error_out_of_the_encodings():
+    from seqreward.envs.humanoid import camera_forward
+    from seqreward.experiments.fidelity import without_error_part
+
+    forward = camera_forward()
+    rng = np.random.default_rng(0)
+    true = rng.normal(size=(2, 5, 18, 3))
+    side = np.cross(forward, [0.0, 0.0, 1.0])  # in the image plane
+    pred = true + 0.04 * forward + 0.03 * side / np.linalg.norm(side)
+    encodings = np.concatenate([pred.reshape(2, 5, 54), np.full((2, 5, 1), 1.3)], axis=-1)
+    no_depth = without_error_part(encodings, true, "depth")
+    no_plane = without_error_part(encodings, true, "image-plane")
+    assert no_depth.shape == encodings.shape and (no_depth[..., 54] == np.float32(1.3)).all()
+    error = no_depth[..., :54].reshape(2, 5, 18, 3) - true
+    np.testing.assert_allclose(np.linalg.norm(error, axis=-1), 0.03, atol=1e-5)
+    np.testing.assert_allclose(error @ forward, 0.0, atol=1e-5)
+    error = no_plane[..., :54].reshape(2, 5, 18, 3) - true
+    np.testing.assert_allclose(error, np.broadcast_to(0.04 * forward, error.shape), atol=1e-5)
+    with pytest.raises(ValueError, match="oracle"):
+        without_error_part(encodings, true, "width")
+
+
 # -- rewards from encodings -------------------------------------------------------------------
 
 

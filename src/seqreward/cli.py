@@ -387,7 +387,9 @@ def _cmd_encoder_fidelity(args: argparse.Namespace) -> int:
     from seqreward.visual.encoder import VisualEncoder
 
     encoder = VisualEncoder.load(args.model, threads=args.threads)
-    summary = reward_fidelity(encoder, args.out, args.tasks, args.rollouts, seed=args.seed)
+    summary = reward_fidelity(
+        encoder, args.out, args.tasks, args.rollouts, seed=args.seed, oracle=args.oracle
+    )
     for key, value in summary.items():
         if key.startswith("spearman"):
             print(f"{key:<42}{value}")
@@ -767,6 +769,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rollouts", type=int, default=24, help="held-out rollouts")
     p.add_argument("--seed", type=int, default=10_000, help="rollout seed (unseen by the data)")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--oracle",
+        choices=("depth", "image-plane"),
+        default=None,
+        help="take this part of the position error out of the predictions (the true value): "
+        "the fidelity an encoder without it would give",
+    )
     p.add_argument("--out", default="runs/fidelity", help="output directory")
     p.set_defaults(func=_cmd_encoder_fidelity)
     return parser

@@ -52,6 +52,31 @@ def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, n
     }
 
 
+#: Parts of the encoder's position error that ``reward_fidelity(oracle=...)`` can take away.
+ORACLES = ("depth", "image-plane")
+
+
+def without_error_part(encodings: np.ndarray, true_geoms: np.ndarray, part: str) -> np.ndarray:
+    """(..., 55) encodings whose predicted positions lose one part of their error: ``depth``
+    (along the camera's line of sight) or ``image-plane`` (across it); the rest stays.
+
+    Args:
+        encodings: (..., 55) encoder outputs (18x3 positions, then u(z)).
+        true_geoms: (..., 18, 3) the frames' true torso-relative geom positions.
+    """
+    from seqreward.distance.visual import split_encoding
+    from seqreward.envs.humanoid import camera_forward
+    from seqreward.visual.train import depth_and_image_plane_error
+
+    if part not in ORACLES:
+        raise UsageError(f"unknown oracle {part!r}; valid ones are {', '.join(ORACLES)}.")
+    joints, u = split_encoding(encodings)
+    depth, image_plane = depth_and_image_plane_error(joints, true_geoms, camera_forward())
+    joints = joints - (depth if part == "depth" else image_plane)
+    flat = joints.reshape(*joints.shape[:-2], -1)
+    return np.concatenate([flat, u[..., None]], axis=-1).astype(np.float32)
+
+
 def reward_fidelity(
     encoder,
     out: str | Path,
@@ -59,8 +84,14 @@ def reward_fidelity(
     n_rollouts: int = 24,
     methods: tuple[str, ...] = ("sdtw+", "sdtw"),
     seed: int = 10_000,
+    oracle: str | None = None,
 ) -> dict[str, Any]:
-    """Spearman correlations between visual and state rewards; writes the CSV, JSON and figure."""
+    """Spearman correlations between visual and state rewards; writes the CSV, JSON and figure.
+
+    ``oracle`` (``depth`` or ``image-plane``) takes that part of the error out of the encoder's
+    predictions, learner's and demo's (:func:`without_error_part`): the fidelity an encoder
+    without it would give, which says where accuracy would pay.
+    """
     from scipy.stats import spearmanr
 
     from seqreward.distance import ARM_GEOMS, encoding_confidence, pose_distance, visual_distance
@@ -79,8 +110,12 @@ def reward_fidelity(
             load_demo_geoms(task)
         except ValueError as error:
             raise UsageError(f"--tasks {task}: {error}") from error
+    if oracle is not None and oracle not in ORACLES:
+        raise UsageError(f"unknown --oracle {oracle!r}; valid ones are {', '.join(ORACLES)}.")
     data = heldout_rollouts(n_rollouts, encoder.spec.render_spec(), seed)
     learner = encoder.encode(data["images"])
+    if oracle:
+        learner = without_error_part(learner, data["geom_xpos"], oracle)
     joints, uncertainty = split_encoding(learner)
     rows, curves = [], {}
     arm_error = 100 * np.linalg.norm(
@@ -90,6 +125,8 @@ def reward_fidelity(
     for task in tasks:
         demo_enc = encoder.encode(load_demo_frames(task, encoder.spec.render_spec()))
         demo_geoms = load_demo_geoms(task)
+        if oracle:
+            demo_enc = without_error_part(demo_enc, demo_geoms, oracle)
         task_rows = [
             {
                 "task": task,
@@ -124,7 +161,12 @@ def reward_fidelity(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "fidelity.csv", rows, list(rows[0]))
-    summary: dict[str, Any] = {"methods": list(methods), "rollouts": n_rollouts, "tasks": tasks}
+    summary: dict[str, Any] = {
+        "methods": list(methods),
+        "rollouts": n_rollouts,
+        "tasks": tasks,
+        "oracle": oracle,
+    }
     for key in [k for k in rows[0] if k.startswith("spearman_")]:
         for subset, keep in (("all", None), ("standing", False), ("fell", True)):
             values = [r[key] for r in rows if r[key] != "" and (keep is None or r["fell"] == keep)]

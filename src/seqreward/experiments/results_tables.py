@@ -596,6 +596,40 @@ def fidelity_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+#: Fidelity with one part of the encoder's error taken out (``encoder fidelity --oracle``): the
+#: same rollouts as ``fidelity_v3.json`` -> label.
+FIDELITY_ORACLE_RUNS = {
+    "fidelity_v3.json": "v3 as trained",
+    "fidelity_v3_oracle_depth.json": "v3, depth error taken out (--oracle depth)",
+    "fidelity_v3_oracle_image_plane.json": "v3, image-plane error taken out (--oracle image-plane)",
+}
+
+
+def fidelity_oracle_rows(root: str | Path) -> list[dict[str, str]]:
+    """Where accuracy would pay: the fidelity of plain rewards (no uncertainty) when the
+    encoder's depth or image-plane error is replaced by the truth."""
+    visual = Path(root) / "docs" / "visual"
+    rows = []
+    for name, label in FIDELITY_ORACLE_RUNS.items():
+        if not (visual / name).is_file():
+            continue
+        summary = json.loads((visual / name).read_text())
+
+        def spearman(method: str, subset: str, stat: str, summary: dict = summary) -> str:
+            return f"{summary[f'spearman_{method}_none_{subset}_{stat}']:.3f}"
+
+        rows.append(
+            {
+                "encoder": label,
+                "SDTW, standing: mean": spearman("sdtw", "standing", "mean"),
+                "SDTW, standing: median": spearman("sdtw", "standing", "median"),
+                "SDTW+, standing: mean": spearman("sdtw+", "standing", "mean"),
+                "SDTW, all rollouts: mean": spearman("sdtw", "all", "mean"),
+            }
+        )
+    return rows if len(rows) > 1 else []
+
+
 #: The learning-from-video experiment (issue 12, part 3): sweep directory -> row label prefix.
 #: The state-distance SDTW+ comes from the six-task sweep, the same algorithm and seeds.
 VISUAL_SWEEPS = {
@@ -771,6 +805,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/visual/from_video_claims.csv": visual_claim_rows,
     "docs/visual/encoders.csv": encoder_rows,
     "docs/visual/fidelity_summary.csv": fidelity_rows,
+    "docs/visual/fidelity_oracle.csv": fidelity_oracle_rows,
 }
 
 

@@ -146,21 +146,38 @@ def geom_error_cm(pred: np.ndarray, true: np.ndarray, geoms: slice = slice(None)
     return float(100.0 * np.linalg.norm(pred[:, geoms] - true[:, geoms], axis=-1).mean())
 
 
+def depth_and_image_plane_error(
+    pred: np.ndarray, true: np.ndarray, forward: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The position error ``e = pred - true`` split along the camera's viewing direction ``f``:
+    ``(e . f) f`` (depth) and ``e - (e . f) f`` (the image plane); the two sum to ``e``.
+
+    Args:
+        pred, true: (..., 3) positions in metres.
+        forward: (3,) unit viewing direction (:func:`seqreward.envs.humanoid.camera_forward`).
+
+    Returns:
+        Two (..., 3) arrays.
+    """
+    error = np.asarray(pred) - np.asarray(true)
+    depth = (error @ forward)[..., None] * forward
+    return depth, error - depth
+
+
 def depth_and_image_plane_error_cm(
     pred: np.ndarray, true: np.ndarray, forward: np.ndarray, geoms: slice = slice(None)
 ) -> tuple[float, float]:
-    """The position error split along the camera's viewing direction: mean over frames and geoms
-    of ``|e . f|`` (depth) and of ``||e - (e . f) f||`` (the image plane), in centimetres.
+    """Mean over frames and geoms of the depth and of the image-plane error norms
+    (:func:`depth_and_image_plane_error`), in centimetres.
 
     Args:
         pred, true: (N, 18, 3) geom positions in metres.
-        forward: (3,) unit viewing direction (:func:`seqreward.envs.humanoid.camera_forward`).
+        forward: (3,) unit viewing direction.
     """
-    error = pred[:, geoms] - true[:, geoms]
-    along = error @ forward
-    across = error - along[..., None] * forward
-    return float(100.0 * np.abs(along).mean()), float(
-        100.0 * np.linalg.norm(across, axis=-1).mean()
+    depth, image_plane = depth_and_image_plane_error(pred[:, geoms], true[:, geoms], forward)
+    return (
+        float(100.0 * np.linalg.norm(depth, axis=-1).mean()),
+        float(100.0 * np.linalg.norm(image_plane, axis=-1).mean()),
     )
 
 
