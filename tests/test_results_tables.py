@@ -185,9 +185,15 @@ def test_visual_sweep_table_sits_beside_the_state_sdtw_plus(tmp_path):
         + "crossq,final_success,left-arm-out,roboclip,1,9,0.4,,,0.5,201600\n"
     )
     (visual / "summary.csv").write_text(
-        runs_header + "left-arm-out,sdtw+,9,0.95\nleft-arm-out,sdtw+,1,0.75\n"
-        "left-arm-out,roboclip,9,0.4\n"
+        "task,reward,seed,last3_success,path\n"
+        "left-arm-out,sdtw+,9,0.95,runs/s9\nleft-arm-out,sdtw+,1,0.75,runs/s1\n"
+        "left-arm-out,roboclip,9,0.4,\n"
     )
+    for seed, at_100k in ((9, 0.6), (1, 0.9)):  # the first evaluation at or past 100k counts
+        (visual / "runs" / f"s{seed}").mkdir(parents=True)
+        (visual / "runs" / f"s{seed}" / "metrics.csv").write_text(
+            f"step,success\n80640,0.1\n100800,{at_100k}\n120000,0.2\n"
+        )
     state = tmp_path / "results" / "humanoid-cpu"
     state.mkdir(parents=True)
     (state / "per_task.csv").write_text(
@@ -207,6 +213,7 @@ def test_visual_sweep_table_sits_beside_the_state_sdtw_plus(tmp_path):
     assert rows[0]["final success"] == "0.90 [0.80, 1.00]"
     assert rows[0]["last-3 success"] == "0.85 [0.80, 0.90]"
     assert rows[0]["seeds with last-3 >= 0.9"] == "1/2" and rows[0]["steps"] == "202k"
+    assert rows[0]["success at 100k"] == "0.75" and rows[1]["success at 100k"] == "-"
     assert rows[1]["last-3 success"] == "-" and rows[1]["final success"] == "0.40"
     assert rows[2]["seeds"] == "3" and rows[2]["seeds with last-3 >= 0.9"] == "1/1"
 

@@ -639,12 +639,27 @@ VISUAL_SWEEPS = {
 }
 
 
+#: The state sweep's budget: the from-video rows also show their success there.
+EQUAL_BUDGET = 100_000
+
+
+def _success_at(run: Path, step: int) -> float | None:
+    """A run's ordered success at its first evaluation at or past ``step`` (None: none yet)."""
+    if not (run / "metrics.csv").is_file():
+        return None
+    for row in _read_csv(run / "metrics.csv"):
+        if int(row["step"]) >= step:
+            return float(row["success"])
+    return None
+
+
 def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
     """Learning from video over tasks x seeds beside the state distance (``results/visual-cpu``).
 
-    One row per (task, reward): the mean over seeds of the final success, of the mean of the
-    last three evaluations and of the standing-aware final score (each with its 95% bootstrap
-    CI), and how many seeds end with the last-three mean at >= 0.9 (the issue's goal). Only the
+    One row per (task, reward): the seed mean of the success at 100k steps (the state sweep's
+    budget), the mean over seeds of the final success, of the mean of the last three evaluations
+    and of the standing-aware final score (each with its 95% bootstrap CI), and how many seeds
+    end with the last-three mean at >= 0.9 (the issue's goal). Only the
     tasks of ``results/visual-cpu`` appear, and from the state sweep only SDTW+.
     """
     root = Path(root)
@@ -675,12 +690,19 @@ def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
                 for r in runs
                 if r["task"] == task and r["reward"] == method and r["last3_success"]
             ]
+            at_100k = [
+                _success_at(sweep / r["path"], EQUAL_BUDGET)
+                for r in runs
+                if r["task"] == task and r["reward"] == method and r.get("path")
+            ]
+            at_100k = [v for v in at_100k if v is not None]
             final = score["final_success"]
             rows.append(
                 {
                     "task": task,
                     "reward": f"{method} ({label})" if method != "roboclip" else "roboclip",
                     "seeds": final["n_seeds"],
+                    "success at 100k": f"{sum(at_100k) / len(at_100k):.2f}" if at_100k else "-",
                     "final success": cell("final_success"),
                     "last-3 success": cell("last3_success"),
                     "seeds with last-3 >= 0.9": f"{sum(v >= 0.9 for v in last3)}/{len(last3)}",
