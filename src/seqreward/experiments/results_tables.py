@@ -765,15 +765,18 @@ def visual_claim_rows(root: str | Path) -> list[dict[str, str]]:
         )
     if "roboclip" in methods:
         lowest = min(methods, key=lambda m: iqm[m])
+        separated = _separated(aggregate["roboclip"])
+        if lowest != "roboclip":
+            verdict = f"not reproduced: {lowest.upper()} lowest"
+        elif separated == "SDTW+ ahead":
+            verdict = "reproduces"
+        else:
+            verdict = reading.get(separated, "lowest, not separated from SDTW+")
         add(
             "RoboCLIP has the worst performance (Sec. 4.3)",
             "lowest of six methods",
             against("roboclip") + f"; lowest IQM: {lowest.upper()}",
-            "reproduces"
-            if lowest == "roboclip" and _separated(aggregate["roboclip"]) == "SDTW+ ahead"
-            else "lowest, not separated from SDTW+"
-            if lowest == "roboclip"
-            else f"not reproduced: {lowest.upper()} lowest",
+            verdict,
         )
     for task, paper in PAPER_VISUAL_TASKS.items():
         means = {m: float(per_task[(task, m)]["mean"]) for m in methods if (task, m) in per_task}
