@@ -256,3 +256,31 @@ def test_visual_claims_read_the_from_video_sweep(tmp_path):
     assert up["verdict"] == "same (by the mean)"
     goal = claims["issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"]
     assert goal["verdict"] == "met (2/3 seeds)"
+
+
+def test_inspect_returns_sum_the_per_step_rewards_of_each_seed(tmp_path):
+    import json
+
+    from seqreward.experiments.results_tables import inspect_return_rows
+
+    inspect = tmp_path / "docs" / "visual" / "inspect"
+    inspect.mkdir(parents=True)
+    for seed, success, rewards in ((1, 0.5, (1.0, 2.0)), (9, 1.0, (2.0, 3.5))):
+        run = tmp_path / "results" / "visual-cpu" / "runs" / "left-arm-out" / "sdtw+"
+        (run / f"crossq-seed{seed}").mkdir(parents=True)
+        (run / f"crossq-seed{seed}" / "summary.json").write_text(
+            json.dumps({"final_success": success, "last3_success": success / 2})
+        )
+        for kind, scale in (("visual", 1), ("state", 10)):
+            lines = [f"{k},{scale * r}" for k, r in enumerate(rewards)]
+            path = inspect / f"left-arm-out_sdtw+_seed{seed}_{kind}.csv"
+            path.write_text("step,sdtw+\n" + "\n".join(lines) + "\n")
+    rows = inspect_return_rows(tmp_path)
+    assert [r["seed"] for r in rows] == ["9", "1"]  # best final success first
+    assert rows[1] == {
+        "seed": "1",
+        "final success": "0.50",
+        "last-3 success": "0.25",
+        "SDTW+ return, visual": "3",
+        "SDTW+ return, state": "30",
+    }

@@ -814,6 +814,34 @@ def visual_claim_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
+def inspect_return_rows(root: str | Path) -> list[dict[str, str]]:
+    """Does the visual reward rank the final policies as the state reward does? One row per
+    left-arm-out visual SDTW+ seed: its success and the SDTW+ return of its final rollout
+    (``rollout.gif`` through the encoder, ``rollout_geom_xpos.npy`` through the state distance),
+    from the per-step rewards ``seqreward inspect`` wrote (copied to ``docs/visual/inspect/``)."""
+    root = Path(root)
+    inspect = root / "docs" / "visual" / "inspect"
+    runs = root / "results" / "visual-cpu" / "runs" / "left-arm-out" / "sdtw+"
+    rows = []
+    for visual in sorted(inspect.glob("left-arm-out_sdtw+_seed*_visual.csv")):
+        seed = visual.name.split("_seed")[1].split("_")[0]
+        state = inspect / visual.name.replace("_visual.csv", "_state.csv")
+        summary = runs / f"crossq-seed{seed}" / "summary.json"
+        if not state.is_file() or not summary.is_file():
+            continue
+        run = json.loads(summary.read_text())
+        rows.append(
+            {
+                "seed": seed,
+                "final success": f"{run['final_success']:.2f}",
+                "last-3 success": f"{run['last3_success']:.2f}",
+                "SDTW+ return, visual": f"{sum(float(r['sdtw+']) for r in _read_csv(visual)):.0f}",
+                "SDTW+ return, state": f"{sum(float(r['sdtw+']) for r in _read_csv(state)):.0f}",
+            }
+        )
+    return sorted(rows, key=lambda r: -float(r["final success"]))
+
+
 #: CSVs derived from committed records (path relative to the repository root -> rows builder;
 #: a builder whose records do not exist yet returns no rows, and its CSV is left alone).
 DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
@@ -828,6 +856,7 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
     "docs/visual/from_video_claims.csv": visual_claim_rows,
+    "docs/visual/inspect_returns.csv": inspect_return_rows,
     "docs/visual/encoders.csv": encoder_rows,
     "docs/visual/fidelity_summary.csv": fidelity_rows,
     "docs/visual/fidelity_oracle.csv": fidelity_oracle_rows,
