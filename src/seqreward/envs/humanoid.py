@@ -110,9 +110,9 @@ def _render_model(model, view: float, scene: str):
         model.vis.quality.numslices = 8
         model.vis.quality.numstacks = 4
         # MuJoCo draws a plane as a grid of quads `size[2]` apart (0.125 m: ~100k quads on the
-        # 40 m floor), and software rasterisation pays per quad: ~2.5 ms a frame at any
+        # 40 m floor), and software rasterisation pays per quad: ~3 ms a frame at any
         # resolution. Under the model's directional light one quad looks the same (at most 1/255
-        # on a few pixels in a thousand) and renders ~5x faster.
+        # on 0.02% of the pixels) and renders ~6x faster (0.53 ms at 64 px).
         planes = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
         model.geom_size[planes, 2] = 2.0 * model.geom_size[planes, :2].max(axis=1)
     return model

@@ -685,15 +685,10 @@ def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
                 r = score.get(name)
                 return interval(r["mean"], r["ci_low"], r["ci_high"]) if r else "-"
 
-            last3 = [
-                float(r["last3_success"])
-                for r in runs
-                if r["task"] == task and r["reward"] == method and r["last3_success"]
-            ]
+            cell_runs = [r for r in runs if r["task"] == task and r["reward"] == method]
+            last3 = [float(r["last3_success"]) for r in cell_runs if r["last3_success"]]
             at_100k = [
-                _success_at(sweep / r["path"], EQUAL_BUDGET)
-                for r in runs
-                if r["task"] == task and r["reward"] == method and r.get("path")
+                _success_at(sweep / r["path"], EQUAL_BUDGET) for r in cell_runs if r.get("path")
             ]
             at_100k = [v for v in at_100k if v is not None]
             final = score["final_success"]
