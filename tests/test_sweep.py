@@ -101,7 +101,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "humanoid.yaml": 288,
         "humanoid-cpu.yaml": 72,
         "visual-cpu.yaml": 18,
-        "visual-cpu-confidence.yaml": 3,
+        "visual-cpu-confidence.yaml": 6,
     }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
