@@ -2,7 +2,8 @@
 the same input in the same run), and the share of rendering plus encoding in one SAC rollout
 trained from pixels, for the shipped encoder's frames and the first (128 px, reflective) path.
 
-    .venv/bin/python benchmarks/bench_visual.py [--threads 2] [--csv docs/bench_visual.csv]
+    .venv/bin/python benchmarks/bench_visual.py [--threads 2] [--encoder front+top]
+        [--csv docs/bench_visual.csv]
 
 ``--csv`` also writes the measurements as a table (``what``, ``value``) that the README renders.
 
@@ -25,7 +26,7 @@ from seqreward.envs.humanoid import RenderSpec
 from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
 from seqreward.visual.train import throughput
 
-LEGACY = RenderSpec(128, 1.0, "reflective")  # the first shipped encoder's frames
+LEGACY = RenderSpec(128, 1.0, "reflective", ("front",))  # the first shipped encoder's frames
 
 
 def sac_rollout_seconds(threads: int) -> float:
@@ -100,19 +101,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--csv", default=None, help="also write the table to this CSV file")
+    parser.add_argument(
+        "--encoder", default=None, help="model directory or shipped encoder (default: front+top)"
+    )
     args = parser.parse_args()
     table: list[dict[str, str]] = []
     torch.set_num_threads(args.threads)
     print(f"torch {torch.__version__}, {args.threads} threads")
-    default = VisualEncoder.load(threads=args.threads)
+    default = VisualEncoder.load(args.encoder, threads=args.threads)
     render = default.spec.render_spec()
+    frames = f"{render.size} px, cameras {'+'.join(render.cameras)}"
     fps = {}
     for bf16 in (False, True):
         encoder = VisualEncoder(default.model, bf16=bf16, threads=args.threads)
         fps[bf16] = throughput(encoder, render.size, 2048)
         print(
-            f"default encoder ({default.spec.backbone}, {render.size} px frames), "
-            f"bf16={bf16}: {fps[bf16]:8.0f} frames/s"
+            f"encoder ({default.spec.backbone}, {frames}), bf16={bf16}: {fps[bf16]:8.0f} frames/s"
         )
     resnet = VisualEncoder(
         JointPredictor(EncoderSpec(backbone="resnet18", input_size=64, head_width=1024)),
@@ -130,7 +134,7 @@ def main() -> None:
     seconds = render_seconds(render)
     share = 100 * (seconds + encode) / (rollout + seconds + encode)
     print(
-        f"default encoder's frames ({render.size} px, view {render.view}, {render.scene}): "
+        f"encoder's frames ({frames}, view {render.view}, {render.scene}): "
         f"render 960 in {seconds:5.2f} s, encode {encode:4.2f} s: render + encode {share:.0f}% "
         "of a rollout from pixels"
     )
@@ -144,7 +148,7 @@ def main() -> None:
     print(f"pixel run alone (8 envs, render + encode, no learning): {steps:6.0f} env steps/s")
     table += [
         {
-            "what": f"default encoder ({render.size} px), fp32 / bf16, {args.threads} thread(s)",
+            "what": f"encoder ({frames}), fp32 / bf16, {args.threads} thread(s)",
             "value": f"{fps[False]:,.0f} / {fps[True]:,.0f} frames/s",
         },
         {
@@ -154,8 +158,7 @@ def main() -> None:
         },
         {"what": "one SAC rollout: 960 env steps + 120 updates", "value": f"{rollout:.2f} s"},
         {
-            "what": f"rendering its 960 frames ({render.size} px, view {render.view}, "
-            f"{render.scene})",
+            "what": f"rendering its 960 frames ({frames}, view {render.view}, {render.scene})",
             "value": f"{seconds:.2f} s",
         },
         {"what": "encoding its 960 frames (bf16)", "value": f"{encode:.2f} s"},

@@ -152,7 +152,13 @@ def test_kept_steps_follow_the_paper_rule():
 
 
 TINY = CollectConfig(
-    samples=90, size=48, rollouts_per_shard=1, seed=3, val_fraction=0.3, test_fraction=0.2
+    samples=90,
+    size=48,
+    cameras=("front",),
+    rollouts_per_shard=1,
+    seed=3,
+    val_fraction=0.3,
+    test_fraction=0.2,
 )
 
 
@@ -376,7 +382,7 @@ def test_fast_scene_drops_the_reflection_and_skybox():
     images = {}
     for scene in ("fast", "reflective"):
         env = HumanoidSequenceEnv(
-            render_mode="rgb_array", **RenderSpec(48, 1.0, scene).env_kwargs()
+            render_mode="rgb_array", **RenderSpec(48, 1.0, scene, ("front",)).env_kwargs()
         )
         env.reset(seed=0)
         images[scene] = env.render()
@@ -398,7 +404,8 @@ def test_fast_scene_floor_is_one_quad_and_looks_like_the_grid(monkeypatch):
     env = HumanoidSequenceEnv()
     model, data = env.unwrapped.model, env.unwrapped.data
     sizes = model.geom_size.copy()
-    one_quad = FrameRenderer(model, 48, 48, 0.75, "fast")
+    cameras = ("front", "top")  # the top camera sees the floor head-on
+    one_quad = FrameRenderer(model, 48, 48, 0.75, "fast", cameras)
     np.testing.assert_array_equal(model.geom_size, sizes)
     assert one_quad.model.geom_size[0, 2] == 40.0  # the 20 x 20 m half-size floor, one quad
 
@@ -410,7 +417,7 @@ def test_fast_scene_floor_is_one_quad_and_looks_like_the_grid(monkeypatch):
         return render_model
 
     monkeypatch.setattr(humanoid, "_render_model", grid_floor)
-    grid = FrameRenderer(model, 48, 48, 0.75, "fast")
+    grid = FrameRenderer(model, 48, 48, 0.75, "fast", cameras)
     rng = np.random.default_rng(0)
     env.reset(seed=0)
     diffs = []
@@ -471,3 +478,108 @@ def test_posture_rollouts_crouch_and_stand_on_the_floor():
     env.close()
     assert np.all(np.array(lowest) > -1e-3) and np.all(np.array(lowest) < 0.021)
     assert shard["torso_height"].min() < 1.15  # crouched or kneeling, not just standing
+
+
+# -- several views per frame ------------------------------------------------------------------
+
+
+def test_a_frame_holds_its_views_side_by_side():
+    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+
+    def render(cameras, qpos=None):
+        env = HumanoidSequenceEnv(
+            **RenderSpec(40, 0.75, "fast", cameras).env_kwargs(), render_mode="rgb_array"
+        )
+        env.reset(seed=0)
+        if qpos is not None:
+            env.set_pose(qpos)
+        frame = env.render()
+        env.close()
+        return frame
+
+    both, front, top = render("front+top"), render(("front",)), render(("top",))
+    assert both.shape == (40, 80, 3) and front.shape == top.shape == (40, 40, 3)
+    np.testing.assert_array_equal(both[:, :40], front)
+    np.testing.assert_array_equal(both[:, 40:], top)
+    # swinging the left arm forward (shoulder1 and 2 moved together) shows in the top view
+    env = HumanoidSequenceEnv()
+    env.reset(seed=0)
+    qpos = env.init_qpos.copy()
+    qpos[21:23] -= 0.4
+    env.close()
+    swung = render(("top",), qpos)
+    assert np.abs(swung.astype(int) - top).mean() > 1.0
+    for bad in ("front+side", ("front", "front"), ""):
+        with pytest.raises(ValueError, match="cameras"):
+            RenderSpec(40, 0.75, "fast", bad)
+
+
+def test_camera_axes_by_hand():
+    from seqreward.envs.humanoid import camera_forward
+
+    # the release's camera: azimuth 180 (looking back along -x at the humanoid), 10 deg down
+    down = np.radians(10.0)
+    np.testing.assert_allclose(camera_forward(), [-np.cos(down), 0.0, -np.sin(down)], atol=1e-12)
+    np.testing.assert_allclose(camera_forward("top"), [0.0, 0.0, -1.0], atol=1e-12)
+    # the top camera's image plane holds the front camera's depth axis
+    assert abs(camera_forward("top") @ camera_forward()) < 0.2
+
+
+def test_encoder_reads_each_view_through_the_backbone():
+    from seqreward.visual.encoder import EncoderSpec, JointPredictor
+
+    torch.manual_seed(0)
+    spec = EncoderSpec(input_size=32, crop=0.75, frame_size=48, view=0.75, cameras=("front", "top"))
+    model = JointPredictor(spec).eval()
+    single = JointPredictor(dataclasses.replace(spec, cameras=("front",))).eval()
+    single.backbone = model.backbone  # the views share one backbone
+    frames = torch.randint(0, 256, (3, 48, 96, 3), dtype=torch.uint8)
+    x = model.preprocess(frames)
+    assert x.shape == (3, 6, 32, 32)
+    left, right = frames[:, :, :48].contiguous(), frames[:, :, 48:].contiguous()
+    torch.testing.assert_close(x[:, :3], single.preprocess(left))
+    torch.testing.assert_close(x[:, 3:], single.preprocess(right))
+    with torch.no_grad():
+        by_hand = torch.cat([single.features(left), single.features(right)], dim=1)
+        torch.testing.assert_close(model.features(frames), by_hand, rtol=1e-4, atol=1e-5)
+    assert model.head[0].in_features == 2 * single.head[0].in_features
+    with pytest.raises(ValueError, match="front\\+top"):
+        model.preprocess(frames[:, :, :95])
+
+
+def test_two_view_dataset_holds_the_same_poses_and_trains(tiny_dataset, tmp_path):
+    two = dataclasses.replace(TINY, cameras="front+top")
+    assert two.cameras == ("front", "top")
+    collect(two, tmp_path / "two", progress=False)
+    one, both = load_dataset(tiny_dataset), load_dataset(tmp_path / "two")
+    np.testing.assert_array_equal(one["geom_xpos"], both["geom_xpos"])  # rendering draws no RNG
+    np.testing.assert_array_equal(one["images"], both["images"][:, :, :48])
+    config = EncoderTrainConfig(
+        data=str(tmp_path / "two"), input_size=32, epochs=1, ae_epochs=1, batch_size=8, threads=1
+    )
+    train_encoder(config, tmp_path / "enc", progress=False)
+    encoder = VisualEncoder.load(tmp_path / "enc", bf16=False)
+    assert encoder.spec.cameras == ("front", "top")
+    assert encoder.spec.render_spec() == two.render_spec()
+    assert encoder.encode(both["images"][:5]).shape == (5, 55)
+    # a dataset collected before cameras were recorded resumes as a front-camera one
+    manifest = json.loads((tiny_dataset / "manifest.json").read_text())
+    del manifest["config"]["cameras"]
+    old = tmp_path / "old"
+    old.mkdir()
+    for shard in manifest["shards"]:
+        (old / shard["file"]).write_bytes((tiny_dataset / shard["file"]).read_bytes())
+    (old / "manifest.json").write_text(json.dumps(manifest))
+    assert collect(TINY, old, progress=False)["complete"]
+
+
+def test_two_view_demo_round_trips(tmp_path):
+    from seqreward.envs.demos import load_demo_frames, stored_render, write_demo
+    from seqreward.envs.humanoid import RenderSpec
+
+    render = RenderSpec(32, 0.75, "fast", ("front", "top"))
+    write_demo("left-arm-out", tmp_path, render=render)
+    assert stored_render(tmp_path) == render
+    frames = load_demo_frames(tmp_path, render)
+    assert frames.shape == (10, 32, 64, 3)
+    np.testing.assert_array_equal(frames, load_demo_frames("left-arm-out", render))

@@ -301,7 +301,12 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
     rollout = _user_input(load_sequence, args.rollout)
     distance = args.distance or ("visual" if is_video(rollout) else "state")
-    demo = _user_input(load_demo, args.demo, video=distance == "visual")
+    render = None
+    if distance == "visual":  # a shipped task's demo is rendered as the encoder reads frames
+        from seqreward.visual.encoder import load_spec
+
+        render = _user_input(load_spec, args.encoder).render_spec()
+    demo = _user_input(load_demo, args.demo, video=distance == "visual", render=render)
     cost = None
     if distance == "visual":
         from seqreward.experiments.inspect import visual_cost
@@ -369,14 +374,20 @@ def _cmd_encoder_train(args: argparse.Namespace) -> int:
 
 def _cmd_encoder_eval(args: argparse.Namespace) -> int:
     from seqreward.io import write_json
-    from seqreward.visual.encoder import VisualEncoder
+    from seqreward.visual.encoder import DEFAULT_ENCODER, SHIPPED_ENCODERS, VisualEncoder
     from seqreward.visual.train import evaluate_encoder
 
     encoder = VisualEncoder.load(args.model, threads=args.threads)
     result = evaluate_encoder(encoder, args.data)
     for key, value in result.items():
-        print(f"{key:<28}{value}")
-    out = Path(args.out) if args.out else Path(args.model or "runs/encoders/default") / "eval.json"
+        print(f"{key:<30}{value}")
+    model = args.model or DEFAULT_ENCODER
+    if args.out:
+        out = Path(args.out)
+    elif model in SHIPPED_ENCODERS and not Path(model).is_dir():  # not into the package
+        out = Path("runs/encoders") / model.replace("+", "-") / "eval.json"
+    else:
+        out = Path(model) / "eval.json"
     write_json(out, result)
     print(f"wrote {out}")
     return 0
@@ -463,11 +474,17 @@ def render_options(p: argparse.ArgumentParser) -> None:
         "--view", type=float, default=None, help="field of view, fraction of the default (0.75)"
     )
     p.add_argument("--scene", default=None, choices=["fast", "reflective"], help="(fast)")
+    p.add_argument(
+        "--cameras",
+        default=None,
+        metavar="NAMES",
+        help="views of a frame, side by side: front (the release's), top, or both (front+top)",
+    )
 
 
 def _render_given(args: argparse.Namespace) -> dict[str, Any]:
-    """The render options the user gave (``size``, ``view``, ``scene``)."""
-    given = {"size": args.size, "view": args.view, "scene": args.scene}
+    """The render options the user gave (``size``, ``view``, ``scene``, ``cameras``)."""
+    given = {"size": args.size, "view": args.view, "scene": args.scene, "cameras": args.cameras}
     return {k: v for k, v in given.items() if v is not None}
 
 
@@ -596,7 +613,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="state: privileged geom positions; visual: rendered frames through the encoder",
     )
     p.add_argument(
-        "--encoder", default=None, metavar="MODEL_DIR", help="visual encoder (default: shipped)"
+        "--encoder",
+        default=None,
+        metavar="MODEL",
+        help="visual encoder: a model directory or a shipped one, front+top (default) or front",
     )
     p.add_argument(
         "--uncertainty",
@@ -659,7 +679,11 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["state", "visual"],
         help="default: visual for videos, state for .npy states",
     )
-    p.add_argument("--encoder", default=None, help="visual encoder directory (default: shipped)")
+    p.add_argument(
+        "--encoder",
+        default=None,
+        help="visual encoder: a model directory or a shipped one, front+top (default) or front",
+    )
     p.add_argument(
         "--no-uncertainty", action="store_true", help="visual: plain joint distance (no eq. 5)"
     )
@@ -757,14 +781,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_encoder_train)
     p = encoder_sub.add_parser("eval", help="held-out error, OOD AUROC and speed")
     p.add_argument("--data", required=True, help="dataset directory")
-    p.add_argument("--model", default=None, help="model directory (default: the shipped one)")
+    p.add_argument(
+        "--model", default=None, help="model directory or shipped encoder (default: front+top)"
+    )
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", default=None, help="JSON path (default MODEL/eval.json)")
     p.set_defaults(func=_cmd_encoder_eval)
     p = encoder_sub.add_parser(
         "fidelity", help="Spearman of visual vs state SDTW+ rewards on held-out rollouts"
     )
-    p.add_argument("--model", default=None, help="model directory (default: the shipped one)")
+    p.add_argument(
+        "--model", default=None, help="model directory or shipped encoder (default: front+top)"
+    )
     p.add_argument("--tasks", nargs="+", default=None, help="tasks (default: all six)")
     p.add_argument("--rollouts", type=int, default=24, help="held-out rollouts")
     p.add_argument("--seed", type=int, default=10_000, help="rollout seed (unseen by the data)")

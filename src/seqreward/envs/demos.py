@@ -23,7 +23,8 @@ def write_demo(
     """Render the kinematic demonstration of a task into ``out``, as ``render`` says (the
     default: how the shipped encoder's frames are rendered).
 
-    Writes ``geom_xpos.npy`` (10, 18, 3), ``frames.npz`` (``frames``: (10, size, size, 3) uint8),
+    Writes ``geom_xpos.npy`` (10, 18, 3), ``frames.npz`` (``frames``: (10, size, size * views, 3)
+    uint8),
     ``demo.gif``, ``demo.mp4`` (when imageio-ffmpeg is installed) and ``demo.json`` (the task
     and the render spec).
     """
@@ -51,6 +52,7 @@ def write_demo(
             "size": render.size,
             "view": render.view,
             "scene": render.scene,
+            "cameras": list(render.cameras),
         },
     )
     return out
@@ -85,12 +87,15 @@ def stored_render(task_or_dir: str | Path) -> RenderSpec | None:
         return None
     meta = json.loads(file.read_text())
     return RenderSpec(
-        int(meta.get("size", 128)), float(meta.get("view", 1.0)), meta.get("scene", "reflective")
+        int(meta.get("size", 128)),
+        float(meta.get("view", 1.0)),
+        meta.get("scene", "reflective"),
+        tuple(meta.get("cameras", ["front"])),
     )
 
 
 def load_demo_frames(task_or_dir: str | Path, render: RenderSpec) -> np.ndarray:
-    """(M, size, size, 3) uint8 frames of a demo (directory or shipped task) rendered as
+    """(M, size, size * views, 3) uint8 frames of a demo (directory or shipped task) rendered as
     ``render`` says: the stored video when it was rendered that way, else afresh from the task
     (the learner's frames and the demo's must come from the same render path)."""
     file = _demo_file(task_or_dir, "frames.npz")

@@ -11,7 +11,9 @@ Differences from gymnasium's ``Humanoid-v4``, all from the paper and the authors
 * the release's camera (distance 3.5, azimuth 180, elevation -10, looking at (0.25, 0, 1.25); a
   free camera, as gymnasium's renderer makes it) and fast headless rendering: shadows and
   multisampling off, through one ``mujoco.Renderer`` per env (:class:`RenderSpec` says how a frame
-  is rendered: its size, the camera's field of view and the scene).
+  is rendered: its size, the camera's field of view, the scene and the cameras). A frame can hold
+  more than one view (``cameras``, side by side): the release's ``front`` camera cannot see how
+  far forward or back an arm is, which a ``top`` camera sees directly.
 
 ``info["geom_xpos"]`` is the (18, 3) array of geom positions relative to the torso geom (index 1),
 the privileged state the state distance and the success metric use; arms are geoms 12-17.
@@ -43,12 +45,27 @@ CAMERA = {
     "elevation": -10.0,
     "azimuth": 180.0,
 }
+# Free cameras a frame can be rendered from. ``front`` is the release's; ``top`` looks straight
+# down on the torso from 2.6 m (the arm span of both-arms-out fills its width at view 0.75), with
+# the humanoid's forward axis up the image: it sees the depth the front camera cannot, and,
+# unlike a side camera, neither arm hides behind the torso.
+CAMERAS: dict[str, dict[str, Any]] = {
+    "front": {key: CAMERA[key] for key in ("distance", "lookat", "elevation", "azimuth")},
+    "top": {
+        "distance": 2.6,
+        "lookat": np.array([0.0, 0.0, 1.25]),
+        "elevation": -90.0,
+        "azimuth": 180.0,
+    },
+}
 
 
-def camera_forward() -> np.ndarray:
-    """(3,) unit vector the release's camera looks along, in the world frame (MuJoCo's free
-    camera from its azimuth and elevation): the depth axis a single frame cannot see."""
-    azimuth, elevation = np.radians(CAMERA["azimuth"]), np.radians(CAMERA["elevation"])
+def camera_forward(camera: str = "front") -> np.ndarray:
+    """(3,) unit vector a camera (default the release's) looks along, in the world frame
+    (MuJoCo's free camera from its azimuth and elevation): the depth axis its frames cannot see."""
+    check_cameras((camera,))
+    preset = CAMERAS[camera]
+    azimuth, elevation = np.radians(preset["azimuth"]), np.radians(preset["elevation"])
     return np.array(
         [
             np.cos(elevation) * np.cos(azimuth),
@@ -62,9 +79,24 @@ SCENES = ("fast", "reflective")
 DEFAULT_FOVY = 45.0  # MuJoCo's default free-camera field of view (degrees)
 
 
+def check_cameras(cameras: tuple[str, ...]) -> tuple[str, ...]:
+    """``cameras`` as a tuple, validated: one or more distinct names of :data:`CAMERAS`."""
+    if isinstance(cameras, str):
+        cameras = tuple(name for name in cameras.split("+") if name)
+    cameras = tuple(cameras)
+    unknown = [name for name in cameras if name not in CAMERAS]
+    if not cameras or unknown or len(set(cameras)) != len(cameras):
+        raise ValueError(
+            f"cameras must be distinct names from {', '.join(CAMERAS)} (e.g. front+top), "
+            f"got {'+'.join(cameras) or 'none'}."
+        )
+    return cameras
+
+
 @dataclass(frozen=True)
 class RenderSpec:
     """How a frame is rendered: what the visual encoder reads, so that no pixel is discarded.
+    The defaults are the shipped default encoder's frames.
 
     Attributes:
         size: square frame side in pixels.
@@ -74,11 +106,14 @@ class RenderSpec:
         scene: ``fast`` (no floor reflection, skybox or haze; coarser capsule tessellation: the
             fastest path measured) or ``reflective`` (the model's own look, as gymnasium renders
             it with shadows and multisampling off: the first shipped encoder's frames).
+        cameras: the views of a frame, names of :data:`CAMERAS` (``"front+top"`` is accepted):
+            a frame is ``(size, size * len(cameras), 3)``, the views side by side in this order.
     """
 
     size: int = 64
     view: float = 0.75
     scene: str = "fast"
+    cameras: tuple[str, ...] = ("front", "top")
 
     def __post_init__(self) -> None:
         if int(self.size) < 16:
@@ -89,10 +124,17 @@ class RenderSpec:
             )
         if self.scene not in SCENES:
             raise ValueError(f"unknown scene {self.scene!r}; valid scenes are {', '.join(SCENES)}.")
+        object.__setattr__(self, "cameras", check_cameras(self.cameras))
 
     def env_kwargs(self) -> dict[str, Any]:
         """The :class:`HumanoidSequenceEnv` arguments that render this way."""
-        return {"width": self.size, "height": self.size, "view": self.view, "scene": self.scene}
+        return {
+            "width": self.size,
+            "height": self.size,
+            "view": self.view,
+            "scene": self.scene,
+            "cameras": self.cameras,
+        }
 
 
 def _render_model(model, view: float, scene: str):
@@ -119,35 +161,59 @@ def _render_model(model, view: float, scene: str):
 
 
 class FrameRenderer:
-    """Offscreen RGB frames of a model from the release's camera (``mujoco.Renderer``).
+    """Offscreen RGB frames of a model from one or more free cameras (``mujoco.Renderer``).
 
     Args:
         model: the env's ``MjModel``; the renderer draws a copy of it with the visual settings
             of ``view`` and ``scene`` (field of view, tessellation, floor), so physics is untouched.
-        width, height: frame size in pixels.
-        view, scene: as in :class:`RenderSpec`.
+        width, height: size of one view in pixels.
+        view, scene, cameras: as in :class:`RenderSpec`.
     """
 
-    def __init__(self, model, width: int, height: int, view: float = 1.0, scene: str = "fast"):
+    def __init__(
+        self,
+        model,
+        width: int,
+        height: int,
+        view: float = 1.0,
+        scene: str = "fast",
+        cameras: tuple[str, ...] = ("front",),
+    ):
         import mujoco
 
-        RenderSpec(max(width, height), view, scene)  # validates view and scene
+        cameras = RenderSpec(max(width, height), view, scene, cameras).cameras  # validates
         self.model = _render_model(model, view, scene)
         self.renderer = mujoco.Renderer(self.model, height, width)
         if scene == "fast":
             flags = self.renderer.scene.flags
             for flag in ("mjRND_REFLECTION", "mjRND_SKYBOX", "mjRND_HAZE"):
                 flags[getattr(mujoco.mjtRndFlag, flag)] = 0
-        self.camera = mujoco.MjvCamera()
-        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-        self.camera.lookat[:] = CAMERA["lookat"]
-        for key in ("distance", "elevation", "azimuth"):
-            setattr(self.camera, key, CAMERA[key])
+        self.cameras = []
+        for name in cameras:
+            camera = mujoco.MjvCamera()
+            camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+            camera.lookat[:] = CAMERAS[name]["lookat"]
+            for key in ("distance", "elevation", "azimuth"):
+                setattr(camera, key, CAMERAS[name][key])
+            self.cameras.append(camera)
+        self.frame = np.empty((height, width * len(cameras), 3), dtype=np.uint8)
+
+    @property
+    def camera(self):
+        """The first view's ``MjvCamera``."""
+        return self.cameras[0]
 
     def render(self, data) -> np.ndarray:
-        """``MjData`` -> (height, width, 3) uint8 frame (a fresh array)."""
-        self.renderer.update_scene(data, self.camera)
-        return self.renderer.render().copy()
+        """``MjData`` -> (height, width * len(cameras), 3) uint8 frame (a fresh array), the
+        views side by side."""
+        if len(self.cameras) == 1:
+            self.renderer.update_scene(data, self.cameras[0])
+            return self.renderer.render().copy()
+        width = self.renderer.width
+        for i, camera in enumerate(self.cameras):
+            self.renderer.update_scene(data, camera)
+            self.frame[:, i * width : (i + 1) * width] = self.renderer.render()
+        return self.frame.copy()
 
     def close(self) -> None:
         self.renderer.close()
@@ -156,12 +222,14 @@ class FrameRenderer:
 _RENDERERS: dict[tuple, FrameRenderer] = {}
 
 
-def shared_renderer(model, width: int, height: int, view: float, scene: str) -> FrameRenderer:
-    """The process's :class:`FrameRenderer` for this size, view and scene, made on ``model``
-    the first time (it then renders any humanoid env's ``MjData``)."""
-    key = (int(width), int(height), float(view), scene)
+def shared_renderer(
+    model, width: int, height: int, view: float, scene: str, cameras: tuple[str, ...] = ("front",)
+) -> FrameRenderer:
+    """The process's :class:`FrameRenderer` for this size, view, scene and cameras, made on
+    ``model`` the first time (it then renders any humanoid env's ``MjData``)."""
+    key = (int(width), int(height), float(view), scene, check_cameras(cameras))
     if key not in _RENDERERS:
-        _RENDERERS[key] = FrameRenderer(model, width, height, view, scene)
+        _RENDERERS[key] = FrameRenderer(model, width, height, view, scene, cameras)
     return _RENDERERS[key]
 
 
@@ -212,7 +280,9 @@ class HumanoidSequenceEnv(HumanoidEnv):
         episode_length: steps per episode (120).
         render_mode: ``"rgb_array"`` or None; ``width``/``height`` set the frame size.
         fast_render: shadows and multisampling off (about 10x faster with software rendering).
-        view, scene: the camera's field of view and the scene (:class:`RenderSpec`).
+        view, scene, cameras: the field of view, the scene and the views of a frame
+            (:class:`RenderSpec`); ``width`` is one view's, a frame is ``width * len(cameras)``
+            wide.
         reset_noise_scale: uniform noise on the initial qpos/qvel (v4's 1e-2).
         frame_in_info: put each step's rendered frame in ``info["frame"]`` (needs
             ``render_mode="rgb_array"``): what a visual reward sees.
@@ -229,6 +299,7 @@ class HumanoidSequenceEnv(HumanoidEnv):
         frame_in_info: bool = False,
         view: float = 1.0,
         scene: str = "fast",
+        cameras: tuple[str, ...] = ("front",),
     ) -> None:
         import gymnasium as gym
 
@@ -237,8 +308,8 @@ class HumanoidSequenceEnv(HumanoidEnv):
         if frame_in_info and render_mode != "rgb_array":
             raise ValueError('frame_in_info=True needs render_mode="rgb_array".')
         self.frame_in_info = frame_in_info
-        RenderSpec(max(width, height), view, scene)  # validates before the model loads
-        self.view, self.scene = float(view), scene
+        cameras = RenderSpec(max(width, height), view, scene, cameras).cameras  # validates
+        self.view, self.scene, self.cameras = float(view), scene, cameras
         self._frames: FrameRenderer | None = None
         super().__init__(
             terminate_when_unhealthy=False,
@@ -260,15 +331,15 @@ class HumanoidSequenceEnv(HumanoidEnv):
         self.t = 0
 
     def render(self):
-        """(height, width, 3) uint8 frame with ``render_mode="rgb_array"``; other modes as
-        gymnasium renders them. The envs of a process that render the same way share one
+        """(height, width * len(cameras), 3) uint8 frame with ``render_mode="rgb_array"``; other
+        modes as gymnasium renders them. The envs of a process that render the same way share one
         :class:`FrameRenderer` (their models are the same XML): one GL context per env, switched
         on every frame, cost ~20% of the frame rate with eight envs."""
         if self.render_mode != "rgb_array":
             return super().render()
         if self._frames is None:
             self._frames = shared_renderer(
-                self.model, self.width, self.height, self.view, self.scene
+                self.model, self.width, self.height, self.view, self.scene, self.cameras
             )
         return self._frames.render(self.data)
 
@@ -326,7 +397,7 @@ def make_demo(
 
     Returns:
         ``(geom_xpos, frames)``: (n_frames, 18, 3) torso-relative geom positions and, when
-        rendered, (n_frames, size, size, 3) uint8 images from the release's camera.
+        rendered, (n_frames, size, size * len(cameras), 3) uint8 images.
     """
     options = render.env_kwargs() if render else {}
     env = HumanoidSequenceEnv(render_mode="rgb_array" if render else None, **options)

@@ -25,7 +25,7 @@ def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, n
     """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered as ``render``
     (a :class:`~seqreward.envs.humanoid.RenderSpec`) says.
 
-    Returns ``images`` (R, 120, size, size, 3), ``geom_xpos`` (R, 120, 18, 3),
+    Returns ``images`` (R, 120, size, size * views, 3), ``geom_xpos`` (R, 120, 18, 3),
     ``torso_height`` (R, 120) and ``kind`` (R,).
     """
     from seqreward.visual.dataset import CollectConfig, collect_shard
@@ -35,6 +35,7 @@ def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, n
         size=render.size,
         view=render.view,
         scene=render.scene,
+        cameras=render.cameras,
         seed=seed,
         k=1,
         first_keep=1.0,
@@ -43,9 +44,9 @@ def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, n
         test_fraction=0.0,
     )
     shard = collect_shard(config, 0)
-    steps, size = config.episode_length, render.size
+    steps = config.episode_length
     return {
-        "images": shard["images"].reshape(n_rollouts, steps, size, size, 3),
+        "images": shard["images"].reshape(n_rollouts, steps, *shard["images"].shape[1:]),
         "geom_xpos": shard["geom_xpos"].reshape(n_rollouts, steps, 18, 3),
         "torso_height": shard["torso_height"].reshape(n_rollouts, steps),
         "kind": shard["kind"].reshape(n_rollouts, steps)[:, 0],

@@ -87,9 +87,9 @@ def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
     from seqreward.envs.demos import load_demo_frames
 
     if render is None:
-        from seqreward.visual.encoder import default_encoder_dir, load_spec
+        from seqreward.visual.encoder import load_spec
 
-        render = load_spec(default_encoder_dir()).render_spec()
+        render = load_spec().render_spec()
     return load_demo_frames(demo, render)
 
 

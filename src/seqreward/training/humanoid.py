@@ -87,7 +87,8 @@ class HumanoidConfig:
         geoms: ``arms`` (default) or ``all`` geoms in the distance.
         distance: ``state`` (privileged geom positions) or ``visual`` (rendered frames through
             the visual encoder; the learner never sees the state).
-        encoder: visual encoder directory (``seqreward encoder train``); None = the shipped one.
+        encoder: visual encoder: a model directory (``seqreward encoder train``) or a shipped
+            one by name, ``front+top`` (the default, None) or ``front`` (the paper's one view).
         uncertainty: visual only: ``distance`` scales the distance by both frames'
             uncertainties before matching (eq. 5), ``reward`` multiplies each step's reward by
             its confidence after matching (the release's default), ``none`` neither.
@@ -148,6 +149,10 @@ class HumanoidConfig:
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
             raise UsageError(f"--reward {self.reward} compares videos: add --distance visual.")
+        if self.distance == "visual":
+            from seqreward.visual.encoder import encoder_dir
+
+            encoder_dir(self.encoder)  # a missing model directory fails before training starts
         if self.uncertainty not in ("distance", "reward", "none"):
             raise UsageError(
                 f"uncertainty must be 'distance', 'reward' or 'none', got {self.uncertainty!r}."
@@ -589,7 +594,7 @@ class HumanoidRun:
         from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
 
         c = self.config
-        render = RenderSpec(size, view=1.0)  # for people: the whole default view
+        render = RenderSpec(size, view=1.0, cameras=("front",))  # for people: the release's view
         demo_frames = load_demo_frames(c.task, render)
         env = HumanoidSequenceEnv(c.episode_length, render_mode="rgb_array", **render.env_kwargs())
         obs, _ = env.reset(seed=10_000)

@@ -52,7 +52,9 @@ class CollectConfig:
     Attributes:
         samples: frames to collect (at least; whole shards are written).
         size: rendered image side in pixels.
-        view, scene: the camera's field of view and the scene (``RenderSpec``).
+        view, scene, cameras: the field of view, the scene and the views of a frame
+            (``RenderSpec``). Rendering draws no random numbers, so two collections that differ
+            only in these hold the same poses.
         seed: RNG seed.
         k: keep one frame every ``k`` steps.
         first_keep: probability of keeping each of a rollout's first four frames.
@@ -68,6 +70,7 @@ class CollectConfig:
     size: int = 64
     view: float = 0.75
     scene: str = "fast"
+    cameras: tuple[str, ...] = ("front", "top")
     seed: int = 0
     k: int = 5
     first_keep: float = 0.25
@@ -92,13 +95,13 @@ class CollectConfig:
                 f"kind_weights needs 3 or 4 non-negative weights (pose, reach, random[, posture]),"
                 f" got {weights}."
             )
-        self.render_spec()  # validates size, view and scene
+        object.__setattr__(self, "cameras", self.render_spec().cameras)  # validates, as a tuple
 
     def render_spec(self):
         """The :class:`~seqreward.envs.humanoid.RenderSpec` of the dataset's frames."""
         from seqreward.envs.humanoid import RenderSpec
 
-        return RenderSpec(self.size, self.view, self.scene)
+        return RenderSpec(self.size, self.view, self.scene, self.cameras)
         if self.val_fraction + self.test_fraction >= 1.0:
             raise ValueError("val_fraction + test_fraction must be < 1.")
 
@@ -259,7 +262,8 @@ def collect_shard(config: CollectConfig, index: int, quiet: bool = True) -> dict
     """Render shard ``index`` of the dataset: a dict of arrays, one row per kept frame.
 
     Returns:
-        ``images`` (N, size, size, 3) uint8, ``geom_xpos`` (N, 18, 3) float32 (torso-relative),
+        ``images`` (N, size, size * len(cameras), 3) uint8, ``geom_xpos`` (N, 18, 3) float32
+        (torso-relative),
         ``qpos`` (N, 24) float32, ``torso_height`` (N,) float32, ``rollout`` (N,) int32,
         ``step`` (N,) int16, ``kind`` (N,) int8 (index into :data:`KINDS`), ``split`` (N,) int8
         (index into :data:`SPLITS`).
@@ -326,6 +330,7 @@ def _sha256(path: Path) -> str:
 def _config_dict(config: CollectConfig) -> dict[str, Any]:
     d = asdict(config)
     d["kind_weights"] = list(config.kind_weights)
+    d["cameras"] = list(config.cameras)
     return d
 
 
@@ -362,7 +367,8 @@ def collect(
     shards: list[dict[str, Any]] = []
     if manifest_path.is_file():
         old = json.loads(manifest_path.read_text())
-        if old.get("config") != _config_dict(config):
+        # datasets collected before frames could hold several views recorded no cameras
+        if {"cameras": ["front"], **old.get("config", {})} != _config_dict(config):
             raise UsageError(
                 f"{out} holds a dataset with a different config ({old.get('config')}); "
                 "choose another --out or delete it."

@@ -43,9 +43,10 @@ class EncoderSpec:
         bottleneck: autoencoder code size (32).
         frame_size: side of the rendered frames the model was trained on (the dataset's; the
             env renders learner frames at this size).
-        view, scene: the camera's field of view and the scene of those frames (the dataset's
-            :class:`~seqreward.envs.humanoid.RenderSpec`; learner and demo frames are rendered
-            the same way).
+        view, scene, cameras: the field of view, the scene and the views of those frames (the
+            dataset's :class:`~seqreward.envs.humanoid.RenderSpec`; learner and demo frames are
+            rendered the same way). With several cameras each view goes through the backbone
+            on its own and the head reads their features side by side.
         k_sigma, epsilon: the uncertainty's spread and floor (2 and 1).
         recon_mean, recon_std: offline reconstruction-loss statistics (set by training).
     """
@@ -58,6 +59,7 @@ class EncoderSpec:
     frame_size: int = 128
     view: float = 1.0
     scene: str = "fast"
+    cameras: tuple[str, ...] = ("front",)
     k_sigma: float = 2.0
     epsilon: float = 1.0
     recon_mean: float = 0.0
@@ -69,13 +71,18 @@ class EncoderSpec:
             raise ValueError(f"crop must be in [0.1, 1], got {self.crop}.")
         if self.k_sigma <= 0 or self.epsilon <= 0:
             raise ValueError("k_sigma and epsilon must be > 0.")
-        self.render_spec()  # validates frame_size, view and scene
+        self.cameras = self.render_spec().cameras  # validates frame_size, view and cameras
+
+    @property
+    def views(self) -> int:
+        """Views per frame (side by side)."""
+        return len(self.cameras)
 
     def render_spec(self):
         """How frames for this model are rendered (:class:`~seqreward.envs.humanoid.RenderSpec`)."""
         from seqreward.envs.humanoid import RenderSpec
 
-        return RenderSpec(self.frame_size, self.view, self.scene)
+        return RenderSpec(self.frame_size, self.view, self.scene, self.cameras)
 
 
 class JointPredictor(nn.Module):
@@ -85,7 +92,7 @@ class JointPredictor(nn.Module):
         super().__init__()
         self.spec = spec
         self.backbone = build_backbone(spec.backbone, spec.input_size)
-        d = self.backbone.feature_dim
+        d = self.backbone.feature_dim * spec.views
         w = spec.head_width
         self.head = nn.Sequential(
             nn.Linear(d, w), nn.ReLU(), nn.Linear(w, w), nn.ReLU(), nn.Linear(w, 3 * N_GEOMS)
@@ -100,20 +107,36 @@ class JointPredictor(nn.Module):
         self.register_buffer("target_std", torch.ones(3 * N_GEOMS))
 
     def preprocess(self, frames: torch.Tensor) -> torch.Tensor:
-        """uint8 (N, H, W, 3) -> normalised float (N, 3, input_size, input_size)."""
+        """uint8 (N, H, V * W, 3) -> normalised float (N, 3 V, input_size, input_size): each of
+        the V views side by side is centre-cropped and resized on its own."""
+        views = self.spec.views
+        if frames.shape[2] % views:
+            raise ValueError(
+                f"frames {tuple(frames.shape)} are not {views} views side by side; render them "
+                f"as the encoder's RenderSpec says (cameras {'+'.join(self.spec.cameras)})."
+            )
         x = frames.permute(0, 3, 1, 2).float().div_(255.0)
-        h, w = x.shape[-2:]
+        n, _, h, w = x.shape
+        w //= views
+        x = x.reshape(n, 3, h, views, w).permute(0, 3, 1, 2, 4).reshape(n * views, 3, h, w)
         side = round(min(h, w) * self.spec.crop)
         top, left = (h - side) // 2, (w - side) // 2
         x = x[..., top : top + side, left : left + side]
         size = self.spec.input_size
         if side != size:
             x = nn.functional.interpolate(x, size=(size, size), mode="bilinear", antialias=True)
-        return (x - self.mean) / self.std
+        return ((x - self.mean) / self.std).reshape(n, 3 * views, size, size)
+
+    def embed(self, x: torch.Tensor) -> torch.Tensor:
+        """Preprocessed (N, 3 V, S, S) -> features z (N, V d): the backbone on each view."""
+        n, size = len(x), x.shape[-1]
+        # channels-last runs oneDNN's convolutions about twice as fast on the CPU
+        views = x.reshape(-1, 3, size, size).contiguous(memory_format=torch.channels_last)
+        return self.backbone(views).reshape(n, -1)
 
     def features(self, frames: torch.Tensor) -> torch.Tensor:
-        """uint8 (N, H, W, 3) -> backbone features z (N, d)."""
-        return self.backbone(self.preprocess(frames))
+        """uint8 (N, H, V * W, 3) -> backbone features z (N, V d)."""
+        return self.embed(self.preprocess(frames))
 
     def reconstruction_loss(self, z: torch.Tensor) -> torch.Tensor:
         """(N, d) -> (N,): ||g(z) - z||^2 / d (the release's per-feature normalisation).
@@ -125,12 +148,12 @@ class JointPredictor(nn.Module):
             return (self.autoencoder(z) - z).square().mean(dim=1)
 
     def forward(self, frames: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """uint8 (N, H, W, 3) -> (joints (N, 18, 3), reconstruction loss (N,))."""
+        """uint8 (N, H, V * W, 3) -> (joints (N, 18, 3), reconstruction loss (N,))."""
         return self.predict(self.preprocess(frames))
 
     def predict(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Preprocessed (N, 3, S, S) -> (joints (N, 18, 3) metres, reconstruction loss (N,))."""
-        z = self.backbone(x)
+        """Preprocessed (N, 3 V, S, S) -> (joints (N, 18, 3) metres, reconstruction loss (N,))."""
+        z = self.embed(x)
         joints = self.head(z) * self.target_std + self.target_mean
         return joints.view(-1, N_GEOMS, 3), self.reconstruction_loss(z)
 
@@ -179,15 +202,9 @@ class VisualEncoder:
 
     @classmethod
     def load(cls, directory: str | Path | None = None, **kwargs: Any) -> VisualEncoder:
-        """Load a model directory; None loads the shipped default CPU encoder."""
-        if directory is None:
-            directory = default_encoder_dir()
-        directory = Path(directory)
-        if not (directory / "encoder.json").is_file():
-            raise UsageError(
-                f"{directory} is not an encoder directory (no encoder.json); train one with "
-                "`seqreward encoder train --data DIR --out MODEL_DIR`."
-            )
+        """Load a model directory or a shipped encoder by name (:data:`SHIPPED_ENCODERS`);
+        None loads the shipped default."""
+        directory = encoder_dir(directory)
         model = JointPredictor(load_spec(directory))
         model.load_state_dict(
             torch.load(directory / "model.pt", map_location="cpu", weights_only=True)
@@ -249,13 +266,37 @@ class VisualEncoder:
         }
 
 
-def load_spec(directory: str | Path) -> EncoderSpec:
-    """The :class:`EncoderSpec` of a model directory (its ``encoder.json``)."""
-    return EncoderSpec(**json.loads((Path(directory) / "encoder.json").read_text())["spec"])
+def load_spec(directory: str | Path | None = None) -> EncoderSpec:
+    """The :class:`EncoderSpec` of a model directory or shipped encoder (its ``encoder.json``)."""
+    return EncoderSpec(**json.loads((encoder_dir(directory) / "encoder.json").read_text())["spec"])
+
+
+#: Encoders shipped in the package (trained by ``seqreward encoder train``, see the README), by
+#: the cameras they read: ``front`` the release's front camera alone, as the paper does (v3);
+#: ``front+top`` that camera and a top camera side by side (v4), which sees depth.
+SHIPPED_ENCODERS = {"front": "data/encoder-front", "front+top": "data/encoder-front-top"}
+DEFAULT_ENCODER = "front+top"
+
+
+def encoder_dir(name_or_path: str | Path | None = None) -> Path:
+    """The directory of an encoder: a model directory, or the name of a shipped encoder
+    (:data:`SHIPPED_ENCODERS`; None: :data:`DEFAULT_ENCODER`)."""
+    from importlib import resources
+
+    name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
+    if name in SHIPPED_ENCODERS and not Path(name).is_dir():
+        package = resources.files("seqreward.visual").joinpath(SHIPPED_ENCODERS[name])
+        return Path(str(package))
+    directory = Path(name_or_path)
+    if not (directory / "encoder.json").is_file():
+        raise UsageError(
+            f"{directory} is not an encoder directory (no encoder.json): give a model directory "
+            f"(`seqreward encoder train --data DIR --out MODEL_DIR`) or a shipped encoder "
+            f"({', '.join(SHIPPED_ENCODERS)})."
+        )
+    return directory
 
 
 def default_encoder_dir() -> Path:
-    """The shipped CPU encoder (trained by ``seqreward encoder train``, see the README)."""
-    from importlib import resources
-
-    return Path(str(resources.files("seqreward.visual").joinpath("data/default-encoder")))
+    """The shipped default encoder's directory."""
+    return encoder_dir(None)

@@ -94,7 +94,8 @@ class EncoderTrainConfig:
 
 
 def _preprocessed(model: JointPredictor, images: np.ndarray, chunk: int = 512) -> torch.Tensor:
-    """uint8 (N, H, W, 3) -> network inputs (N, 3, S, S), computed once (preprocessing is fixed)."""
+    """uint8 (N, H, V * W, 3) -> network inputs (N, 3 V, S, S), computed once (preprocessing is
+    fixed)."""
     with torch.inference_mode():
         parts = [
             model.preprocess(torch.from_numpy(images[i : i + chunk]))
@@ -131,10 +132,14 @@ def output_weights(arm_weight: float) -> torch.Tensor:
 
 
 def dataset_render(data: str | Path) -> dict[str, Any]:
-    """``view`` and ``scene`` of a dataset's frames, from its manifest (datasets collected
-    before they were recorded: full view, reflective scene)."""
+    """``view``, ``scene`` and ``cameras`` of a dataset's frames, from its manifest (datasets
+    collected before they were recorded: full view, reflective scene, the front camera)."""
     config = json.loads((Path(data) / "manifest.json").read_text())["config"]
-    return {"view": float(config.get("view", 1.0)), "scene": config.get("scene", "reflective")}
+    return {
+        "view": float(config.get("view", 1.0)),
+        "scene": config.get("scene", "reflective"),
+        "cameras": tuple(config.get("cameras", ["front"])),
+    }
 
 
 def geom_error_cm(pred: np.ndarray, true: np.ndarray, geoms: slice = slice(None)) -> float:
@@ -356,7 +361,7 @@ class EncoderTraining:
         frozen (eval mode) for the whole autoencoder stage."""
         if self.features is None:
             with torch.inference_mode():
-                feats = [model.backbone(x[i : i + 512]) for i in range(0, len(x), 512)]
+                feats = [model.embed(x[i : i + 512]) for i in range(0, len(x), 512)]
             self.features = torch.cat(feats).clone()
         return self.features
 
@@ -388,9 +393,11 @@ def auroc(negatives: np.ndarray, positives: np.ndarray) -> float:
 def throughput(
     encoder: VisualEncoder, size: int = 128, frames: int = 2048, repeats: int = 3
 ) -> float:
-    """Frames per second of ``encoder.encode`` on random uint8 frames of ``size`` pixels."""
+    """Frames per second of ``encoder.encode`` on random uint8 frames of ``size`` pixels a view
+    (each frame holds the encoder's views side by side)."""
     rng = np.random.default_rng(0)
-    batch = rng.integers(0, 256, (frames, size, size, 3), dtype=np.uint8)
+    shape = (frames, size, size * encoder.spec.views, 3)
+    batch = rng.integers(0, 256, shape, dtype=np.uint8)
     encoder.encode(batch[:64])  # warm-up (oneDNN kernel selection)
     best = float("inf")
     for _ in range(repeats):
