@@ -18,6 +18,7 @@ steps: 200000
 algo: crossq
 crossq_critic_width: 256
 distance: visual
+encoder: front  # v3, the default encoder when these runs were made (their records said null)
 uncertainty: distance
 eval_every: 20000
 eval_episodes: 8

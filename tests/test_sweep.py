@@ -102,6 +102,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "humanoid-cpu.yaml": 72,
         "visual-cpu.yaml": 18,
         "visual-cpu-confidence.yaml": 6,
+        "visual-front-top.yaml": 12,
     }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
@@ -115,6 +116,9 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     assert cpu.rewards == ("sdtw+", "sdtw", "dtw+", "ot") and cpu.steps == 100_000
     assert cpu.options.get("distance", "state") == "state"
     assert load_sweep(REPO / "experiments" / "humanoid.yaml").algos == ("sac",)
+    # the video sweeps name the shipped encoder they ran on, so a new default changes none
+    for name, encoder in (("visual-cpu", "front"), ("visual-front-top", "front+top")):
+        assert load_sweep(REPO / "experiments" / f"{name}.yaml").options["encoder"] == encoder
 
 
 # -- training, skipping, resuming ------------------------------------------------------------
