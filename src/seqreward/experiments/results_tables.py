@@ -499,7 +499,7 @@ ENCODER_EVALS = [
         "eval": "eval_cnn64_v2_heldout_s31.json",
     },
     {
-        "encoder": "cnn v3, default now (v2's flags, 3x the data, 15 epochs)",
+        "encoder": "cnn v3, shipped as front (v2's flags, 3x the data, 15 epochs)",
         "trained on": "seed 8, 60k frames: 4 kinds",
         "evaluated on": "test split of its dataset",
         "eval": "eval_cnn64_v3.json",
@@ -507,10 +507,24 @@ ENCODER_EVALS = [
         "training": "1 thread, a sweep on both cores",
     },
     {
-        "encoder": "cnn v3, default now",
+        "encoder": "cnn v3, shipped as front",
         "trained on": "seed 8, 60k frames: 4 kinds",
         "evaluated on": "fresh set, seed 31 (same poses as above)",
         "eval": "eval_cnn64_v3_heldout_s31.json",
+    },
+    {
+        "encoder": "cnn v4, default (front+top: two views; v3's flags, 20 epochs)",
+        "trained on": "v3's poses (seed 8), front and top views",
+        "evaluated on": "test split of its dataset",
+        "eval": "eval_cnn64_v4.json",
+        "metrics": "metrics_cnn64_v4.csv",
+        "training": "2 threads, idle machine",
+    },
+    {
+        "encoder": "cnn v4, default (front+top)",
+        "trained on": "v3's poses (seed 8), front and top views",
+        "evaluated on": "fresh set, seed 31 (same poses as above)",
+        "eval": "eval_cnn64_v4_heldout_s31.json",
     },
 ]
 
@@ -561,7 +575,8 @@ FIDELITY_RUNS = {
         "current rollouts",
     ),
     "fidelity_v2.json": ("v2", "fidelity_v2.csv", "current rollouts"),
-    "fidelity_v3.json": ("v3, default now", "fidelity_v3.csv", "current rollouts"),
+    "fidelity_v3.json": ("v3 (front)", "fidelity_v3.csv", "current rollouts"),
+    "fidelity_v4.json": ("v4 (front+top), default", "fidelity_v4.csv", "current rollouts"),
 }
 
 #: (reward, uncertainty) rows of the fidelity table: label -> the summary JSON's key parts.
@@ -602,6 +617,7 @@ FIDELITY_ORACLE_RUNS = {
     "fidelity_v3.json": "v3 as trained",
     "fidelity_v3_oracle_depth.json": "v3, depth error taken out (--oracle depth)",
     "fidelity_v3_oracle_image_plane.json": "v3, image-plane error taken out (--oracle image-plane)",
+    "fidelity_v4.json": "v4 (front+top: a top camera sees the front camera's depth) as trained",
 }
 
 
@@ -635,6 +651,7 @@ def fidelity_oracle_rows(root: str | Path) -> list[dict[str, str]]:
 VISUAL_SWEEPS = {
     "results/visual-cpu": "visual",
     "results/visual-cpu-confidence": "visual, confidence x reward",
+    "results/visual-front-top": "visual, front+top encoder",
     "results/humanoid-cpu": "state",
 }
 
