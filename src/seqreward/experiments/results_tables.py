@@ -733,15 +733,15 @@ PAPER_VISUAL_TASKS = {
 }
 
 
-def visual_claim_rows(root: str | Path) -> list[dict[str, str]]:
-    """The paper's claims about learning from video checked on ``results/visual-cpu`` (its Figs.
+def visual_claim_rows(root: str | Path, sweep: str = "visual-cpu") -> list[dict[str, str]]:
+    """The paper's claims about learning from video checked on ``results/<sweep>`` (its Figs.
     7-8 use the visual distance), then the issue's goal.
 
     Aggregate claims go by the IQM over tasks x seeds and P(SDTW+ > method) with rliable's CI
     (reproduced only when the CI excludes 0.5); per-task claims by the seed mean of the final
     success, whose CIs are in ``from_video_sweep.csv``.
     """
-    inputs = _sweep_inputs(root, "visual-cpu")
+    inputs = _sweep_inputs(root, sweep)
     if inputs is None:
         return []
     _, runs, per_task, aggregate = inputs
@@ -868,6 +868,9 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/humanoid/six_tasks_budget.csv": humanoid_budget_rows,
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
     "docs/visual/from_video_claims.csv": visual_claim_rows,
+    "docs/visual/from_video_claims_front_top.csv": lambda root: visual_claim_rows(
+        root, "visual-front-top"
+    ),
     "docs/visual/inspect_returns.csv": inspect_return_rows,
     "docs/visual/encoders.csv": encoder_rows,
     "docs/visual/fidelity_summary.csv": fidelity_rows,
