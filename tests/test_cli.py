@@ -147,6 +147,11 @@ def test_inspect_videos_with_the_visual_distance(tmp_path):
     assert "visual distance" in result.stdout
     assert len((out / "rewards.csv").read_text().splitlines()) == 11
     assert (out / "inspect.png").stat().st_size > 10_000
+    # one view of the two the default encoder reads: not rendered as the demo is
+    np.savez(tmp_path / "front.npz", frames=np.ascontiguousarray(frames[:, :, :64]))
+    front = str(tmp_path / "front.npz")
+    bad = run_cli("inspect", "--demo", "left-arm-out", "--rollout", front, check=False)
+    assert bad.returncode == 2 and "rendered the same way" in bad.stderr
 
 
 BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative to tmp_path
@@ -158,6 +163,7 @@ BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative 
     (["train", "humanoid", "--device", "gpu0"], "device must be"),
     (["train", "humanoid", "--first-episode-scale", "-1"], "first_episode_scale"),
     (["train", "humanoid", "--distance", "visual", "--encoder", "empty"], "no encoder.json"),
+    (["replay", "missing"], "no config.json"),
     (["train", "nav", "--demo", "missing.txt"], "demo file 'missing.txt' does not exist"),
     (["train", "nav", "--demo", "9,9"], "outside the 3x5 grid"),
     (["train", "nav", "--learning-rate", "-1"], "learning_rate must be > 0"),

@@ -150,7 +150,9 @@ def test_crossq_trains_with_episode_end_rewards(tmp_path):
 def test_training_from_pixels(tmp_path, reward, uncertainty):
     import math
 
-    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+    import numpy as np
+
+    from seqreward.training.humanoid import HumanoidConfig, replay_final_policy, train_humanoid
 
     config = HumanoidConfig(
         reward=reward,
@@ -167,6 +169,16 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
     )
     summary = train_humanoid(config, tmp_path / reward, progress=False)
     assert summary["steps"] == 80 and summary["reward_seconds"] > 0
+    run = tmp_path / reward
+    with np.load(run / "rollout_frames.npz") as data:  # as the default encoder reads frames
+        frames = data["frames"]
+    assert frames.shape == (20, 64, 128, 3)
+    geoms = np.load(run / "rollout_geom_xpos.npy")
+    if reward == "sdtw+":  # replaying the saved policy gives the same episode, to the bit
+        replay_final_policy(run)
+        np.testing.assert_array_equal(np.load(run / "rollout_geom_xpos.npy"), geoms)
+        with np.load(run / "rollout_frames.npz") as data:
+            np.testing.assert_array_equal(data["frames"], frames)
     rows = list(csv.DictReader((tmp_path / reward / "metrics.csv").open()))
     assert math.isfinite(float(rows[-1]["sequence_return"]))
     assert (

@@ -296,6 +296,17 @@ def _cmd_train_humanoid(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from seqreward.training.humanoid import replay_final_policy
+
+    out = replay_final_policy(args.run)
+    names = "policy.gif, rollout.gif, rollout_geom_xpos.npy"
+    if (out / "rollout_frames.npz").is_file():
+        names += ", rollout_frames.npz (as the encoder reads frames)"
+    print(f"wrote {out}/ ({names})")
+    return 0
+
+
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from seqreward.experiments.inspect import inspect_rewards, is_video, load_demo, load_sequence
 
@@ -667,6 +678,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", default=None, help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png"
     )
     p.set_defaults(func=_cmd_audit_nav)
+
+    p = sub.add_parser(
+        "replay", help="rewrite a finished humanoid run's videos from its final policy"
+    )
+    p.add_argument("run", help="run directory (`seqreward train humanoid --out DIR`)")
+    p.set_defaults(func=_cmd_replay)
 
     p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")
     p.add_argument(

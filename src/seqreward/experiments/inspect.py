@@ -119,6 +119,13 @@ def visual_cost(
                 f"--distance visual needs videos; the {name} is {video.dtype} "
                 f"{video.shape}, not uint8 (T, H, W, 3) frames."
             )
+    if rollout.shape[1:] != demo.shape[1:]:
+        raise UsageError(
+            f"the rollout's frames {rollout.shape[1:]} and the demo's {demo.shape[1:]} differ: "
+            "compare videos rendered the same way (a shipped demo is rendered as the encoder "
+            "reads frames; a training run's rollout_frames.npz holds its final episode so, and "
+            "`seqreward replay RUN_DIR` writes it for an older run)."
+        )
     encoder = encoder or VisualEncoder.load()
     return visual_distance(encoder.encode(rollout), encoder.encode(demo), scale=uncertainty)
 

@@ -587,24 +587,37 @@ class HumanoidRun:
 
     def write_video(self, model, size: int = 128) -> None:
         """One deterministic episode: ``policy.gif`` (every other step, the demonstration frame
-        beside it), ``rollout.gif`` (every step, learner only) and ``rollout_geom_xpos.npy``
-        (T, 18, 3): what ``seqreward inspect --rollout`` reads."""
+        beside it), ``rollout.gif`` (every step, learner only, the release's full view, for
+        people), ``rollout_geom_xpos.npy`` (T, 18, 3) and, with the visual distance,
+        ``rollout_frames.npz`` (``frames``: the episode rendered as the encoder reads frames):
+        what ``seqreward inspect --rollout`` reads."""
         import imageio.v3 as iio
 
-        from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+        from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec, shared_renderer
 
         c = self.config
         render = RenderSpec(size, view=1.0, cameras=("front",))  # for people: the release's view
         demo_frames = load_demo_frames(c.task, render)
         env = HumanoidSequenceEnv(c.episode_length, render_mode="rgb_array", **render.env_kwargs())
+        encoder_view = None
+        if self.render_spec is not None:
+            s = self.render_spec
+            encoder_view = shared_renderer(env.model, s.size, s.size, s.view, s.scene, s.cameras)
         obs, _ = env.reset(seed=10_000)
-        frames, geoms = [], []
+        frames, geoms, encoder_frames = [], [], []
         for _ in range(c.episode_length):
             action, _ = model.predict(obs, deterministic=True)
             obs, _, _, _, info = env.step(action)
             frames.append(env.render())
             geoms.append(info["geom_xpos"])
+            if encoder_view is not None:
+                encoder_frames.append(encoder_view.render(env.data))
         env.close()
+        if encoder_frames:
+            atomic_write(
+                self.out / "rollout_frames.npz",
+                lambda tmp: np.savez_compressed(tmp, frames=np.stack(encoder_frames)),
+            )
         side_by_side = [
             np.concatenate([frames[t], demo_frames[t * len(demo_frames) // len(frames)]], axis=1)
             for t in range(1, len(frames), 2)
@@ -662,6 +675,25 @@ def train_humanoid(
     if resume:
         config = resume_config(out, config.steps)
     return HumanoidRun(config, out, progress).run(resume=resume)
+
+
+def replay_final_policy(run_dir: str | Path) -> Path:
+    """Rewrite a finished run's videos from its ``model.zip`` (one deterministic episode, as
+    training ends: :meth:`HumanoidRun.write_video`), e.g. ``rollout_frames.npz`` for a run
+    made before it was written. Returns the run directory."""
+    run_dir = Path(run_dir)
+    path = run_dir / "config.json"
+    steps = json.loads(path.read_text())["config"]["steps"] if path.is_file() else 1
+    config = resume_config(run_dir, steps)  # a missing or bad config.json is a UsageError here
+    if not (run_dir / "model.zip").is_file():
+        raise UsageError(f"{run_dir} has no model.zip: the run has not finished; resume it first.")
+    run = HumanoidRun(config, run_dir, progress=False)
+    configure_threads(config.threads)
+    if config.distance == "visual":
+        run.render_spec = load_encoder(config).spec.render_spec()
+    model = run._algorithm().load(run_dir / "model.zip", device=config.device)
+    run.write_video(model)
+    return run_dir
 
 
 def resume_config(run_dir: str | Path, steps: int) -> HumanoidConfig:
