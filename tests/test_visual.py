@@ -340,17 +340,22 @@ def test_env_frame_in_info_is_the_render():
         HumanoidSequenceEnv(frame_in_info=True)
 
 
-def test_shipped_encoder_reads_the_shipped_demonstrations():
+@pytest.mark.parametrize(("name", "arm_cm"), [(None, 3.0), ("front", 6.0)])
+def test_shipped_encoder_reads_the_shipped_demonstrations(name, arm_cm):
     from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+    from seqreward.envs.humanoid import RenderSpec
 
-    fp32 = VisualEncoder.load(bf16=False)
-    bf16 = VisualEncoder.load(bf16=True)
+    fp32 = VisualEncoder.load(name, bf16=False)
+    bf16 = VisualEncoder.load(name, bf16=True)
+    # the default encoder reads the default RenderSpec's frames (the shipped demos' render)
+    assert (fp32.spec.render_spec() == RenderSpec()) == (name is None)
     for task in ("left-arm-up", "both-arms-down"):
         frames = load_demo_frames(task, fp32.spec.render_spec())
         encoded = fp32.encode(frames)
         joints = encoded[:, :54].reshape(-1, 18, 3)
-        # the demo's true geom positions are the independent truth; 2.5-3.4 cm when shipped
-        assert geom_error_cm(joints, load_demo_geoms(task), slice(12, 18)) < 6.0
+        # the demo's true geom positions are the independent truth; when shipped, the arms
+        # were off by 1.3-1.6 cm (default, front+top) and 2.2-3.4 cm (front)
+        assert geom_error_cm(joints, load_demo_geoms(task), slice(12, 18)) < arm_cm
         assert (encoded[:, 54] < 1.05).all()  # in distribution: u close to epsilon
         fast = bf16.encode(frames)
         assert np.abs(fast[:, :54] - encoded[:, :54]).max() < 0.01  # bf16 within 1 cm
