@@ -528,6 +528,16 @@ def test_camera_axes_by_hand():
     np.testing.assert_allclose(camera_forward("top"), [0.0, 0.0, -1.0], atol=1e-12)
     # the top camera's image plane holds the front camera's depth axis
     assert abs(camera_forward("top") @ camera_forward()) < 0.2
+    from seqreward.envs.humanoid import FrameRenderer, HumanoidSequenceEnv
+
+    env = HumanoidSequenceEnv()
+    env.reset(seed=0)
+    top = FrameRenderer(env.model, 32, 32, 0.75, "fast", ("top",))
+    top.renderer.update_scene(env.data, top.camera)
+    scene_camera = top.renderer.scene.camera[0]  # MuJoCo's own view of the camera
+    np.testing.assert_allclose(scene_camera.forward, camera_forward("top"), atol=1e-6)
+    np.testing.assert_allclose(scene_camera.up, [-1.0, 0.0, 0.0], atol=1e-6)  # forward is down
+    env.close()
 
 
 def test_encoder_reads_each_view_through_the_backbone():

@@ -47,7 +47,7 @@ CAMERA = {
 }
 # Free cameras a frame can be rendered from. ``front`` is the release's; ``top`` looks straight
 # down on the torso from 2.6 m (the arm span of both-arms-out fills its width at view 0.75), with
-# the humanoid's forward axis up the image: it sees the depth the front camera cannot, and,
+# the humanoid's forward axis down the image: it sees the depth the front camera cannot, and,
 # unlike a side camera, neither arm hides behind the torso.
 CAMERAS: dict[str, dict[str, Any]] = {
     "front": {key: CAMERA[key] for key in ("distance", "lookat", "elevation", "azimuth")},
