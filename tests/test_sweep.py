@@ -102,7 +102,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "humanoid-cpu.yaml": 72,
         "visual-cpu.yaml": 18,
         "visual-cpu-confidence.yaml": 6,
-        "visual-front-top.yaml": 12,
+        "visual-front-top.yaml": 18,
     }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
