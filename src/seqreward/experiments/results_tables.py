@@ -709,10 +709,14 @@ def visual_sweep_rows(root: str | Path) -> list[dict[str, str]]:
             ]
             at_100k = [v for v in at_100k if v is not None]
             final = score["final_success"]
+            if method != "roboclip":
+                reward = f"{method} ({label})"
+            else:  # a video reward: only the encoder, if not the first sweep's, needs naming
+                reward = "roboclip" if label == "visual" else f"roboclip ({label.split(', ')[-1]})"
             rows.append(
                 {
                     "task": task,
-                    "reward": f"{method} ({label})" if method != "roboclip" else "roboclip",
+                    "reward": reward,
                     "seeds": final["n_seeds"],
                     "success at 100k": f"{sum(at_100k) / len(at_100k):.2f}" if at_100k else "-",
                     "final success": cell("final_success"),
