@@ -1,5 +1,6 @@
 """`seqreward sweep`: validation before launch, skip/resume, the Ray backend, figure 6 on top."""
 
+import dataclasses
 import json
 import os
 import signal
@@ -103,6 +104,8 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "visual-cpu.yaml": 18,
         "visual-cpu-confidence.yaml": 6,
         "visual-front-top.yaml": 18,
+        "visual-front-top-confidence.yaml": 3,
+        "visual-front-top-seeds.yaml": 12,
     }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
@@ -119,6 +122,15 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     # the video sweeps name the shipped encoder they ran on, so a new default changes none
     for name, encoder in (("visual-cpu", "front"), ("visual-front-top", "front+top")):
         assert load_sweep(REPO / "experiments" / f"{name}.yaml").options["encoder"] == encoder
+    # the extra seeds pool with visual-front-top's runs: each config differs in the seed alone
+    three = {
+        (r.task, r.reward): dataclasses.asdict(r.config)
+        for r in load_sweep(REPO / "experiments" / "visual-front-top.yaml").runs(tmp_path)
+    }
+    for run in load_sweep(REPO / "experiments" / "visual-front-top-seeds.yaml").runs(tmp_path):
+        config = dataclasses.asdict(run.config)
+        assert run.seed not in (9, 1, 2)
+        assert {**config, "seed": 0} == {**three[(run.task, run.reward)], "seed": 0}
 
 
 # -- training, skipping, resuming ------------------------------------------------------------
