@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import scipy.stats
 
+from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.experiments.report import (
-    bootstrap_mean_ci,
     curve_band,
     discover_runs,
     iqm_estimates,
@@ -262,6 +262,39 @@ def test_bootstrap_ci_agrees_with_scipy_and_is_undefined_for_one_seed():
     assert low == pytest.approx(ref.low, abs=0.01) and high == pytest.approx(ref.high, abs=0.01)
     assert all(np.isnan(bootstrap_mean_ci([0.7])))
     assert bootstrap_mean_ci([0.5, 0.5, 0.5]) == (0.5, 0.5)
+
+
+def test_cluster_bootstrap_resamples_whole_groups():
+    rng = np.random.default_rng(4)
+    # one group per value: the ordinary bootstrap, draw for draw
+    values = rng.uniform(size=25)
+    ungrouped = bootstrap_mean_ci(values, reps=3000, seed=5)
+    assert bootstrap_mean_ci(values, reps=3000, seed=5, groups=np.arange(25)) == (
+        pytest.approx(ungrouped)
+    )
+    # 40 rollouts of 10 frames, each frame its rollout's level plus a little noise: the CI is
+    # the one of the 40 rollout means (scipy), not the ~sqrt(10)x narrower one of 400 frames
+    levels = rng.normal(size=40)
+    frames = np.repeat(levels, 10) + rng.normal(scale=0.01, size=400)
+    groups = np.repeat(rng.permutation(40) * 7, 10)  # ids need not be 0..n-1
+    low, high = bootstrap_mean_ci(frames, reps=20_000, seed=1, groups=groups)
+    ref = scipy.stats.bootstrap(
+        (frames.reshape(40, 10).mean(axis=1),),
+        np.mean,
+        n_resamples=20_000,
+        method="percentile",
+        random_state=2,
+    ).confidence_interval
+    assert low == pytest.approx(ref.low, abs=0.03) and high == pytest.approx(ref.high, abs=0.03)
+    naive_low, naive_high = bootstrap_mean_ci(frames, reps=20_000, seed=1)
+    assert (high - low) / (naive_high - naive_low) == pytest.approx(np.sqrt(10), rel=0.2)
+    # unequal groups: a resample's mean is over its frames, so a big group weighs more
+    # (two groups: a resample holds both with p = 1/2, and then its mean is 1/10, not 1/2)
+    middle = bootstrap_mean_ci([0.0] * 9 + [1.0], 4000, 0.4, seed=0, groups=[0] * 9 + [1])
+    assert middle == (pytest.approx(0.1), pytest.approx(0.1))
+    assert all(np.isnan(bootstrap_mean_ci([0.2, 0.4], groups=[3, 3])))  # one group
+    with pytest.raises(ValueError, match="groups must give one group per value"):
+        bootstrap_mean_ci([0.2, 0.4], groups=[1])
 
 
 def test_curve_band_interpolates_onto_shared_steps():

@@ -24,6 +24,7 @@ from seqreward.visual.train import (
     EncoderTrainConfig,
     auroc,
     depth_and_image_plane_error_cm,
+    evaluate_encoder,
     geom_error_cm,
     train_encoder,
 )
@@ -239,6 +240,12 @@ def test_train_save_load_and_statistics(tiny_dataset, tmp_path):
     assert len((tmp_path / "enc" / "metrics.csv").read_text().splitlines()) == 5
     with pytest.raises(ValueError, match="uint8"):
         encoder.encode(batch.astype(np.float32))
+    result = evaluate_encoder(encoder, tiny_dataset)  # TINY has test and fallen frames
+    test_rollouts = load_dataset(tiny_dataset, ("test",))["rollout"]
+    assert result["test_rollouts"] == len(set(test_rollouts)) > 1
+    for key in ("mean_geom_error_cm", "mean_arm_error_cm"):  # CIs over the test rollouts
+        low, high = result[f"{key}_ci"]
+        assert low <= result[key] <= high
 
 
 def test_geom_error_is_mean_euclidean_in_cm():

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
+from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.experiments.plots import (
     plot_intervals,
     plot_nav_trajectories,
@@ -283,25 +284,6 @@ def expected_runs(root: Path) -> list[Path]:
 
 
 # -- statistics (pure functions) -------------------------------------------------------------
-
-
-def bootstrap_mean_ci(
-    values: Sequence[float] | np.ndarray, reps: int = 2000, confidence: float = 0.95, seed: int = 0
-) -> tuple[float, float]:
-    """Percentile-bootstrap CI of the mean of ``values`` (seeds); (NaN, NaN) for one value.
-
-    Args:
-        values: (n,) scores, one per seed.
-        reps: bootstrap resamples; confidence: the CI's coverage; seed: the resampling RNG.
-    """
-    values = np.asarray(values, dtype=float)
-    if values.size < 2:
-        return float("nan"), float("nan")
-    rng = np.random.default_rng(seed)
-    means = values[rng.integers(0, values.size, (reps, values.size))].mean(axis=1)
-    tail = 100 * (1 - confidence) / 2
-    low, high = np.percentile(means, [tail, 100 - tail])
-    return float(low), float(high)
 
 
 def curve_band(

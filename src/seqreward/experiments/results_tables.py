@@ -526,7 +526,25 @@ ENCODER_EVALS = [
         "evaluated on": "fresh set, seed 31 (same poses as above)",
         "eval": "eval_cnn64_v4_heldout_s31.json",
     },
+    {
+        "encoder": "cnn v3, shipped as front",
+        "trained on": "seed 8, 60k frames: 4 kinds",
+        "evaluated on": "fresh set, seed 31, 10x (holds the set above; frames/s beside a sweep)",
+        "eval": "eval_cnn64_v3_heldout_s31_15k.json",
+    },
+    {
+        "encoder": "cnn v4, default (front+top)",
+        "trained on": "v3's poses (seed 8), front and top views",
+        "evaluated on": "fresh set, seed 31, 10x (holds the set above; frames/s beside a sweep)",
+        "eval": "eval_cnn64_v4_heldout_s31_15k.json",
+    },
 ]
+
+
+def _error_cell(evaluation: dict, key: str) -> str:
+    """A mean error with its CI over test rollouts when the eval JSON has one (newer evals)."""
+    low, high = evaluation.get(f"{key}_ci", ("", ""))
+    return interval(str(evaluation[key]), str(low), str(high))
 
 
 def encoder_rows(root: str | Path) -> list[dict[str, str]]:
@@ -547,9 +565,10 @@ def encoder_rows(root: str | Path) -> list[dict[str, str]]:
                 "encoder": entry["encoder"],
                 "trained on": entry["trained on"],
                 "evaluated on": entry["evaluated on"],
-                "test / fallen frames": f"{e['test_frames']} / {e['fallen_frames']}",
-                "all geoms (cm)": f"{e['mean_geom_error_cm']:.2f}",
-                "arm geoms (cm)": f"{e['mean_arm_error_cm']:.2f}",
+                "test / fallen frames": f"{e['test_frames']} / {e['fallen_frames']}"
+                + (f" ({e['test_rollouts']} test rollouts)" if "test_rollouts" in e else ""),
+                "all geoms (cm)": _error_cell(e, "mean_geom_error_cm"),
+                "arm geoms (cm)": _error_cell(e, "mean_arm_error_cm"),
                 "arms: depth / image plane (cm)": (
                     f"{e['mean_arm_depth_error_cm']:.2f} / {e['mean_arm_image_plane_error_cm']:.2f}"
                     if "mean_arm_depth_error_cm" in e

@@ -28,6 +28,7 @@ from torch import nn
 from seqreward.distance.pose import ARM_GEOMS
 from seqreward.distance.visual import split_encoding
 from seqreward.errors import UsageError
+from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.io import atomic_write, write_csv, write_json
 from seqreward.visual.backbones import BACKBONES, check_backbone, load_pretrained
 from seqreward.visual.dataset import load_dataset
@@ -409,7 +410,8 @@ def throughput(
 
 def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]:
     """Held-out error (test split: unseen poses; the arms' also split into the camera's depth
-    axis and its image plane), OOD AUROC (test vs fallen frames), speed."""
+    axis and its image plane) with 95% CIs over the test rollouts, OOD AUROC (test vs fallen
+    frames), speed."""
     from seqreward.envs.humanoid import camera_forward
 
     test = load_dataset(data, ("test",))
@@ -424,11 +426,21 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
     depth, image_plane = depth_and_image_plane_error_cm(
         pred, test["geom_xpos"], camera_forward(), ARM_GEOMS
     )
+    # a rollout's frames are not independent: the CIs resample whole rollouts
+    per_frame = 100.0 * np.linalg.norm(pred - test["geom_xpos"], axis=-1)  # (N, 18) cm
+    rollouts = test["rollout"]
+
+    def interval(errors: np.ndarray) -> list[float]:
+        return [round(x, 3) for x in bootstrap_mean_ci(errors, groups=rollouts)]
+
     result = {
         "test_frames": len(pred),
+        "test_rollouts": int(np.unique(rollouts).size),
         "fallen_frames": len(enc_fallen),
         "mean_geom_error_cm": round(geom_error_cm(pred, test["geom_xpos"]), 3),
+        "mean_geom_error_cm_ci": interval(per_frame.mean(axis=1)),
         "mean_arm_error_cm": round(geom_error_cm(pred, test["geom_xpos"], ARM_GEOMS), 3),
+        "mean_arm_error_cm_ci": interval(per_frame[:, ARM_GEOMS].mean(axis=1)),
         "mean_arm_depth_error_cm": round(depth, 3),
         "mean_arm_image_plane_error_cm": round(image_plane, 3),
         "ood_auroc": round(auroc(u_test, u_fallen), 4),
