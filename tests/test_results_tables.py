@@ -254,8 +254,16 @@ def test_visual_claims_read_the_from_video_sweep(tmp_path):
     assert out["verdict"] == "not reproduced: OT at or above SDTW+"
     up = claims["left-arm-up: SDTW+ above the other methods run here (Fig. 8)"]
     assert up["verdict"] == "same (by the mean)"
-    goal = claims["issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"]
+    goal_claim = "issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"
+    goal = claims[goal_claim]
     assert goal["verdict"] == "met (2/3 seeds)"
+    assert goal["this sweep"] == "last-3 per seed: 0.95, 0.85, 0.92"
+    # later seeds: the goal stays on the issue's three, the other seeds are counted beside it
+    with (visual / "summary.csv").open("a") as f:
+        f.write("left-arm-out,sdtw+,3,0.50\nleft-arm-out,sdtw+,4,0.99\nleft-arm-up,sdtw+,5,1.0\n")
+    goal = {r["paper's claim"]: r for r in visual_claim_rows(tmp_path)}[goal_claim]
+    assert goal["verdict"] == "met (2/3 seeds)"
+    assert goal["this sweep"].endswith("; all 5 seeds: 3 >= 0.9 (mean 0.84)")
 
 
 def test_inspect_returns_sum_the_per_step_rewards_of_each_seed(tmp_path):

@@ -671,6 +671,7 @@ VISUAL_SWEEPS = {
     "results/visual-cpu": "visual",
     "results/visual-cpu-confidence": "visual, confidence x reward",
     "results/visual-front-top": "visual, front+top encoder",
+    "results/visual-front-top-confidence": "visual, front+top encoder, confidence x reward",
     "results/humanoid-cpu": "state",
 }
 
@@ -756,6 +757,10 @@ PAPER_VISUAL_TASKS = {
 }
 
 
+#: The seeds issue 12's goal names ("2 of 3 seeds"); later seeds are reported beside it.
+ISSUE_SEEDS = (9, 1, 2)
+
+
 def visual_claim_rows(root: str | Path, sweep: str = "visual-cpu") -> list[dict[str, str]]:
     """The paper's claims about learning from video checked on ``results/<sweep>`` (its Figs.
     7-8 use the visual distance), then the issue's goal.
@@ -832,19 +837,26 @@ def visual_claim_rows(root: str | Path, sweep: str = "visual-cpu") -> list[dict[
             ", ".join(f"{m.upper()} {v:.2f}" for m, v in ranked),
             verdict if seeds > 1 else f"open: one seed so far ({verdict})",
         )
-    last3 = [
-        float(r["last3_success"])
+    last3 = {
+        int(r["seed"]): float(r["last3_success"])
         for r in runs
         if r["task"] == "left-arm-out" and r["reward"] == "sdtw+" and r["last3_success"]
-    ]
-    if last3:
-        reached = sum(v >= 0.9 for v in last3)
+    }
+    goal = {seed: v for seed, v in last3.items() if seed in ISSUE_SEEDS}
+    if goal:
+        reached = sum(v >= 0.9 for v in goal.values())
+        ours = "last-3 per seed: " + ", ".join(f"{v:.2f}" for v in goal.values())
+        if len(last3) > len(goal):  # more seeds than the issue's: the same bar over all of them
+            ours += (
+                f"; all {len(last3)} seeds: {sum(v >= 0.9 for v in last3.values())} >= 0.9 "
+                f"(mean {sum(last3.values()) / len(last3):.2f})"
+            )
         add(
             "issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds",
             "-",
-            "last-3 per seed: " + ", ".join(f"{v:.2f}" for v in last3),
-            ("met" if reached >= 2 else "open" if reached + 3 - len(last3) >= 2 else "not met")
-            + f" ({reached}/{len(last3)} seeds)",
+            ours,
+            ("met" if reached >= 2 else "open" if reached + 3 - len(goal) >= 2 else "not met")
+            + f" ({reached}/{len(goal)} seeds)",
         )
     return rows
 
