@@ -292,3 +292,21 @@ def test_inspect_returns_sum_the_per_step_rewards_of_each_seed(tmp_path):
         "SDTW+ return, visual": "3",
         "SDTW+ return, state": "30",
     }
+    # another sweep's task, policies trained with two rewards: a column names the reward
+    run = tmp_path / "results" / "two" / "runs" / "left-arm-up" / "ot" / "crossq-seed4"
+    run.mkdir(parents=True)
+    run.joinpath("summary.json").write_text('{"final_success": 0.75, "last3_success": 0.7}')
+    for kind in ("visual", "state"):
+        path = inspect / f"two_left-arm-up_ot_seed4_{kind}.csv"
+        path.write_text("step,sdtw+,ot\n0,1.5,9\n1,1.25,9\n")
+    rows = inspect_return_rows(tmp_path, "two", "left-arm-up", ("sdtw+", "ot"), prefix="two_")
+    assert rows == [
+        {
+            "trained with": "ot",
+            "seed": "4",
+            "final success": "0.75",
+            "last-3 success": "0.70",
+            "SDTW+ return, visual": "3",
+            "SDTW+ return, state": "3",
+        }
+    ]

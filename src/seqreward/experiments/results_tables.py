@@ -861,31 +861,44 @@ def visual_claim_rows(root: str | Path, sweep: str = "visual-cpu") -> list[dict[
     return rows
 
 
-def inspect_return_rows(root: str | Path) -> list[dict[str, str]]:
+def inspect_return_rows(
+    root: str | Path,
+    sweep: str = "visual-cpu",
+    task: str = "left-arm-out",
+    methods: tuple[str, ...] = ("sdtw+",),
+    prefix: str = "",
+) -> list[dict[str, str]]:
     """Does the visual reward rank the final policies as the state reward does? One row per
-    left-arm-out visual SDTW+ seed: its success and the SDTW+ return of its final rollout
-    (``rollout.gif`` through the encoder, ``rollout_geom_xpos.npy`` through the state distance),
-    from the per-step rewards ``seqreward inspect`` wrote (copied to ``docs/visual/inspect/``)."""
+    final policy of ``results/<sweep>`` on ``task`` trained with one of ``methods``: its success
+    and the SDTW+ return of its final rollout (``rollout_frames.npz`` through the encoder,
+    ``rollout_geom_xpos.npy`` through the state distance), from the per-step rewards
+    ``seqreward inspect`` wrote, copied to
+    ``docs/visual/inspect/<prefix><task>_<method>_seed<k>_{visual,state}.csv``. With more than
+    one method a column names the reward each policy was trained with."""
     root = Path(root)
     inspect = root / "docs" / "visual" / "inspect"
-    runs = root / "results" / "visual-cpu" / "runs" / "left-arm-out" / "sdtw+"
     rows = []
-    for visual in sorted(inspect.glob("left-arm-out_sdtw+_seed*_visual.csv")):
-        seed = visual.name.split("_seed")[1].split("_")[0]
-        state = inspect / visual.name.replace("_visual.csv", "_state.csv")
-        summary = runs / f"crossq-seed{seed}" / "summary.json"
-        if not state.is_file() or not summary.is_file():
-            continue
-        run = json.loads(summary.read_text())
-        rows.append(
-            {
-                "seed": seed,
-                "final success": f"{run['final_success']:.2f}",
-                "last-3 success": f"{run['last3_success']:.2f}",
-                "SDTW+ return, visual": f"{sum(float(r['sdtw+']) for r in _read_csv(visual)):.0f}",
-                "SDTW+ return, state": f"{sum(float(r['sdtw+']) for r in _read_csv(state)):.0f}",
-            }
-        )
+    for method in methods:
+        runs = root / "results" / sweep / "runs" / task / method
+        for visual in sorted(inspect.glob(f"{prefix}{task}_{method}_seed*_visual.csv")):
+            seed = visual.name.split("_seed")[1].split("_")[0]
+            state = inspect / visual.name.replace("_visual.csv", "_state.csv")
+            summary = runs / f"crossq-seed{seed}" / "summary.json"
+            if not state.is_file() or not summary.is_file():
+                continue
+            run = json.loads(summary.read_text())
+            visual_return = sum(float(r["sdtw+"]) for r in _read_csv(visual))
+            state_return = sum(float(r["sdtw+"]) for r in _read_csv(state))
+            rows.append(
+                {
+                    **({"trained with": method} if len(methods) > 1 else {}),
+                    "seed": seed,
+                    "final success": f"{run['final_success']:.2f}",
+                    "last-3 success": f"{run['last3_success']:.2f}",
+                    "SDTW+ return, visual": f"{visual_return:.0f}",
+                    "SDTW+ return, state": f"{state_return:.0f}",
+                }
+            )
     return sorted(rows, key=lambda r: -float(r["final success"]))
 
 
@@ -907,6 +920,9 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
         root, "visual-front-top"
     ),
     "docs/visual/inspect_returns.csv": inspect_return_rows,
+    "docs/visual/inspect_returns_front_top.csv": lambda root: inspect_return_rows(
+        root, "visual-front-top", "left-arm-up", ("sdtw+", "ot"), prefix="front-top_"
+    ),
     "docs/visual/encoders.csv": encoder_rows,
     "docs/visual/fidelity_summary.csv": fidelity_rows,
     "docs/visual/fidelity_oracle.csv": fidelity_oracle_rows,
