@@ -605,3 +605,24 @@ def test_two_view_demo_round_trips(tmp_path):
     frames = load_demo_frames(tmp_path, render)
     assert frames.shape == (10, 32, 64, 3)
     np.testing.assert_array_equal(frames, load_demo_frames("left-arm-out", render))
+
+
+def test_shipped_encoders_by_name_and_a_local_directory_wins(tmp_path, monkeypatch):
+    from seqreward.visual.encoder import (
+        DEFAULT_ENCODER,
+        SHIPPED_ENCODERS,
+        encoder_dir,
+        is_shipped,
+        load_spec,
+    )
+
+    assert is_shipped(None) and DEFAULT_ENCODER in SHIPPED_ENCODERS
+    assert load_spec("front").cameras == ("front",)
+    assert load_spec(None).cameras == load_spec("front+top").cameras == ("front", "top")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "front").mkdir()  # a model directory named like a shipped encoder is the user's
+    assert not is_shipped("front")
+    with pytest.raises(ValueError, match=r"no encoder\.json"):
+        encoder_dir("front")
+    with pytest.raises(ValueError, match="shipped encoder"):
+        encoder_dir(tmp_path / "elsewhere")

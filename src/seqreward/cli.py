@@ -385,7 +385,7 @@ def _cmd_encoder_train(args: argparse.Namespace) -> int:
 
 def _cmd_encoder_eval(args: argparse.Namespace) -> int:
     from seqreward.io import write_json
-    from seqreward.visual.encoder import DEFAULT_ENCODER, SHIPPED_ENCODERS, VisualEncoder
+    from seqreward.visual.encoder import DEFAULT_ENCODER, VisualEncoder, is_shipped
     from seqreward.visual.train import evaluate_encoder
 
     encoder = VisualEncoder.load(args.model, threads=args.threads)
@@ -395,7 +395,7 @@ def _cmd_encoder_eval(args: argparse.Namespace) -> int:
     model = args.model or DEFAULT_ENCODER
     if args.out:
         out = Path(args.out)
-    elif model in SHIPPED_ENCODERS and not Path(model).is_dir():  # not into the package
+    elif is_shipped(model):  # not into the package
         out = Path("runs/encoders") / model.replace("+", "-") / "eval.json"
     else:
         out = Path(model) / "eval.json"

@@ -278,13 +278,20 @@ SHIPPED_ENCODERS = {"front": "data/encoder-front", "front+top": "data/encoder-fr
 DEFAULT_ENCODER = "front+top"
 
 
+def is_shipped(name_or_path: str | Path | None) -> bool:
+    """Whether ``name_or_path`` names a shipped encoder (None: the default) rather than a model
+    directory (a directory of that name in the working directory wins)."""
+    name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
+    return name in SHIPPED_ENCODERS and not Path(name).is_dir()
+
+
 def encoder_dir(name_or_path: str | Path | None = None) -> Path:
     """The directory of an encoder: a model directory, or the name of a shipped encoder
     (:data:`SHIPPED_ENCODERS`; None: :data:`DEFAULT_ENCODER`)."""
     from importlib import resources
 
-    name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
-    if name in SHIPPED_ENCODERS and not Path(name).is_dir():
+    if is_shipped(name_or_path):
+        name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
         package = resources.files("seqreward.visual").joinpath(SHIPPED_ENCODERS[name])
         return Path(str(package))
     directory = Path(name_or_path)
