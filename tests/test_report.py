@@ -148,6 +148,20 @@ def test_tables_match_hand_computations(tmp_path):
         assert f"report_figures/{name}" in md
 
 
+def test_a_sweep_of_more_seeds_inside_another_pools_into_its_cells(tmp_path):
+    # seeds 0-1 in the sweep folder, 2-3 in a folder inside it (another sweep file's --out)
+    humanoid_tree(tmp_path / "nested", seeds=range(2))
+    humanoid_tree(tmp_path / "nested" / "seeds-2-3", seeds=range(2, 4))
+    humanoid_tree(tmp_path / "flat", seeds=range(4))
+    for root in ("nested", "flat"):
+        write_report(tmp_path / root, reps=500)
+    for name in ("per_task.csv", "aggregate.csv"):
+        nested, flat = (read_csv(tmp_path / root / name) for root in ("nested", "flat"))
+        assert nested == flat and len(nested) > 0
+    rows = read_csv(tmp_path / "nested" / "summary.csv")
+    assert {r["setting"] for r in rows} == {"sac"} and len(rows) == 24
+
+
 def test_standing_aware_and_last_three_scores_match_hand_computations(tmp_path):
     humanoid_tree(tmp_path, standing=True)
     write_report(tmp_path, reps=500)
