@@ -7,7 +7,7 @@ import pytest
 
 from conftest import grid_paths
 from seqreward import METHODS, coupling, dtw, sequence_reward
-from seqreward.rewards import progress_bonus
+from seqreward.rewards import gate_bonus, progress_bonus
 
 
 def manhattan_cost(cells, demo):
@@ -34,6 +34,34 @@ def test_dtw_plus_bonus_by_hand():
     np.testing.assert_allclose(plus, r + np.array([0, 0, r[1], r[1]]))
     normalised = sequence_reward(cost, "dtw+", transform="linear", max_cost=3, bonus_normalize=True)
     np.testing.assert_allclose(normalised, plus / 2)
+
+
+def test_gated_bonus_by_hand():
+    # the case above: the running best reward is 2/3, 1, 1, 1, so step 2 holds 2.6/3 of its best
+    # match and its bonus r[1] = 1 is paid at 2.6/3; step 3 is back at the best and is paid in full
+    cost = np.abs(np.array([0.0, 1.0, 2.6, 3.0])[:, None] - np.array([1.0, 3.0])[None, :])
+    r = np.array([2 / 3, 1, 2.6 / 3, 1])
+    gated = sequence_reward(cost, "dtw+", transform="linear", max_cost=3, bonus_gate=True)
+    np.testing.assert_allclose(gated, r + np.array([0, 0, 2.6 / 3, 1]))
+
+
+def test_gated_bonus_fades_after_the_learner_leaves_the_demo():
+    # the learner walks the demo 0..4 on a line, then falls to 20 and stays there: the paper's
+    # bonus keeps paying what was earned, the gated one pays it at the fallen step's share
+    demo = np.arange(5.0)
+    learner = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 20.0, 20.0, 20.0])
+    cost = np.abs(learner[:, None] - demo[None, :])
+    plain = sequence_reward(cost, "dtw")
+    plus = sequence_reward(cost, "dtw+")
+    gated = sequence_reward(cost, "dtw+", bonus_gate=True)
+    np.testing.assert_allclose(gated[:5], plus[:5])  # every step before the fall is its best
+    assert np.all(plus[5:] - plain[5:] >= 4 * np.exp(-0.0) - 1e-12)  # four progress steps paid
+    assert np.all(gated[5:] - plain[5:] < 1e-6)  # exp(-16) of the bonus is left
+
+
+def test_gate_bonus_leaves_zero_where_no_reward_yet():
+    bonus = np.array([[0.0, 1.0, 2.0]])
+    np.testing.assert_allclose(gate_bonus(bonus, np.array([[0.0, 0.0, 0.5]])), [[0.0, 0.0, 2.0]])
 
 
 def test_forward_and_any_change_bonus_differ_on_backward_moves():
@@ -178,11 +206,10 @@ def test_prop3_dtw_optimum_that_misses_the_last_demo_state():
 # --- Proposition 1: the bonus ranks progress above lingering ------------------------------------
 
 
-@pytest.mark.parametrize("method", ["sdtw+", "dtw+"])
-@pytest.mark.parametrize("transform", ["linear", "exp"])
-def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
+def _progress_and_linger_rewards(method: str, transform: str, gate: bool) -> tuple[float, float]:
     """Demo 0 -> 10 on a line; the learner lingers at 0 for two steps, then at step t = 2 either
-    stays (o-) or moves to 6 (o+), and both continue to 10."""
+    stays (o-) or moves to 6 (o+), and both continue to 10. Checks the proposition's setup and
+    returns the "+" rewards (progress, linger) at t."""
     demo = np.array([0.0, 10.0])
     t = 2
     options = {"transform": transform, "max_cost": 10.0} if transform == "linear" else {}
@@ -195,7 +222,7 @@ def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
         results[name] = (
             matched,
             sequence_reward(cost, plain, **options),
-            sequence_reward(cost, method, **options),
+            sequence_reward(cost, method, **options, bonus_gate=gate),
         )
     linger_match, linger_plain, linger_plus = results["linger"]
     progress_match, progress_plain, progress_plus = results["progress"]
@@ -203,9 +230,23 @@ def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
     assert linger_match[t - 1] == progress_match[t - 1] == 0
     assert linger_match[t] == 0 and progress_match[t] == 1
     assert linger_plain[t] <= linger_plain[t - 1]
-    # the plain reward prefers lingering; the "+" reward prefers progress
-    assert progress_plain[t] < linger_plain[t]
-    assert progress_plus[t] > linger_plus[t]
+    assert progress_plain[t] < linger_plain[t]  # the plain reward prefers lingering
+    return progress_plus[t], linger_plus[t]
+
+
+@pytest.mark.parametrize("method", ["sdtw+", "dtw+"])
+@pytest.mark.parametrize("transform", ["linear", "exp"])
+def test_prop1_progressing_frame_beats_lingering_frame(method, transform):
+    progress, linger = _progress_and_linger_rewards(method, transform, gate=False)
+    assert progress > linger  # the "+" reward prefers progress
+
+
+@pytest.mark.parametrize("method", ["sdtw+", "dtw+"])
+def test_gated_bonus_gives_up_proposition_1(method):
+    # the gate pays the bonus at the share of the best match a step holds, so a progress step
+    # that matches worse than the lingering frame (cost 4 against 0) loses its bonus with it
+    progress, linger = _progress_and_linger_rewards(method, "exp", gate=True)
+    assert progress < linger
 
 
 # --- options and validation ---------------------------------------------------------------------
@@ -236,6 +277,8 @@ def test_float32_in_float32_out_and_batches():
         ("sdtw", {"gamma": -1.0}, "gamma must be"),
         ("sdtw", {"tau": 0.0}, "tau must be"),
         ("sdtw+", {"bonus": "backward"}, "unknown bonus"),
+        ("sdtw+", {"bonus_gate": "yes"}, "bonus_gate must be True or False"),
+        ("dtw", {"bonus_gate": True}, "does not take option"),
         ("dtw", {"transform": "linear", "max_cost": 0.5}, "linear transform would give negative"),
         ("temporal-ot", {"eps": 0.0}, "eps must be"),
         ("temporal-ot", {"band": "wide"}, "unknown band 'wide'"),

@@ -106,6 +106,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "visual-front-top.yaml": 18,
         "visual-front-top-confidence.yaml": 3,
         "visual-front-top-seeds.yaml": 12,
+        "visual-front-top-gated.yaml": 3,
     }
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
@@ -131,6 +132,12 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         config = dataclasses.asdict(run.config)
         assert run.seed not in (9, 1, 2)
         assert {**config, "seed": 0} == {**three[(run.task, run.reward)], "seed": 0}
+    # the gated-bonus runs are visual-front-top's SDTW+ runs but for the gate
+    for run in load_sweep(REPO / "experiments" / "visual-front-top-gated.yaml").runs(tmp_path):
+        config = dataclasses.asdict(run.config)
+        assert config["reward_options"] == {"bonus_gate": True}
+        paper = {**three[(run.task, run.reward)], "seed": run.seed}
+        assert {**config, "reward_options": {}} == paper
 
 
 # -- training, skipping, resuming ------------------------------------------------------------

@@ -16,6 +16,10 @@ both sequences, :func:`seqreward.distance.context_cost`; TemporalOT's release us
    paper) or differs from step ``i-1``'s (``bonus="any-change"``, the authors' release). The bonus
    ``B[t]`` adds up ``r[i-1]`` over the progress steps ``i <= t``, and the reward is
    ``r[t] + B[t]`` (divided by M with ``bonus_normalize=True``, the release's humanoid setting).
+   With ``bonus_gate=True`` (not in the paper) the bonus is scaled by ``r[t] / max_{s <= t} r[s]``:
+   it pays in full while the current match is as good as the best one so far and fades as the
+   match worsens, so a learner that leaves the demonstration's poses (falls, say) stops
+   collecting what it earned before.
 
 ORCA's reward is the last column ``covered[t, M-1]`` of the ordered coverage of the per-cell
 similarities ``transform(-cost)`` (already in [0, 1]).
@@ -55,6 +59,7 @@ __all__ = [
     "METHODS",
     "RewardMethod",
     "coupling",
+    "gate_bonus",
     "positive_transform",
     "progress_bonus",
     "sequence_reward",
@@ -165,7 +170,7 @@ METHODS: dict[str, RewardMethod] = {
 }
 
 _COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None, "context": 1}
-_BONUS = {"bonus": "forward", "bonus_normalize": False}
+_BONUS = {"bonus": "forward", "bonus_normalize": False, "bonus_gate": False}
 
 
 def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[str, Any]]:
@@ -198,6 +203,9 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
         )
     if spec.progress_bonus:
         check_choice(resolved["bonus"], "bonus", BONUS_MODES)
+        for flag in ("bonus_normalize", "bonus_gate"):
+            if not isinstance(resolved[flag], bool | np.bool_):
+                raise ValueError(f"{flag} must be True or False, got {resolved[flag]!r}.")
     if "band" in resolved:
         check_choice(resolved["band"], "band", BANDS)
     if "max_iter" in resolved:
@@ -257,6 +265,21 @@ def progress_bonus(step_rewards: np.ndarray, alignment: np.ndarray, mode: str) -
     gains = np.zeros_like(step_rewards)
     gains[:, 1:] = np.where(progress[:, 1:], step_rewards[:, :-1], 0.0)
     return np.cumsum(gains, axis=1)
+
+
+def gate_bonus(bonus: np.ndarray, step_rewards: np.ndarray) -> np.ndarray:
+    """Scale the progress bonus by how much of its best match each step still holds.
+
+    Args:
+        bonus: (B, T) progress bonus (:func:`progress_bonus`).
+        step_rewards: (B, T) non-negative matching rewards r.
+
+    Returns:
+        (B, T) ``bonus[t] * r[t] / max_{s <= t} r[s]`` (0 where no step so far has a reward).
+    """
+    best = np.maximum.accumulate(step_rewards, axis=1)
+    held = np.divide(step_rewards, best, out=np.zeros_like(step_rewards), where=best > 0)
+    return bonus * held
 
 
 def _prepare(cost: np.ndarray, method: str, options: dict[str, Any]):
@@ -319,7 +342,8 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
             diagonal, :func:`seqreward.matching.diagonal_band`);
             monotone (``orca``): running maximum in the last coverage column too (False);
             bonus: ``"forward"`` (default) or ``"any-change"``; bonus_normalize: divide the "+"
-            reward by M (``dtw+``, ``sdtw+``).
+            reward by M; bonus_gate: scale the bonus by ``r[t] / max_{s <= t} r[s]``
+            (:func:`gate_bonus`; False, the paper) (``dtw+``, ``sdtw+``).
 
     Returns:
         (T,) or (B, T) rewards in the dtype of ``cost``.
@@ -341,7 +365,10 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
         raw = -np.einsum("btm,btm->bt", cost64, weights)
         rewards = positive_transform(raw, opts["transform"], opts["tau"], opts["max_cost"])
         if spec.progress_bonus:
-            rewards = rewards + progress_bonus(rewards, plan, opts["bonus"])
+            bonus = progress_bonus(rewards, plan, opts["bonus"])
+            if opts["bonus_gate"]:
+                bonus = gate_bonus(bonus, rewards)
+            rewards = rewards + bonus
             if opts["bonus_normalize"]:
                 rewards = rewards / cost64.shape[-1]
     rewards = rewards.astype(dtype, copy=False)
