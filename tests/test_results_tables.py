@@ -149,7 +149,7 @@ def test_humanoid_claims_are_checked_against_the_records(tmp_path):
     # IQM CIs of half-width 0.1 each: the gap 0.4 clears sqrt(0.02) = 0.14 already at 2 seeds
     (budget,) = humanoid_budget_rows(tmp_path)
     assert budget["IQM gap SDTW+ - method"] == "+0.40"
-    assert budget["gap CI half-width at 2 seeds"] == "0.14"
+    assert budget["seeds per task now"] == "2" and budget["gap CI half-width now"] == "0.14"
     assert budget["seeds per task to separate"] == "2"
 
 

@@ -420,20 +420,20 @@ def humanoid_claim_rows(root: str | Path) -> list[dict[str, str]]:
     return rows
 
 
-def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
+def humanoid_budget_rows(root: str | Path, name: str = "humanoid-cpu") -> list[dict[str, str]]:
     """Seeds per task at which the IQM gap SDTW+ - method would leave its 95% CI, if real.
 
     The gap's CI half-width is taken as sqrt(h_SDTW+^2 + h_method^2) from the two IQM CIs at
-    today's ``n`` seeds per task, shrinking like 1/sqrt(n): the gap clears it at
-    ``n * (half-width / |gap|)^2`` seeds. An estimate for planning, not a power analysis.
+    today's ``n`` seeds per task (the fewer of the two methods' seeds, as the aggregate used),
+    shrinking like 1/sqrt(n): the gap clears it at ``n * (half-width / |gap|)^2`` seeds. An
+    estimate for planning, not a power analysis. ``name``: the sweep under ``results/``.
     """
-    inputs = _sweep_inputs(root)
+    inputs = _sweep_inputs(root, name)
     if inputs is None:
         return []
-    _, _, per_task, aggregate = inputs
+    _, _, _, aggregate = inputs
     if "sdtw+" not in aggregate or not aggregate["sdtw+"]["iqm_low"]:
         return []
-    n = min(int(r["n_seeds"]) for r in per_task.values())
 
     def half(row: dict[str, str]) -> float:
         return (float(row["iqm_high"]) - float(row["iqm_low"])) / 2
@@ -443,6 +443,7 @@ def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
     for method, row in aggregate.items():
         if method == "sdtw+":
             continue
+        n = min(int(ref["runs_per_task"]), int(row["runs_per_task"]))
         gap = float(ref["iqm"]) - float(row["iqm"])
         width = (half(ref) ** 2 + half(row) ** 2) ** 0.5
         needed = n * (width / abs(gap)) ** 2 if gap else float("inf")
@@ -450,7 +451,8 @@ def humanoid_budget_rows(root: str | Path) -> list[dict[str, str]]:
             {
                 "method": method,
                 "IQM gap SDTW+ - method": f"{gap:+.2f}",
-                f"gap CI half-width at {n} seeds": f"{width:.2f}",
+                "seeds per task now": str(n),
+                "gap CI half-width now": f"{width:.2f}",
                 "seeds per task to separate": (
                     f"{max(n, round(needed))}" if needed < 1000 else "> 1000"
                 ),
@@ -917,6 +919,9 @@ DERIVED: dict[str, Callable[[Path], list[dict[str, str]]]] = {
     "docs/visual/from_video_sweep.csv": visual_sweep_rows,
     "docs/visual/from_video_claims.csv": visual_claim_rows,
     "docs/visual/from_video_claims_front_top.csv": lambda root: visual_claim_rows(
+        root, "visual-front-top"
+    ),
+    "docs/visual/from_video_budget_front_top.csv": lambda root: humanoid_budget_rows(
         root, "visual-front-top"
     ),
     "docs/visual/inspect_returns.csv": inspect_return_rows,
