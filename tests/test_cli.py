@@ -32,6 +32,9 @@ def test_methods_lists_every_method():
     out = run_cli("methods").stdout
     for name in ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"):
         assert name in out
+    (sdtw_plus,) = [line for line in out.splitlines() if line.startswith("sdtw+ ")]
+    for option in ("gamma=5.0", "bonus=forward", "bonus_normalize=False", "bonus_gate=False"):
+        assert option in sdtw_plus
 
 
 def test_bad_arguments_fail_with_a_message():

@@ -473,7 +473,7 @@ def _cmd_methods(args: argparse.Namespace) -> int:
     from seqreward import METHODS
 
     for name, method in METHODS.items():
-        options = ", ".join(f"{k}={v}" for k, v in method.params.items()) or "-"
+        options = ", ".join(f"{k}={v}" for k, v in method.own_options.items()) or "-"
         print(f"{name:<13}{method.summary:<50}{options}")
     return 0
 

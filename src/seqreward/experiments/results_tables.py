@@ -674,6 +674,7 @@ VISUAL_SWEEPS = {
     "results/visual-cpu-confidence": "visual, confidence x reward",
     "results/visual-front-top": "visual, front+top encoder",
     "results/visual-front-top-confidence": "visual, front+top encoder, confidence x reward",
+    "results/visual-front-top-gated": "visual, front+top encoder, gated bonus",
     "results/humanoid-cpu": "state",
 }
 

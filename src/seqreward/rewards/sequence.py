@@ -94,6 +94,12 @@ class RewardMethod:
     summary: str = ""
     release: str = ""
 
+    @property
+    def own_options(self) -> dict[str, Any]:
+        """The options and defaults this method takes beyond the common ones (transform, tau,
+        max_cost, context): its ``params``, and the bonus options of the "+" methods."""
+        return {**(_BONUS if self.progress_bonus else {}), **self.params}
+
 
 def _ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
     return ot_plan(cost, reg=opts["reg"])
@@ -178,7 +184,7 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
     if spec is None:
         valid = ", ".join(repr(m) for m in METHODS)
         raise ValueError(f"unknown method {method!r}; valid methods are {valid}.")
-    defaults = {**_COMMON, **(_BONUS if spec.progress_bonus else {}), **spec.params}
+    defaults = {**_COMMON, **spec.own_options}
     unknown = sorted(set(options) - set(defaults))
     if unknown:
         raise ValueError(
