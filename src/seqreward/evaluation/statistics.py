@@ -45,10 +45,7 @@ def bootstrap_mean_ci(
         return float("nan"), float("nan")
     rng = np.random.default_rng(seed)
     picks = rng.integers(0, sums.size, (reps, sums.size))
-    if groups is None:
-        means = values[picks].mean(axis=1)
-    else:
-        means = sums[picks].sum(axis=1) / counts[picks].sum(axis=1)
+    means = sums[picks].sum(axis=1) / counts[picks].sum(axis=1)
     tail = 100 * (1 - confidence) / 2
     low, high = np.percentile(means, [tail, 100 - tail])
     return float(low), float(high)

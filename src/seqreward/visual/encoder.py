@@ -290,8 +290,8 @@ def encoder_dir(name_or_path: str | Path | None = None) -> Path:
     (:data:`SHIPPED_ENCODERS`; None: :data:`DEFAULT_ENCODER`)."""
     from importlib import resources
 
-    if is_shipped(name_or_path):
-        name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
+    name = DEFAULT_ENCODER if name_or_path is None else str(name_or_path)
+    if is_shipped(name):
         package = resources.files("seqreward.visual").joinpath(SHIPPED_ENCODERS[name])
         return Path(str(package))
     directory = Path(name_or_path)

@@ -426,9 +426,9 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
     depth, image_plane = depth_and_image_plane_error_cm(
         pred, test["geom_xpos"], camera_forward(), ARM_GEOMS
     )
-    # a rollout's frames are not independent: the CIs resample whole rollouts
-    per_frame = 100.0 * np.linalg.norm(pred - test["geom_xpos"], axis=-1)  # (N, 18) cm
-    rollouts = test["rollout"]
+    per_geom = 100.0 * np.linalg.norm(pred - test["geom_xpos"], axis=-1)  # (N, 18) cm
+    all_geoms, arms = per_geom.mean(axis=1), per_geom[:, ARM_GEOMS].mean(axis=1)  # (N,) each
+    rollouts = test["rollout"]  # a rollout's frames are not independent: resample whole ones
 
     def interval(errors: np.ndarray) -> list[float]:
         return [round(x, 3) for x in bootstrap_mean_ci(errors, groups=rollouts)]
@@ -437,10 +437,10 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
         "test_frames": len(pred),
         "test_rollouts": int(np.unique(rollouts).size),
         "fallen_frames": len(enc_fallen),
-        "mean_geom_error_cm": round(geom_error_cm(pred, test["geom_xpos"]), 3),
-        "mean_geom_error_cm_ci": interval(per_frame.mean(axis=1)),
-        "mean_arm_error_cm": round(geom_error_cm(pred, test["geom_xpos"], ARM_GEOMS), 3),
-        "mean_arm_error_cm_ci": interval(per_frame[:, ARM_GEOMS].mean(axis=1)),
+        "mean_geom_error_cm": round(float(all_geoms.mean()), 3),
+        "mean_geom_error_cm_ci": interval(all_geoms),
+        "mean_arm_error_cm": round(float(arms.mean()), 3),
+        "mean_arm_error_cm_ci": interval(arms),
         "mean_arm_depth_error_cm": round(depth, 3),
         "mean_arm_image_plane_error_cm": round(image_plane, 3),
         "ood_auroc": round(auroc(u_test, u_fallen), 4),
