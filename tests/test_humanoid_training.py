@@ -194,3 +194,33 @@ def test_video_rewards_need_the_visual_distance():
         HumanoidConfig(reward="roboclip")
     with pytest.raises(ValueError, match="uncertainty"):
         HumanoidConfig(distance="visual", uncertainty="both")
+
+
+def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
+    import numpy as np
+
+    from seqreward.training.humanoid import HumanoidConfig, sequence_reward_fn, train_humanoid
+
+    config = HumanoidConfig(
+        reward="none",
+        task="left-arm-up",
+        steps=240,
+        n_envs=2,
+        episode_length=60,
+        learning_starts=120,
+        gradient_steps=2,
+        eval_every=240,
+        eval_episodes=1,
+        eval_varied_episodes=0,
+        checkpoint_every=240,
+    )
+    geoms = np.random.default_rng(0).normal(size=(3, 60, 18, 3))
+    np.testing.assert_array_equal(sequence_reward_fn(config)(geoms), np.zeros((3, 60)))
+    summary = train_humanoid(config, tmp_path / "control", progress=False)
+    assert summary["reward"] == "none" and summary["steps"] == 240
+    rows = list(csv.DictReader((tmp_path / "control" / "metrics.csv").open()))
+    assert [float(r["sequence_return"]) for r in rows] == [0.0]
+    # the return is the stability reward alone: positive while the humanoid is up
+    assert float(rows[0]["return"]) > 0
+    with pytest.raises(ValueError, match="first_episode_scale"):
+        HumanoidConfig(reward="none", first_episode_scale=10.0)

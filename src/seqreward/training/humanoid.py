@@ -30,6 +30,8 @@ from seqreward.training.common import configure_threads, run_record
 
 ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
+# The standing control: the env's stability reward alone, through the same training code.
+CONTROL_REWARDS = ("none",)
 
 METRIC_FIELDS = [
     "step",
@@ -56,7 +58,9 @@ class HumanoidConfig:
 
     Attributes:
         task: task id (``left-arm-out``, ...) or a directory written by ``seqreward demo``.
-        reward: a :data:`seqreward.METHODS` name.
+        reward: a :data:`seqreward.METHODS` name, ``roboclip`` (visual distance), or ``none``:
+            the standing control, the env's stability reward alone (every sequence reward is 0;
+            the metrics still score the policy against ``task``'s demonstration).
         algo: ``sac`` (Stable-Baselines3) or ``crossq`` (SBX, CPU JAX; ``pip install sbx-rl``).
         crossq_critic_width: hidden width of CrossQ's critic (the SBX default is 2048).
         steps: total environment steps (2M in the paper).
@@ -140,10 +144,10 @@ class HumanoidConfig:
     def __post_init__(self) -> None:
         from seqreward.rewards import METHODS
 
-        if self.reward not in (*METHODS, *VIDEO_REWARDS):
+        valid = (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
+        if self.reward not in valid:
             raise UsageError(
-                f"unknown reward {self.reward!r}; valid rewards are "
-                f"{', '.join((*METHODS, *VIDEO_REWARDS))}."
+                f"unknown reward {self.reward!r}; valid rewards are {', '.join(valid)}."
             )
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
@@ -184,7 +188,7 @@ class HumanoidConfig:
                     "first_episode_scale must be None (off) or a positive target (10 in the "
                     f"releases), got {self.first_episode_scale!r}."
                 )
-            if self.reward in VIDEO_REWARDS:
+            if self.reward in (*VIDEO_REWARDS, *CONTROL_REWARDS):
                 raise UsageError(f"first_episode_scale is for matching rewards, not {self.reward}.")
         try:  # a shipped task or a demo directory
             load_demo_geoms(self.task)
@@ -228,6 +232,8 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
     from seqreward.rewards import METHODS
 
     geoms = ARM_GEOMS if config.geoms == "arms" else ALL_GEOMS
+    if config.reward in CONTROL_REWARDS:
+        return no_sequence_reward
     if config.distance == "state":
         options = reward_options(config)
         distance = partial(pose_distance, geoms=geoms)
@@ -261,6 +267,11 @@ def sequence_reward_fn(config: HumanoidConfig, encoder=None):
         first_episode_scale=config.first_episode_scale,
         **reward_options(config),
     )
+
+
+def no_sequence_reward(frames: np.ndarray) -> np.ndarray:
+    """The standing control's sequence reward: frames (B, T, ...) -> zeros (B, T)."""
+    return np.zeros(np.shape(frames)[:2])
 
 
 def reward_options(config: HumanoidConfig) -> dict[str, Any]:
