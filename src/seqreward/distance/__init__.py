@@ -1,5 +1,6 @@
-"""Distances: learner frames (T, ...) and demonstration frames (M, ...) -> cost (T, M)."""
+"""Distances: learner frames (..., T, ...) and demonstration frames (M, ...) -> cost (..., T, M)."""
 
+from seqreward.distance.euclidean import euclidean_distance, squared_euclidean_distance
 from seqreward.distance.features import context_cost, cosine_distance
 from seqreward.distance.grid import GridDistance, shortest_path_lengths
 from seqreward.distance.pose import ALL_GEOMS, ARM_GEOMS, TORSO_GEOM, pose_distance
@@ -13,8 +14,10 @@ __all__ = [
     "context_cost",
     "cosine_distance",
     "encoding_confidence",
+    "euclidean_distance",
     "pose_distance",
     "shortest_path_lengths",
+    "squared_euclidean_distance",
     "uncertainty",
     "visual_distance",
 ]
