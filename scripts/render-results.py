@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
-"""Regenerate the README's results tables from the CSVs under docs/ (``--check``: only compare).
+"""Regenerate the derived results CSVs and the Markdown results tables (``--check``: compare only).
 
-.venv/bin/python scripts/render-results.py           # rewrite README.md in place
-.venv/bin/python scripts/render-results.py --check   # exit 1 if a table is stale
+What is derived from what is declared in docs/tables.yaml; the tables are the
+``<!-- results-table: ... -->`` markers of its ``pages`` (README.md and docs/*.md).
+
+.venv/bin/python scripts/render-results.py           # rewrite the CSVs and tables in place
+.venv/bin/python scripts/render-results.py --check   # exit 1 if a CSV or a table is stale
 """
 
 from __future__ import annotations
@@ -12,45 +15,57 @@ import sys
 from pathlib import Path
 
 from seqreward.experiments.results_tables import (
-    DERIVED,
-    csv_text,
+    load_tables,
+    pages,
     render_tables,
     stale_derived,
     stale_tables,
+    write_derived,
 )
 from seqreward.io import write_text
 
 ROOT = Path(__file__).resolve().parent.parent
+TABLES = ROOT / "docs" / "tables.yaml"
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; ``argv``: its arguments (default ``sys.argv[1:]``). 1 when stale."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", nargs="*", help="Markdown files (default: the table file's pages)")
+    parser.add_argument("--tables", default=TABLES, type=Path, help="the table file (YAML)")
     parser.add_argument(
-        "files", nargs="*", default=["README.md", "docs/RESULTS.md"], help="Markdown files"
+        "--root", default=ROOT, type=Path, help="the paths' root (default: the repository)"
     )
     parser.add_argument("--check", action="store_true", help="compare only; exit 1 when stale")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
+    spec = load_tables(args.tables)
+    root = args.root.resolve()
+    files = [root / f for f in args.files] if args.files else pages(spec["pages"], root)
     status = 0
     if args.check:
-        for name in stale_derived(ROOT):
+        for name in stale_derived(spec["tables"], root):
             print(f"{name} is stale against its records; run scripts/render-results.py")
             status = 1
     else:
-        for name, build in DERIVED.items():
-            rows = build(ROOT)
-            if rows:
-                write_text(ROOT / name, csv_text(rows))
-    for name in args.files:
-        if not (ROOT / name).is_file():
+        for name in write_derived(spec["tables"], root):
+            print(f"updated {name}")
+    for path in files:
+        if not path.is_file():
             continue
-        path = ROOT / name
+        name = path.relative_to(root) if path.is_relative_to(root) else path
         text = path.read_text()
         if args.check:
-            for csv_path in stale_tables(text, ROOT):
+            try:
+                stale = stale_tables(text, root)
+            except FileNotFoundError as error:
+                print(f"{name}: {error}")
+                status = 1
+                continue
+            for csv_path in stale:
                 print(f"{name}: the table from {csv_path} is stale; run scripts/render-results.py")
                 status = 1
         else:
-            rendered = render_tables(text, ROOT)
+            rendered = render_tables(text, root)
             if rendered != text:
                 write_text(path, rendered)
                 print(f"updated {name}")

@@ -1,31 +1,69 @@
-"""README tables are generated from their CSVs, and a stale one is caught."""
+"""Results tables: the generic renderers on hand-made records, and the repository's own tables.
 
+Every expected cell below is computed by hand from the records the test writes.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from seqreward.experiments.results_tables import (
     csv_text,
+    derive,
+    load_tables,
     markdown_table,
+    pages,
     render_tables,
     stale_derived,
     stale_tables,
+    write_derived,
+)
+from seqreward.experiments.table_claims import claim_rows
+from seqreward.experiments.table_rows import (
+    encoder_rows,
+    fidelity_rows,
+    inspect_return_rows,
+    json_column_rows,
+    method_rows,
+    record_curve_rows,
+    run_record_rows,
+    seed_budget_rows,
+    sweep_cell_rows,
+    task_rows,
 )
 from seqreward.io import write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
 
-
-@pytest.mark.parametrize("name", ["README.md", "docs/RESULTS.md"])
-def test_every_results_table_matches_its_csv(name):
-    if not (ROOT / name).is_file():
-        pytest.skip(f"{name} does not exist")
-    text = (ROOT / name).read_text()
-    assert stale_tables(text, ROOT) == [], "run: .venv/bin/python scripts/render-results.py"
+PER_TASK = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
+AGGREGATE = (
+    "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
+)
 
 
-def test_derived_csvs_match_their_records():
-    assert stale_derived(ROOT) == [], "run: .venv/bin/python scripts/render-results.py"
+def _write(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def _render_script():
+    spec = importlib.util.spec_from_file_location(
+        "render_results", ROOT / "scripts/render-results.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# --------------------------------------------------------------------------------------------
+# Markdown tables
+# --------------------------------------------------------------------------------------------
 
 
 def test_csv_text_is_what_write_csv_writes(tmp_path):
@@ -53,260 +91,785 @@ def test_a_table_is_rendered_from_its_csv_and_a_stale_one_is_found(tmp_path):
 def test_columns_select_and_order_and_unknown_ones_are_named(tmp_path):
     (tmp_path / "r.csv").write_text("a,b,c\n1,2,3\n")
     assert markdown_table(tmp_path / "r.csv", ["c", "a"]) == "| c | a |\n|---|---|\n| 3 | 1 |\n"
+    text = "<!-- results-table: r.csv columns=b -->\n<!-- /results-table -->"
+    assert render_tables(text, tmp_path) == (
+        "<!-- results-table: r.csv columns=b -->\n| b |\n|---|\n| 2 |\n<!-- /results-table -->"
+    )
     with pytest.raises(ValueError, match=r"no column\(s\) \['z'\]"):
         markdown_table(tmp_path / "r.csv", ["z"])
     with pytest.raises(FileNotFoundError, match="regenerate"):
         markdown_table(tmp_path / "missing.csv")
 
 
-def test_humanoid_sweep_table_pivots_the_report_and_adds_the_paper(tmp_path):
-    from seqreward.experiments.results_tables import humanoid_sweep_rows
+def test_pages_are_found_by_glob_once_each(tmp_path):
+    for name in ("README.md", "pages/b.md", "pages/a.md", "pages/notes.txt"):
+        _write(tmp_path / name, "")
+    found = pages(["README.md", "pages/*.md", "pages/a.md", "none/*.md"], tmp_path)
+    assert found == [tmp_path / "README.md", tmp_path / "pages/a.md", tmp_path / "pages/b.md"]
 
-    sweep = tmp_path / "results" / "humanoid-cpu"
-    sweep.mkdir(parents=True)
-    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
-    (sweep / "per_task.csv").write_text(
-        header
+
+# --------------------------------------------------------------------------------------------
+# Sweeps
+# --------------------------------------------------------------------------------------------
+
+
+def test_task_rows_pivot_the_report_and_add_published_numbers(tmp_path):
+    sweep = tmp_path / "s"
+    _write(
+        sweep / "per_task.csv",
+        PER_TASK
         + "crossq,final_success,left-arm-out,sdtw+,2,9 1,0.75,0.5,1.0,0.5,100800\n"
         + "crossq,final_success,left-arm-out,ot,1,9,0.5,,,0.5,100800\n"
-        + "crossq,final_standing_success,left-arm-out,sdtw+,2,9 1,0.25,0.0,0.5,0.5,100800\n"
+        + "crossq,final_standing_success,left-arm-out,sdtw+,2,9 1,0.25,0.0,0.5,0.5,100800\n",
     )
-    (sweep / "aggregate.csv").write_text(
-        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
-        "crossq,final_success,sdtw+,1,2,0.75,0.5,1.0,,,\n"
-        "crossq,final_success,ot,1,1,0.5,,,0.75,0.5,1.0\n"
+    _write(
+        sweep / "aggregate.csv",
+        AGGREGATE
+        + "crossq,final_success,sdtw+,1,2,0.75,0.5,1.0,,,\n"
+        + "crossq,final_success,ot,1,1,0.5,,,0.75,0.5,1.0\n",
     )
-    rows = humanoid_sweep_rows(tmp_path)
-    assert rows[0] == {
+    _write(sweep / "sweep.json", '{"rewards": ["ot", "sdtw+"]}')
+    paper = {"label": "paper", "values": {"sdtw+": "0.917"}, "otherwise": "below"}
+    rows = task_rows(sweep, iqm_label="IQM here", paper=paper)
+    assert list(rows[0]) == ["task", "ot", "sdtw+", "floor"]  # the sweep file's order
+    assert rows == [
+        {
+            "task": "left-arm-out",
+            "ot": "0.50 (n=1)",
+            "sdtw+": "0.75 [0.50, 1.00] (n=2)",
+            "floor": "0.5",
+        },
+        {"task": "IQM here", "ot": "0.50", "sdtw+": "0.75 [0.50, 1.00]", "floor": ""},
+        {"task": "P(SDTW+ > method)", "ot": "0.75 [0.50, 1.00]", "sdtw+": "-", "floor": ""},
+        {"task": "paper", "ot": "below", "sdtw+": "0.917", "floor": ""},
+    ]
+    standing = task_rows(sweep, "final_standing_success")
+    assert standing[0] == {
         "task": "left-arm-out",
-        "sdtw+": "0.75 [0.50, 1.00] (n=2)",
-        "ot": "0.50 (n=1)",
+        "ot": "-",
+        "sdtw+": "0.25 [0.00, 0.50] (n=2)",
         "floor": "0.5",
     }
-    assert rows[1]["sdtw+"] == "0.75 [0.50, 1.00]" and rows[2]["ot"] == "0.75 [0.50, 1.00]"
-    assert rows[2]["sdtw+"] == "-"  # no P(SDTW+ > SDTW+)
-    assert rows[3] == {"task": "paper, Fig. 7 (IQM)", "sdtw+": "0.917", "ot": "0.355", "floor": ""}
-    standing = humanoid_sweep_rows(tmp_path, "final_standing_success")
-    assert standing[0]["sdtw+"] == "0.25 [0.00, 0.50] (n=2)" and standing[0]["ot"] == "-"
-    assert len(standing) == 3  # no paper row: the paper has no standing-aware score
+    assert [r["task"] for r in standing] == ["left-arm-out", "IQM", "P(SDTW+ > method)"]
+    assert task_rows(tmp_path / "not-reported") == []
 
 
-def _write_sweep(tmp_path, curves, p_ot=("0.9", "0.7", "1.0")):
-    """A hand-built results/humanoid-cpu: one task (left-arm-up), two seeds of SDTW+ and OT.
+def test_method_rows_give_each_task_and_the_soft_optimum(tmp_path):
+    sweep = tmp_path / "nav"
+    _write(
+        sweep / "per_task.csv",
+        PER_TASK
+        + "ppo,final_success,a,ot,2,9 1,0.5,0.25,0.75,,100\n"
+        + "ppo,final_success,a,sdtw+,2,9 1,1.0,1.0,1.0,,100\n"
+        + "ppo,final_success,b,ot,2,9 1,0.25,0.0,0.5,,100\n"
+        + "ppo,final_success,b,sdtw+,2,9 1,0.75,0.5,1.0,,100\n",
+    )
+    _write(
+        sweep / "aggregate.csv",
+        AGGREGATE
+        + "ppo,final_success,ot,2,2,0.375,0.125,0.625,0.8,0.6,0.95\n"
+        + "ppo,final_success,sdtw+,2,2,0.875,0.75,1.0,,,\n",
+    )
+    _write(
+        sweep / "summary.csv",
+        "task,reward,seed,final_success\n"
+        "a,ot,9,1.0\na,ot,1,0.0\na,sdtw+,9,1.0\na,sdtw+,1,1.0\n"
+        "b,ot,9,0.5\nb,ot,1,0.0\nb,sdtw+,9,1.0\nb,sdtw+,1,0.5\n",
+    )
+    _write(sweep / "sweep.json", '{"rewards": ["sdtw+", "ot"], "ent_coef": 0.25}')
+    _write(
+        tmp_path / "audit-a" / "soft.csv",
+        "method,alpha,greedy_success\not,0.5,0.1\not,0.25,0.75\nsdtw+,0.25,1\n",
+    )
+    rows = method_rows(sweep, soft_optimum=tmp_path / "audit-{task}" / "soft.csv")
+    assert rows == [
+        {
+            "method": "sdtw+",
+            "a: mean [95% CI]": "1.00 [1.00, 1.00]",
+            "a: seeds at 1.0": "2/2",
+            "a: soft optimum": "1.00",
+            "b: mean [95% CI]": "0.75 [0.50, 1.00]",
+            "b: seeds at 1.0": "1/2",
+            "b: soft optimum": "-",  # no audit of b
+            "IQM [95% CI]": "0.88 [0.75, 1.00]",
+            "P(SDTW+ > method)": "-",
+        },
+        {
+            "method": "ot",
+            "a: mean [95% CI]": "0.50 [0.25, 0.75]",
+            "a: seeds at 1.0": "1/2",
+            "a: soft optimum": "0.75",  # at the sweep's ent_coef, not 0.5
+            "b: mean [95% CI]": "0.25 [0.00, 0.50]",
+            "b: seeds at 1.0": "0/2",
+            "b: soft optimum": "-",
+            "IQM [95% CI]": "0.38 [0.12, 0.62]",
+            "P(SDTW+ > method)": "0.80 [0.60, 0.95]",
+        },
+    ]
+    plain = method_rows(sweep, iqm_column="IQM")
+    assert list(plain[0]) == [
+        "method",
+        "a: mean [95% CI]",
+        "a: seeds at 1.0",
+        "b: mean [95% CI]",
+        "b: seeds at 1.0",
+        "IQM",
+        "P(SDTW+ > method)",
+    ]
+
+
+def _claims_sweep(path, curves, p_ot=("0.9", "0.7", "1.0"), iqm_ot="0.5", ot_ci=("0.4", "0.6")):
+    """A hand-built sweep: one task (left-arm-up), two seeds of SDTW+ and OT.
 
     ``curves[(method, seed)]`` lists ordered success at 20k, 40k, ... (plus one late evaluation
     between the last two, which the regular curve must skip).
     """
-    sweep = tmp_path / "results" / "humanoid-cpu"
-    summary = ["setting,task,reward,seed,final_success,path"]
+    summary = ["setting,task,reward,seed,final_success,last3_success,path"]
     for (method, seed), curve in curves.items():
-        run = sweep / "runs" / "left-arm-up" / method / f"s{seed}"
-        run.mkdir(parents=True)
+        run = path / "runs" / "left-arm-up" / method / f"s{seed}"
         steps = [20_160 * (k + 1) for k in range(len(curve))]
         lines = [f"{s},{v}" for s, v in zip(steps, curve, strict=True)]
         lines.insert(-1, f"{steps[-2] + 5_000},0.0")  # a late evaluation, not on the curve
-        (run / "metrics.csv").write_text("step,success\n" + "\n".join(lines) + "\n")
-        summary.append(f"crossq,left-arm-up,{method},{seed},{curve[-1]},{run.relative_to(sweep)}")
-    (sweep / "summary.csv").write_text("\n".join(summary) + "\n")
-    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
-    (sweep / "per_task.csv").write_text(
-        header
+        _write(run / "metrics.csv", "step,success\n" + "\n".join(lines) + "\n")
+        summary.append(
+            f"crossq,left-arm-up,{method},{seed},{curve[-1]},{curve[-1]},{run.relative_to(path)}"
+        )
+    _write(path / "summary.csv", "\n".join(summary) + "\n")
+    _write(
+        path / "per_task.csv",
+        PER_TASK
         + "crossq,final_success,left-arm-up,sdtw+,2,9 1,0.9,0.8,1.0,0.4,100800\n"
-        + "crossq,final_success,left-arm-up,ot,2,9 1,0.5,0.4,0.6,0.4,100800\n"
+        + f"crossq,final_success,left-arm-up,ot,2,9 1,{iqm_ot},0.4,0.6,0.4,100800\n",
     )
-    (sweep / "aggregate.csv").write_text(
-        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
-        "crossq,final_success,ot,1,2,0.5,0.4,0.6," + ",".join(p_ot) + "\n"
-        "crossq,final_success,sdtw+,1,2,0.9,0.8,1.0,,,\n"
+    _write(
+        path / "aggregate.csv",
+        AGGREGATE
+        + f"crossq,final_success,ot,1,2,{iqm_ot},{ot_ci[0]},{ot_ci[1]},"
+        + ",".join(p_ot)
+        + "\n"
+        + "crossq,final_success,sdtw+,1,2,0.9,0.8,1.0,,,\n",
     )
-    (sweep / "sweep.json").write_text('{"rewards": ["sdtw+", "ot"]}')
+    _write(path / "sweep.json", '{"rewards": ["sdtw+", "ot"], "eval_every": 20000}')
+    return path
 
 
-def test_humanoid_claims_are_checked_against_the_records(tmp_path):
-    from seqreward.experiments.results_tables import humanoid_budget_rows, humanoid_claim_rows
+CLAIMS = [
+    {"check": "highest-iqm", "claim": "top", "paper": "p1"},
+    {"check": "iqm-gap", "method": "ot", "claim": "gap", "paper": "p2"},
+    {"check": "iqm-gap", "method": "dtw", "claim": "not run", "paper": "-"},
+    {
+        "check": "best-per-task",
+        "claim": "{task}: {best} best",
+        "paper": "best: {best}",
+        "best": {"left-arm-up": "dtw+", "other-task": "ot"},
+    },
+    {"check": "degrades", "claim": "OT degrades", "paper": "p3", "method": "ot", "at_least": 1},
+    {
+        "check": "degrades",
+        "claim": "SDTW+ degrades",
+        "paper": "p4",
+        "method": "sdtw+",
+        "at_least": 1,
+    },
+    {"check": "most-stable", "claim": "stable", "paper": "p5"},
+]
 
+
+def test_claims_are_checked_one_by_one_on_the_sweep(tmp_path):
     curves = {
         ("sdtw+", 9): [0.5, 0.9, 0.9],
         ("sdtw+", 1): [0.5, 0.9, 0.9],
-        ("ot", 9): [0.4, 1.0, 0.5],  # OT peaks at 0.8 (seed mean) and ends at 0.5: degrades
+        ("ot", 9): [0.4, 1.0, 0.5],  # OT's seed mean 0.4, 0.8, 0.5: 0.3 below its peak
         ("ot", 1): [0.4, 0.6, 0.5],
     }
-    _write_sweep(tmp_path, curves)
-    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path)}
-    top = claims["SDTW+ has the highest IQM success (Fig. 7)"]
-    assert top["this sweep"] == "SDTW+ 0.90, OT 0.50" and top["verdict"] == "reproduces"
-    gap = claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]
-    assert gap["this sweep"].startswith("0.90 - 0.50 = +0.40")
-    assert gap["verdict"] == "reproduces (in sign)"
-    # the paper has DTW+ best on left-arm-up; here only SDTW+ and OT ran
-    assert claims["left-arm-up: DTW+ best (Fig. 8)"]["verdict"] == "other best (sdtw+)"
-    stable = claims["SDTW+ trains more stably than the baselines (Sec. 4.3)"]
-    # SDTW+'s mean curve 0.5, 0.9, 0.9 ends at its peak; OT's 0.4, 0.8, 0.5 drops 0.3
-    assert (
-        stable["this sweep"].endswith("SDTW+ 0.00, OT 0.30") and stable["verdict"] == "reproduces"
-    )
-    assert {r["seeds per task"] for r in claims.values()} == {"2"}
-    # IQM CIs of half-width 0.1 each: the gap 0.4 clears sqrt(0.02) = 0.14 already at 2 seeds
-    (budget,) = humanoid_budget_rows(tmp_path)
-    assert budget["IQM gap SDTW+ - method"] == "+0.40"
-    assert budget["seeds per task now"] == "2" and budget["gap CI half-width now"] == "0.14"
-    assert budget["seeds per task to separate"] == "2"
-
-
-def test_humanoid_claims_say_when_the_cis_do_not_separate(tmp_path):
-    from seqreward.experiments.results_tables import humanoid_claim_rows
-
-    flat = {(m, s): [0.5, 0.5, 0.5] for m in ("sdtw+", "ot") for s in (9, 1)}
-    _write_sweep(tmp_path, flat, p_ot=("0.6", "0.4", "0.8"))
-    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path)}
-    assert claims["SDTW+ has the highest IQM success (Fig. 7)"]["verdict"] == (
-        "SDTW+ highest, not separated from ot"
-    )
-    assert claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]["verdict"] == (
-        "not reproduced: not separated"
-    )
-    _write_sweep(tmp_path / "behind", flat, p_ot=("0.2", "0.1", "0.3"))
-    claims = {r["paper's claim"]: r for r in humanoid_claim_rows(tmp_path / "behind")}
-    assert claims["SDTW+ beats OT by 56.2 points (Fig. 7)"]["verdict"] == "refuted: OT ahead"
-
-
-def test_visual_sweep_table_sits_beside_the_state_sdtw_plus(tmp_path):
-    from seqreward.experiments.results_tables import visual_sweep_rows
-
-    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
-    runs_header = "task,reward,seed,last3_success\n"
-    visual = tmp_path / "results" / "visual-cpu"
-    visual.mkdir(parents=True)
-    assert visual_sweep_rows(tmp_path) == []  # no report yet: nothing to derive
-    (visual / "per_task.csv").write_text(
-        header
-        + "crossq,final_success,left-arm-out,sdtw+,2,9 1,0.9,0.8,1.0,0.5,201600\n"
-        + "crossq,last3_success,left-arm-out,sdtw+,2,9 1,0.85,0.8,0.9,0.5,201600\n"
-        + "crossq,final_success,left-arm-out,roboclip,1,9,0.4,,,0.5,201600\n"
-    )
-    (visual / "summary.csv").write_text(
-        "task,reward,seed,last3_success,path\n"
-        "left-arm-out,sdtw+,9,0.95,runs/s9\nleft-arm-out,sdtw+,1,0.75,runs/s1\n"
-        "left-arm-out,roboclip,9,0.4,\n"
-    )
-    for seed, at_100k in ((9, 0.6), (1, 0.9)):  # the first evaluation at or past 100k counts
-        (visual / "runs" / f"s{seed}").mkdir(parents=True)
-        (visual / "runs" / f"s{seed}" / "metrics.csv").write_text(
-            f"step,success\n80640,0.1\n100800,{at_100k}\n120000,0.2\n"
-        )
-    state = tmp_path / "results" / "humanoid-cpu"
-    state.mkdir(parents=True)
-    (state / "per_task.csv").write_text(
-        header
-        + "crossq,final_success,left-arm-out,sdtw+,3,9 1 2,1.0,1.0,1.0,0.5,100800\n"
-        + "crossq,final_success,left-arm-out,ot,3,9 1 2,0.9,0.8,1.0,0.5,100800\n"
-        + "crossq,final_success,right-arm-up,sdtw+,3,9 1 2,0.5,0.4,0.6,0.4,100800\n"
-    )
-    (state / "summary.csv").write_text(runs_header + "left-arm-out,sdtw+,9,1.0\n")
-    rows = visual_sweep_rows(tmp_path)
-    # only the visual sweep's task, and only SDTW+ from the state sweep
-    assert [(r["task"], r["reward"]) for r in rows] == [
-        ("left-arm-out", "sdtw+ (visual)"),
-        ("left-arm-out", "roboclip"),
-        ("left-arm-out", "sdtw+ (state)"),
+    sweep = _claims_sweep(tmp_path / "s", curves)
+    rows = claim_rows(sweep, CLAIMS, seeds_column="seeds")
+    head = ["paper's claim", "paper", "this sweep", "verdict", "seeds"]
+    assert [list(r.values()) for r in rows] == [
+        ["top", "p1", "SDTW+ 0.90, OT 0.50", "reproduces", "2"],
+        [
+            "gap",
+            "p2",
+            "0.90 - 0.50 = +0.40; P(SDTW+ > OT) 0.90 [0.70, 1.00]",
+            "reproduces (in sign)",
+            "2",
+        ],
+        [
+            "left-arm-up: DTW+ best",
+            "best: DTW+",
+            "best: SDTW+ 0.90; OT 0.50",
+            "other best (sdtw+)",
+            "2",
+        ],
+        ["OT degrades", "p3", "SDTW+ on 0/1; OT on 1/1", "reproduces", "2"],
+        ["SDTW+ degrades", "p4", "SDTW+ on 0/1; OT on 1/1", "not reproduced: SDTW+ on 0/1", "2"],
+        ["stable", "p5", "mean drop from the curve's peak: SDTW+ 0.00, OT 0.30", "reproduces", "2"],
     ]
-    assert rows[0]["final success"] == "0.90 [0.80, 1.00]"
-    assert rows[0]["last-3 success"] == "0.85 [0.80, 0.90]"
-    assert rows[0]["seeds with last-3 >= 0.9"] == "1/2" and rows[0]["steps"] == "202k"
-    assert rows[0]["success at 100k"] == "0.75" and rows[1]["success at 100k"] == "-"
-    assert rows[1]["last-3 success"] == "-" and rows[1]["final success"] == "0.40"
-    assert rows[2]["seeds"] == "3" and rows[2]["seeds with last-3 >= 0.9"] == "1/1"
+    assert all(list(r) == head for r in rows)
+    assert claim_rows(tmp_path / "not-reported", CLAIMS) == []
+    assert claim_rows(sweep, CLAIMS, reference="dtw") == []  # the reference did not run
+    with pytest.raises(ValueError, match="unknown claim check 'nope'"):
+        claim_rows(sweep, [{"check": "nope"}])
 
 
-def test_visual_claims_read_the_from_video_sweep(tmp_path):
-    from seqreward.experiments.results_tables import visual_claim_rows
+@pytest.mark.parametrize(
+    ("p_ot", "iqm_ot", "top", "gap"),
+    [
+        (
+            ("0.6", "0.4", "0.8"),
+            "0.5",
+            "SDTW+ highest, not separated from ot",
+            "not reproduced: not separated",
+        ),
+        (("0.2", "0.1", "0.3"), "0.5", "SDTW+ highest, not separated from ot", "refuted: OT ahead"),
+        (("0.2", "0.1", "0.3"), "0.95", "refuted: SDTW+ is behind ot", "refuted: OT ahead"),
+        (
+            ("0.6", "0.4", "0.8"),
+            "0.95",
+            "not reproduced: OT higher, not separated",
+            "not reproduced: not separated",
+        ),
+        (
+            ("0.6", "", ""),
+            "0.5",
+            "open: one seed per task, no CI",
+            "open: one seed per task, no CI",
+        ),
+    ],
+)
+def test_ranking_claims_read_the_ci_of_the_probability_of_improvement(
+    tmp_path, p_ot, iqm_ot, top, gap
+):
+    flat = {(m, s): [0.5, 0.5, 0.5] for m in ("sdtw+", "ot") for s in (9, 1)}
+    sweep = _claims_sweep(tmp_path, flat, p_ot=p_ot, iqm_ot=iqm_ot)
+    verdicts = [r["verdict"] for r in claim_rows(sweep, CLAIMS[:2])]
+    assert verdicts == [top, gap]
 
-    visual = tmp_path / "results" / "visual-cpu"
-    visual.mkdir(parents=True)
-    assert visual_claim_rows(tmp_path) == []  # no report yet
-    header = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
-    (visual / "per_task.csv").write_text(
-        header
+
+def test_seed_budget_extrapolates_the_gap_ci(tmp_path):
+    flat = {(m, s): [0.5, 0.5, 0.5] for m in ("sdtw+", "ot") for s in (9, 1)}
+    # IQM CIs of half-width 0.1 each: the gap 0.4 clears sqrt(0.02) = 0.14 already at 2 seeds
+    assert seed_budget_rows(_claims_sweep(tmp_path / "a", flat)) == [
+        {
+            "method": "ot",
+            "IQM gap SDTW+ - method": "+0.40",
+            "seeds per task now": "2",
+            "gap CI half-width now": "0.14",
+            "seeds per task to separate": "2",
+        }
+    ]
+    # half-widths 0.1 and 0.2: sqrt(0.05) = 0.22 against a gap of 0.1: 2 * (0.22 / 0.1)^2 = 10
+    wide = _claims_sweep(tmp_path / "b", flat, iqm_ot="0.8", ot_ci=("0.6", "1.0"))
+    (row,) = seed_budget_rows(wide)
+    assert row["IQM gap SDTW+ - method"] == "+0.10" and row["gap CI half-width now"] == "0.22"
+    assert row["seeds per task to separate"] == "10"
+    # no gap: never separates
+    same = _claims_sweep(tmp_path / "c", flat, iqm_ot="0.9")
+    assert seed_budget_rows(same)[0]["seeds per task to separate"] == "> 1000"
+    assert seed_budget_rows(tmp_path / "none") == []
+
+
+def _video_sweep(path: Path) -> Path:
+    _write(
+        path / "per_task.csv",
+        PER_TASK
         + "crossq,final_success,left-arm-out,sdtw+,3,9 1 2,0.9,0.8,1.0,0.5,201600\n"
         + "crossq,final_success,left-arm-out,ot,3,9 1 2,0.95,0.9,1.0,0.5,201600\n"
         + "crossq,final_success,left-arm-out,roboclip,3,9 1 2,0.4,0.3,0.5,0.5,201600\n"
         + "crossq,final_success,left-arm-up,sdtw+,3,9 1 2,0.8,0.7,0.9,0.4,201600\n"
         + "crossq,final_success,left-arm-up,ot,3,9 1 2,0.6,0.5,0.7,0.4,201600\n"
-        + "crossq,final_success,left-arm-up,roboclip,3,9 1 2,0.3,0.2,0.4,0.4,201600\n"
+        + "crossq,final_success,left-arm-up,roboclip,3,9 1 2,0.3,0.2,0.4,0.4,201600\n",
     )
-    (visual / "aggregate.csv").write_text(
-        "setting,score,method,tasks,runs_per_task,iqm,iqm_low,iqm_high,p_sdtw+_better,p_low,p_high\n"
-        "crossq,final_success,sdtw+,2,3,0.85,0.8,0.9,,,\n"
-        "crossq,final_success,ot,2,3,0.8,0.6,0.95,0.55,0.3,0.8\n"
-        "crossq,final_success,roboclip,2,3,0.35,0.3,0.4,0.95,0.9,1.0\n"
+    _write(
+        path / "aggregate.csv",
+        AGGREGATE
+        + "crossq,final_success,sdtw+,2,3,0.85,0.8,0.9,,,\n"
+        + "crossq,final_success,ot,2,3,0.8,0.6,0.95,0.55,0.3,0.8\n"
+        + "crossq,final_success,roboclip,2,3,0.35,0.3,0.4,0.95,0.9,1.0\n",
     )
-    (visual / "summary.csv").write_text(
+    _write(
+        path / "summary.csv",
         "task,reward,seed,last3_success\n"
-        "left-arm-out,sdtw+,9,0.95\nleft-arm-out,sdtw+,1,0.85\nleft-arm-out,sdtw+,2,0.92\n"
+        "left-arm-out,sdtw+,9,0.95\nleft-arm-out,sdtw+,1,0.85\nleft-arm-out,sdtw+,2,0.92\n",
     )
-    claims = {r["paper's claim"]: r for r in visual_claim_rows(tmp_path)}
-    ot = claims["SDTW+ beats OT, from video (Fig. 7)"]
-    assert ot["this sweep"] == "IQM SDTW+ 0.85, OT 0.80; P(SDTW+ > OT) 0.55 [0.30, 0.80]"
-    assert ot["verdict"] == "not reproduced: not separated"
-    assert claims["RoboCLIP has the worst performance (Sec. 4.3)"]["verdict"] == "reproduces"
-    out = claims["left-arm-out: SDTW+ above the other methods run here (Fig. 8)"]
-    assert out["this sweep"] == "OT 0.95, SDTW+ 0.90, ROBOCLIP 0.40"
+    return path
+
+
+VIDEO_CLAIMS = [
+    {"check": "beats", "method": "ot", "claim": "beats OT", "paper": "p"},
+    {"check": "lowest", "method": "roboclip", "claim": "RoboCLIP lowest", "paper": "p"},
+    {"check": "lowest", "method": "ot", "claim": "OT lowest", "paper": "p"},
+    {
+        "check": "leads-per-task",
+        "claim": "{task}: SDTW+ above",
+        "paper": {"left-arm-out": "best", "left-arm-up": "second"},
+    },
+    {
+        "check": "seed-goal",
+        "claim": "goal",
+        "task": "left-arm-out",
+        "seeds": [9, 1, 2],
+        "needed": 2,
+        "at_least": 0.9,
+    },
+]
+
+
+def test_video_claims_and_a_goal_on_named_seeds(tmp_path):
+    sweep = _video_sweep(tmp_path)
+    rows = {r["paper's claim"]: r for r in claim_rows(sweep, VIDEO_CLAIMS)}
+    assert list(rows) == [
+        "beats OT",
+        "RoboCLIP lowest",
+        "OT lowest",
+        "left-arm-out: SDTW+ above",
+        "left-arm-up: SDTW+ above",
+        "goal",
+    ]
+    assert (
+        rows["beats OT"]["this sweep"] == "IQM SDTW+ 0.85, OT 0.80; P(SDTW+ > OT) 0.55 [0.30, 0.80]"
+    )
+    assert rows["beats OT"]["verdict"] == "not reproduced: not separated"
+    assert rows["RoboCLIP lowest"]["this sweep"] == (
+        "IQM SDTW+ 0.85, ROBOCLIP 0.35; P(SDTW+ > ROBOCLIP) 0.95 [0.90, 1.00]; lowest IQM: ROBOCLIP"
+    )
+    assert rows["RoboCLIP lowest"]["verdict"] == "reproduces"
+    assert rows["OT lowest"]["verdict"] == "not reproduced: ROBOCLIP lowest"
+    out = rows["left-arm-out: SDTW+ above"]
+    assert out["paper"] == "best" and out["this sweep"] == "OT 0.95, SDTW+ 0.90, ROBOCLIP 0.40"
     assert out["verdict"] == "not reproduced: OT at or above SDTW+"
-    up = claims["left-arm-up: SDTW+ above the other methods run here (Fig. 8)"]
-    assert up["verdict"] == "same (by the mean)"
-    goal_claim = "issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"
-    goal = claims[goal_claim]
-    assert goal["verdict"] == "met (2/3 seeds)"
-    assert goal["this sweep"] == "last-3 per seed: 0.95, 0.85, 0.92"
-    # later seeds: the goal stays on the issue's three, the other seeds are counted beside it
-    with (visual / "summary.csv").open("a") as f:
+    assert rows["left-arm-up: SDTW+ above"]["verdict"] == "same (by the mean)"
+    assert rows["goal"]["this sweep"] == "last-3 per seed: 0.95, 0.85, 0.92"
+    assert rows["goal"]["verdict"] == "met (2/3 seeds)" and rows["goal"]["paper"] == "-"
+    # later seeds: the goal stays on the named three, the others are counted beside it
+    with (sweep / "summary.csv").open("a") as f:
         f.write("left-arm-out,sdtw+,3,0.50\nleft-arm-out,sdtw+,4,0.99\nleft-arm-up,sdtw+,5,1.0\n")
-    goal = {r["paper's claim"]: r for r in visual_claim_rows(tmp_path)}[goal_claim]
+    goal = claim_rows(sweep, VIDEO_CLAIMS[-1:])[0]
     assert goal["verdict"] == "met (2/3 seeds)"
+    # 0.95, 0.85, 0.92, 0.50, 0.99: three at 0.9 or above, mean 4.21 / 5
     assert goal["this sweep"].endswith("; all 5 seeds: 3 >= 0.9 (mean 0.84)")
 
 
-def test_inspect_returns_sum_the_per_step_rewards_of_each_seed(tmp_path):
-    import json
+@pytest.mark.parametrize(
+    ("runs", "verdict"),
+    [
+        ("left-arm-out,sdtw+,9,0.5\n", "open (0/1 seeds)"),  # two missing seeds could meet it
+        ("left-arm-out,sdtw+,9,0.5\nleft-arm-out,sdtw+,1,0.5\n", "not met (0/2 seeds)"),
+    ],
+)
+def test_a_seed_goal_stays_open_while_missing_seeds_could_meet_it(tmp_path, runs, verdict):
+    sweep = _video_sweep(tmp_path)
+    (sweep / "summary.csv").write_text("task,reward,seed,last3_success\n" + runs)
+    assert claim_rows(sweep, VIDEO_CLAIMS[-1:])[0]["verdict"] == verdict
 
-    from seqreward.experiments.results_tables import inspect_return_rows
 
-    inspect = tmp_path / "docs" / "visual" / "inspect"
-    inspect.mkdir(parents=True)
-    for seed, success, rewards in ((1, 0.5, (1.0, 2.0)), (9, 1.0, (2.0, 3.5))):
-        run = tmp_path / "results" / "visual-cpu" / "runs" / "left-arm-out" / "sdtw+"
-        (run / f"crossq-seed{seed}").mkdir(parents=True)
-        (run / f"crossq-seed{seed}" / "summary.json").write_text(
-            json.dumps({"final_success": success, "last3_success": success / 2})
+def test_sweep_cells_sit_beside_another_sweep_grouped_by_task(tmp_path):
+    visual = tmp_path / "visual"
+    _write(
+        visual / "per_task.csv",
+        PER_TASK
+        + "crossq,final_success,left-arm-out,sdtw+,2,9 1,0.9,0.8,1.0,0.5,201600\n"
+        + "crossq,last3_success,left-arm-out,sdtw+,2,9 1,0.85,0.8,0.9,0.5,201600\n"
+        + "crossq,final_success,left-arm-out,roboclip,1,9,0.4,,,0.5,201600\n"
+        + "crossq,final_success,left-arm-up,sdtw+,1,9,0.5,,,,201600\n",
+    )
+    _write(
+        visual / "summary.csv",
+        "task,reward,seed,last3_success,path\n"
+        "left-arm-out,sdtw+,9,0.95,runs/s9\nleft-arm-out,sdtw+,1,0.75,runs/s1\n"
+        "left-arm-out,roboclip,9,0.4,\nleft-arm-up,sdtw+,9,,\n",
+    )
+    for seed, at_100k in ((9, 0.6), (1, 0.9)):  # the first evaluation at or past 100k counts
+        _write(
+            visual / "runs" / f"s{seed}" / "metrics.csv",
+            f"step,success\n80640,0.1\n100800,{at_100k}\n120000,0.2\n",
+        )
+    state = tmp_path / "state"
+    _write(
+        state / "per_task.csv",
+        PER_TASK
+        + "crossq,final_success,left-arm-out,sdtw+,3,9 1 2,1.0,1.0,1.0,0.5,100800\n"
+        + "crossq,final_success,left-arm-out,ot,3,9 1 2,0.9,0.8,1.0,0.5,100800\n"
+        + "crossq,final_success,right-arm-up,sdtw+,3,9 1 2,0.5,0.4,0.6,0.4,100800\n"
+        + "crossq,final_success,left-arm-up,sdtw+,3,9 1 2,0.7,0.6,0.8,0.4,100800\n",
+    )
+    _write(state / "summary.csv", "task,reward,seed,last3_success\nleft-arm-out,sdtw+,9,1.0\n")
+    sweeps = [
+        {"sweep": visual, "label": "visual", "names": {"roboclip": "roboclip"}},
+        {"sweep": tmp_path / "not-reported", "label": "later"},
+        {"sweep": state, "label": "state", "methods": ["sdtw+"]},
+    ]
+    rows = sweep_cell_rows(sweeps, budget=100_000)
+    # only the first sweep's tasks, only SDTW+ from the state sweep, grouped by task
+    assert [(r["task"], r["reward"]) for r in rows] == [
+        ("left-arm-out", "sdtw+ (visual)"),
+        ("left-arm-out", "roboclip"),
+        ("left-arm-out", "sdtw+ (state)"),
+        ("left-arm-up", "sdtw+ (visual)"),
+        ("left-arm-up", "sdtw+ (state)"),
+    ]
+    assert rows[0] == {
+        "task": "left-arm-out",
+        "reward": "sdtw+ (visual)",
+        "seeds": "2",
+        "success at 100k": "0.75",  # (0.6 + 0.9) / 2
+        "final success": "0.90 [0.80, 1.00]",
+        "last-3 success": "0.85 [0.80, 0.90]",
+        "seeds with last-3 >= 0.9": "1/2",
+        "standing success (final)": "-",
+        "floor": "0.5",
+        "steps": "202k",
+    }
+    assert rows[1]["success at 100k"] == "-" and rows[1]["final success"] == "0.40"
+    assert rows[1]["last-3 success"] == "-" and rows[1]["seeds with last-3 >= 0.9"] == "0/1"
+    assert rows[2]["seeds"] == "3" and rows[2]["seeds with last-3 >= 0.9"] == "1/1"
+    assert rows[3]["floor"] == "-" and rows[3]["seeds with last-3 >= 0.9"] == "0/0"
+    assert rows[4]["final success"] == "0.70 [0.60, 0.80]" and rows[4]["steps"] == "101k"
+    other = sweep_cell_rows(sweeps[:1], budget=80_000, goal=0.75)
+    assert other[0]["success at 80k"] == "0.10" and other[0]["seeds with last-3 >= 0.75"] == "2/2"
+    assert sweep_cell_rows(sweeps[1:], budget=100_000) == []  # the first sweep is not reported
+
+
+def test_inspect_returns_sum_the_per_step_rewards_of_each_policy(tmp_path):
+    inspect, sweep = tmp_path / "inspect", tmp_path / "sweep"
+    summary = ["task,reward,seed,path"]
+    for method, seed, success, rewards in (
+        ("sdtw+", 1, 0.5, (1.0, 2.0)),
+        ("sdtw+", 9, 1.0, (2.0, 3.5)),
+        ("ot", 4, 0.75, (0.25, 0.5)),
+    ):
+        run = f"runs/t/{method}/algo-seed{seed}"
+        summary.append(f"t,{method},{seed},{run}")
+        _write(
+            sweep / run / "summary.json",
+            json.dumps({"final_success": success, "last3_success": success / 2}),
         )
         for kind, scale in (("visual", 1), ("state", 10)):
-            lines = [f"{k},{scale * r}" for k, r in enumerate(rewards)]
-            path = inspect / f"left-arm-out_sdtw+_seed{seed}_{kind}.csv"
-            path.write_text("step,sdtw+\n" + "\n".join(lines) + "\n")
-    rows = inspect_return_rows(tmp_path)
-    assert [r["seed"] for r in rows] == ["9", "1"]  # best final success first
-    assert rows[1] == {
-        "seed": "1",
-        "final success": "0.50",
-        "last-3 success": "0.25",
-        "SDTW+ return, visual": "3",
-        "SDTW+ return, state": "30",
-    }
-    # another sweep's task, policies trained with two rewards: a column names the reward
-    run = tmp_path / "results" / "two" / "runs" / "left-arm-up" / "ot" / "crossq-seed4"
-    run.mkdir(parents=True)
-    run.joinpath("summary.json").write_text('{"final_success": 0.75, "last3_success": 0.7}')
-    for kind in ("visual", "state"):
-        path = inspect / f"two_left-arm-up_ot_seed4_{kind}.csv"
-        path.write_text("step,sdtw+,ot\n0,1.5,9\n1,1.25,9\n")
-    rows = inspect_return_rows(tmp_path, "two", "left-arm-up", ("sdtw+", "ot"), prefix="two_")
-    assert rows == [
+            lines = [f"{k},{scale * r},9" for k, r in enumerate(rewards)]
+            _write(
+                inspect / f"x_t_{method}_seed{seed}_{kind}.csv",
+                "step,sdtw+,ot\n" + "\n".join(lines) + "\n",
+            )
+    _write(sweep / "summary.csv", "\n".join(summary) + "\n")
+    _write(inspect / "x_t_sdtw+_seed7_visual.csv", "step,sdtw+\n0,1\n")  # no run, no state file
+    rows = inspect_return_rows(sweep, inspect, "t", prefix="x_")
+    assert rows == [  # best final success first
         {
-            "trained with": "ot",
-            "seed": "4",
-            "final success": "0.75",
-            "last-3 success": "0.70",
+            "seed": "9",
+            "final success": "1.00",
+            "last-3 success": "0.50",
+            "SDTW+ return, visual": "6",  # 2.0 + 3.5 = 5.5, printed without decimals: half to even
+            "SDTW+ return, state": "55",
+        },
+        {
+            "seed": "1",
+            "final success": "0.50",
+            "last-3 success": "0.25",
             "SDTW+ return, visual": "3",
-            "SDTW+ return, state": "3",
-        }
+            "SDTW+ return, state": "30",
+        },
     ]
+    both = inspect_return_rows(sweep, inspect, "t", ("sdtw+", "ot"), prefix="x_", reward="ot")
+    assert [(r["trained with"], r["seed"]) for r in both] == [
+        ("sdtw+", "9"),
+        ("ot", "4"),
+        ("sdtw+", "1"),
+    ]
+    assert both[1]["OT return, visual"] == "18" and both[1]["OT return, state"] == "18"
+    assert inspect_return_rows(sweep, inspect, "t", prefix="other_") == []
+
+
+# --------------------------------------------------------------------------------------------
+# Run records, encoder evaluations, reward fidelity
+# --------------------------------------------------------------------------------------------
+
+
+def test_run_records_are_parsed_from_their_names(tmp_path):
+    _write(
+        tmp_path / "left-arm-out_sdtw+-visual_crossq256-seed9.summary.json",
+        json.dumps(
+            {
+                "steps": 100_800,
+                "final_success": 0.86,
+                "best_success": 1.0,
+                "still_standing_floor": 0.5,
+                "final_torso_height": 1.234,
+                "steps_per_second": 345.6,
+            }
+        ),
+    )
+    _write(
+        tmp_path / "t_ot_sac-seed1.summary.json",
+        json.dumps(
+            {
+                "steps": 2_000,
+                "final_success": 0.0,
+                "best_success": 0.25,
+                "final_torso_height": 0.9,
+                "steps_per_second": 10,
+            }
+        ),
+    )
+    assert run_record_rows(tmp_path) == [
+        {
+            "task": "left-arm-out",
+            "reward": "sdtw+-visual",
+            "algo": "CrossQ (critic 256)",
+            "steps": "101k",
+            "final success": "0.86",
+            "best success": "1.00",
+            "floor": "0.5",
+            "final torso height": "1.23",
+            "env steps/s": "346",
+        },
+        {
+            "task": "t",
+            "reward": "ot",
+            "algo": "SAC",
+            "steps": "2k",
+            "final success": "0.00",
+            "best success": "0.25",
+            "floor": "-",
+            "final torso height": "0.90",
+            "env steps/s": "10",
+        },
+    ]
+
+
+def test_record_curves_take_the_evaluation_after_each_step(tmp_path):
+    metrics = "step,success\n20160,0.25\n40320,0.5\n45000,0.0\n60480,1.0\n"
+    for name in ("a", "b"):
+        _write(tmp_path / f"{name}.metrics.csv", metrics)
+        _write(
+            tmp_path / f"{name}.summary.json",
+            json.dumps({"steps_per_second": 123.4, "reward_share": 0.0625}),
+        )
+    rows = record_curve_rows(tmp_path, {"b": "second", "a": "first"}, "distance", until=80_000)
+    assert rows[0] == {
+        "distance": "second",
+        "20k": "0.25",
+        "40k": "0.50",  # 40320, not the late 45000
+        "60k": "1.00",
+        "80k": "-",
+        "env steps/s": "123",
+        "reward share": "6.25%",
+    }
+    assert [r["distance"] for r in rows] == ["second", "first"]
+    assert record_curve_rows(tmp_path, {"a": "x", "missing": "y"}) == []
+
+
+def test_encoder_rows_read_the_evaluations(tmp_path):
+    _write(
+        tmp_path / "e1.json",
+        json.dumps(
+            {
+                "test_frames": 100,
+                "fallen_frames": 10,
+                "mean_geom_error_cm": 2.5,
+                "mean_geom_error_cm_ci": [2.25, 2.75],
+                "mean_arm_error_cm": 3.0,
+                "ood_auroc": 0.9123,
+                "frames_per_second": 12345.6,
+                "threads": 1,
+                "bf16": True,
+            }
+        ),
+    )
+    _write(
+        tmp_path / "e2.json",
+        json.dumps(
+            {
+                "test_frames": 50,
+                "fallen_frames": 0,
+                "test_rollouts": 5,
+                "mean_geom_error_cm": 1.0,
+                "mean_arm_error_cm": 1.5,
+                "mean_arm_depth_error_cm": 1.25,
+                "mean_arm_image_plane_error_cm": 0.5,
+                "ood_auroc": 0.5,
+                "frames_per_second": 999.4,
+                "threads": 2,
+            }
+        ),
+    )
+    _write(tmp_path / "m1.csv", "epoch,seconds\n1,600\n2,1234.4\n")
+    labels = {"trained on": "seed 0", "evaluated on": "test split"}
+    encoders = [
+        {
+            "encoder": "one",
+            **labels,
+            "eval": "e1.json",
+            "metrics": "m1.csv",
+            "training": "1 thread",
+        },
+        {"encoder": "missing", **labels, "eval": "none.json"},
+        {"encoder": "two", **labels, "eval": "e2.json"},
+    ]
+    assert encoder_rows(tmp_path, encoders) == [
+        {
+            "encoder": "one",
+            "trained on": "seed 0",
+            "evaluated on": "test split",
+            "test / fallen frames": "100 / 10",
+            "all geoms (cm)": "2.50 [2.25, 2.75]",
+            "arm geoms (cm)": "3.00",
+            "arms: depth / image plane (cm)": "-",
+            "OOD AUROC": "0.912",
+            "train time": "1,234 s (1 thread)",
+            "encode frames/s": "12,346 (bf16, 1 thread)",
+        },
+        {
+            "encoder": "two",
+            "trained on": "seed 0",
+            "evaluated on": "test split",
+            "test / fallen frames": "50 / 0 (5 test rollouts)",
+            "all geoms (cm)": "1.00",
+            "arm geoms (cm)": "1.50",
+            "arms: depth / image plane (cm)": "1.25 / 0.50",
+            "OOD AUROC": "0.500",
+            "train time": "-",
+            "encode frames/s": "999 (fp32, 2 threads)",
+        },
+    ]
+
+
+def test_fidelity_rows_and_json_columns(tmp_path):
+    keys = {
+        f"spearman_{m}_{mode}_{subset}_mean": value
+        for m, mode, base in (("sdtw+", "none", 0.5), ("sdtw", "distance", 0.1))
+        for subset, value in (("standing", base), ("fell", base / 2), ("all", base + 0.0004))
+    }
+    _write(tmp_path / "f1.json", json.dumps(keys))
+    _write(tmp_path / "f1.csv", "rollout,fell\n0,True\n1,False\n2,False\n")
+    runs = {
+        "f1.json": {"encoder": "v1", "rollouts_csv": "f1.csv", "rollouts": "current"},
+        "none.json": {"encoder": "v0", "rollouts_csv": "none.csv", "rollouts": "old"},
+    }
+    rewards = [
+        {"reward": "SDTW+", "uncertainty": "none", "method": "sdtw+", "mode": "none"},
+        {"reward": "SDTW", "uncertainty": "eq. 5", "method": "sdtw", "mode": "distance"},
+    ]
+    assert fidelity_rows(tmp_path, runs, rewards) == [
+        {
+            "reward": "SDTW+",
+            "uncertainty": "none",
+            "encoder": "v1",
+            "rollouts": "current (2 standing, 1 fall)",
+            "standing": "0.500",
+            "fell": "0.250",
+            "all": "0.500",
+        },
+        {
+            "reward": "SDTW",
+            "uncertainty": "eq. 5",
+            "encoder": "v1",
+            "rollouts": "current (2 standing, 1 fall)",
+            "standing": "0.100",
+            "fell": "0.050",
+            "all": "0.100",
+        },
+    ]
+    _write(tmp_path / "f2.json", json.dumps({"a": 0.25, "b": 1}))
+    _write(tmp_path / "f3.json", json.dumps({"a": 0.5, "b": 0.125}))
+    columns = {"A": "a", "B": "b"}
+    assert json_column_rows(tmp_path, {"f3.json": "three", "f2.json": "two"}, columns, "x", 2) == [
+        {"x": "three", "A": "0.50", "B": "0.12"},
+        {"x": "two", "A": "0.25", "B": "1.00"},
+    ]
+    assert json_column_rows(tmp_path, {"f2.json": "two", "no.json": "-"}, columns, min_rows=2) == []
+
+
+# --------------------------------------------------------------------------------------------
+# The table file and the script
+# --------------------------------------------------------------------------------------------
+
+
+def _table_tree(root: Path) -> Path:
+    """A repository in miniature: a table file with one derived CSV, a page showing it."""
+    spec = {
+        "pages": ["README.md", "pages/*.md"],
+        "tables": {
+            "tables/runs.csv": {"rows": "run-records", "records": "records"},
+            "tables/later.csv": {"rows": "run-records", "records": "no-records-yet"},
+        },
+    }
+    _write(root / "tables.yaml", yaml.safe_dump(spec))
+    _write(root / "README.md", "# x\n")
+    _write(
+        root / "pages" / "runs.md",
+        "runs:\n<!-- results-table: tables/runs.csv columns=task,steps -->\n"
+        "<!-- /results-table -->\n",
+    )
+    return root / "tables.yaml"
+
+
+def _record(root: Path, final: float) -> None:
+    summary = {
+        "steps": 1000,
+        "final_success": final,
+        "best_success": 1.0,
+        "final_torso_height": 1.0,
+        "steps_per_second": 1.0,
+    }
+    _write(root / "records" / "t_ot_sac-seed1.summary.json", json.dumps(summary))
+
+
+def test_a_table_file_entry_derives_its_csv_and_a_stale_one_is_found(tmp_path):
+    tables = load_tables(_table_tree(tmp_path))["tables"]
+    assert write_derived(tables, tmp_path) == [] and stale_derived(tables, tmp_path) == []
+    assert not (tmp_path / "tables").exists()  # no records: no CSV
+    _record(tmp_path, 0.5)
+    assert stale_derived(tables, tmp_path) == ["tables/runs.csv"]  # records but no CSV
+    assert write_derived(tables, tmp_path) == ["tables/runs.csv"]
+    text = (tmp_path / "tables/runs.csv").read_bytes().decode()
+    assert text == csv_text(derive(tables["tables/runs.csv"], tmp_path))
+    assert text.splitlines()[1].startswith("t,ot,SAC,1k,0.50,1.00,-,")
+    assert stale_derived(tables, tmp_path) == [] and write_derived(tables, tmp_path) == []
+    _record(tmp_path, 0.75)
+    assert stale_derived(tables, tmp_path) == ["tables/runs.csv"]
+
+
+def test_the_table_file_names_known_builders_and_paths_resolve_inside_lists(tmp_path):
+    _write(tmp_path / "bad.yaml", "tables:\n  x.csv: {rows: nope}\n")
+    with pytest.raises(ValueError, match=r"x\.csv names rows 'nope'; known builders"):
+        load_tables(tmp_path / "bad.yaml")
+    _write(tmp_path / "empty.yaml", "")
+    assert load_tables(tmp_path / "empty.yaml") == {"pages": [], "tables": {}}
+    # sweep-cells: the `sweep` of each listed sweep is a path under the root
+    _write(tmp_path / "s" / "per_task.csv", PER_TASK + "c,final_success,t,m,1,9,0.5,,,,1000\n")
+    entry = {"rows": "sweep-cells", "budget": 1000, "sweeps": [{"sweep": "s", "label": "L"}]}
+    assert [r["reward"] for r in derive(entry, tmp_path)] == ["m (L)"]
+
+
+def test_the_script_writes_and_checks_csvs_and_tables(tmp_path, capsys):
+    script = _render_script()
+    tables = _table_tree(tmp_path)
+    argv = ["--root", str(tmp_path), "--tables", str(tables)]
+    _record(tmp_path, 0.5)
+    assert script.main([*argv, "--check"]) == 1  # the CSV is missing
+    assert "tables/runs.csv is stale" in capsys.readouterr().out
+    assert script.main(argv) == 0
+    assert (tmp_path / "pages/runs.md").read_text() == (
+        "runs:\n<!-- results-table: tables/runs.csv columns=task,steps -->\n"
+        "| task | steps |\n|---|---|\n| t | 1k |\n<!-- /results-table -->\n"
+    )
+    capsys.readouterr()
+    assert script.main([*argv, "--check"]) == 0
+    _record(tmp_path, 0.75)  # a stale derived CSV
+    assert script.main([*argv, "--check"]) == 1
+    assert "tables/runs.csv is stale against its records" in capsys.readouterr().out
+    assert script.main(argv) == 0
+    (tmp_path / "tables/runs.csv").write_text("task,steps\nt,2k\n")  # a stale table
+    assert script.main([*argv, "--check", "pages/runs.md"]) == 1
+    assert "pages/runs.md: the table from tables/runs.csv is stale" in capsys.readouterr().out
+
+
+def test_the_repository_tables_are_what_their_records_give():
+    """docs/tables.yaml renders the committed CSVs and every marked table unchanged."""
+    spec = load_tables(ROOT / "docs" / "tables.yaml")
+    assert stale_derived(spec["tables"], ROOT) == [], (
+        "run: .venv/bin/python scripts/render-results.py"
+    )
+    for page in pages(spec["pages"], ROOT):
+        assert stale_tables(page.read_text(), ROOT) == [], f"{page}: run scripts/render-results.py"
+    assert _render_script().main(["--check"]) == 0

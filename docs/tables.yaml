@@ -1,0 +1,293 @@
+# The repository's derived results tables: what each CSV under docs/ is built from.
+#
+# scripts/render-results.py reads this file, writes every derived CSV below whose records exist
+# (results/<sweep>/ written by `seqreward sweep` + `seqreward report`, run records and encoder
+# evaluations copied under docs/), then rewrites every marked table in `pages` from its CSV;
+# `--check` only compares and exits 1 when a CSV or a table is stale.
+#
+# One entry per derived CSV (path relative to the repository root):
+#   rows:  a row builder of seqreward.experiments.results_tables.BUILDERS (the functions'
+#          docstrings say their arguments; paths are relative to the repository root)
+#   ...    its arguments: the sweep or records it reads, scores, labels, published numbers.
+# A new experiment's table is a new entry here (and a marker in a page), no code change:
+#
+#   docs/humanoid/my_sweep_success.csv:
+#     rows: tasks-by-method
+#     sweep: results/my-sweep
+#     score: final_success
+#     iqm_label: "**IQM** over tasks x seeds"
+
+# Markdown files whose `<!-- results-table: ... -->` tables are rendered (globs).
+pages:
+  - README.md
+  - docs/*.md
+
+# The paper's numbers beside our tables (Fig. 7: IQM of final success, six tasks, 8 seeds,
+# SAC 2M steps, visual distance: SDTW+ 91.7%, "outperforming OT by 56.2%"; the other methods'
+# values are only drawn).
+paper:
+  fig7: &fig7
+    label: paper, Fig. 7 (IQM)
+    values: {sdtw+: "0.917", ot: "0.355"}
+    otherwise: below SDTW+
+
+tables:
+  docs/humanoid_runs/runs.csv:
+    rows: run-records
+    records: docs/humanoid_runs
+
+  docs/nav/ten_seeds.csv:
+    # Figure 6 over seeds; the soft optimum is the greedy soft-optimal path at the sweep's ent_coef
+    rows: methods-by-task
+    sweep: results/nav
+    score: final_success
+    soft_optimum: docs/nav/audit-{task}/soft_optimal.csv
+    iqm_column: IQM, both demos [95% CI]
+
+  docs/visual/from_video.csv:
+    # single runs (left-arm-out, CrossQ with a 256-wide critic, seed 9): record -> row label
+    rows: record-curves
+    records: docs/humanoid_runs
+    label: distance
+    every: 20000
+    until: 200000
+    within: 1000  # evaluations land at the first rollout boundary past each 20k
+    runs:
+      left-arm-out_sdtw+_crossq256-seed9: state
+      left-arm-out_sdtw+-visual_crossq256-seed9: visual (eq. 5)
+      left-arm-out_sdtw+-visual-confidence_crossq256-seed9: visual (confidence x reward)
+      left-arm-out_roboclip-visual_crossq256-seed9: visual, RoboCLIP-style
+
+  docs/humanoid/six_tasks_success.csv:
+    rows: tasks-by-method
+    sweep: results/humanoid-cpu
+    score: final_success
+    iqm_label: "**IQM** over tasks x seeds"
+    paper: *fig7
+
+  docs/humanoid/six_tasks_standing.csv:
+    # no paper row: the paper has no standing-aware score
+    rows: tasks-by-method
+    sweep: results/humanoid-cpu
+    score: final_standing_success
+    iqm_label: "**IQM** over tasks x seeds"
+
+  docs/humanoid/six_tasks_claims.csv:
+    # The paper's humanoid claims (Sec. 4.3, Figs. 7-8) checked one by one on the sweep.
+    rows: claims
+    sweep: results/humanoid-cpu
+    seeds_column: seeds per task
+    claims:
+      - check: highest-iqm
+        claim: SDTW+ has the highest IQM success (Fig. 7)
+        paper: SDTW+ 0.917, highest of six methods
+      - check: iqm-gap
+        method: ot
+        claim: SDTW+ beats OT by 56.2 points (Fig. 7)
+        paper: 0.917 - 0.355 = 0.562
+      - check: best-per-task
+        # Sec. 4.3, Fig. 8: SDTW+ best on four tasks, "slightly worse than DTW+" on the arm-up ones
+        claim: "{task}: {best} best (Fig. 8)"
+        paper: "best: {best}"
+        best:
+          both-arms-out: sdtw+
+          both-arms-down: sdtw+
+          left-arm-out: sdtw+
+          right-arm-out: sdtw+
+          left-arm-up: dtw+
+          right-arm-up: dtw+
+      - check: degrades
+        # degrades: the seed-mean learning curve ends at least `drop` below its peak
+        claim: DTW+ degrades during training on 4/6 tasks (Fig. 8)
+        paper: DTW+ on 4/6
+        method: dtw+
+        at_least: 4
+        drop: 0.1
+      - check: most-stable
+        claim: SDTW+ trains more stably than the baselines (Sec. 4.3)
+        paper: qualitative (Fig. 8 curves)
+
+  docs/humanoid/six_tasks_budget.csv:
+    rows: seed-budget
+    sweep: results/humanoid-cpu
+
+  docs/visual/from_video_sweep.csv:
+    # Learning from video over tasks x seeds beside the state distance: only the first sweep's
+    # tasks, and from the state sweep only SDTW+ (same algorithm and seeds). `budget`: the state
+    # sweep's steps; `goal`: the last-3 bar of issue 12.
+    rows: sweep-cells
+    budget: 100000
+    goal: 0.9
+    sweeps:
+      - sweep: results/visual-cpu
+        label: visual
+        names: {roboclip: roboclip}  # a video reward: only another encoder needs naming
+      - sweep: results/visual-cpu-confidence
+        label: visual, confidence x reward
+      - sweep: results/visual-front-top
+        label: visual, front+top encoder
+        names: {roboclip: roboclip (front+top encoder)}
+      - sweep: results/visual-front-top-confidence
+        label: visual, front+top encoder, confidence x reward
+      - sweep: results/visual-front-top-gated
+        label: visual, front+top encoder, gated bonus
+      - sweep: results/humanoid-cpu
+        label: state
+        methods: [sdtw+]
+
+  docs/visual/from_video_claims.csv: &video_claims
+    # The paper's claims about learning from video (its Figs. 7-8 use the visual distance), then
+    # issue 12's goal on its three seeds (later seeds are counted beside it).
+    rows: claims
+    sweep: results/visual-cpu
+    claims:
+      - check: beats
+        method: ot
+        claim: SDTW+ beats OT, from video (Fig. 7)
+        paper: 0.917 against 0.355
+      - check: lowest
+        method: roboclip
+        claim: RoboCLIP has the worst performance (Sec. 4.3)
+        paper: lowest of six methods
+      - check: leads-per-task
+        claim: "{task}: SDTW+ above the other methods run here (Fig. 8)"
+        paper:
+          left-arm-out: SDTW+ best of all methods
+          left-arm-up: SDTW+ second, slightly behind DTW+ (not run here)
+      - check: seed-goal
+        claim: "issue 12: visual SDTW+ last-3 success >= 0.9 on >= 2 of 3 left-arm-out seeds"
+        task: left-arm-out
+        score: last3_success
+        score_label: last-3
+        at_least: 0.9
+        seeds: [9, 1, 2]
+        needed: 2
+
+  docs/visual/from_video_claims_front_top.csv:
+    <<: *video_claims
+    sweep: results/visual-front-top
+
+  docs/visual/from_video_budget_front_top.csv:
+    rows: seed-budget
+    sweep: results/visual-front-top
+
+  docs/visual/inspect_returns.csv:
+    # the SDTW+ return of each final policy's last rollout through the visual and the state
+    # distance (`seqreward inspect`, per-step rewards copied to docs/visual/inspect/)
+    rows: inspect-returns
+    sweep: results/visual-cpu
+    inspect: docs/visual/inspect
+    task: left-arm-out
+    methods: [sdtw+]
+
+  docs/visual/inspect_returns_front_top.csv:
+    rows: inspect-returns
+    sweep: results/visual-front-top
+    inspect: docs/visual/inspect
+    task: left-arm-up
+    methods: [sdtw+, ot]
+    prefix: front-top_
+
+  docs/visual/encoders.csv:
+    # `seqreward encoder eval --out` JSONs and training metrics.csv copied to docs/visual/: what
+    # each row is; the numbers come from the files
+    rows: encoder-evals
+    folder: docs/visual
+    encoders:
+      - encoder: cnn, first shipped (128 px, full view, reflective; crop 0.75 -> 64)
+        trained on: "seed 0, 9k frames: 3 kinds"
+        evaluated on: test split of its dataset
+        eval: eval_cnn64.json
+        metrics: metrics_cnn64.csv
+        training: 2 threads
+      - encoder: resnet18, no pretraining (same frames)
+        trained on: "seed 0, 9k frames: 3 kinds"
+        evaluated on: test split of its dataset
+        eval: eval_resnet18_64.json
+        metrics: metrics_resnet18_64.csv
+        training: 3 + 1 epochs, shared CPU
+      - encoder: cnn, first shipped
+        trained on: "seed 0, 9k frames: 3 kinds"
+        evaluated on: fresh set, seed 31 (postures included)
+        eval: eval_cnn64_first_heldout_s31.json
+      - encoder: cnn v2 (64 px, view 0.75, fast scene; --shift 3 --arm-weight 3)
+        trained on: "seed 7, 20k frames: 4 kinds"
+        evaluated on: test split of its dataset
+        eval: eval_cnn64_v2.json
+        metrics: metrics_cnn64_v2.csv
+        training: 1 thread
+      - encoder: cnn v2
+        trained on: "seed 7, 20k frames: 4 kinds"
+        evaluated on: fresh set, seed 31 (same poses as above)
+        eval: eval_cnn64_v2_heldout_s31.json
+      - encoder: cnn v3, shipped as front (v2's flags, 3x the data, 15 epochs)
+        trained on: "seed 8, 60k frames: 4 kinds"
+        evaluated on: test split of its dataset
+        eval: eval_cnn64_v3.json
+        metrics: metrics_cnn64_v3.csv
+        training: 1 thread, a sweep on both cores
+      - encoder: cnn v3, shipped as front
+        trained on: "seed 8, 60k frames: 4 kinds"
+        evaluated on: fresh set, seed 31 (same poses as above)
+        eval: eval_cnn64_v3_heldout_s31.json
+      - encoder: "cnn v4, default (front+top: two views; v3's flags, 20 epochs)"
+        trained on: v3's poses (seed 8), front and top views
+        evaluated on: test split of its dataset
+        eval: eval_cnn64_v4.json
+        metrics: metrics_cnn64_v4.csv
+        training: 2 threads, idle machine
+      - encoder: cnn v4, default (front+top)
+        trained on: v3's poses (seed 8), front and top views
+        evaluated on: fresh set, seed 31 (same poses as above)
+        eval: eval_cnn64_v4_heldout_s31.json
+      - encoder: cnn v3, shipped as front
+        trained on: "seed 8, 60k frames: 4 kinds"
+        evaluated on: fresh set, seed 31, 10x (holds the set above; frames/s beside a sweep)
+        eval: eval_cnn64_v3_heldout_s31_15k.json
+      - encoder: cnn v4, default (front+top)
+        trained on: v3's poses (seed 8), front and top views
+        evaluated on: fresh set, seed 31, 10x (holds the set above; frames/s beside a sweep)
+        eval: eval_cnn64_v4_heldout_s31_15k.json
+
+  docs/visual/fidelity_summary.csv:
+    # `seqreward encoder fidelity --out` summaries copied to docs/visual/: summary -> encoder
+    # label, the per-rollout CSV of the same rollouts, what the rollouts are
+    rows: fidelity
+    folder: docs/visual
+    runs:
+      fidelity.json:
+        {encoder: first shipped, rollouts_csv: fidelity.csv, rollouts: rollouts before postures}
+      fidelity_first_current_rollouts.json:
+        {encoder: first shipped, rollouts_csv: fidelity_v2.csv, rollouts: current rollouts}
+      fidelity_v2.json: {encoder: v2, rollouts_csv: fidelity_v2.csv, rollouts: current rollouts}
+      fidelity_v3.json:
+        {encoder: v3 (front), rollouts_csv: fidelity_v3.csv, rollouts: current rollouts}
+      fidelity_v4.json:
+        encoder: v4 (front+top), default
+        rollouts_csv: fidelity_v4.csv
+        rollouts: current rollouts
+    rewards:
+      - {reward: SDTW+, uncertainty: none, method: sdtw+, mode: none}
+      - {reward: SDTW+, uncertainty: eq. 5 (scaled distance), method: sdtw+, mode: distance}
+      - {reward: SDTW+, uncertainty: confidence x reward, method: sdtw+, mode: reward}
+      - {reward: SDTW (no bonus), uncertainty: none, method: sdtw, mode: none}
+      - {reward: SDTW (no bonus), uncertainty: eq. 5, method: sdtw, mode: distance}
+    subsets: [standing, fell, all]
+
+  docs/visual/fidelity_oracle.csv:
+    # fidelity of plain rewards with one part of the encoder's error taken out
+    # (`encoder fidelity --oracle`), the same rollouts as fidelity_v3.json
+    rows: json-columns
+    folder: docs/visual
+    label: encoder
+    min_rows: 2
+    runs:
+      fidelity_v3.json: v3 as trained
+      fidelity_v3_oracle_depth.json: v3, depth error taken out (--oracle depth)
+      fidelity_v3_oracle_image_plane.json: v3, image-plane error taken out (--oracle image-plane)
+      fidelity_v4.json: "v4 (front+top: a top camera sees the front camera's depth) as trained"
+    columns:
+      "SDTW, standing: mean": spearman_sdtw_none_standing_mean
+      "SDTW, standing: median": spearman_sdtw_none_standing_median
+      "SDTW+, standing: mean": spearman_sdtw+_none_standing_mean
+      "SDTW, all rollouts: mean": spearman_sdtw_none_all_mean
