@@ -1,4 +1,9 @@
 import itertools
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -7,6 +12,37 @@ import pytest
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(1234)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Keep what libraries write by default out of the system temp directory, for the session's
+    fixtures too (module- and session-scoped fixtures run before the per-test one below).
+
+    SB3's logger (``stable_baselines3.common.logger.configure``, called by every ``learn()``
+    without ``tensorboard_log``) makes ``$SB3_LOGDIR``, else ``<tempdir>/SB3-<date>``: here, a
+    folder in pytest's base temp dir (pytest keeps the last 3 runs'), made only if SB3 logs.
+    Ray puts its sessions in ``$RAY_TMPDIR/ray``, else ``/tmp/ray``: a short folder, made by Ray
+    only if a test starts it and removed at the end (not under pytest's temp dirs: Ray's Unix
+    sockets live below it, and their paths may not exceed 107 bytes). Subprocesses and spawned
+    workers inherit both variables.
+
+    Numba is left alone on purpose: its cache is the git-ignored ``__pycache__`` beside the
+    sources, never the temp directory, and a per-session cache dir would compile every kernel
+    again in every run (~15 s here).
+    """
+    ray_dir = Path(tempfile.gettempdir()) / f"sr-ray-{os.getpid()}"
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("SB3_LOGDIR", str(tmp_path_factory.getbasetemp() / "sb3-logs"))
+        patch.setenv("RAY_TMPDIR", str(ray_dir))
+        yield
+    shutil.rmtree(ray_dir, ignore_errors=True)
+
+
+@pytest.fixture(autouse=True)
+def _sb3_logs_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each test's SB3 logs (see above) go to ``tmp_path / "sb3-logs"``, made only if SB3 logs."""
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3-logs"))
 
 
 def all_alignment_paths(n_rows: int, n_cols: int):

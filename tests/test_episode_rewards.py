@@ -14,6 +14,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from seqreward import sequence_reward
+from seqreward.distance import euclidean_distance
 from seqreward.envs.gridnav import DEMOS, GridNavEnv, grid_distance
 from seqreward.integration import (
     EpisodeRewardLedger,
@@ -428,3 +429,166 @@ def test_replay_buffer_keeps_float64_observations_as_the_float32_the_networks_re
     assert got.dtype == np.float32
     for row, reward in zip(got, batch.rewards.numpy()[:, 0], strict=True):
         np.testing.assert_array_equal(row, stored[int(reward)])  # reward t labels step t
+
+
+class RecordObservations(gym.Wrapper):
+    """Records, outside the VecEnv, the observation every step returns: ``episodes[k]`` is the
+    (T, ...) observations after the steps of the env's k-th episode (the last one still runs)."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.episodes = []
+
+    def reset(self, **kwargs):
+        self.episodes.append([])
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, *rest = self.env.step(action)
+        self.episodes[-1].append(np.array(obs))
+        return obs, *rest
+
+
+class FirstComponentReward:
+    """frames (B, T, D) -> rewards (B, T) = frames[..., 0]; keeps every episode it scored."""
+
+    def __init__(self):
+        self.received = []
+
+    def __call__(self, frames, open_end=False):
+        assert frames.ndim == 3
+        self.received.extend(np.array(episode) for episode in frames)
+        return frames[..., 0].astype(float)
+
+
+OBSERVATION_ENVS = {  # episodes ending at different steps, by termination or by time limit
+    "pendulum": lambda i: gym.make("Pendulum-v1", max_episode_steps=(3, 5, 4)[i]),
+    "probe": lambda i: EpisodeIdEnv(i, random_lengths=(1, 7)),
+}
+
+
+@pytest.mark.parametrize("name", list(OBSERVATION_ENVS))
+def test_frame_key_none_scores_the_observations_after_each_step(name):
+    """The reward function gets exactly each episode's observations, its last step's included
+    (``info["terminal_observation"]``, not the next episode's reset observation)."""
+    recorders = [RecordObservations(OBSERVATION_ENVS[name](i)) for i in range(3)]
+    reward_fn = FirstComponentReward()
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda r=r: r for r in recorders]), reward_fn, frame_key=None
+    )
+    venv.reset()
+    rng = np.random.default_rng(0)
+    ends = [0, 0, 0]
+    for _ in range(40):
+        obs, _, dones, infos = venv.step(rng.uniform(-1, 1, (3, 1)).astype(np.float32))
+        for i in np.flatnonzero(dones):
+            episode = np.stack(recorders[i].episodes[ends[i]])
+            np.testing.assert_array_equal(infos[i]["sequence_rewards"], episode[:, 0])
+            assert not np.array_equal(obs[i], episode[-1])  # obs is the next episode's reset
+            ends[i] += 1
+    assert min(ends) >= 5
+    finished = [np.stack(e) for r, n in zip(recorders, ends, strict=True) for e in r.episodes[:n]]
+    assert len(reward_fn.received) == len(finished)
+    for episode in finished:  # batches mix envs: match each recorded episode once
+        match = [k for k, got in enumerate(reward_fn.received) if np.array_equal(got, episode)]
+        assert len(match) == 1
+        assert reward_fn.received[match[0]].dtype == np.float32
+        del reward_fn.received[match[0]]
+
+
+def test_frame_key_callable_gets_each_envs_obs_and_info_after_the_step():
+    calls = []
+
+    def frame(obs, info):
+        calls.append((np.array(obs), dict(info)))
+        return np.array([info["frame"], obs[1]])  # (episode id, step count after the step)
+
+    reward_fn = FirstComponentReward()
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda i=i: EpisodeIdEnv(i, random_lengths=(1, 6)) for i in range(2)]),
+        reward_fn,
+        frame_key=frame,
+    )
+    venv.reset()
+    n_ends = 0
+    for _ in range(30):
+        *_, dones, infos = venv.step(np.zeros((2, 1)))
+        for i in np.flatnonzero(dones):
+            n_ends += 1
+            (ids,) = {int(r) for r in infos[i]["sequence_rewards"]}  # one episode's id
+            assert ids == infos[i]["terminal_observation"][0]
+    assert n_ends > 6
+    assert len(calls) == 2 * 30
+    for obs, info in calls:  # unbatched obs; at an episode end, the terminal observation
+        assert obs.shape == (2,) and obs[0] == info["frame"]
+    for episode in reward_fn.received:  # steps 1..T of one episode, in order
+        np.testing.assert_array_equal(episode[:, 1], np.arange(1, len(episode) + 1))
+
+
+class DictObservationEnv(EpisodeIdEnv):
+    def __init__(self, index, **kwargs):
+        super().__init__(index, **kwargs)
+        self.observation_space = spaces.Dict({"state": self.observation_space})
+
+    def _obs(self):
+        return {"state": super()._obs()}
+
+
+def test_frame_key_of_the_wrong_kind_is_refused_with_the_fix():
+    inner = DummyVecEnv([lambda: EpisodeIdEnv(0)])
+    for wrong in (3, ["frame"], b"frame"):
+        with pytest.raises(TypeError, match=r"frame_key must be a str .* callable .* or None"):
+            EpisodeRewardVecEnv(inner, id_reward, frame_key=wrong)
+    dict_env = DummyVecEnv([lambda: DictObservationEnv(0, lengths=(3,))])
+    with pytest.raises(TypeError, match=r"frame_key=None .* Dict.*obs\[.state.\]"):
+        EpisodeRewardVecEnv(dict_env, id_reward, frame_key=None)
+    reward_fn = FirstComponentReward()  # the suggested fix works: a callable picks the frame
+    venv = EpisodeRewardVecEnv(dict_env, reward_fn, frame_key=lambda obs, info: obs["state"])
+    venv.reset()
+    for _ in range(3):
+        venv.step(np.zeros((1, 1)))
+    np.testing.assert_array_equal(reward_fn.received[0], [[1001, 1], [1001, 2], [1001, 3]])
+
+
+def test_sac_learns_on_pendulum_with_the_observation_as_the_frame():
+    """A plain gymnasium env, no wrapper: SAC trains on env reward + the sequence reward of the
+    observations, and every stored transition carries its own episode's reward at its step."""
+    angles = np.linspace(np.pi, 0, 20)  # swing up to upright
+    demo = np.stack([np.cos(angles), np.sin(angles), np.zeros(20)], axis=1)
+    reward_fn = SequenceReward(demo, euclidean_distance, "sdtw+")
+    env = DummyVecEnv([lambda: gym.make("Pendulum-v1", max_episode_steps=50)])
+    venv = EpisodeRewardVecEnv(env, reward_fn, frame_key=None)
+
+    class Record(BaseCallback):
+        env_rewards, sequence_rewards = [], []
+
+        def _on_step(self):
+            self.env_rewards.append(float(self.locals["rewards"][0]))
+            if self.locals["dones"][0]:
+                self.sequence_rewards.append(self.locals["infos"][0]["sequence_rewards"])
+            return True
+
+    model = SAC(
+        "MlpPolicy",
+        venv,
+        buffer_size=1000,
+        learning_starts=100,
+        batch_size=32,
+        policy_kwargs={"net_arch": [16]},
+        replay_buffer_class=SequenceReplayBuffer,
+        replay_buffer_kwargs={"episode_rewards": venv.ledger},
+        seed=0,
+        device="cpu",
+    )
+    model.learn(total_timesteps=300, callback=Record())
+    assert model.num_timesteps == 300 and model._n_updates > 150
+    buffer = model.replay_buffer
+    assert buffer.pos == 300 and buffer.labelled[:300].all() and venv.ledger.pending() == 0
+    assert len(Record.sequence_rewards) == 6
+    episodes = buffer.next_observations[:300, 0].reshape(6, 50, 3)  # SB3's own next obs
+    np.testing.assert_allclose(np.concatenate(Record.sequence_rewards), reward_fn(episodes).ravel())
+    np.testing.assert_allclose(
+        buffer.rewards[:300, 0],
+        np.array(Record.env_rewards) + np.concatenate(Record.sequence_rewards),
+        rtol=1e-5,
+    )

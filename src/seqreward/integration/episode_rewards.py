@@ -5,8 +5,9 @@ pieces cooperate, for any gymnasium env and any demonstration:
 
 * :class:`SequenceReward` turns a batch of episodes' frames (B, T, ...) into rewards (B, T):
   a caller-supplied distance -> cost (B, T, M) -> :func:`seqreward.sequence_reward`.
-* :class:`EpisodeRewardVecEnv` gives every episode an id, records each env's frame
-  (``info[frame_key]``) after every step and tags the step's ``info`` with
+* :class:`EpisodeRewardVecEnv` gives every episode an id, records each env's frame after every
+  step (``info[frame_key]``, a function of the observation and info, or the observation itself)
+  and tags the step's ``info`` with
   ``episode_id`` and ``episode_step``; when episodes end it scores them in one batched call and
   files the rewards under their episode's id in an :class:`EpisodeRewardLedger` (and puts them in
   ``info["sequence_rewards"]``). The reward it returns per step is the env's own reward only.
@@ -40,6 +41,7 @@ from seqreward.errors import UsageError
 from seqreward.rewards import sequence_reward
 
 Distance = Callable[[np.ndarray, np.ndarray], np.ndarray]
+FrameKey = str | Callable[[Any, dict[str, Any]], Any] | None
 
 TRUNCATION = ("complete", "open-end")
 OPEN_END_METHODS = ("dtw", "sdtw", "dtw+", "sdtw+")
@@ -226,7 +228,21 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         reward_fn: ``frames (B, T, ...) -> rewards (B, T)``; with ``truncation="open-end"`` it
             must take ``open_end=True`` (a :class:`SequenceReward` with a DTW method does).
         ledger: where finished episodes' rewards go for the buffer; a new one by default.
-        frame_key: the ``info`` entry holding the learner frame after each step.
+        frame_key: where each step's learner frame comes from; the frames of an episode's T steps
+            are stacked into the (T, ...) rows ``reward_fn`` receives. The frame of a step is
+            always the state *after* it, the episode's last step included:
+
+            * a str (default ``"frame"``): the entry ``info[frame_key]`` the env (or a
+              gymnasium wrapper) puts in each step's info.
+            * a callable ``(obs, info) -> frame``: called per env and step with that env's
+              observation after the step (unbatched: the observation space's shape; a dict
+              or tuple of arrays for Dict or Tuple spaces) and its info dict. At an episode's
+              end ``obs`` is ``info["terminal_observation"]``, the finished episode's last
+              observation, not the next episode's reset observation the VecEnv returns.
+            * None: the observation after the step is the frame, (T, *observation_shape) per
+              episode: plain gymnasium envs (e.g. Pendulum-v1's (3,) states) need no wrapper.
+              The observation as this wrapper receives it: normalised when a VecNormalize
+              sits below. Not for Dict or Tuple observation spaces (pass a callable).
         truncation: what an episode cut by a time limit (``info["TimeLimit.truncated"]``) is
             matched against. ``"complete"`` (default): the whole demonstration, like an episode
             that terminated: right when the time limit is the task's length (the demo should be
@@ -239,10 +255,11 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         venv: VecEnv,
         reward_fn: Callable[..., np.ndarray],
         ledger: EpisodeRewardLedger | None = None,
-        frame_key: str = "frame",
+        frame_key: FrameKey = "frame",
         truncation: str = "complete",
     ) -> None:
         super().__init__(venv)
+        _check_frame_key(frame_key, venv.observation_space)
         normaliser = _reward_normaliser_below(venv)
         if normaliser is not None:
             raise ValueError(_NORMALISER_FIX.format(name=normaliser))
@@ -276,12 +293,7 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         obs, rewards, dones, infos = self.venv.step_wait()
         ledger = self.ledger
         for i, info in enumerate(infos):
-            if self.frame_key not in info:
-                raise KeyError(
-                    f"env {i} returned no info[{self.frame_key!r}]; the env (or a wrapper) must "
-                    "put the learner frame of each step there."
-                )
-            self._frames[i].append(np.asarray(info[self.frame_key]))
+            self._frames[i].append(self._frame(i, obs, bool(dones[i]), info))
             ledger.step_ids[i] = ledger.running[i]
             ledger.step_index[i] = len(self._frames[i]) - 1
             info["episode_id"] = int(ledger.step_ids[i])
@@ -306,6 +318,58 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                     self._frames[i] = []
             ledger.seconds += time.perf_counter() - start
         return obs, rewards, dones, infos
+
+    def _frame(self, env: int, obs: Any, done: bool, info: dict[str, Any]) -> np.ndarray:
+        """The learner frame of env ``env``'s step: the state after it (see ``frame_key``)."""
+        key = self.frame_key
+        if isinstance(key, str):
+            if key not in info:
+                raise KeyError(
+                    f"env {env} returned no info[{key!r}]; the env (or a wrapper) must put the "
+                    "learner frame of each step there, or pass frame_key=None (the observation "
+                    "is the frame) or frame_key=lambda obs, info: ... (computed from them)."
+                )
+            return np.asarray(info[key])
+        if done:  # obs is already the next episode's reset observation
+            if "terminal_observation" not in info:
+                raise KeyError(
+                    f"env {env} ended an episode without info['terminal_observation'], so the "
+                    "observation after its last step is unknown; SB3's VecEnvs put it there: "
+                    "use DummyVecEnv or SubprocVecEnv, or put the frame in info and pass its "
+                    "key as frame_key."
+                )
+            observation = info["terminal_observation"]
+        else:
+            observation = _env_observation(obs, env)
+        if key is None:
+            return np.array(observation)
+        return np.array(key(observation, info))
+
+
+def _env_observation(obs: Any, env: int) -> Any:
+    """Env ``env``'s row of a VecEnv observation (an array, or a dict or tuple of arrays)."""
+    if isinstance(obs, dict):
+        return {name: value[env] for name, value in obs.items()}
+    if isinstance(obs, tuple):
+        return tuple(value[env] for value in obs)
+    return obs[env]
+
+
+def _check_frame_key(frame_key: Any, observation_space: Any) -> None:
+    from gymnasium import spaces
+
+    if frame_key is not None and not isinstance(frame_key, str) and not callable(frame_key):
+        raise TypeError(
+            "frame_key must be a str (the info entry holding each step's learner frame), a "
+            "callable (obs, info) -> frame, or None (the observation is the frame); got "
+            f"{type(frame_key).__name__} {frame_key!r}."
+        )
+    if frame_key is None and isinstance(observation_space, (spaces.Dict, spaces.Tuple)):
+        raise TypeError(
+            f"frame_key=None makes the observation the frame, but the observation space is a "
+            f"{type(observation_space).__name__}, which does not stack into frame arrays; pass "
+            "a callable picking the frame, e.g. frame_key=lambda obs, info: obs['state']."
+        )
 
 
 class SequenceRolloutBuffer(RolloutBuffer):
