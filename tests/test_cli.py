@@ -59,7 +59,7 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
         str(out),
         "--no-progress",
     )
-    assert "final ordered success" in result.stdout
+    assert "final success" in result.stdout
     for name in ("config.json", "metrics.csv", "model.zip", "trajectory.png", "policy.gif"):
         assert (out / name).is_file(), name
     assert list((out / "tb").rglob("events.out.tfevents.*"))
@@ -85,7 +85,8 @@ def test_same_seed_same_metrics(tmp_path):
             "--no-progress",
         )
     metrics = [(tmp_path / n / "metrics.csv").read_text().splitlines() for n in ("a", "b")]
-    strip = [[",".join(line.split(",")[:-1]) for line in m] for m in metrics]  # drop wall time
+    # drop the wall-clock columns (wall_seconds, steps_per_second)
+    strip = [[",".join(line.split(",")[:-2]) for line in m] for m in metrics]
     assert strip[0] == strip[1]
 
 
@@ -174,8 +175,12 @@ BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative 
     (["audit", "nav", "--methods", "no-such-method"], "unknown reward"),
     (["audit", "nav", "--alphas", "1,a"], "--alphas expects comma-separated floats"),
     (["main", "--seeds", "9,x"], "--seeds expects comma-separated ints"),
-    (["train", "nav", "--set", "no_such_field=1"], "--set expects FIELD=VALUE"),
+    (["train", "nav", "--set", "no_such_field=1"], "no_such_field"),
     (["train", "nav", "--set", "algo=sac"], "algo must be ppo or dqn"),
+    (["train", "nav", "--set", "ent_coef=abc"], "ent_coef expects a float, got 'abc'"),
+    (["train", "humanoid", "--batch-size", "x"], "batch_size expects an int"),
+    (["train", "humanoid", "--resume", "nav-run"], "is a nav run"),
+    (["audit", "nav", "--alphas", "x"], "--alphas expects comma-separated floats"),
     (["report", "missing"], "does not exist"),
     (["report", "empty"], "no finished runs"),
     (["inspect", "--demo", "states.npy", "--rollout", "missing.npy"], "does not exist"),
@@ -200,6 +205,8 @@ def test_wrong_input_and_paths_give_one_line_errors(argv, message, tmp_path, mon
     (tmp_path / "corrupt").mkdir()
     (tmp_path / "corrupt" / "config.json").write_text("{not json")
     (tmp_path / "broken.yaml").write_text("env: nav\ntasks: [\n")
+    (tmp_path / "nav-run").mkdir()
+    (tmp_path / "nav-run" / "config.json").write_text('{"env": "nav", "config": {}}')
     np.save(tmp_path / "states.npy", np.zeros((4, 2)))
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -51,37 +51,6 @@ def _reward_options(pairs: list[str]) -> dict:
     return options
 
 
-def _nav_config(args: argparse.Namespace):
-    from seqreward.training.nav import PAPER_SETTINGS, NavConfig
-
-    base = NavConfig()
-    settings = dict(PAPER_SETTINGS) if args.paper_settings else {}
-    given = {  # flags left at None fall back to the paper's settings or the defaults
-        "steps": args.steps,
-        "ent_coef": args.ent_coef,
-        "observation": args.observation,
-        "learning_rate": args.learning_rate,
-        "n_envs": args.n_envs,
-    }
-    settings.update({k: v for k, v in given.items() if v is not None})
-    config = NavConfig(
-        demo=args.demo,
-        reward=args.reward,
-        seed=args.seed,
-        steps=settings.get("steps", base.steps),
-        episode_length=args.episode_length,
-        transform=args.transform,
-        max_cost=args.max_cost,
-        reward_options=_reward_options(args.reward_option),
-        block_revisits=args.block_revisits,
-        ent_coef=settings.get("ent_coef", base.ent_coef),
-        observation=settings.get("observation", base.observation),
-        learning_rate=settings.get("learning_rate", base.learning_rate),
-        n_envs=settings.get("n_envs", base.n_envs),
-    )
-    return _with_fields(config, args.set)
-
-
 def _numbers(flag: str, text: str, kind: Callable[[str], Any]) -> list[Any]:
     """Comma-separated numbers of a flag, or a one-line error naming the flag."""
     try:
@@ -92,49 +61,23 @@ def _numbers(flag: str, text: str, kind: Callable[[str], Any]) -> list[Any]:
         ) from None
 
 
-def _with_fields(config, pairs: list[str]):
-    """``config`` with ``--set KEY=VALUE`` fields replaced (values parsed as YAML)."""
-    import dataclasses
-
-    import yaml
-
-    names = [f.name for f in dataclasses.fields(config)]
-    changes = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or key not in names:
-            raise UsageError(
-                f"--set expects FIELD=VALUE with FIELD one of {', '.join(names)}; got {pair!r}."
-            )
-        changes[key] = yaml.safe_load(value)
-    return dataclasses.replace(config, **changes) if changes else config
-
-
-def _cmd_train_nav(args: argparse.Namespace) -> int:
-    from seqreward.training.nav import train_nav
-
-    config = _user_input(_nav_config, args)
-    out = args.out or f"runs/nav/{config.demo}/{config.reward}/seed{config.seed}"
-    summary = train_nav(config, out, progress=not args.no_progress)
-    print(
-        f"{config.reward} on {config.demo}, seed {config.seed}: final ordered success "
-        f"{summary['final_success']:.2f} after {summary['steps']} steps "
-        f"({summary['wall_seconds']:.0f} s, rewards {100 * summary['reward_share']:.1f}% of it)"
-    )
-    print(f"final path: {summary['final_cells']}")
-    print(f"wrote {out}/ (metrics.csv, tb/, model.zip, trajectory.png, policy.gif, summary.json)")
-    return 0
-
-
 def _cmd_audit_nav(args: argparse.Namespace) -> int:
     from seqreward import METHODS
+    from seqreward.config_cli import config_from_args
     from seqreward.envs.gridnav import ACTION_NAMES, ACTIONS, parse_demo
     from seqreward.evaluation.audit import audit, soft_optimal_audit
     from seqreward.io import write_csv
-    from seqreward.training.nav import sequence_reward_fn
+    from seqreward.training.nav import PAPER_SETTINGS, NavConfig, sequence_reward_fn
 
-    base = _nav_config(args)
+    alphas = tuple(_numbers("--alphas", args.alphas, float))  # every argument before any work
+    if any(a < 0 for a in alphas):
+        raise UsageError(f"--alphas must be >= 0, got {args.alphas!r}.")
     methods = args.methods or list(METHODS)
+    for method in methods:
+        if method not in METHODS:
+            raise UsageError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
+    preset = PAPER_SETTINGS if args.preset == "paper" else None
+    base = config_from_args(NavConfig, args, defaults=preset)
 
     def reward_fn(method: str):
         from dataclasses import replace
@@ -168,9 +111,6 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             f"{r.method:<13}{r.best_return:>12.3f}{r.n_best:>7}{success:>17}"
             f"{r.correct_path_rank:>15}  {r.example_path}"
         )
-    alphas = tuple(_numbers("--alphas", args.alphas, float))
-    if any(a < 0 for a in alphas):
-        raise UsageError(f"--alphas must be >= 0, got {args.alphas!r}.")
     soft = soft_optimal_audit(
         reward_fn,
         parse_demo(base.demo),
@@ -244,55 +184,59 @@ def _cmd_main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_demo_humanoid(args: argparse.Namespace) -> int:
-    from seqreward.envs.demos import write_demo
-    from seqreward.envs.humanoid import RenderSpec
+def _cmd_train(args: argparse.Namespace) -> int:
+    """``seqreward train ENV``: a config from the flags (or ``--resume RUN_DIR``), one run."""
+    from seqreward.config_cli import config_from_args, given_fields
+    from seqreward.registry import get_env
+    from seqreward.training.run import resume_config
 
-    render = _user_input(RenderSpec, **_render_given(args))
-    out = write_demo(args.task, args.out, render=render, tasks_file=args.tasks_file)
-    print(f"wrote {out}/ (geom_xpos.npy, frames.npz, demo.gif, demo.mp4, demo.json)")
+    spec = get_env(args.env)
+    if args.resume:
+        steps = given_fields(spec.config_class, args).get("steps")
+        if steps is None:  # continue to the budget the run was started with
+            steps = _saved_steps(args.resume)
+        config = resume_config(spec.name, args.resume, steps)
+        out = args.resume
+    else:
+        preset = spec.presets.get(args.preset) if args.preset else None
+        config = config_from_args(spec.config_class, args, defaults=preset)
+        task, algo = spec.task_of(config), spec.algo_of(config)
+        out = args.out or f"runs/{spec.name}/{_slug(task)}/{config.reward}/{algo}-seed{config.seed}"
+    summary = spec.train(config, out, resume=bool(args.resume), progress=not args.no_progress)
+    print(
+        f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
+        f"final success {summary['final_success']:.2f} (best {summary['best_success']:.2f}, "
+        f"last three {summary['last3_success']:.2f}) after {summary['steps']} steps "
+        f"({summary['steps_per_second']:.0f} steps/s, rewards {100 * summary['reward_share']:.1f}%)"
+    )
+    written = sorted(p.name + ("/" if p.is_dir() else "") for p in Path(out).iterdir())
+    print(f"wrote {out}/ ({', '.join(written)})")
     return 0
 
 
-def _cmd_train_humanoid(args: argparse.Namespace) -> int:
-    from seqreward.training.humanoid import HumanoidConfig, resume_config, train_humanoid
+def _saved_steps(run_dir: str) -> int:
+    """The step budget a run directory was started with (``--resume`` without ``--steps``)."""
+    from seqreward.training.run import read_run
 
-    if args.resume:
-        config = resume_config(args.resume, args.steps)
-        out = args.resume
-    else:
-        config = _user_input(
-            HumanoidConfig,
-            task=args.task,
-            reward=args.reward,
-            algo=args.algo,
-            crossq_critic_width=args.crossq_critic_width,
-            device=args.device,
-            steps=args.steps,
-            seed=args.seed,
-            n_envs=args.n_envs,
-            learning_starts=args.learning_starts,
-            gradient_steps=args.gradient_steps,
-            eval_every=args.eval_every,
-            eval_episodes=args.eval_episodes,
-            checkpoint_every=args.checkpoint_every,
-            transform=args.transform,
-            geoms=args.geoms,
-            distance=args.distance,
-            encoder=args.encoder,
-            uncertainty=args.uncertainty,
-            first_episode_scale=args.first_episode_scale,
-            reward_options=_reward_options(args.reward_option),
-        )
-        suffix = "" if config.distance == "state" else "-visual"
-        out = args.out or f"runs/humanoid/{config.task}/{config.reward}{suffix}/seed{config.seed}"
-    summary = train_humanoid(config, out, resume=bool(args.resume), progress=not args.no_progress)
-    print(
-        f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
-        f"ordered success {summary['final_success']:.2f} after {summary['steps']} steps "
-        f"({summary['steps_per_second']:.0f} steps/s, rewards {100 * summary['reward_share']:.1f}%)"
-    )
-    print(f"wrote {out}/ (metrics.csv, tb/, model.zip, policy.gif, checkpoint/, summary.json)")
+    return int(read_run(run_dir).config.get("steps", 0))
+
+
+def _slug(text: str) -> str:
+    from seqreward.experiments.sweep import slug
+
+    return slug(text)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    """``seqreward demo ENV``: the env's demonstration writer."""
+    from seqreward.config_cli import config_from_args
+    from seqreward.registry import get_env
+
+    spec = get_env(args.env)
+    config = config_from_args(spec.demo_config, args)
+    out = spec.write_demo(config, args.out)
+    written = sorted(p.name for p in Path(out).iterdir())
+    print(f"wrote {out}/ ({', '.join(written)})")
     return 0
 
 
@@ -499,6 +443,40 @@ def _render_given(args: argparse.Namespace) -> dict[str, Any]:
     return {k: v for k, v in given.items() if v is not None}
 
 
+def _add_env_commands(sub) -> None:
+    """``train ENV`` and ``demo ENV`` for every registered env, flags from its configs."""
+    from seqreward.config_cli import add_config_arguments
+    from seqreward.registry import env_names, get_env
+
+    train = sub.add_parser("train", help="train a policy with a sequence reward")
+    train_sub = train.add_subparsers(dest="env", required=True, metavar="ENV")
+    demo = sub.add_parser("demo", help="generate a demonstration")
+    demo_sub = demo.add_subparsers(dest="env", required=True, metavar="ENV")
+    for name in env_names():
+        spec = get_env(name)
+        p = train_sub.add_parser(name, help=spec.summary, description=spec.summary)
+        title = f"{spec.config_class.__name__} fields (default: the dataclass's)"
+        add_config_arguments(p, spec.config_class, group_title=title)
+        if spec.presets:
+            p.add_argument(
+                "--preset",
+                choices=sorted(spec.presets),
+                default=None,
+                help="start from a named group of settings; flags given explicitly still win",
+            )
+        p.add_argument("--out", default=None, help="run directory (default runs/ENV/TASK/...)")
+        p.add_argument(
+            "--resume", default=None, metavar="RUN_DIR", help="continue RUN_DIR to --steps"
+        )
+        p.add_argument("--no-progress", action="store_true", help="no progress bar")
+        p.set_defaults(func=_cmd_train, preset=None)
+        if spec.demo_config is not None:
+            p = demo_sub.add_parser(name, help=f"a demonstration for {name}")
+            add_config_arguments(p, spec.demo_config)
+            p.add_argument("--out", required=True, help="output directory")
+            p.set_defaults(func=_cmd_demo)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="seqreward",
@@ -530,143 +508,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=int, default=24, help="learner frames per trajectory")
     p.set_defaults(func=_cmd_showcase)
 
-    def nav_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument(
-            "--demo",
-            default="constant-pace",
-            help="constant-pace, variable-pace, cells like '0,3 2,3', or a file",
-        )
-        p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
-        p.add_argument("--seed", type=int, default=9)
-        p.add_argument("--steps", type=int, default=None, help="environment steps (100k)")
-        p.add_argument("--episode-length", type=int, default=8)
-        p.add_argument("--transform", default="linear", choices=["linear", "exp"])
-        p.add_argument(
-            "--max-cost",
-            type=float,
-            default=None,
-            help="linear transform scale (default: the grid's largest distance, 6)",
-        )
-        p.add_argument(
-            "--reward-option",
-            action="append",
-            default=[],
-            metavar="KEY=VALUE",
-            help="extra sequence_reward option, e.g. gamma=1 or bonus=any-change",
-        )
-        p.add_argument(
-            "--block-revisits",
-            action="store_true",
-            help="the release's rule: moves into visited cells are blocked",
-        )
-        p.add_argument(
-            "--observation",
-            default=None,
-            choices=["onehot", "coords", "release"],
-            help="policy observation: one-hot cell + time step (default), normalised "
-            "[row, col, t], or the release's [row, col] one step late",
-        )
-        p.add_argument(
-            "--ent-coef", type=float, default=None, help="PPO entropy coefficient (0.25)"
-        )
-        p.add_argument(
-            "--learning-rate", type=float, default=None, help="PPO learning rate (2.5e-4)"
-        )
-        p.add_argument("--n-envs", type=int, default=None, help="parallel envs (8)")
-        p.add_argument(
-            "--set",
-            action="append",
-            default=[],
-            metavar="FIELD=VALUE",
-            help="any NavConfig field (YAML value), e.g. algo=dqn or "
-            "ent_coef_schedule=[[0,0.1],[0.6,0.02]]",
-        )
-        p.add_argument(
-            "--paper-settings",
-            action="store_true",
-            help="the paper's literal setting: Table 1 PPO and the release's observation "
-            "((row, col) one step late, no time); flags given explicitly still win",
-        )
-
-    train = sub.add_parser("train", help="train a policy with a sequence reward")
-    train_sub = train.add_subparsers(dest="env", required=True, metavar="ENV")
-    p = train_sub.add_parser("nav", help="PPO on 2D-Navigation")
-    nav_options(p)
-    p.add_argument("--out", default=None, help="run directory (default runs/nav/DEMO/REWARD/seedN)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_train_nav)
-
-    p = train_sub.add_parser("humanoid", help="SAC on humanoid sequence following")
-    p.add_argument("--task", default="left-arm-out", help="task id or a `seqreward demo` directory")
-    p.add_argument("--reward", default="sdtw+", help="reward method (see `seqreward methods`)")
-    p.add_argument("--algo", default="sac", choices=["sac", "crossq"])
-    p.add_argument(
-        "--crossq-critic-width",
-        type=int,
-        default=256,
-        help="CrossQ critic hidden width (SBX default 2048)",
-    )
-    p.add_argument("--steps", type=int, default=2_000_000)
-    p.add_argument("--seed", type=int, default=9)
-    p.add_argument("--device", default="cpu", help="torch device for SAC (cpu, cuda, auto)")
-    p.add_argument("--n-envs", type=int, default=8)
-    p.add_argument("--learning-starts", type=int, default=5_000)
-    p.add_argument("--gradient-steps", type=int, default=120, help="updates per rollout")
-    p.add_argument("--eval-every", type=int, default=20_000)
-    p.add_argument("--eval-episodes", type=int, default=8)
-    p.add_argument("--checkpoint-every", type=int, default=20_000)
-    p.add_argument("--transform", default="exp", choices=["exp", "linear"])
-    p.add_argument("--geoms", default="arms", choices=["arms", "all"])
-    p.add_argument(
-        "--distance",
-        default="state",
-        choices=["state", "visual"],
-        help="state: privileged geom positions; visual: rendered frames through the encoder",
-    )
-    p.add_argument(
-        "--encoder",
-        default=None,
-        metavar="MODEL",
-        help="visual encoder: a model directory or a shipped one, front+top (default) or front",
-    )
-    p.add_argument(
-        "--uncertainty",
-        default="distance",
-        choices=["distance", "reward", "none"],
-        help="visual: scale distances (eq. 5), or rewards by confidence, or neither",
-    )
-    p.add_argument("--reward-option", action="append", default=[], metavar="KEY=VALUE")
-    p.add_argument(
-        "--first-episode-scale",
-        type=float,
-        default=None,
-        metavar="TARGET",
-        help="the ORCA/TemporalOT releases' scaling: the first episode's return fixes the "
-        "reward factor TARGET / |return| (releases: 10); default off",
-    )
-    p.add_argument("--out", default=None, help="run directory")
-    p.add_argument(
-        "--resume",
-        default=None,
-        metavar="RUN_DIR",
-        help="continue RUN_DIR from its last checkpoint up to --steps",
-    )
-    p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=_cmd_train_humanoid)
-
-    demo = sub.add_parser("demo", help="generate a demonstration")
-    demo_sub = demo.add_subparsers(dest="env", required=True, metavar="ENV")
-    p = demo_sub.add_parser("humanoid", help="kinematic humanoid demonstration of a task")
-    p.add_argument("--task", required=True, help="task id")
-    p.add_argument("--out", required=True, help="output directory")
-    render_options(p)
-    p.add_argument("--tasks-file", default=None, help="YAML file of user tasks")
-    p.set_defaults(func=_cmd_demo_humanoid)
+    _add_env_commands(sub)
 
     audit = sub.add_parser("audit", help="exhaustive check of what each reward makes optimal")
     audit_sub = audit.add_subparsers(dest="env", required=True, metavar="ENV")
     p = audit_sub.add_parser("nav", help="every path of 2D-Navigation, every method")
-    nav_options(p)
+    from seqreward.config_cli import add_config_arguments
+    from seqreward.training.nav import NavConfig
+
+    add_config_arguments(p, NavConfig, exclude=("reward",), group_title="NavConfig fields")
+    p.add_argument("--preset", choices=["paper"], default=None, help="the paper's settings")
     p.add_argument("--methods", nargs="+", default=None, help="methods to audit (default: all)")
     p.add_argument("--discount", type=float, default=0.99)
     p.add_argument(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -12,6 +13,41 @@ from seqreward.envs.humanoid import RenderSpec
 from seqreward.io import atomic_write, write_json
 
 SHIPPED = "data/demos"
+
+
+@dataclass
+class HumanoidDemoConfig:
+    """What ``seqreward demo humanoid`` renders.
+
+    Attributes:
+        task: a task id of the tasks file (``left-arm-out``, ...).
+        tasks_file: a YAML file of user tasks (None: the shipped tasks).
+        size: frame side in pixels (None: the shipped encoder's, 64).
+        view: field of view, fraction of the default (None: 0.75).
+        scene: ``fast`` or ``reflective`` (None: fast).
+        cameras: views of a frame, side by side: ``front`` (the release's), ``top``, or
+            ``front+top`` (None: both).
+    """
+
+    task: str = "left-arm-out"
+    tasks_file: str | None = None
+    size: int | None = None
+    view: float | None = None
+    scene: str | None = None
+    cameras: str | None = None
+
+    def render_spec(self) -> RenderSpec:
+        given = {"size": self.size, "view": self.view, "scene": self.scene}
+        given["cameras"] = self.cameras
+        return RenderSpec(**{k: v for k, v in given.items() if v is not None})
+
+    def __post_init__(self) -> None:
+        self.render_spec()  # a bad render option fails before anything is written
+
+
+def write_demo_from_config(config: HumanoidDemoConfig, out: str | Path) -> Path:
+    """:func:`write_demo` of a :class:`HumanoidDemoConfig` (``seqreward demo humanoid``)."""
+    return write_demo(config.task, out, render=config.render_spec(), tasks_file=config.tasks_file)
 
 
 def write_demo(

@@ -99,7 +99,9 @@ def write_reports(
 
     by_key: dict[tuple[str, str, str], list[dict]] = {}
     for s in summaries:
-        by_key.setdefault((s.get("setting", "default"), s["demo"], s["reward"]), []).append(s)
+        by_key.setdefault(
+            (s.get("setting", "default"), s.get("task", s.get("demo")), s["reward"]), []
+        ).append(s)
     rows = [("default", m) for m in methods]
     rows += [("paper", m) for m in methods if ("paper", demos[0], m) in by_key]
     lines = ["| setting | method | " + " | ".join(demos) + " |", "|---|---|" + "---|" * len(demos)]
@@ -153,7 +155,7 @@ def write_reports(
 
     seed = 9 if 9 in seeds else seeds[0]
     by_cell = {
-        (s["demo"], s["reward"]): s
+        (s.get("task", s.get("demo")), s["reward"]): s
         for s in summaries
         if s["seed"] == seed and s.get("setting", "default") == "default"
     }

@@ -14,7 +14,6 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.distance import pose_distance
 from seqreward.errors import UsageError
 from seqreward.io import save_figure, write_csv
 from seqreward.rewards import METHODS, coupling, sequence_reward
@@ -94,13 +93,17 @@ def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
 
 
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
-    """(T, M) cost: the humanoid arm distance for (., 18, 3) geoms, else Euclidean distance."""
+    """(T, M) cost: the distance of the registered env whose frames have this shape (the
+    humanoid's arm distance for (., 18, 3) geoms), else the Euclidean distance."""
+    from seqreward.registry import envs_by_frame_shape
+
     if rollout.shape[1:] != demo.shape[1:]:
         raise UsageError(
             f"rollout frames {rollout.shape[1:]} and demo frames {demo.shape[1:]} differ in shape."
         )
-    if rollout.shape[1:] == (18, 3):
-        return pose_distance(rollout, demo)
+    for spec in envs_by_frame_shape(rollout.shape[1:]):
+        if spec.inspect_cost is not None:
+            return spec.inspect_cost(rollout, demo)
     a = rollout.reshape(len(rollout), -1)
     b = demo.reshape(len(demo), -1)
     return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1)

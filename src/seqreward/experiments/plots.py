@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -10,19 +9,7 @@ from typing import Any
 import numpy as np
 
 from seqreward.io import save_figure
-
-
-def read_metrics(run_dir: str | Path) -> dict[str, list[float]]:
-    """Columns of a run's ``metrics.csv`` as lists of floats (non-numeric columns skipped)."""
-    with (Path(run_dir) / "metrics.csv").open() as handle:
-        rows = list(csv.DictReader(handle))
-    columns: dict[str, list[float]] = {}
-    for key in rows[0] if rows else []:
-        try:
-            columns[key] = [float(row[key]) for row in rows]
-        except ValueError:
-            continue
-    return columns
+from seqreward.training.run import read_metrics
 
 
 def plot_learning_curves(

@@ -30,7 +30,7 @@ import json
 import os
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,14 +38,11 @@ import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.evaluation.statistics import bootstrap_mean_ci
-from seqreward.experiments.plots import (
-    plot_intervals,
-    plot_nav_trajectories,
-    plot_success_bands,
-    read_metrics,
-)
-from seqreward.experiments.sweep import ENVS, slug, sweep_from_mapping
+from seqreward.experiments.plots import plot_intervals, plot_success_bands
+from seqreward.experiments.sweep import slug, sweep_from_mapping
 from seqreward.io import write_csv, write_text
+from seqreward.registry import find_env_for_config, get_env
+from seqreward.training.run import read_metrics, read_run
 
 FIGURES = "report_figures"
 # Config fields that identify a run within a setting rather than define the setting.
@@ -152,29 +149,15 @@ def _walk_runs(root: Path) -> tuple[list[Path], list[Path]]:
     return finished, started
 
 
-def _config_defaults(env: str) -> dict[str, Any]:
-    defaults = {}
-    for f in fields(ENVS[env].config_class()):
-        if f.default is not MISSING:
-            defaults[f.name] = f.default
-        elif f.default_factory is not MISSING:
-            defaults[f.name] = f.default_factory()
-    return json.loads(json.dumps(defaults, default=str))
-
-
 def _read_run(path: Path) -> dict[str, Any] | None:
-    record = json.loads((path / "config.json").read_text())
-    config = record.get("config", {})
-    summary = json.loads((path / "summary.json").read_text())
-    if "env" in record:  # config.json names its env (an unknown one is skipped)
-        kind = ENVS.get(record["env"])
-    else:  # records that predate the field: guessed from the task field
-        kind = next((k for k in ENVS.values() if k.task_field in config), None)
-    if kind is None:
+    files = read_run(path)
+    record, config, summary = files.record, files.config, files.summary
+    kind = find_env_for_config(record)  # an env that is not registered here is skipped
+    if kind is None or summary is None:
         return None
     env, task = kind.name, config[kind.task_field]
-    algo = config.get(kind.algo_field, kind.algos[0]) if kind.algo_field else kind.algos[0]
-    defaults = _config_defaults(env)  # fields a config file predates take their defaults;
+    algo = kind.algo_of(config)
+    defaults = kind.config_defaults()  # fields a config file predates take their defaults;
     config = {**defaults, **{k: v for k, v in config.items() if k in defaults}}  # renamed: gone
     best = summary.get("best_success")
     if best is None and (path / "metrics.csv").is_file():
@@ -642,33 +625,11 @@ def _curves_part(
         colors=_method_colors(methods),
         ylabel=CURVES[column],
     )
-    title = "Learning curves (Fig. 6)" if env == "nav" else "Learning curves (Fig. 8)"
+    title = get_env(env).curve_title
     return [
         ("h3", title + ("" if column == "success" else f": {CURVES[column]}")),
         ("p", caption),
         ("figure", (figure, f"learning curves: {CURVES[column]}")),
-    ]
-
-
-def _trajectories_part(
-    out: Path, setting: str, records: Sequence[RunRecord], tasks: list[str], methods: list[str]
-) -> list[Block]:
-    """Nav only: the final path of every (demo, method) for one seed (Fig. 12)."""
-    seeds = sorted({r.seed for r in records})
-    shown = 9 if 9 in seeds else seeds[0]
-    summaries = {}
-    for r in (r for r in records if r.seed == shown):
-        summary = json.loads((r.path / "summary.json").read_text())
-        if "final_cells" in summary:
-            summaries[(r.task, r.reward)] = summary
-    if not summaries:
-        return []
-    figure = plot_nav_trajectories(
-        summaries, tasks, methods, out / FIGURES / f"trajectories_{slug(setting)}.png"
-    )
-    return [
-        ("h3", f"Final trajectories, seed {shown} (Fig. 12)"),
-        ("figure", (figure, "final trajectories")),
     ]
 
 
@@ -711,8 +672,9 @@ def _analyse_setting(
     blocks += aggregate
     for column in CURVES:
         blocks += _curves_part(out, setting, env, cells, methods, reps, seed, column)
-    if env == "nav":
-        blocks += _trajectories_part(out, setting, records, tasks, methods)
+    parts = get_env(env).report_parts
+    if parts is not None:
+        blocks += parts(out, setting, records, tasks, methods)
     blocks += _gifs_part(cells, gif_budget)
     return blocks, task_rows, aggregate_rows
 

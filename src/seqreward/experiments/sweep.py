@@ -2,13 +2,13 @@
 
 ``seqreward sweep experiments/nav.yaml --out DIR`` reads a YAML file such as::
 
-    env: nav                      # nav (PPO on 2D-Navigation) or humanoid (SAC / CrossQ)
-    tasks: [constant-pace, variable-pace]   # nav demos or humanoid task ids (or demo dirs)
+    env: nav                      # a registered env (`seqreward.registry`): nav, humanoid, ...
+    tasks: [constant-pace, variable-pace]   # the env's task ids (nav demos, humanoid tasks)
     rewards: [sdtw+, ot]          # `seqreward methods`
     seeds: [9, 1, 2]
     steps: 100000
     algo: sac                     # optional: one name or a list (humanoid: sac, crossq)
-    ent_coef: 0.25                # optional: any other field of NavConfig / HumanoidConfig
+    ent_coef: 0.25                # optional: any other field of the env's config
     cpus_per_run: 1               # optional: resources one run needs (the Ray backend
     gpus_per_run: 0               #   declares them; the local one runs cores // cpus at once)
     description: free text        # optional, ignored
@@ -16,13 +16,12 @@
 and trains the cross product into ordinary run directories::
 
     DIR/sweep.json                         the resolved sweep (read by `seqreward report`)
-    DIR/runs/<task>/<reward>/seed<k>/      nav (PPO is its only algorithm)
-    DIR/runs/<task>/<reward>/<algo>-seed<k>/   humanoid
+    DIR/runs/<task>/<reward>/seed<k>/          an env with one algorithm field (nav)
+    DIR/runs/<task>/<reward>/<algo>-seed<k>/   an env whose config names its algorithm
 
 Every config is built (and so validated) before anything starts. A run whose ``summary.json``
-reaches ``steps`` is skipped; a humanoid run with a checkpoint is resumed from it (no lost or
-repeated steps); a nav run without a summary is trained again from scratch (same seed, same
-result: nav runs are short and deterministic). So a sweep can be stopped at any moment and the
+reaches ``steps`` is skipped; a run with a checkpoint is resumed from it (no lost or repeated
+steps: :class:`~seqreward.training.run.Run`). So a sweep can be stopped at any moment and the
 same command continues it. A run directory trained with a different config is never touched: the
 sweep stops with an error naming the field.
 
@@ -51,6 +50,7 @@ from typing import Any
 
 from seqreward.errors import UsageError
 from seqreward.io import write_json
+from seqreward.registry import get_env
 
 BACKENDS = ("local", "ray")
 
@@ -67,52 +67,6 @@ SWEEP_KEYS = (
     "description",
 )
 REQUIRED_KEYS = ("env", "tasks", "rewards", "seeds", "steps")
-
-
-@dataclass(frozen=True)
-class EnvKind:
-    """How a sweep builds the runs of one environment.
-
-    Attributes:
-        name: the ``env`` value of a sweep file.
-        task_field: the config field a task id goes to (``demo`` for nav, ``task`` for humanoid).
-        algos: the algorithms the env trains with; the first is the default.
-        algo_field: the config field the algorithm goes to (None: the env has one algorithm).
-    """
-
-    name: str
-    task_field: str
-    algos: tuple[str, ...]
-    algo_field: str | None
-
-    def config_class(self) -> type:
-        if self.name == "nav":
-            from seqreward.training.nav import NavConfig
-
-            return NavConfig
-        from seqreward.training.humanoid import HumanoidConfig
-
-        return HumanoidConfig
-
-    @property
-    def fixed_fields(self) -> tuple[str, ...]:
-        """Config fields the sweep sets itself (not allowed as pass-through options)."""
-        return tuple(f for f in (self.task_field, "reward", "seed", "steps", self.algo_field) if f)
-
-    def option_fields(self) -> dict[str, Any]:
-        """``{field name: type hint}`` of the config fields a sweep file may pass through."""
-        hints = typing.get_type_hints(self.config_class())
-        return {
-            f.name: hints[f.name]
-            for f in dataclasses.fields(self.config_class())
-            if f.name not in self.fixed_fields
-        }
-
-
-ENVS: dict[str, EnvKind] = {
-    "nav": EnvKind("nav", task_field="demo", algos=("ppo",), algo_field=None),
-    "humanoid": EnvKind("humanoid", task_field="task", algos=("sac", "crossq"), algo_field="algo"),
-}
 
 
 @dataclass(frozen=True)
@@ -162,12 +116,12 @@ class Sweep:
     """A validated sweep: the cross product of ``seeds x tasks x rewards x algos``.
 
     Attributes:
-        env: ``nav`` or ``humanoid`` (see :data:`ENVS`).
-        tasks: nav demos or humanoid task ids / demo directories.
+        env: a registered env (:func:`seqreward.registry.get_env`).
+        tasks: the env's task ids (nav demos, humanoid task ids or demo directories).
         rewards: :data:`seqreward.METHODS` names.
         seeds: RNG seeds.
         steps: environment steps of every run.
-        algos: algorithms (nav: ``ppo`` only; humanoid: ``sac``, ``crossq``).
+        algos: algorithms among the env's (default: its first).
         options: further config fields, the same for every run.
         cpus_per_run, gpus_per_run: resources one run needs (declared to Ray; the local
             backend runs ``cores // cpus_per_run`` at once).
@@ -186,9 +140,7 @@ class Sweep:
     description: str = ""
 
     def __post_init__(self) -> None:
-        if self.env not in ENVS:
-            raise ValueError(f"env must be one of {', '.join(ENVS)}, got {self.env!r}.")
-        kind = ENVS[self.env]
+        kind = get_env(self.env)
         if not self.algos:
             object.__setattr__(self, "algos", kind.algos[:1])
         for name in ("tasks", "rewards", "seeds", "algos"):
@@ -225,10 +177,11 @@ class Sweep:
 
     def runs(self, out: str | Path) -> list[RunSpec]:
         """Every run, seeds outermost (a half-done sweep has whole seeds), configs validated."""
-        kind = ENVS[self.env]
-        config_class = kind.config_class()
+        kind = get_env(self.env)
+        config_class = kind.config_class
         for task in self.tasks:
-            _check_task(self.env, task)
+            if kind.check_task is not None:
+                kind.check_task(task)  # a task naming no demo fails before anything starts
         runs = []
         for seed in self.seeds:
             for task in self.tasks:
@@ -273,7 +226,7 @@ class Sweep:
 
 
 def _unknown_key_message(key: str, env: str) -> str:
-    kind = ENVS[env]
+    kind = get_env(env)
     if key in kind.fixed_fields:
         plural = {kind.task_field: "tasks", "reward": "rewards", "seed": "seeds"}.get(key, key)
         return f"sweep key {key!r} is set by the sweep itself; use {plural!r} instead."
@@ -315,18 +268,6 @@ def _fits(value: Any, hint: Any) -> bool:
     return isinstance(value, hint) if isinstance(hint, type) else True
 
 
-def _check_task(env: str, task: str) -> None:
-    """Fail before launching when a task id names no demo."""
-    if env == "nav":
-        from seqreward.envs.gridnav import parse_demo
-
-        parse_demo(task)
-    else:
-        from seqreward.envs.demos import load_demo_geoms
-
-        load_demo_geoms(task)
-
-
 def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
     """A :class:`Sweep` from a parsed sweep file; unknown or missing keys raise ValueError."""
     if not isinstance(data, Mapping):
@@ -340,9 +281,10 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
             f"{source}: missing sweep key(s) {', '.join(missing)}; a sweep needs "
             f"{', '.join(REQUIRED_KEYS)}."
         )
-    if env not in ENVS:
-        raise ValueError(f"{source}: env must be one of {', '.join(ENVS)}, got {env!r}.")
-    options_allowed = ENVS[env].option_fields()
+    try:
+        options_allowed = get_env(str(env)).option_fields()
+    except UsageError as error:
+        raise ValueError(f"{source}: {error}") from None
     options = {}
     for key, value in data.items():
         if key in SWEEP_KEYS:
@@ -393,8 +335,9 @@ def slug(text: str) -> str:
 
 
 def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed: int) -> Path:
-    """``out/runs/<task>/<reward>/seed<k>`` (nav) or ``.../<algo>-seed<k>`` (humanoid)."""
-    name = f"seed{seed}" if ENVS[env].algo_field is None else f"{algo}-seed{seed}"
+    """``out/runs/<task>/<reward>/<algo>-seed<k>``, or ``.../seed<k>`` for an env whose config
+    does not name its algorithm (nav)."""
+    name = f"seed{seed}" if get_env(env).algo_field is None else f"{algo}-seed{seed}"
     return Path(out) / "runs" / slug(task) / reward / name
 
 
@@ -420,7 +363,7 @@ def run_status(run: RunSpec) -> str:
     summary = _load_json(run.path / "summary.json")
     if summary is not None and summary.get("steps", 0) >= run.config.steps:
         return "done"
-    if run.env == "humanoid" and (run.path / "checkpoint" / "state.pkl").is_file():
+    if (run.path / "checkpoint" / "state.pkl").is_file():
         return "resume"
     return "new"
 
@@ -437,13 +380,8 @@ def execute_run(run: RunSpec) -> dict[str, Any]:
         return json.loads((run.path / "summary.json").read_text())
     if status == "new":
         shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
-    if run.env == "nav":
-        from seqreward.training.nav import train_nav
-
-        return train_nav(run.config, run.path, progress=False)
-    from seqreward.training.humanoid import train_humanoid
-
-    return train_humanoid(run.config, run.path, resume=status == "resume", progress=False)
+    spec = get_env(run.env, module=type(run.config).__module__)
+    return spec.train(run.config, run.path, resume=status == "resume", progress=False)
 
 
 # -- backends --------------------------------------------------------------------------------

@@ -43,10 +43,12 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
         config: the run's resolved config dataclass.
 
     Returns:
-        ``{"env", "config", "argv", "versions"}``.
+        ``{"env", "env_module", "config", "argv", "versions"}``; ``env_module`` is the module
+        that defines the config (and registers the env), so a later reader finds the env.
     """
     return {
         "env": env,
+        "env_module": type(config).__module__,
         "config": dataclasses.asdict(config),
         "argv": sys.argv,
         "versions": versions(),

@@ -10,13 +10,8 @@ episode per env, so a checkpoint never splits an episode.
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import pickle
-import random
 import re
-import shutil
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,13 +20,17 @@ import numpy as np
 
 from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 from seqreward.errors import UsageError
-from seqreward.io import atomic_write, write_csv, write_json
-from seqreward.training.common import configure_threads, run_record
+from seqreward.io import atomic_write
+from seqreward.training.common import configure_threads
+from seqreward.training.run import Run, evaluation_schedule
 
 ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
 # The standing control: the env's stability reward alone, through the same training code.
 CONTROL_REWARDS = ("none",)
+
+# The scores a run's summary gives final_, best_ and last3_ values of.
+SUMMARY_SCORES = ("success", "standing_success", "varied_success", "varied_standing_success")
 
 METRIC_FIELDS = [
     "step",
@@ -47,8 +46,6 @@ METRIC_FIELDS = [
     "torso_height",
     "return",
     "sequence_return",
-    "wall_seconds",
-    "steps_per_second",
 ]
 
 
@@ -198,12 +195,7 @@ class HumanoidConfig:
     def eval_steps(self) -> list[int]:
         """The env steps after which the run evaluates (each at the next rollout boundary):
         every ``eval_every``, ``late_evals`` more over the last ``eval_every``, and the end."""
-        regular = range(self.eval_every, self.steps + 1, self.eval_every)
-        span = min(self.eval_every, self.steps)
-        late = (
-            self.steps - span * j // (self.late_evals + 1) for j in range(1, self.late_evals + 1)
-        )
-        return sorted({*regular, *(s for s in late if s > 0), self.steps})
+        return evaluation_schedule(self.steps, self.eval_every, self.late_evals)
 
     @property
     def rollout_steps(self) -> int:
@@ -312,39 +304,25 @@ def _make_env(config: HumanoidConfig, render: Any = None, **options: Any):
     return make
 
 
-def _rng_state() -> dict[str, Any]:
-    import torch
+class HumanoidRun(Run):
+    """One humanoid run, resumable (:class:`~seqreward.training.run.Run`)."""
 
-    return {
-        "numpy": np.random.get_state(),
-        "python": random.getstate(),
-        "torch": torch.get_rng_state(),
-    }
-
-
-def _set_rng_state(state: dict[str, Any]) -> None:
-    import torch
-
-    np.random.set_state(state["numpy"])
-    random.setstate(state["python"])
-    torch.set_rng_state(state["torch"])
-
-
-class HumanoidRun:
-    """One training run, resumable. ``run()`` trains to ``config.steps`` and writes the outputs."""
+    env = "humanoid"
+    metric_fields = METRIC_FIELDS
+    summary_scores = SUMMARY_SCORES
 
     def __init__(self, config: HumanoidConfig, out: str | Path, progress: bool = True) -> None:
-        self.config = config
-        self.out = Path(out)
-        self.progress = progress
-        self.rows: list[dict[str, Any]] = []
-        self.started = time.perf_counter()
-        self.elapsed_before = 0.0
+        super().__init__(config, out, progress)
         self.render_spec = None  # the encoder's RenderSpec (visual distance)
 
-    # -- building blocks ------------------------------------------------------------------------
+    def setup(self) -> None:
+        c = self.config
+        self.demo = _demo(c)
+        encoder = load_encoder(c) if c.distance == "visual" else None
+        self.render_spec = encoder.spec.render_spec() if encoder else None
+        self.reward_fn = sequence_reward_fn(c, encoder)
 
-    def _venv(self):
+    def make_venv(self):
         from stable_baselines3.common.vec_env import DummyVecEnv
 
         from seqreward.integration import EpisodeRewardVecEnv
@@ -354,7 +332,7 @@ class HumanoidRun:
         key = "frame" if c.distance == "visual" else "geom_xpos"
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=key)
 
-    def _algorithm(self):
+    def algorithm(self):
         if self.config.algo == "crossq":
             try:
                 from sbx import CrossQ
@@ -365,7 +343,10 @@ class HumanoidRun:
 
         return SAC
 
-    def _new_model(self, venv):
+    def replay_capacity(self) -> int:
+        return replay_capacity(self.config)
+
+    def new_model(self, venv):
         from seqreward.integration import SequenceReplayBuffer
 
         c = self.config
@@ -390,7 +371,7 @@ class HumanoidRun:
         else:
             kwargs["tau"] = c.tau
             kwargs["policy_kwargs"] = {"net_arch": list(c.net_arch)}
-        return self._algorithm()("MlpPolicy", venv, **kwargs)
+        return self.algorithm()("MlpPolicy", venv, **kwargs)
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """The paper's deterministic episodes, then those from varied initial states: ordered
@@ -422,10 +403,6 @@ class HumanoidRun:
             row["varied_success_std"] = float(varied_success.std())
             row["varied_standing_success"] = float(np.mean([s.standing_success for s in varied]))
             row["varied_ends_standing"] = float(np.mean([s.ends_standing for s in varied]))
-        wall = self.elapsed_before + time.perf_counter() - self.started
-        row["wall_seconds"] = round(wall, 2)
-        row["steps_per_second"] = round(step / wall, 1) if wall > 0 else 0.0
-        self.rows.append(row)
         return row
 
     def _episodes(self, model, n: int, first_seed: int, **env_options: Any):
@@ -464,137 +441,21 @@ class HumanoidRun:
         scores = [score_episode(geoms[k], self.demo, heights[k]) for k in range(n)]
         return scores, heights, stability + sequence, sequence
 
-    # -- checkpoints ----------------------------------------------------------------------------
-
-    @property
-    def checkpoint_dir(self) -> Path:
-        return self.out / "checkpoint"
-
-    def save_checkpoint(self, model, venv) -> None:
-        """Model, replay buffer, RNG states and metrics, swapped in as one directory."""
-        tmp = self.out / ".checkpoint.tmp"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        model.save(tmp / "model.zip")
-        model.save_replay_buffer(tmp / "replay_buffer.pkl")
-        state = {
-            "rng": _rng_state(),
-            "rows": self.rows,
-            "elapsed": self.elapsed_before + time.perf_counter() - self.started,
-            "reward_seconds": venv.ledger.seconds,
-            "num_timesteps": model.num_timesteps,
-            "episode_scale": getattr(self.reward_fn, "episode_scale", None),  # first-episode rule
+    def summary_extra(self, model) -> dict[str, Any]:
+        last = self.rows[-1]
+        extra = {
+            name: float(last[name])
+            for name in ("standing_fraction", "ends_standing")
+            if last.get(name, "") != ""
         }
-        (tmp / "state.pkl").write_bytes(pickle.dumps(state))
-        old = self.out / ".checkpoint.old"
-        shutil.rmtree(old, ignore_errors=True)
-        if self.checkpoint_dir.exists():
-            self.checkpoint_dir.rename(old)
-        tmp.rename(self.checkpoint_dir)
-        shutil.rmtree(old, ignore_errors=True)
-        write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
+        return {
+            **{f"final_{k}": v for k, v in extra.items()},
+            "final_torso_height": last["torso_height"],
+            "still_standing_floor": still_standing_floor(self.demo, self.config.episode_length),
+        }
 
-    def load_checkpoint(self, venv):
-        model = self._algorithm().load(
-            self.checkpoint_dir / "model.zip", env=venv, device=self.config.device
-        )
-        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
-        model.replay_buffer.attach(venv.ledger)
-        model.replay_buffer.grow(replay_capacity(self.config))  # the rule for the new budget
-        model.buffer_size = model.replay_buffer.buffer_size * model.replay_buffer.n_envs
-        model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
-        state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
-        _set_rng_state(state["rng"])
-        self.rows = state["rows"]
-        self.elapsed_before = state["elapsed"]
-        venv.ledger.seconds = state["reward_seconds"]
-        if state.get("episode_scale") is not None:  # the factor fixed by the first run's episode
-            self.reward_fn.episode_scale = state["episode_scale"]
-        return model
-
-    # -- the run --------------------------------------------------------------------------------
-
-    def run(self, resume: bool = False) -> dict[str, Any]:
-        from stable_baselines3.common.utils import set_random_seed
-        from tqdm.auto import tqdm
-
-        c = self.config
-        configure_threads(c.threads)
-        self.out.mkdir(parents=True, exist_ok=True)
-        self.demo = _demo(c)
-        encoder = load_encoder(c) if c.distance == "visual" else None
-        self.render_spec = encoder.spec.render_spec() if encoder else None
-        self.reward_fn = sequence_reward_fn(c, encoder)
-        venv = self._venv()
-        if resume and self.checkpoint_dir.is_dir():
-            model = self.load_checkpoint(venv)
-            venv.seed(c.seed + model.num_timesteps)
-        else:
-            set_random_seed(c.seed)
-            venv.seed(c.seed)
-            model = self._new_model(venv)
-            write_json(self.out / "config.json", run_record("humanoid", c))
-        self.started = time.perf_counter()
-        rollout = c.rollout_steps
-        chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
-        schedule = c.eval_steps()
-
-        def after(step: int) -> int:  # the first scheduled evaluation past ``step``
-            return next((s for s in schedule if s > step), c.steps + 1)
-
-        next_eval = after(model.num_timesteps)
-        bar = tqdm(
-            total=c.steps,
-            initial=model.num_timesteps,
-            disable=not self.progress,
-            desc=f"{c.task} {c.reward} s{c.seed}",
-            unit="step",
-        )
-        while model.num_timesteps < c.steps:
-            target = min(c.steps, model.num_timesteps + chunk)
-            while model.num_timesteps < target:
-                before = model.num_timesteps
-                model.learn(
-                    total_timesteps=min(target, next_eval) - model.num_timesteps,
-                    reset_num_timesteps=False,
-                    tb_log_name=c.algo,
-                )
-                bar.update(model.num_timesteps - before)
-                if model.num_timesteps >= next_eval:
-                    row = self.evaluate(model, model.num_timesteps)
-                    model.logger.record("eval/success", row["success"])
-                    model.logger.record("eval/standing_success", row["standing_success"])
-                    model.logger.record("eval/torso_height", row["torso_height"])
-                    model.logger.dump(model.num_timesteps)
-                    bar.set_postfix(success=f"{row['success']:.2f}")
-                    next_eval = after(model.num_timesteps)
-            self.save_checkpoint(model, venv)
-        bar.close()
-        if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
-            self.evaluate(model, model.num_timesteps)
-        write_csv(self.out / "metrics.csv", self.rows, METRIC_FIELDS)
-        model.save(self.out / "model.zip")
-        wall = self.elapsed_before + time.perf_counter() - self.started
+    def write_media(self, model) -> None:
         self.write_video(model)
-        summary = {
-            "task": c.task,
-            "reward": c.reward,
-            "algo": c.algo,
-            "seed": c.seed,
-            "steps": int(model.num_timesteps),
-            "final_success": self.rows[-1]["success"],
-            "best_success": max(r["success"] for r in self.rows),
-            **evaluation_summary(self.rows),
-            "final_torso_height": self.rows[-1]["torso_height"],
-            "still_standing_floor": still_standing_floor(self.demo, c.episode_length),
-            "wall_seconds": round(wall, 1),
-            "steps_per_second": round(model.num_timesteps / wall, 1),
-            "reward_seconds": round(venv.ledger.seconds, 2),
-            "reward_share": round(venv.ledger.seconds / wall, 4),
-        }
-        write_json(self.out / "summary.json", summary)
-        venv.close()
-        return summary
 
     def write_video(self, model, size: int = 128) -> None:
         """One deterministic episode: ``policy.gif`` (every other step, the demonstration frame
@@ -643,27 +504,6 @@ class HumanoidRun:
         atomic_write(self.out / "rollout_geom_xpos.npy", lambda tmp: np.save(tmp, np.stack(geoms)))
 
 
-SUMMARY_SCORES = ("success", "standing_success", "varied_success", "varied_standing_success")
-
-
-def evaluation_summary(rows: list[dict[str, Any]]) -> dict[str, float]:
-    """``final_<score>`` and ``last3_<score>`` (the mean of the last three evaluations) of each
-    :data:`SUMMARY_SCORES` column of a run's metrics rows, plus the final standing numbers;
-    a column a run did not evaluate (no varied episodes) is left out."""
-    from seqreward.evaluation.ordered import LAST_EVALUATIONS, tail_mean
-
-    summary = {}
-    for name in SUMMARY_SCORES:
-        values = [float(r[name]) for r in rows if r.get(name, "") != ""]
-        if values:
-            summary[f"final_{name}"] = values[-1]
-            summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
-    for name in ("standing_fraction", "ends_standing"):
-        if rows and rows[-1].get(name, "") != "":
-            summary[f"final_{name}"] = float(rows[-1][name])
-    return summary
-
-
 def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
     """Ordered success of a humanoid that holds its initial pose, upright, for a whole episode:
     the score no policy needs to learn anything for (the first demo frames are near that pose)."""
@@ -702,28 +542,41 @@ def replay_final_policy(run_dir: str | Path) -> Path:
     configure_threads(config.threads)
     if config.distance == "visual":
         run.render_spec = load_encoder(config).spec.render_spec()
-    model = run._algorithm().load(run_dir / "model.zip", device=config.device)
+    model = run.algorithm().load(run_dir / "model.zip", device=config.device)
     run.write_video(model)
     return run_dir
 
 
 def resume_config(run_dir: str | Path, steps: int) -> HumanoidConfig:
-    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget."""
-    path = Path(run_dir) / "config.json"
-    if not path.is_file():
-        raise UsageError(
-            f"{run_dir} is not a humanoid run directory (no config.json); --resume takes a "
-            "directory written by `seqreward train humanoid --out DIR`."
+    """The config of the humanoid run in ``run_dir`` (its ``config.json``) with a new budget."""
+    from seqreward.training.run import resume_config as resume
+
+    return resume("humanoid", run_dir, steps)
+
+
+def _register() -> None:
+    from seqreward.distance import pose_distance
+    from seqreward.envs.demos import HumanoidDemoConfig, write_demo_from_config
+    from seqreward.registry import EnvSpec, register
+
+    register(
+        EnvSpec(
+            name="humanoid",
+            summary="SAC / CrossQ on humanoid sequence following (state or visual distance)",
+            config_class=HumanoidConfig,
+            run_class=HumanoidRun,
+            task_field="task",
+            algos=ALGOS,
+            algo_field="algo",
+            check_task=load_demo_geoms,
+            curve_title="Learning curves (Fig. 8)",
+            demo_config=HumanoidDemoConfig,
+            write_demo=write_demo_from_config,
+            metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
+            frame_shape=(18, 3),  # geom positions
+            inspect_cost=pose_distance,
         )
-    try:
-        saved = json.loads(path.read_text())["config"]
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise UsageError(f"{path} is not a run's config ({error}); start a new run.") from error
-    known = {f.name for f in dataclasses.fields(HumanoidConfig)}
-    unknown = sorted(set(saved) - known)
-    if unknown:
-        raise UsageError(
-            f"{path} has settings this version does not know ({', '.join(unknown)}); "
-            "resume it with the seqreward version that started it."
-        )
-    return HumanoidConfig(**{**saved, "steps": steps})
+    )
+
+
+_register()

@@ -8,13 +8,15 @@ A run directory holds everything needed to read, reproduce and plot the run::
     model.zip        the final PPO model
     trajectory.png   the final deterministic trajectory on the grid
     policy.gif       the same trajectory, step by step
-    summary.json     final success, wall time, share of time spent computing rewards
+    summary.json     final/best/last3 success, the final path, wall time, reward share
+    checkpoint/      model, DQN's replay buffer, RNG states: ``train_nav(..., resume=True)``
+
+(:class:`~seqreward.training.run.Run`'s lifecycle, shared with every env).
 """
 
 from __future__ import annotations
 
 import json
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.io import atomic_write, save_figure, write_csv, write_json
-from seqreward.training.common import configure_threads, run_record
+from seqreward.io import atomic_write, save_figure
+from seqreward.training.run import Run, resume_config
 
-METRIC_FIELDS = ["step", "success", "sequence_return", "cells", "wall_seconds"]
+METRIC_FIELDS = ["step", "success", "sequence_return", "cells"]
 
 
 @dataclass
@@ -52,7 +54,10 @@ class NavConfig:
             ``[[0, 0.1], [0.6, 0.02]]``); replaces ``ent_coef`` when given.
         rollout_episodes: episodes per env per PPO rollout (``n_steps`` = this x
             ``episode_length``).
-        eval_every: environment steps between deterministic evaluation episodes (2,000).
+        eval_every: environment steps between deterministic evaluation episodes (2,000); each
+            evaluation happens at the first rollout boundary past its step.
+        late_evals: extra evaluations spread evenly over the last ``eval_every`` steps (0).
+        checkpoint_every: env steps between checkpoints (rounded up to whole rollouts).
         transform: reward transform; ``linear`` with ``max_cost`` = the grid's largest
             shortest-path distance (6) by default. Methods that follow a public release (ORCA,
             TemporalOT) keep their release's reward; set ``transform`` in ``reward_options``
@@ -91,6 +96,8 @@ class NavConfig:
     dqn_learning_starts: int = 2_000
     dqn_target_update: int = 2_000
     eval_every: int = 2_000
+    late_evals: int = 0
+    checkpoint_every: int = 10_000
     transform: str = "linear"
     max_cost: float | None = None
     reward_options: dict[str, Any] = field(default_factory=dict)
@@ -144,11 +151,19 @@ class NavConfig:
                     f"increasing from 0 and ent_coef >= 0, e.g. [[0, 0.1], [0.6, 0.02]]; got "
                     f"{self.ent_coef_schedule!r}."
                 )
+        if self.late_evals < 0:
+            raise UsageError(f"late_evals must be >= 0, got {self.late_evals}.")
         if self.steps < self.episode_length * self.n_envs:
             raise UsageError(
                 f"steps={self.steps} is less than one rollout "
                 f"(episode_length * n_envs = {self.episode_length * self.n_envs})."
             )
+
+    @property
+    def rollout_steps(self) -> int:
+        """Env steps of one rollout of whole episodes (PPO: ``rollout_episodes`` per env)."""
+        episodes = self.rollout_episodes if self.algo == "ppo" else 1
+        return self.n_envs * self.episode_length * episodes
 
 
 def sequence_reward_fn(config: NavConfig):
@@ -199,152 +214,139 @@ def entropy_weight(config: NavConfig, step: int) -> float:
     return float([v for f, v in config.ent_coef_schedule if f <= fraction][-1])
 
 
-def train_nav(config: NavConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
-    """Train one policy (PPO or DQN) and write the run directory ``out``. Returns the summary."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import DummyVecEnv
-    from tqdm.auto import tqdm
+class NavRun(Run):
+    """One 2D-Navigation run (PPO or DQN), resumable (:class:`~seqreward.training.run.Run`)."""
 
-    from seqreward.envs.gridnav import GridNavEnv, parse_demo, visited_in_order
-    from seqreward.integration import EpisodeRewardVecEnv, SequenceRolloutBuffer
+    env = "nav"
+    metric_fields = METRIC_FIELDS
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    demo = parse_demo(config.demo)
-    reward_fn = sequence_reward_fn(config)
-    configure_threads(config.threads)
-    set_random_seed(config.seed)
-    write_json(out / "config.json", run_record("nav", config))
+    def setup(self) -> None:
+        from seqreward.envs.gridnav import parse_demo
 
-    def make_env() -> GridNavEnv:
-        return GridNavEnv(
-            config.episode_length, config.block_revisits, demo, observation=config.observation
-        )
+        self.demo = parse_demo(self.config.demo)
+        self.reward_fn = sequence_reward_fn(self.config)
+        self.eval_env = self._make_env()
 
-    venv = EpisodeRewardVecEnv(DummyVecEnv([make_env] * config.n_envs), reward_fn, frame_key="cell")
-    venv.seed(config.seed)
-    common = {
-        "learning_rate": config.learning_rate,
-        "batch_size": config.batch_size,
-        "gamma": config.gamma,
-        "tensorboard_log": str(out / "tb"),
-        "seed": config.seed,
-        "device": "cpu",
-        "verbose": 0,
-    }
-    if config.algo == "ppo":
-        model = PPO(
+    def _make_env(self):
+        from seqreward.envs.gridnav import GridNavEnv
+
+        c = self.config
+        return GridNavEnv(c.episode_length, c.block_revisits, self.demo, observation=c.observation)
+
+    def make_venv(self):
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        from seqreward.integration import EpisodeRewardVecEnv
+
+        venv = DummyVecEnv([self._make_env] * self.config.n_envs)
+        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="cell")
+
+    def algorithm(self) -> type:
+        from stable_baselines3 import DQN, PPO
+
+        return PPO if self.config.algo == "ppo" else DQN
+
+    def load_kwargs(self, venv) -> dict[str, Any]:
+        if self.config.algo != "ppo":
+            return {}
+        return {"custom_objects": {"rollout_buffer_kwargs": {"episode_rewards": venv.ledger}}}
+
+    def new_model(self, venv):
+        from seqreward.integration import SequenceReplayBuffer, SequenceRolloutBuffer
+
+        c = self.config
+        common = {
+            "learning_rate": c.learning_rate,
+            "batch_size": c.batch_size,
+            "gamma": c.gamma,
+            "tensorboard_log": str(self.out / "tb"),
+            "seed": c.seed,
+            "device": "cpu",
+            "verbose": 0,
+        }
+        if c.algo == "ppo":
+            return self.algorithm()(
+                "MlpPolicy",
+                venv,
+                n_steps=c.episode_length * c.rollout_episodes,
+                n_epochs=c.n_epochs,
+                ent_coef=entropy_weight(c, 0),
+                vf_coef=c.vf_coef,
+                gae_lambda=c.gae_lambda,
+                normalize_advantage=c.normalize_advantage,
+                rollout_buffer_class=SequenceRolloutBuffer,
+                rollout_buffer_kwargs={"episode_rewards": venv.ledger},
+                **common,
+            )
+        return self.algorithm()(
             "MlpPolicy",
             venv,
-            n_steps=config.episode_length * config.rollout_episodes,
-            n_epochs=config.n_epochs,
-            ent_coef=entropy_weight(config, 0),
-            vf_coef=config.vf_coef,
-            gae_lambda=config.gae_lambda,
-            normalize_advantage=config.normalize_advantage,
-            rollout_buffer_class=SequenceRolloutBuffer,
-            rollout_buffer_kwargs={"episode_rewards": venv.ledger},
-            **common,
-        )
-    else:
-        from stable_baselines3 import DQN
-
-        from seqreward.integration import SequenceReplayBuffer
-
-        model = DQN(
-            "MlpPolicy",
-            venv,
-            buffer_size=min(config.steps, 1_000_000),
-            learning_starts=config.dqn_learning_starts,
-            train_freq=(config.episode_length, "step"),
-            gradient_steps=config.episode_length,
-            target_update_interval=config.dqn_target_update,
-            exploration_fraction=config.dqn_exploration_fraction,
-            exploration_final_eps=config.dqn_final_eps,
+            buffer_size=min(c.steps, 1_000_000),
+            learning_starts=c.dqn_learning_starts,
+            train_freq=(c.episode_length, "step"),
+            gradient_steps=c.episode_length,
+            target_update_interval=c.dqn_target_update,
+            exploration_fraction=c.dqn_exploration_fraction,
+            exploration_final_eps=c.dqn_final_eps,
             replay_buffer_class=SequenceReplayBuffer,
             replay_buffer_kwargs={"episode_rewards": venv.ledger},
             **common,
         )
-    eval_env = make_env()
-    rows: list[dict[str, Any]] = []
-    started = time.perf_counter()
 
-    def evaluate(step: int) -> dict[str, Any]:
-        obs, _ = eval_env.reset()
+    def replay_capacity(self) -> int | None:
+        return min(self.config.steps, 1_000_000) if self.config.algo == "dqn" else None
+
+    def callbacks(self) -> list:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        config = self.config
+
+        class EntropySchedule(BaseCallback):
+            def _on_rollout_start(self) -> None:
+                if config.algo == "ppo":
+                    self.model.ent_coef = entropy_weight(config, self.num_timesteps)
+
+            def _on_step(self) -> bool:
+                return True
+
+        return [EntropySchedule()]
+
+    def evaluate(self, model, step: int) -> dict[str, Any]:
+        """One deterministic episode: ordered success (every demo cell visited in order)."""
+        from seqreward.envs.gridnav import visited_in_order
+
+        obs, _ = self.eval_env.reset()
         cells = []
-        for _ in range(config.episode_length):
+        for _ in range(self.config.episode_length):
             action, _ = model.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = eval_env.step(int(action))
+            obs, _, terminated, truncated, info = self.eval_env.step(int(action))
             cells.append(info["cell"])
             if terminated or truncated:
                 break
-        row = {
+        return {
             "step": step,
-            "success": visited_in_order(cells, demo),
-            "sequence_return": float(reward_fn(np.array([cells]))[0].sum()),
+            "success": visited_in_order(cells, self.demo),
+            "sequence_return": float(self.reward_fn(np.array([cells]))[0].sum()),
             "cells": " ".join(f"{r},{c}" for r, c in cells),
-            "wall_seconds": round(time.perf_counter() - started, 3),
         }
-        rows.append(row)
-        return row
 
-    class Evaluate(BaseCallback):
-        def __init__(self) -> None:
-            super().__init__()
-            self.next_eval = config.eval_every
-            self.bar = tqdm(
-                total=config.steps,
-                disable=not progress,
-                desc=f"{config.demo} {config.reward} s{config.seed}",
-                unit="step",
-                leave=False,
-            )
+    def summary_extra(self, model) -> dict[str, Any]:
+        return {"final_cells": self.rows[-1]["cells"]}
 
-        def _on_rollout_start(self) -> None:
-            if config.algo == "ppo":
-                self.model.ent_coef = entropy_weight(config, self.num_timesteps)
+    def write_media(self, model) -> None:
+        cells = [tuple(int(v) for v in c.split(",")) for c in self.rows[-1]["cells"].split()]
+        c = self.config
+        write_trajectory_media(self.out, cells, self.demo, title=f"{c.reward} on {c.demo}")
 
-        def _on_step(self) -> bool:
-            self.bar.update(self.training_env.num_envs)
-            if self.num_timesteps >= self.next_eval:
-                row = evaluate(self.num_timesteps)
-                self.logger.record("eval/success", row["success"])
-                self.logger.record("eval/sequence_return", row["sequence_return"])
-                self.bar.set_postfix(success=f"{row['success']:.2f}")
-                self.next_eval += config.eval_every
-            return True
 
-        def _on_training_end(self) -> None:
-            self.bar.close()
-
-    callback = Evaluate()
-    model.learn(total_timesteps=config.steps, callback=callback, tb_log_name=config.algo)
-    if not rows or rows[-1]["step"] != model.num_timesteps:
-        evaluate(model.num_timesteps)
-    wall = time.perf_counter() - started
-
-    model.save(out / "model.zip")
-    write_csv(out / "metrics.csv", rows, METRIC_FIELDS)
-    final_cells = [tuple(int(v) for v in c.split(",")) for c in rows[-1]["cells"].split()]
-    write_trajectory_media(out, final_cells, demo, title=f"{config.reward} on {config.demo}")
-    summary = {
-        "demo": config.demo,
-        "reward": config.reward,
-        "algo": config.algo,
-        "seed": config.seed,
-        "steps": int(model.num_timesteps),
-        "final_success": rows[-1]["success"],
-        "final_cells": rows[-1]["cells"],
-        "wall_seconds": round(wall, 2),
-        "reward_seconds": round(venv.ledger.seconds, 3),
-        "reward_share": round(venv.ledger.seconds / wall, 4),
-        "steps_per_second": round(model.num_timesteps / wall, 1),
-    }
-    write_json(out / "summary.json", summary)
-    venv.close()
-    return summary
+def train_nav(
+    config: NavConfig, out: str | Path, progress: bool = True, resume: bool = False
+) -> dict[str, Any]:
+    """Train one policy (PPO or DQN) into the run directory ``out`` (``resume``: continue from
+    its last checkpoint, with only ``config.steps`` taken from ``config``). Returns the summary."""
+    if resume:
+        config = resume_config("nav", out, config.steps)
+    return NavRun(config, out, progress).run(resume=resume)
 
 
 def write_trajectory_media(
@@ -372,11 +374,11 @@ def write_trajectory_media(
 
 
 def load_metrics(run_dir: str | Path) -> list[dict[str, Any]]:
-    """The rows of a run's ``metrics.csv``, numbers parsed."""
-    import csv
+    """The rows of a run's ``metrics.csv``: ``step`` an int, ``success`` and
+    ``sequence_return`` floats, ``cells`` the path (``"r,c r,c ..."``)."""
+    from seqreward.training.run import read_run
 
-    with (Path(run_dir) / "metrics.csv").open() as handle:
-        rows = list(csv.DictReader(handle))
+    rows = [dict(row) for row in read_run(run_dir).metrics]
     for row in rows:
         row["step"] = int(row["step"])
         row["success"] = float(row["success"])
@@ -387,3 +389,52 @@ def load_metrics(run_dir: str | Path) -> list[dict[str, Any]]:
 def load_summary(run_dir: str | Path) -> dict[str, Any] | None:
     path = Path(run_dir) / "summary.json"
     return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _register() -> None:
+    from seqreward.envs.gridnav import parse_demo
+    from seqreward.registry import EnvSpec, register
+
+    register(
+        EnvSpec(
+            name="nav",
+            summary="PPO (or DQN) on 2D-Navigation",
+            config_class=NavConfig,
+            run_class=NavRun,
+            task_field="demo",
+            algos=("ppo",),  # a sweep trains PPO; DQN is the config's ``algo`` option
+            algo_field=None,
+            check_task=parse_demo,
+            curve_title="Learning curves (Fig. 6)",
+            report_parts=nav_report_parts,
+            metric="ordered success: the demo's cells visited in order",
+            presets={"paper": PAPER_SETTINGS},
+        )
+    )
+
+
+def nav_report_parts(out, setting, records, tasks, methods) -> list:
+    """The report's nav part: the final path of every (demo, method) for one seed (Fig. 12)."""
+    from seqreward.experiments.plots import plot_nav_trajectories
+    from seqreward.experiments.report import FIGURES
+    from seqreward.experiments.sweep import slug
+
+    seeds = sorted({r.seed for r in records})
+    shown = 9 if 9 in seeds else seeds[0]
+    summaries = {}
+    for r in (r for r in records if r.seed == shown):
+        summary = json.loads((r.path / "summary.json").read_text())
+        if "final_cells" in summary:
+            summaries[(r.task, r.reward)] = summary
+    if not summaries:
+        return []
+    figure = plot_nav_trajectories(
+        summaries, tasks, methods, Path(out) / FIGURES / f"trajectories_{slug(setting)}.png"
+    )
+    return [
+        ("h3", f"Final trajectories, seed {shown} (Fig. 12)"),
+        ("figure", (figure, "final trajectories")),
+    ]
+
+
+_register()

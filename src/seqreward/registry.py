@@ -1,0 +1,240 @@
+"""The environment registry: one :class:`EnvSpec` per environment, registered once.
+
+Everything generic goes through it: ``seqreward train ENV`` and ``seqreward demo ENV``, sweeps
+(``env:`` of a sweep file), ``seqreward report`` (which env a run directory belongs to, its curve
+title and extra figures) and ``seqreward inspect``. An environment is one module that defines
+its config dataclass and its :class:`~seqreward.training.run.Run` subclass and calls
+:func:`register`::
+
+    from seqreward.registry import EnvSpec, register
+
+    register(EnvSpec(name="toy", summary="...", config_class=ToyConfig, run_class=ToyRun))
+
+The built-in environments (``nav``, ``humanoid``) register when first asked for; a package
+registers its own through the ``seqreward.envs`` entry-point group (``name = "pkg.module"``), a
+script by importing its module. Run directories record the registering module
+(``config.json``'s ``env_module``), so a spawned sweep worker or a later ``seqreward report``
+finds the env again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import typing
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from seqreward.errors import UsageError
+
+# The modules that register the built-in environments, imported on first use.
+BUILTIN_MODULES = ("seqreward.training.nav", "seqreward.training.humanoid")
+ENTRY_POINT_GROUP = "seqreward.envs"
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """How seqreward trains, sweeps, reports and inspects one environment.
+
+    Attributes:
+        name: the env's id (``seqreward train NAME``, ``env: NAME`` in a sweep file).
+        summary: one line for ``--help``.
+        config_class: the run's config dataclass; its ``__post_init__`` validates a config
+            (raising :class:`~seqreward.errors.UsageError`); it must have the fields ``reward``,
+            ``seed``, ``steps`` and ``task_field``. Its docstring's ``Attributes:`` section
+            is the CLI help of its fields.
+        run_class: the :class:`~seqreward.training.run.Run` subclass that trains a config.
+        task_field: the config field a task id goes to (``task``; nav: ``demo``).
+        algos: the algorithms the env trains with; the first is the default.
+        algo_field: the config field the algorithm goes to (None: the env has one algorithm).
+        check_task: raises ValueError when a task id names no demonstration (called before a
+            sweep starts); None: the config's own validation is the check.
+        curve_title: the report's learning-curve heading.
+        report_parts: extra report blocks of one setting,
+            ``(out_dir, setting, records, tasks, methods) -> blocks`` (nav: the final paths).
+        demo_config: the dataclass of ``seqreward demo NAME``'s options (None: no command).
+        write_demo: ``(demo_config instance, out_dir) -> written directory``.
+        metric: what the env's ``success`` column measures, for the report.
+        frame_shape: the shape of one learner frame the env's reward compares (``inspect``
+            recognises a rollout of this env by it); None: not recognisable by shape.
+        inspect_cost: ``(learner (T, ...), demo (M, ...)) -> cost (T, M)`` for ``inspect``.
+        presets: named groups of config values (``seqreward train NAME --preset KEY``; nav:
+            ``paper``, the paper's literal settings).
+    """
+
+    name: str
+    summary: str
+    config_class: type
+    run_class: type
+    task_field: str = "task"
+    algos: tuple[str, ...] = ("sac",)
+    algo_field: str | None = "algo"
+    check_task: Callable[[str], Any] | None = None
+    curve_title: str = "Learning curves"
+    report_parts: Callable[..., list] | None = None
+    demo_config: type | None = None
+    write_demo: Callable[[Any, Path], Path] | None = None
+    metric: str = "success"
+    frame_shape: tuple[int, ...] | None = None
+    inspect_cost: Callable[..., Any] | None = None
+    presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not dataclasses.is_dataclass(self.config_class):
+            raise TypeError(f"EnvSpec {self.name!r}: config_class must be a dataclass.")
+        names = {f.name for f in dataclasses.fields(self.config_class)}
+        needed = {"reward", "seed", "steps", self.task_field}
+        if self.algo_field:
+            needed.add(self.algo_field)
+        missing = sorted(needed - names)
+        if missing:
+            raise TypeError(
+                f"EnvSpec {self.name!r}: {self.config_class.__name__} lacks the field(s) "
+                f"{', '.join(missing)}."
+            )
+        if not self.algos:
+            raise TypeError(f"EnvSpec {self.name!r}: algos must name at least one algorithm.")
+
+    @property
+    def module(self) -> str:
+        """The module that defines the config (and registers the env on import)."""
+        return self.config_class.__module__
+
+    @property
+    def fixed_fields(self) -> tuple[str, ...]:
+        """Config fields a sweep sets itself (not allowed as pass-through options)."""
+        return tuple(f for f in (self.task_field, "reward", "seed", "steps", self.algo_field) if f)
+
+    def option_fields(self) -> dict[str, Any]:
+        """``{field name: type hint}`` of the config fields a sweep file may pass through."""
+        hints = typing.get_type_hints(self.config_class)
+        return {
+            f.name: hints[f.name]
+            for f in dataclasses.fields(self.config_class)
+            if f.name not in self.fixed_fields
+        }
+
+    def config_defaults(self) -> dict[str, Any]:
+        """``{field: default}`` of the config (as JSON would hold them)."""
+        import json
+
+        defaults = {}
+        for f in dataclasses.fields(self.config_class):
+            if f.default is not dataclasses.MISSING:
+                defaults[f.name] = f.default
+            elif f.default_factory is not dataclasses.MISSING:
+                defaults[f.name] = f.default_factory()
+        return json.loads(json.dumps(defaults, default=str))
+
+    def algo_of(self, config: Any) -> str:
+        """The algorithm of a config (or of a ``config.json`` mapping): its ``algo_field``, else
+        an ``algo`` field it has, else the env's first algorithm."""
+        field = self.algo_field or "algo"
+        if isinstance(config, dict):
+            return str(config.get(field, self.algos[0]))
+        return str(getattr(config, field, self.algos[0]))
+
+    def task_of(self, config: Any) -> str:
+        """The task of a config (or of a ``config.json`` mapping)."""
+        if isinstance(config, dict):
+            return str(config[self.task_field])
+        return str(getattr(config, self.task_field))
+
+    def train(
+        self, config: Any, out: str | Path, resume: bool = False, progress: bool = True
+    ) -> dict[str, Any]:
+        """Train (``resume``: continue from the last checkpoint in ``out``) one run."""
+        return self.run_class(config, out, progress=progress).run(resume=resume)
+
+
+_REGISTRY: dict[str, EnvSpec] = {}
+_loaded_builtins = False
+
+
+def register(spec: EnvSpec, *, replace: bool = False) -> EnvSpec:
+    """Add ``spec`` to the registry (``replace``: overwrite an env of the same name). Returns it.
+
+    Registering the same spec again (a module imported twice) is a no-op."""
+    old = _REGISTRY.get(spec.name)
+    if old is not None and not replace and old.module != spec.module:
+        raise ValueError(
+            f"env {spec.name!r} is already registered by {old.module}; pick another name or "
+            "pass replace=True."
+        )
+    _REGISTRY[spec.name] = spec
+    return spec
+
+
+def unregister(name: str) -> None:
+    """Remove an env (tests register temporary ones)."""
+    _REGISTRY.pop(name, None)
+
+
+def _load_builtins() -> None:
+    global _loaded_builtins
+    if _loaded_builtins:
+        return
+    _loaded_builtins = True
+    for module in BUILTIN_MODULES:
+        importlib.import_module(module)
+    from importlib.metadata import entry_points
+
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            point.load()
+        except Exception as error:  # a broken plugin must not break the built-in envs
+            import warnings
+
+            message = f"seqreward env plugin {point.name!r} failed to load: {error}"
+            warnings.warn(message, stacklevel=2)
+
+
+def env_names() -> list[str]:
+    """The registered env names, built-ins first."""
+    _load_builtins()
+    builtin = [s.name for s in _REGISTRY.values() if s.module in BUILTIN_MODULES]
+    order = {m: k for k, m in enumerate(BUILTIN_MODULES)}
+    builtin.sort(key=lambda name: order[_REGISTRY[name].module])
+    return builtin + [name for name in _REGISTRY if name not in builtin]
+
+
+def get_env(name: str, module: str | None = None) -> EnvSpec:
+    """The spec of env ``name``; ``module`` (a run directory's ``env_module``) is imported
+    first when the env is not registered yet. Raises UsageError naming the known envs."""
+    if name not in _REGISTRY:
+        _load_builtins()
+    if name not in _REGISTRY and module:
+        try:
+            importlib.import_module(module)
+        except ImportError as error:
+            raise UsageError(
+                f"env {name!r} is registered by module {module!r}, which cannot be imported "
+                f"({error}); install it or put it on PYTHONPATH."
+            ) from error
+    if name not in _REGISTRY:
+        raise UsageError(
+            f"unknown env {name!r}; registered envs are {', '.join(_REGISTRY)} (a new env "
+            "registers itself with seqreward.registry.register)."
+        )
+    return _REGISTRY[name]
+
+
+def find_env_for_config(record: dict[str, Any]) -> EnvSpec | None:
+    """The env of a run's ``config.json`` record: its ``env`` (and ``env_module``), or, for
+    records that predate the field, the first env whose task field the config has."""
+    if "env" in record:
+        try:
+            return get_env(record["env"], record.get("env_module"))
+        except UsageError:
+            return None
+    _load_builtins()
+    config = record.get("config", {})
+    return next((s for s in _REGISTRY.values() if s.task_field in config), None)
+
+
+def envs_by_frame_shape(shape: Sequence[int]) -> list[EnvSpec]:
+    """Registered envs whose learner frames have ``shape`` (for ``seqreward inspect``)."""
+    _load_builtins()
+    return [s for s in _REGISTRY.values() if s.frame_shape == tuple(shape)]

@@ -1,0 +1,438 @@
+"""One run lifecycle for every environment: :class:`Run`.
+
+A run directory holds::
+
+    config.json      the resolved config, the env id and its module, command line, versions
+    metrics.csv      one row per evaluation, rewritten after every evaluation
+    summary.json     one schema for every env: task, reward, algo, seed, steps,
+                     final_<score>, best_<score>, last3_<score>, wall time, reward share
+    checkpoint/      model, replay buffer (off-policy), RNG states, metrics rows; swapped in
+                     atomically every ``checkpoint_every`` steps at a rollout boundary
+    model.zip        the final model
+    tb/              TensorBoard events
+    ...              the env's media (policy.gif, ...)
+
+``run(resume=True)`` continues from the last checkpoint with no lost or repeated environment
+steps: every rollout is whole episodes, so a checkpoint never splits an episode. An env
+subclasses :class:`Run` with what differs: its vector env, its model, its evaluation and media.
+:func:`read_run` is the one reader of run directories.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import pickle
+import random
+import shutil
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from seqreward.errors import UsageError
+from seqreward.io import write_csv, write_json
+from seqreward.training.common import configure_threads, run_record
+
+
+def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
+    """The env steps after which a run evaluates (each at the next rollout boundary): every
+    ``eval_every``, ``late_evals`` more spread evenly over the last ``eval_every``, and the end."""
+    regular = range(eval_every, steps + 1, eval_every)
+    span = min(eval_every, steps)
+    late = (steps - span * j // (late_evals + 1) for j in range(1, late_evals + 1))
+    return sorted({*regular, *(s for s in late if s > 0), steps})
+
+
+def score_summary(rows: Sequence[dict[str, Any]], scores: Sequence[str]) -> dict[str, float]:
+    """``final_<s>``, ``best_<s>`` and ``last3_<s>`` (the mean of the last three evaluations) of
+    each score column ``s`` of a run's metrics rows; a column with no value is left out."""
+    from seqreward.evaluation.ordered import LAST_EVALUATIONS, tail_mean
+
+    summary = {}
+    for name in scores:
+        values = [float(r[name]) for r in rows if r.get(name, "") != ""]
+        if values:
+            summary[f"final_{name}"] = values[-1]
+            summary[f"best_{name}"] = max(values)
+            summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
+    return summary
+
+
+def _rng_state() -> dict[str, Any]:
+    import torch
+
+    return {
+        "numpy": np.random.get_state(),
+        "python": random.getstate(),
+        "torch": torch.get_rng_state(),
+    }
+
+
+def _set_rng_state(state: dict[str, Any]) -> None:
+    import torch
+
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+    torch.set_rng_state(state["torch"])
+
+
+def _pinned_budget(total: int):
+    """An SB3 callback that makes the model's schedules (learning rate, DQN's exploration)
+    run over the whole budget ``total`` although ``learn`` is called in chunks."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class PinnedBudget(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.model._total_timesteps = total
+
+        def _on_step(self) -> bool:
+            return True
+
+    return PinnedBudget()
+
+
+class Run:
+    """One training run, resumable. ``run()`` trains to ``config.steps`` and writes the outputs.
+
+    Subclasses set :attr:`env` and :attr:`metric_fields` and implement :meth:`setup`,
+    :meth:`make_venv`, :meth:`new_model`, :meth:`algorithm` and :meth:`evaluate`; they may add
+    :meth:`callbacks`, :meth:`summary_extra` and :meth:`write_media`. The config needs
+    ``seed``, ``steps``, ``eval_every``, ``checkpoint_every`` and ``threads``, and a
+    ``rollout_steps`` property (env steps of one rollout of whole episodes); ``late_evals``
+    and ``device`` are optional.
+    """
+
+    env: ClassVar[str]
+    metric_fields: ClassVar[Sequence[str]]
+    summary_scores: ClassVar[Sequence[str]] = ("success",)
+
+    def __init__(self, config: Any, out: str | Path, progress: bool = True) -> None:
+        self.config = config
+        self.out = Path(out)
+        self.progress = progress
+        self.rows: list[dict[str, Any]] = []
+        self.started = time.perf_counter()
+        self.elapsed_before = 0.0
+        self.reward_fn: Any = None
+        self.ledger: Any = None
+
+    # -- what an env defines --------------------------------------------------------------------
+
+    @property
+    def task(self) -> str:
+        from seqreward.registry import get_env
+
+        return get_env(self.env).task_of(self.config)
+
+    def setup(self) -> None:
+        """Build what the run needs before its env: at least ``self.reward_fn``."""
+        raise NotImplementedError
+
+    def make_venv(self):
+        """The training VecEnv: an :class:`~seqreward.integration.EpisodeRewardVecEnv`."""
+        raise NotImplementedError
+
+    def new_model(self, venv):
+        """A fresh SB3 / SBX model on ``venv``, seeded with ``config.seed``."""
+        raise NotImplementedError
+
+    def algorithm(self) -> type:
+        """The model class (for loading checkpoints)."""
+        raise NotImplementedError
+
+    def load_kwargs(self, venv) -> dict[str, Any]:
+        """Further ``algorithm().load`` arguments (e.g. a rollout buffer's ledger)."""
+        return {}
+
+    def evaluate(self, model, step: int) -> dict[str, Any]:
+        """One evaluation: a metrics row (``step``, ``success``, ...; no wall-clock columns)."""
+        raise NotImplementedError
+
+    def callbacks(self) -> list:
+        """SB3 callbacks for every ``learn`` call."""
+        return []
+
+    def summary_extra(self, model) -> dict[str, Any]:
+        """Env-specific summary entries."""
+        return {}
+
+    def write_media(self, model) -> None:
+        """Videos and figures of the final policy."""
+
+    # -- checkpoints ----------------------------------------------------------------------------
+
+    @property
+    def checkpoint_dir(self) -> Path:
+        return self.out / "checkpoint"
+
+    def _write_metrics(self) -> None:
+        fields = [*self.metric_fields, "wall_seconds", "steps_per_second"]
+        write_csv(self.out / "metrics.csv", self.rows, fields)
+
+    def save_checkpoint(self, model) -> None:
+        """Model, replay buffer, RNG states and metrics, swapped in as one directory."""
+        tmp = self.out / ".checkpoint.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        model.save(tmp / "model.zip")
+        if getattr(model, "replay_buffer", None) is not None:
+            model.save_replay_buffer(tmp / "replay_buffer.pkl")
+        state = {
+            "rng": _rng_state(),
+            "rows": self.rows,
+            "elapsed": self.elapsed_before + time.perf_counter() - self.started,
+            "reward_seconds": self.ledger.seconds,
+            "num_timesteps": model.num_timesteps,
+            "episode_scale": getattr(self.reward_fn, "episode_scale", None),  # first-episode rule
+        }
+        (tmp / "state.pkl").write_bytes(pickle.dumps(state))
+        old = self.out / ".checkpoint.old"
+        shutil.rmtree(old, ignore_errors=True)
+        if self.checkpoint_dir.exists():
+            self.checkpoint_dir.rename(old)
+        tmp.rename(self.checkpoint_dir)
+        shutil.rmtree(old, ignore_errors=True)
+        self._write_metrics()
+
+    def replay_capacity(self) -> int | None:
+        """The replay buffer size a resumed run grows its buffer to (None: no replay buffer)."""
+        return None
+
+    def load_checkpoint(self, venv):
+        device = getattr(self.config, "device", "cpu")
+        model = self.algorithm().load(
+            self.checkpoint_dir / "model.zip", env=venv, device=device, **self.load_kwargs(venv)
+        )
+        if (self.checkpoint_dir / "replay_buffer.pkl").is_file():
+            model.load_replay_buffer(self.checkpoint_dir / "replay_buffer.pkl")
+            model.replay_buffer.attach(venv.ledger)
+            capacity = self.replay_capacity()
+            if capacity is not None:  # the rule for the new budget
+                model.replay_buffer.grow(capacity)
+                model.buffer_size = model.replay_buffer.buffer_size * model.replay_buffer.n_envs
+        model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
+        state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
+        _set_rng_state(state["rng"])
+        self.rows = state["rows"]
+        self.elapsed_before = state["elapsed"]
+        venv.ledger.seconds = state["reward_seconds"]
+        if state.get("episode_scale") is not None:  # the factor fixed by the first run's episode
+            self.reward_fn.episode_scale = state["episode_scale"]
+        return model
+
+    # -- the run --------------------------------------------------------------------------------
+
+    def _record(self, row: dict[str, Any]) -> dict[str, Any]:
+        wall = self.elapsed_before + time.perf_counter() - self.started
+        row["wall_seconds"] = round(wall, 2)
+        row["steps_per_second"] = round(row["step"] / wall, 1) if wall > 0 else 0.0
+        self.rows.append(row)
+        self._write_metrics()
+        return row
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        """Train to ``config.steps`` (``resume``: from the last checkpoint, when there is one)
+        and write the run directory; returns the summary."""
+        from stable_baselines3.common.utils import set_random_seed
+        from tqdm.auto import tqdm
+
+        c = self.config
+        configure_threads(c.threads)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.setup()
+        venv = self.make_venv()
+        self.ledger = venv.ledger
+        if resume and self.checkpoint_dir.is_dir():
+            model = self.load_checkpoint(venv)
+            venv.seed(c.seed + model.num_timesteps)
+        else:
+            set_random_seed(c.seed)
+            venv.seed(c.seed)
+            model = self.new_model(venv)
+            write_json(self.out / "config.json", run_record(self.env, c))
+        self.started = time.perf_counter()
+        rollout = c.rollout_steps
+        chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
+        schedule = evaluation_schedule(c.steps, c.eval_every, getattr(c, "late_evals", 0))
+
+        def after(step: int) -> int:  # the first scheduled evaluation past ``step``
+            return next((s for s in schedule if s > step), c.steps + 1)
+
+        next_eval = after(model.num_timesteps)
+        bar = tqdm(
+            total=c.steps,
+            initial=model.num_timesteps,
+            disable=not self.progress,
+            desc=f"{self.task} {c.reward} s{c.seed}",
+            unit="step",
+        )
+        callbacks = [_pinned_budget(c.steps), *self.callbacks()]
+        while model.num_timesteps < c.steps:
+            target = min(c.steps, model.num_timesteps + chunk)
+            while model.num_timesteps < target:
+                before = model.num_timesteps
+                model.learn(
+                    total_timesteps=min(target, next_eval) - model.num_timesteps,
+                    reset_num_timesteps=False,
+                    tb_log_name=self.algo,
+                    callback=callbacks,
+                )
+                bar.update(model.num_timesteps - before)
+                if model.num_timesteps >= next_eval:
+                    row = self._record(self.evaluate(model, model.num_timesteps))
+                    for key in ("success", *self.summary_scores):
+                        if row.get(key, "") != "":
+                            model.logger.record(f"eval/{key}", row[key])
+                    model.logger.dump(model.num_timesteps)
+                    bar.set_postfix(success=f"{row['success']:.2f}")
+                    next_eval = after(model.num_timesteps)
+            self.save_checkpoint(model)
+        bar.close()
+        if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
+            self._record(self.evaluate(model, model.num_timesteps))
+        model.save(self.out / "model.zip")
+        wall = self.elapsed_before + time.perf_counter() - self.started
+        self.write_media(model)
+        summary = {
+            "env": self.env,
+            "task": self.task,
+            "reward": c.reward,
+            "algo": self.algo,
+            "seed": c.seed,
+            "steps": int(model.num_timesteps),
+            **score_summary(self.rows, self.summary_scores),
+            **self.summary_extra(model),
+            "wall_seconds": round(wall, 1),
+            "steps_per_second": round(model.num_timesteps / wall, 1),
+            "reward_seconds": round(venv.ledger.seconds, 2),
+            "reward_share": round(venv.ledger.seconds / wall, 4),
+        }
+        write_json(self.out / "summary.json", summary)
+        venv.close()
+        return summary
+
+    @property
+    def algo(self) -> str:
+        from seqreward.registry import get_env
+
+        return get_env(self.env).algo_of(self.config)
+
+
+# -- reading run directories -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RunFiles:
+    """A run directory as read by :func:`read_run`.
+
+    Attributes:
+        path: the run directory.
+        record: ``config.json`` (``env``, ``env_module``, ``config``, ``argv``, ``versions``).
+        summary: ``summary.json`` (None while the run has not finished); records written
+            before the one schema get ``task`` from their config.
+        metrics: ``metrics.csv`` as rows of strings (empty without one).
+    """
+
+    path: Path
+    record: dict[str, Any]
+    summary: dict[str, Any] | None
+    metrics: list[dict[str, str]]
+
+    @property
+    def config(self) -> dict[str, Any]:
+        return self.record.get("config", {})
+
+    def columns(self) -> dict[str, list[float]]:
+        """The numeric columns of ``metrics.csv`` (``{name: values}``; others skipped)."""
+        return metric_columns(self.metrics)
+
+
+def read_csv_rows(path: str | Path) -> list[dict[str, str]]:
+    """The rows of a CSV file as dicts of strings."""
+    with Path(path).open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def metric_columns(rows: Sequence[dict[str, str]]) -> dict[str, list[float]]:
+    """Numeric columns of metrics rows: ``{name: values}`` (non-numeric columns skipped)."""
+    columns: dict[str, list[float]] = {}
+    for key in rows[0] if rows else []:
+        try:
+            columns[key] = [float(row[key]) for row in rows]
+        except (TypeError, ValueError):
+            continue
+    return columns
+
+
+def read_metrics(run_dir: str | Path) -> dict[str, list[float]]:
+    """The numeric columns of a run's ``metrics.csv``."""
+    return metric_columns(read_csv_rows(Path(run_dir) / "metrics.csv"))
+
+
+def read_run(path: str | Path) -> RunFiles:
+    """Read a run directory (``config.json``, ``summary.json``, ``metrics.csv``).
+
+    Raises:
+        UsageError: ``path`` has no readable ``config.json``.
+    """
+    path = Path(path)
+    config_path = path / "config.json"
+    if not config_path.is_file():
+        raise UsageError(
+            f"{path} is not a run directory (no config.json); runs are written by "
+            "`seqreward train ENV --out DIR` or `seqreward sweep`."
+        )
+    try:
+        record = json.loads(config_path.read_text())
+        if not isinstance(record["config"], dict):
+            raise TypeError("its 'config' is not a mapping")
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise UsageError(f"{config_path} is not a run's config ({error}).") from error
+    summary_path = path / "summary.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
+    if summary is not None and "task" not in summary:
+        from seqreward.registry import find_env_for_config
+
+        spec = find_env_for_config(record)
+        if spec is not None and spec.task_field in record["config"]:
+            summary = {"task": record["config"][spec.task_field], **summary}
+    metrics_path = path / "metrics.csv"
+    metrics = read_csv_rows(metrics_path) if metrics_path.is_file() else []
+    return RunFiles(path, record, summary, metrics)
+
+
+def resume_config(spec_name: str, run_dir: str | Path, steps: int) -> Any:
+    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget."""
+    import dataclasses
+
+    from seqreward.registry import get_env
+
+    spec = get_env(spec_name)
+    path = Path(run_dir) / "config.json"
+    if not path.is_file():
+        raise UsageError(
+            f"{run_dir} is not a {spec_name} run directory (no config.json); --resume takes a "
+            f"directory written by `seqreward train {spec_name} --out DIR`."
+        )
+    try:
+        record = json.loads(path.read_text())
+        saved = record["config"]
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise UsageError(f"{path} is not a run's config ({error}); start a new run.") from error
+    if record.get("env", spec_name) != spec_name:
+        raise UsageError(
+            f"{run_dir} is a {record['env']} run; resume it with `seqreward train "
+            f"{record['env']} --resume {run_dir}`."
+        )
+    known = {f.name for f in dataclasses.fields(spec.config_class)}
+    unknown = sorted(set(saved) - known)
+    if unknown:
+        raise UsageError(
+            f"{path} has settings this version does not know ({', '.join(unknown)}); "
+            "resume it with the seqreward version that started it."
+        )
+    return spec.config_class(**{**saved, "steps": steps})

@@ -1,0 +1,82 @@
+"""The env registry: a third environment defined in one module (tests/toy_env.py) trains,
+sweeps and reports through the generic code with no other change."""
+
+import csv
+import json
+
+import pytest
+
+import toy_env  # noqa: F401 - registers the "toy" env
+from seqreward.cli import main
+from seqreward.registry import EnvSpec, env_names, get_env, register
+
+
+def test_the_toy_env_is_registered_beside_the_built_ins():
+    assert env_names()[:2] == ["nav", "humanoid"] and "toy" in env_names()
+    assert get_env("toy").module == "toy_env"
+    with pytest.raises(ValueError, match="unknown env 'nope'"):
+        get_env("nope")
+
+
+def test_a_spec_must_name_the_fields_the_house_needs():
+    from dataclasses import dataclass
+
+    @dataclass
+    class NoSeed:
+        task: str = "a"
+        reward: str = "sdtw+"
+        steps: int = 1
+
+    with pytest.raises(TypeError, match="lacks the field"):
+        EnvSpec(name="bad", summary="", config_class=NoSeed, run_class=object, algo_field=None)
+
+    @dataclass
+    class Other(NoSeed):
+        seed: int = 0
+
+    with pytest.raises(ValueError, match="already registered by toy_env"):
+        register(EnvSpec("toy", "", config_class=Other, run_class=object, algo_field=None))
+
+
+def test_train_toy_from_the_cli_writes_the_one_run_schema(tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["train", "toy", "--task", "back", "--steps", "128", "--out", str(out)]
+    assert main([*argv, "--set", "seed=3", "--no-progress"]) == 0
+    assert "sdtw+ on back (ppo), seed 3" in capsys.readouterr().out
+    record = json.loads((out / "config.json").read_text())
+    assert record["env"] == "toy" and record["env_module"] == "toy_env"
+    assert record["config"]["task"] == "back" and record["config"]["seed"] == 3
+    summary = json.loads((out / "summary.json").read_text())
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [int(r["step"]) for r in rows] == [64, 128]  # every eval_every, at rollout boundaries
+    success = [float(r["success"]) for r in rows]
+    assert summary["task"] == "back" and summary["steps"] == 128
+    assert summary["final_success"] == success[-1] and summary["best_success"] == max(success)
+    assert summary["last3_success"] == pytest.approx(sum(success) / 2)
+    assert (out / "model.zip").is_file() and (out / "checkpoint" / "state.pkl").is_file()
+
+
+def test_sweep_and_report_of_the_toy_env(tmp_path):
+    from seqreward.experiments.report import discover_runs
+    from seqreward.experiments.sweep import Sweep, run_sweep
+
+    sweep = Sweep(env="toy", tasks=("walk", "back"), rewards=("sdtw+", "ot"), seeds=(0,), steps=64)
+    results = run_sweep(sweep, tmp_path / "sweep", workers=2, progress=False)
+    assert sorted(r.status for r in results) == ["trained"] * 4
+    again = run_sweep(sweep, tmp_path / "sweep", workers=2, progress=False)
+    assert [r.status for r in again] == ["skipped"] * 4  # finished runs are not trained again
+    assert (tmp_path / "sweep" / "runs" / "back" / "ot" / "seed0" / "summary.json").is_file()
+
+    assert main(["report", str(tmp_path / "sweep")]) == 0
+    records, unfinished = discover_runs(tmp_path / "sweep")
+    assert not unfinished and {(r.env, r.task, r.reward) for r in records} == {
+        ("toy", t, m) for t in ("walk", "back") for m in ("sdtw+", "ot")
+    }
+    with (tmp_path / "sweep" / "summary.csv").open() as handle:
+        finals = {
+            (r["task"], r["reward"]): float(r["final_success"]) for r in csv.DictReader(handle)
+        }
+    for result in results:  # the report's numbers are the runs' own summaries
+        key = (result.run.task, result.run.reward)
+        assert finals[key] == pytest.approx(result.summary["final_success"])
+    assert "Learning curves" in (tmp_path / "sweep" / "report.md").read_text()
