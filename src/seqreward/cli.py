@@ -477,135 +477,8 @@ def _add_env_commands(sub) -> None:
             p.set_defaults(func=_cmd_demo)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="seqreward",
-        description="Dense, temporally consistent rewards from a single demonstration.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    p = sub.add_parser(
-        "main",
-        help="the README's main job: the paper's Figure 6 (both demos x all methods)",
-        description="Train PPO on both 2D-navigation demos with every reward; resumable.",
-    )
-    p.add_argument("--out", default="runs/figure6", help="output directory")
-    p.add_argument("--seeds", default="9", help="comma-separated seeds (paper: 9)")
-    p.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
-    p.add_argument("--workers", type=int, default=2, help="runs trained in parallel")
-    p.add_argument("--methods", nargs="+", default=None, help="reward methods (default: all)")
-    p.add_argument(
-        "--paper-methods",
-        nargs="*",
-        default=None,
-        help="methods also run with the paper's literal settings (default: sdtw+; none: empty)",
-    )
-    p.set_defaults(func=_cmd_main)
-
-    help_text = "score in-order, reversed and lingering learners with every method"
-    p = sub.add_parser("showcase", help=help_text, description=help_text)
-    p.add_argument("--out", default="runs/showcase", help="output directory")
-    p.add_argument("--frames", type=int, default=24, help="learner frames per trajectory")
-    p.set_defaults(func=_cmd_showcase)
-
-    _add_env_commands(sub)
-
-    audit = sub.add_parser("audit", help="exhaustive check of what each reward makes optimal")
-    audit_sub = audit.add_subparsers(dest="env", required=True, metavar="ENV")
-    p = audit_sub.add_parser("nav", help="every path of 2D-Navigation, every method")
-    from seqreward.config_cli import add_config_arguments
-    from seqreward.training.nav import NavConfig
-
-    add_config_arguments(p, NavConfig, exclude=("reward",), group_title="NavConfig fields")
-    p.add_argument("--preset", choices=["paper"], default=None, help="the paper's settings")
-    p.add_argument("--methods", nargs="+", default=None, help="methods to audit (default: all)")
-    p.add_argument("--discount", type=float, default=0.99)
-    p.add_argument(
-        "--alphas",
-        default="1,0.5,0.25,0.1,0.05,0.01",
-        help="temperatures of the entropy-regularised optimum (comma-separated)",
-    )
-    p.add_argument(
-        "--out", default=None, help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png"
-    )
-    p.set_defaults(func=_cmd_audit_nav)
-
-    p = sub.add_parser(
-        "replay", help="rewrite a finished humanoid run's videos from its final policy"
-    )
-    p.add_argument("run", help="run directory (`seqreward train humanoid --out DIR`)")
-    p.set_defaults(func=_cmd_replay)
-
-    p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")
-    p.add_argument(
-        "--demo", required=True, help="demo: .npy states, a video (MP4/GIF/.npz), or a task id"
-    )
-    p.add_argument("--rollout", required=True, help="rollout: .npy states or a video")
-    p.add_argument(
-        "--distance",
-        default=None,
-        choices=["state", "visual"],
-        help="default: visual for videos, state for .npy states",
-    )
-    p.add_argument(
-        "--encoder",
-        default=None,
-        help="visual encoder: a model directory or a shipped one, front+top (default) or front",
-    )
-    p.add_argument(
-        "--no-uncertainty", action="store_true", help="visual: plain joint distance (no eq. 5)"
-    )
-    p.add_argument("--methods", nargs="+", default=None, help="methods (default: all)")
-    p.add_argument(
-        "--reward-option",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="sequence_reward option for every method, e.g. transform=linear",
-    )
-    p.add_argument("--out", default="runs/inspect", help="output directory")
-    p.set_defaults(func=_cmd_inspect)
-
-    p = sub.add_parser(
-        "sweep",
-        help="train every run of an experiment file (tasks x rewards x seeds x algos); resumable",
-        description="Train the cross product of a sweep file's tasks, rewards, seeds and "
-        "algorithms into DIR/runs/. Finished runs are skipped and interrupted ones resumed, so "
-        "the same command continues a stopped sweep.",
-    )
-    p.add_argument("file", help="sweep file (YAML), e.g. experiments/nav.yaml")
-    p.add_argument("--out", required=True, metavar="DIR", help="sweep directory")
-    p.add_argument("--backend", default="local", choices=["local", "ray"])
-    p.add_argument(
-        "--address",
-        default=None,
-        help="Ray cluster address (auto or HOST:PORT); default: start a local Ray instance",
-    )
-    p.add_argument(
-        "--workers", type=int, default=None, help="runs at once (default: cores / cpus_per_run)"
-    )
-    p.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
-    p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=_cmd_sweep)
-
-    p = sub.add_parser(
-        "report",
-        help="tables, IQM / probability of improvement, learning curves, HTML page of runs",
-        description="Find every run under DIR and write DIR/summary.csv, report.md and a "
-        "self-contained report.html.",
-    )
-    p.add_argument("dir", metavar="DIR", help="a sweep directory (or any tree of run dirs)")
-    p.add_argument("--out", default=None, help="where to write the report (default: DIR)")
-    p.add_argument("--reps", type=int, default=2000, help="bootstrap resamples per CI")
-    p.add_argument("--seed", type=int, default=0, help="bootstrap RNG seed")
-    p.add_argument(
-        "--reference", default="sdtw+", help="method compared with each other (P of improvement)"
-    )
-    p.set_defaults(func=_cmd_report)
-
-    p = sub.add_parser("methods", help="list the reward methods and their options")
-    p.set_defaults(func=_cmd_methods)
-
+def _add_visual_commands(sub) -> None:
+    """``collect`` and ``encoder train|eval|fidelity``: the visual encoder's commands."""
     collect = sub.add_parser("collect", help="render a play dataset for the visual encoder")
     collect_sub = collect.add_subparsers(dest="env", required=True, metavar="ENV")
     p = collect_sub.add_parser("humanoid", help="humanoid frames with their geom positions")
@@ -674,6 +547,154 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", default="runs/fidelity", help="output directory")
     p.set_defaults(func=_cmd_encoder_fidelity)
+
+
+def _add_sweep_commands(sub) -> None:
+    """``sweep`` and ``report``."""
+    p = sub.add_parser(
+        "sweep",
+        help="train every run of an experiment file (tasks x rewards x seeds x algos); resumable",
+        description="Train the cross product of a sweep file's tasks, rewards, seeds and "
+        "algorithms into DIR/runs/. Finished runs are skipped and interrupted ones resumed, so "
+        "the same command continues a stopped sweep.",
+    )
+    p.add_argument("file", help="sweep file (YAML), e.g. experiments/nav.yaml")
+    p.add_argument("--out", required=True, metavar="DIR", help="sweep directory")
+    p.add_argument("--backend", default="local", choices=["local", "ray"])
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address (auto or HOST:PORT); default: start a local Ray instance",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="runs at once (default: cores / cpus_per_run)"
+    )
+    p.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "report",
+        help="tables, IQM / probability of improvement, learning curves, HTML page of runs",
+        description="Find every run under DIR and write DIR/summary.csv, report.md and a "
+        "self-contained report.html.",
+    )
+    p.add_argument("dir", metavar="DIR", help="a sweep directory (or any tree of run dirs)")
+    p.add_argument("--out", default=None, help="where to write the report (default: DIR)")
+    p.add_argument("--reps", type=int, default=2000, help="bootstrap resamples per CI")
+    p.add_argument("--seed", type=int, default=0, help="bootstrap RNG seed")
+    p.add_argument(
+        "--reference", default="sdtw+", help="method compared with each other (P of improvement)"
+    )
+    p.set_defaults(func=_cmd_report)
+
+
+def _add_inspect_command(sub) -> None:
+    """``inspect``: every method's coupling and rewards for one rollout."""
+    p = sub.add_parser("inspect", help="plot every method's coupling and rewards for one rollout")
+    p.add_argument(
+        "--demo", required=True, help="demo: .npy states, a video (MP4/GIF/.npz), or a task id"
+    )
+    p.add_argument("--rollout", required=True, help="rollout: .npy states or a video")
+    p.add_argument(
+        "--distance",
+        default=None,
+        choices=["state", "visual"],
+        help="default: visual for videos, state for .npy states",
+    )
+    p.add_argument(
+        "--encoder",
+        default=None,
+        help="visual encoder: a model directory or a shipped one, front+top (default) or front",
+    )
+    p.add_argument(
+        "--no-uncertainty", action="store_true", help="visual: plain joint distance (no eq. 5)"
+    )
+    p.add_argument("--methods", nargs="+", default=None, help="methods (default: all)")
+    p.add_argument(
+        "--reward-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="sequence_reward option for every method, e.g. transform=linear",
+    )
+    p.add_argument("--out", default="runs/inspect", help="output directory")
+    p.set_defaults(func=_cmd_inspect)
+
+
+def _add_audit_command(sub) -> None:
+    """``audit nav``: exhaustive check of what each reward makes optimal."""
+    audit = sub.add_parser("audit", help="exhaustive check of what each reward makes optimal")
+    audit_sub = audit.add_subparsers(dest="env", required=True, metavar="ENV")
+    p = audit_sub.add_parser("nav", help="every path of 2D-Navigation, every method")
+    from seqreward.config_cli import add_config_arguments
+    from seqreward.training.nav import NavConfig
+
+    add_config_arguments(p, NavConfig, exclude=("reward",), group_title="NavConfig fields")
+    p.add_argument("--preset", choices=["paper"], default=None, help="the paper's settings")
+    p.add_argument("--methods", nargs="+", default=None, help="methods to audit (default: all)")
+    p.add_argument("--discount", type=float, default=0.99)
+    p.add_argument(
+        "--alphas",
+        default="1,0.5,0.25,0.1,0.05,0.01",
+        help="temperatures of the entropy-regularised optimum (comma-separated)",
+    )
+    p.add_argument(
+        "--out", default=None, help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png"
+    )
+    p.set_defaults(func=_cmd_audit_nav)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="seqreward",
+        description="Dense, temporally consistent rewards from a single demonstration.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser(
+        "main",
+        help="the README's main job: the paper's Figure 6 (both demos x all methods)",
+        description="Train PPO on both 2D-navigation demos with every reward; resumable.",
+    )
+    p.add_argument("--out", default="runs/figure6", help="output directory")
+    p.add_argument("--seeds", default="9", help="comma-separated seeds (paper: 9)")
+    p.add_argument("--steps", type=int, default=100_000, help="environment steps per run")
+    p.add_argument("--workers", type=int, default=2, help="runs trained in parallel")
+    p.add_argument("--methods", nargs="+", default=None, help="reward methods (default: all)")
+    p.add_argument(
+        "--paper-methods",
+        nargs="*",
+        default=None,
+        help="methods also run with the paper's literal settings (default: sdtw+; none: empty)",
+    )
+    p.set_defaults(func=_cmd_main)
+
+    help_text = "score in-order, reversed and lingering learners with every method"
+    p = sub.add_parser("showcase", help=help_text, description=help_text)
+    p.add_argument("--out", default="runs/showcase", help="output directory")
+    p.add_argument("--frames", type=int, default=24, help="learner frames per trajectory")
+    p.set_defaults(func=_cmd_showcase)
+
+    _add_env_commands(sub)
+
+    _add_audit_command(sub)
+
+    p = sub.add_parser(
+        "replay", help="rewrite a finished humanoid run's videos from its final policy"
+    )
+    p.add_argument("run", help="run directory (`seqreward train humanoid --out DIR`)")
+    p.set_defaults(func=_cmd_replay)
+
+    _add_inspect_command(sub)
+
+    _add_sweep_commands(sub)
+
+    p = sub.add_parser("methods", help="list the reward methods and their options")
+    p.set_defaults(func=_cmd_methods)
+
+    _add_visual_commands(sub)
+
     return parser
 
 

@@ -12,7 +12,8 @@ its config dataclass and its :class:`~seqreward.training.run.Run` subclass and c
 
 The built-in environments (``nav``, ``humanoid``) register when first asked for; a package
 registers its own through the ``seqreward.envs`` entry-point group (``name = "pkg.module"``), a
-script by importing its module. Run directories record the registering module
+script by importing its module, and the command line also imports the modules named in
+``SEQREWARD_ENV_MODULES`` (comma-separated). Run directories record the registering module
 (``config.json``'s ``env_module``), so a spawned sweep worker or a later ``seqreward report``
 finds the env again.
 """
@@ -32,6 +33,8 @@ from seqreward.errors import UsageError
 # The modules that register the built-in environments, imported on first use.
 BUILTIN_MODULES = ("seqreward.training.nav", "seqreward.training.humanoid")
 ENTRY_POINT_GROUP = "seqreward.envs"
+# Comma-separated modules that register envs, imported with the built-ins (for the CLI).
+ENV_MODULES_VARIABLE = "SEQREWARD_ENV_MODULES"
 
 
 @dataclass(frozen=True)
@@ -177,8 +180,18 @@ def _load_builtins() -> None:
     if _loaded_builtins:
         return
     _loaded_builtins = True
-    for module in BUILTIN_MODULES:
-        importlib.import_module(module)
+    import os
+
+    extra = [m for m in os.environ.get(ENV_MODULES_VARIABLE, "").split(",") if m.strip()]
+    for module in (*BUILTIN_MODULES, *extra):
+        try:
+            importlib.import_module(module.strip())
+        except ImportError as error:
+            if module in BUILTIN_MODULES:
+                raise
+            raise UsageError(
+                f"{ENV_MODULES_VARIABLE} names {module!r}, which cannot be imported ({error})."
+            ) from error
     from importlib.metadata import entry_points
 
     for point in entry_points(group=ENTRY_POINT_GROUP):
