@@ -12,6 +12,9 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[seqreward] installing seqreward and its dependencies into $venv (first run: ~2 minutes)" >&2
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -e "$repo[rl,crossq,cluster,dev]"
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+    -e "$repo[rl,crossq,metaworld,cluster,dev]"
+  # metaworld pins mujoco==3.3.0; without its deps it runs on our MuJoCo 4 (patched at import).
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps metaworld==3.1.1
   echo "$want" > "$stamp"
 fi

@@ -171,7 +171,7 @@ def test_standing_aware_scores_of_replays_that_end_standing_or_fallen():
 
 def test_tail_mean_and_the_run_summary_of_evaluations():
     from seqreward.evaluation.ordered import tail_mean
-    from seqreward.training.humanoid import evaluation_summary
+    from seqreward.training.run import score_summary
 
     assert tail_mean([0.2, 0.4, 1.0, 0.5]) == pytest.approx((0.4 + 1.0 + 0.5) / 3)
     assert tail_mean([0.3]) == 0.3 and np.isnan(tail_mean([]))
@@ -179,11 +179,11 @@ def test_tail_mean_and_the_run_summary_of_evaluations():
         {"success": s, "standing_success": z, "varied_success": "", "ends_standing": e}
         for s, z, e in [(0.4, 0.4, 1.0), (1.0, 0.0, 0.0), (0.7, 0.7, 1.0), (0.1, 0.0, 0.0)]
     ]
-    summary = evaluation_summary(rows)
+    summary = score_summary(rows, ("success", "standing_success", "varied_success"))
     assert summary["final_success"] == 0.1 and summary["final_standing_success"] == 0.0
+    assert summary["best_success"] == 1.0 and summary["best_standing_success"] == 0.7
     assert summary["last3_success"] == pytest.approx(0.6)
     assert summary["last3_standing_success"] == pytest.approx(0.7 / 3)
-    assert summary["final_ends_standing"] == 0.0
     assert "final_varied_success" not in summary  # not evaluated: left out, not zero
 
 

@@ -31,7 +31,11 @@ from typing import Any
 from seqreward.errors import UsageError
 
 # The modules that register the built-in environments, imported on first use.
-BUILTIN_MODULES = ("seqreward.training.nav", "seqreward.training.humanoid")
+BUILTIN_MODULES = (
+    "seqreward.training.nav",
+    "seqreward.training.humanoid",
+    "seqreward.training.metaworld",
+)
 ENTRY_POINT_GROUP = "seqreward.envs"
 # Comma-separated modules that register envs, imported with the built-ins (for the CLI).
 ENV_MODULES_VARIABLE = "SEQREWARD_ENV_MODULES"
@@ -63,6 +67,9 @@ class EnvSpec:
         frame_shape: the shape of one learner frame the env's reward compares (``inspect``
             recognises a rollout of this env by it); None: not recognisable by shape.
         inspect_cost: ``(learner (T, ...), demo (M, ...)) -> cost (T, M)`` for ``inspect``.
+        scores: further ``{summary.json key: (table column, label)}`` the report analyses
+            beside its ``final_success`` / ``last3_success`` (e.g. Meta-World's success steps).
+        curves: further ``{metrics.csv column: axis label}`` the report draws.
         presets: named groups of config values (``seqreward train NAME --preset KEY``; nav:
             ``paper``, the paper's literal settings).
     """
@@ -82,6 +89,8 @@ class EnvSpec:
     metric: str = "success"
     frame_shape: tuple[int, ...] | None = None
     inspect_cost: Callable[..., Any] | None = None
+    scores: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    curves: Mapping[str, str] = field(default_factory=dict)
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:

@@ -73,6 +73,28 @@ CURVES = {
     "standing_success": "standing ordered success",
     "varied_success": "ordered success, varied starts",
 }
+
+
+def score_table() -> dict[str, tuple[str, str]]:
+    """:data:`SCORES` and the scores every registered env adds (``EnvSpec.scores``)."""
+    from seqreward.registry import env_names
+
+    table = dict(SCORES)
+    for name in env_names():
+        table.update(get_env(name).scores)
+    return table
+
+
+def curve_table() -> dict[str, str]:
+    """:data:`CURVES` and the curves every registered env adds (``EnvSpec.curves``)."""
+    from seqreward.registry import env_names
+
+    table = dict(CURVES)
+    for name in env_names():
+        table.update(get_env(name).curves)
+    return table
+
+
 SUMMARY_FIELDS = [
     "setting",
     "env",
@@ -127,11 +149,22 @@ class RunRecord:
         """The record as a ``summary.csv`` row (``path`` relative to ``root``)."""
         row = {
             f: _csv(self.scores[f]) if f in self.scores else getattr(self, f)
-            for f in SUMMARY_FIELDS
+            for f in summary_fields([self])
             if f != "path"
         }
         row["path"] = os.path.relpath(self.path, root)
         return row
+
+
+def summary_fields(records: Sequence[RunRecord]) -> list[str]:
+    """``summary.csv``'s columns: :data:`SUMMARY_FIELDS`, then the env scores
+    (``EnvSpec.scores``) some of ``records`` have."""
+    extra = [
+        k
+        for k in score_table()
+        if k not in SUMMARY_FIELDS and any(np.isfinite(r.scores.get(k, np.nan)) for r in records)
+    ]
+    return [*SUMMARY_FIELDS[:-4], *extra, *SUMMARY_FIELDS[-4:]]
 
 
 # -- finding runs ----------------------------------------------------------------------------
@@ -188,9 +221,9 @@ def _scores(summary: Mapping[str, Any], path: Path) -> dict[str, float]:
     taken from ``metrics.csv`` (nav runs, humanoid runs written before it existed)."""
     from seqreward.evaluation.ordered import tail_mean
 
-    scores = {k: float(summary[k]) if k in summary else np.nan for k in SCORES}
+    scores = {k: float(summary[k]) if k in summary else np.nan for k in score_table()}
     columns = None
-    for key in (k for k in SCORES if k.startswith("last3_") and not np.isfinite(scores[k])):
+    for key in (k for k in score_table() if k.startswith("last3_") and not np.isfinite(scores[k])):
         if columns is None:
             columns = read_metrics(path) if (path / "metrics.csv").is_file() else {}
         values = columns.get(key.removeprefix("last3_"))
@@ -481,7 +514,7 @@ def _per_task_part(
                 }
             )
         rows.append([*row, _fmt(floor), steps_text])
-    legend = "; ".join(f"{SCORES[s][0]}: {SCORES[s][1]}" for s in scores)
+    legend = "; ".join(f"{score_table()[s][0]}: {score_table()[s][1]}" for s in scores)
     blocks = [
         ("h3", "Per task and method (Fig. 7, per task)"),
         (
@@ -490,7 +523,8 @@ def _per_task_part(
             f"({reps} resamples). Columns: {legend}. Floor: the still-standing floor.",
         ),
         _table(
-            ["task", "method", "seeds", *(SCORES[s][0] for s in scores), "floor", "steps"], rows
+            ["task", "method", "seeds", *(score_table()[s][0] for s in scores), "floor", "steps"],
+            rows,
         ),
     ]
     return blocks, csv_rows
@@ -519,7 +553,7 @@ def _aggregate_part(
         poi = (
             improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
         )
-        text = f"{SCORES[score][0]}: {len(kept)} task(s)"
+        text = f"{score_table()[score][0]}: {len(kept)} task(s)"
         if reference not in matrices:
             text += f", no {reference} runs on every task: no probability of improvement"
         texts.append(text + (f" (note: {note})" if note else ""))
@@ -528,7 +562,7 @@ def _aggregate_part(
             p = poi.get(m)
             rows.append(
                 [
-                    SCORES[score][0],
+                    score_table()[score][0],
                     m,
                     matrices[m].shape[0],
                     _fmt(point),
@@ -553,10 +587,10 @@ def _aggregate_part(
                 }
             )
         poi_title = f"P({reference} > method)"
-        panels = {f"IQM of {SCORES[score][1]}": {m: iqm[m] for m in methods if m in iqm}}
+        panels = {f"IQM of {score_table()[score][1]}": {m: iqm[m] for m in methods if m in iqm}}
         if poi:
             panels[poi_title] = {m: poi[m] for m in methods if m in poi}
-        suffix = "" if score == next(iter(SCORES)) else f"_{score}"
+        suffix = "" if score == "final_success" else f"_{score}"
         figures.append(
             plot_intervals(
                 panels,
@@ -613,23 +647,23 @@ def _curves_part(
         return []
     single = all(len(group) == 1 for group in cells.values())
     band = "1 seed: no CI band" if single else "band: 95% bootstrap CI over seeds"
-    caption = f"Mean {CURVES[column]} over seeds ({band})."
+    caption = f"Mean {curve_table()[column]} over seeds ({band})."
     if floors:
         caption += " Dashed: the still-standing floor."
     suffix = "" if column == "success" else f"_{column}"
     figure = plot_success_bands(
         panels,
         out / FIGURES / f"curves_{slug(setting)}{suffix}.png",
-        title=f"{setting}: {CURVES[column]}",
+        title=f"{setting}: {curve_table()[column]}",
         floors=floors,
         colors=_method_colors(methods),
-        ylabel=CURVES[column],
+        ylabel=curve_table()[column],
     )
     title = get_env(env).curve_title
     return [
-        ("h3", title + ("" if column == "success" else f": {CURVES[column]}")),
+        ("h3", title + ("" if column == "success" else f": {curve_table()[column]}")),
         ("p", caption),
-        ("figure", (figure, f"learning curves: {CURVES[column]}")),
+        ("figure", (figure, f"learning curves: {curve_table()[column]}")),
     ]
 
 
@@ -664,13 +698,13 @@ def _analyse_setting(
     tasks = sorted({r.task for r in records})
     by_cell = _by_cell(records)
     cells = {(t, m): by_cell[(t, m)] for t in tasks for m in methods if (t, m) in by_cell}
-    scores = [k for k in SCORES if any(np.isfinite(r.scores[k]) for r in records)]
+    scores = [k for k in score_table() if any(np.isfinite(r.scores[k]) for r in records)]
     blocks, task_rows = _per_task_part(setting, cells, reps, seed, scores)
     aggregate, aggregate_rows = _aggregate_part(
         out, setting, records, methods, reference, reps, seed, scores
     )
     blocks += aggregate
-    for column in CURVES:
+    for column in curve_table():
         blocks += _curves_part(out, setting, env, cells, methods, reps, seed, column)
     parts = get_env(env).report_parts
     if parts is not None:
@@ -760,7 +794,7 @@ def write_report(
 
     written: dict[str, Path] = {}
     written["summary.csv"] = write_csv(
-        out / "summary.csv", [r.row(root) for r in records], SUMMARY_FIELDS
+        out / "summary.csv", [r.row(root) for r in records], summary_fields(records)
     )
     header: list[Block] = [
         ("h1", f"seqreward report: {root.name or root}"),

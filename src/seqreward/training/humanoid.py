@@ -21,7 +21,7 @@ import numpy as np
 from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write
-from seqreward.training.common import configure_threads
+from seqreward.training.common import configure_threads, off_policy_class, off_policy_model
 from seqreward.training.run import Run, evaluation_schedule
 
 ALGOS = ("sac", "crossq")
@@ -333,45 +333,15 @@ class HumanoidRun(Run):
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=key)
 
     def algorithm(self):
-        if self.config.algo == "crossq":
-            try:
-                from sbx import CrossQ
-            except ImportError as error:
-                raise UsageError("--algo crossq needs SBX: pip install sbx-rl") from error
-            return CrossQ
-        from stable_baselines3 import SAC
-
-        return SAC
+        return off_policy_class(self.config.algo)
 
     def replay_capacity(self) -> int:
         return replay_capacity(self.config)
 
     def new_model(self, venv):
-        from seqreward.integration import SequenceReplayBuffer
-
-        c = self.config
-        kwargs: dict[str, Any] = {
-            "learning_rate": c.learning_rate,
-            "buffer_size": replay_capacity(c),
-            "learning_starts": c.learning_starts,
-            "batch_size": c.batch_size,
-            "gamma": c.gamma,
-            "train_freq": (c.episode_length, "step"),
-            "gradient_steps": c.gradient_steps,
-            "replay_buffer_class": SequenceReplayBuffer,
-            "replay_buffer_kwargs": {"episode_rewards": venv.ledger},
-            "tensorboard_log": str(self.out / "tb"),
-            "seed": c.seed,
-            "device": c.device,
-            "verbose": 0,
-        }
-        if c.algo == "crossq":  # no target network (tau unused); batch-normalised critic
-            width = c.crossq_critic_width
-            kwargs["policy_kwargs"] = {"net_arch": {"pi": list(c.net_arch), "qf": [width, width]}}
-        else:
-            kwargs["tau"] = c.tau
-            kwargs["policy_kwargs"] = {"net_arch": list(c.net_arch)}
-        return self.algorithm()("MlpPolicy", venv, **kwargs)
+        return off_policy_model(
+            self.config, venv, replay_capacity(self.config), str(self.out / "tb")
+        )
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """The paper's deterministic episodes, then those from varied initial states: ordered

@@ -1,0 +1,483 @@
+"""Meta-World (v3, ``metaworld`` 3.1.1) as ORCA's benchmark: episodes, demonstrations, misalignment.
+
+Setting (ORCA's release, Huey et al. 2025): an episode is 125 simulator steps (lever-pull and
+basketball: 175) at action repeat 2, so 63 (88) agent steps; the policy observes the 39-d state
+with the normalised time step appended (40-d); object and goal placements are drawn anew every
+episode. The demonstration is one rollout of Meta-World's scripted policy, every other frame
+kept (63 / 88 frames); ORCA's "medium" misaligned demos are hand-picked frame indices of it.
+
+The learner frame (what the sequence reward compares, ``info["frame"]``) is this project's
+*state* distance, not the release's ResNet50 features of rendered images: the hand and the
+objects' positions, the observation slices ``[0:3]`` (hand xyz), ``[4:7]`` (object 1 xyz) and
+``[11:14]`` (object 2 xyz, zeros for one-object tasks): (9,) float64.
+
+MuJoCo 4 compatibility: metaworld 3.1.1 builds no env under MuJoCo 4 (``reset_mocap_welds``
+writes an 11-value weld row where MuJoCo 4 has 12) and its stick tasks zero the wrong velocity
+entries at reset. :func:`apply_mujoco_fixes` (called before any env is built) writes the weld row
+at the running MuJoCo's width (the new 12th value, "recompute the relative pose", stays 0) and
+zeroes the thermos' own slide dofs. The scripted policies then succeed as under MuJoCo 3.3.0
+(tested); trajectories differ from 3.3.0 by MuJoCo's own physics changes (3.7.0 added a
+Coriolis term to weld constraints), so numbers are comparable in kind, not bit for bit.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from seqreward.errors import UsageError
+
+# The ten tasks of ORCA's Meta-World comparison: simulator steps per episode, and the camera
+# its renders use (for our videos).
+TASKS: dict[str, tuple[int, str]] = {
+    "button-press": (125, "corner"),
+    "door-close": (125, "corner"),
+    "door-open": (125, "corner3"),
+    "window-open": (125, "corner3"),
+    "lever-pull": (175, "corner3"),
+    "hand-insert": (125, "corner3"),
+    "push": (125, "corner3"),
+    "basketball": (175, "corner"),
+    "stick-push": (125, "corner"),
+    "door-lock": (125, "corner"),
+}
+ACTION_REPEAT = 2
+# ORCA's "medium" misaligned demos: indices into the 63 / 88-frame demonstration.
+MEDIUM_INDICES: dict[str, list[int]] = {
+    "window-open": [*range(5), *range(26, 38), 49, 50, 51],
+    "button-press": [*range(15), 31, 43, 44],
+    "door-close": [*range(15), 31, 43, 44],
+    "door-open": [*range(15), 31, 32, 55, 56],
+    "stick-push": [*range(10, 25), 49, 50, 51],
+    "push": [*range(10, 25), 49, 50, 51],
+    "door-lock": [*range(20), 28, 29, 30, 61, 62],
+    "lever-pull": [*range(5, 18), 31, 32, 55, 56, 60, 61],
+    "hand-insert": [*range(5, 18), 21, 22, 31, 32, 55, 56],
+    "basketball": [*range(7, 20), 25, 26, 31, 32, 55, 56],
+}
+# Tasks whose scripted policy keeps pushing past the goal: its demo holds still once successful.
+STOP_AFTER_SUCCESS = ("lever-pull",)
+FRAME_SLICES = (slice(0, 3), slice(4, 7), slice(11, 14))  # hand, object 1, object 2 positions
+FRAME_SIZE = 9
+
+
+def learner_frame(state: np.ndarray) -> np.ndarray:
+    """The positions the reward compares: state (..., 39) -> frame (..., 9)."""
+    state = np.asarray(state, dtype=np.float64)
+    return np.concatenate([state[..., s] for s in FRAME_SLICES], axis=-1)
+
+
+def check_task(task: str) -> str:
+    """``task`` (``button-press``, or with its ``-v3`` suffix) as a key of :data:`TASKS`."""
+    name = str(task).removesuffix("-v3")
+    if name not in TASKS:
+        raise UsageError(
+            f"unknown Meta-World task {task!r}; the benchmark's tasks are {', '.join(TASKS)}."
+        )
+    return name
+
+
+def agent_steps(task: str) -> int:
+    """Agent steps of an episode: ceil(simulator steps / action repeat) (63, or 88)."""
+    return -(-TASKS[check_task(task)][0] // ACTION_REPEAT)
+
+
+def _import_metaworld():
+    try:
+        import metaworld  # noqa: F401 - registers the envs
+        from metaworld import policies
+        from metaworld.env_dict import ALL_V3_ENVIRONMENTS_GOAL_OBSERVABLE
+    except ImportError as error:
+        raise UsageError(
+            "Meta-World needs metaworld 3.1.1 beside MuJoCo 4: pip install 'seqreward[metaworld]' "
+            "&& pip install --no-deps metaworld==3.1.1 (its own pin would downgrade MuJoCo)."
+        ) from error
+    apply_mujoco_fixes()
+    return ALL_V3_ENVIRONMENTS_GOAL_OBSERVABLE, policies
+
+
+_FIXED = False
+
+
+def apply_mujoco_fixes() -> None:
+    """Make metaworld 3.1.1 build and reset correctly under MuJoCo 4 (harmless under 3.x)."""
+    global _FIXED
+    if _FIXED:
+        return
+    import mujoco
+    from metaworld.envs.sawyer_stick_pull_v3 import SawyerStickPullEnvV3
+    from metaworld.envs.sawyer_stick_push_v3 import SawyerStickPushEnvV3
+    from metaworld.sawyer_xyz_env import SawyerMocapBase
+
+    # metaworld's weld: anchor 0, relative position 0, relative quaternion (-1, 0, 0, 0),
+    # torque scale 5 (MuJoCo 3's 11 values); MuJoCo 4's 12th (recompute the pose) stays 0.
+    weld = np.array([0, 0, 0, 0, 0, 0, -1, 0, 0, 0, 5], dtype=np.float64)
+
+    def reset_mocap_welds(self) -> None:
+        model = self.model
+        if model.nmocap == 0:
+            return
+        row = np.zeros(model.eq_data.shape[1])
+        row[: len(weld)] = weld
+        for i in range(model.neq):
+            if model.eq_type[i] == mujoco.mjtEq.mjEQ_WELD:
+                model.eq_data[i] = row
+
+    def set_thermos_xy(self, pos) -> None:  # zero the thermos' own slide dofs (15, 16)
+        qpos, qvel = self.data.qpos.flat.copy(), self.data.qvel.flat.copy()
+        for value, name in zip(pos, ("obj_slidex", "obj_slidey"), strict=False):
+            joint = self.model.joint(name)
+            qpos[joint.qposadr[0]] = value
+            qvel[joint.dofadr[0]] = 0.0
+        self.set_state(qpos, qvel)
+
+    SawyerMocapBase.reset_mocap_welds = reset_mocap_welds
+    SawyerStickPushEnvV3._set_obj_xyz = set_thermos_xy
+    SawyerStickPullEnvV3._set_obj_xyz = set_thermos_xy
+    _FIXED = True
+
+
+def _make_task_env(task: str, seed: int):
+    """The raw v3 env of ``task`` (goal observable), placements drawn from its own RNG."""
+    envs, _ = _import_metaworld()
+    env = envs[f"{check_task(task)}-v3-goal-observable"](seed=seed)
+    env._freeze_rand_vec = False  # a new placement every reset ...
+    env.seeded_rand_vec = True  # ... from the env's own seeded RNG
+    env.max_path_length = 10_000  # episodes end by this wrapper's count, not the env's
+    return env
+
+
+def scripted_policy(task: str):
+    """Meta-World's scripted policy of ``task`` (``get_action(state) -> action``)."""
+    _, policies = _import_metaworld()
+    return policies.ENV_POLICY_MAP[f"{check_task(task)}-v3"]()
+
+
+class FrameRenderer:
+    """Fast offscreen frames of a Meta-World model: shadows, reflections and multisampling off
+    (~10x faster in software GL); the corner cameras are rolled 180 degrees in the model, so
+    frames are turned upright."""
+
+    def __init__(self, model, size: int = 128, camera: str = "corner") -> None:
+        import mujoco
+
+        model.vis.quality.shadowsize = 0
+        model.vis.quality.offsamples = 0
+        self.renderer = mujoco.Renderer(model, size, size)
+        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+            self.renderer.scene.flags[flag] = False
+        self.camera = camera
+
+    def render(self, data) -> np.ndarray:
+        """(size, size, 3) uint8."""
+        self.renderer.update_scene(data, camera=self.camera)
+        return np.ascontiguousarray(self.renderer.render()[::-1, ::-1])
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+class MetaWorldSequenceEnv(gym.Env):
+    """One Meta-World task as ORCA's release runs it.
+
+    Observation: (40,) float32, the 39-d state and the normalised time step. Action: (4,)
+    in [-1, 1], repeated :data:`ACTION_REPEAT` simulator steps (the last agent step may run
+    fewer, so an episode is exactly the task's simulator steps). Reward: 0 (the sequence
+    reward is the learner's reward). ``info``: ``frame`` (9,) positions
+    (:func:`learner_frame`), ``state`` (39,), ``success`` (the task's success flag after the
+    step's last simulator step). ``reset(seed=s)`` reseeds the placements.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 40}
+
+    def __init__(
+        self,
+        task: str = "button-press",
+        seed: int = 0,
+        render_mode: str | None = None,
+        render_size: int = 128,
+    ) -> None:
+        self.task = check_task(task)
+        self.sim_steps, self.camera = TASKS[self.task]
+        self.episode_length = agent_steps(self.task)
+        self.env = _make_task_env(self.task, seed)
+        self.render_mode = render_mode
+        self.render_size = render_size
+        self._renderer = None
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (40,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+        self._state = np.zeros(39)
+        self._t = self._sim_t = 0
+
+    def _observation(self) -> np.ndarray:
+        time = self._t / self.episode_length
+        return np.append(self._state, time).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: Any = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self.env.seed(int(seed))
+        state, _ = self.env.reset()
+        self._state = np.asarray(state, dtype=np.float64)
+        self._t = self._sim_t = 0
+        return self._observation(), {"state": self._state.copy()}
+
+    def step(self, action):
+        if self._t >= self.episode_length:
+            raise RuntimeError("the episode has ended; call reset()")
+        action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+        info: dict[str, Any] = {}
+        for _ in range(min(ACTION_REPEAT, self.sim_steps - self._sim_t)):
+            state, _, _, _, info = self.env.step(action)
+            self._sim_t += 1
+        self._t += 1
+        self._state = np.asarray(state, dtype=np.float64)
+        done = self._t >= self.episode_length
+        out = {
+            "frame": learner_frame(self._state),
+            "state": self._state.copy(),
+            "success": bool(info.get("success", 0.0)),
+        }
+        return self._observation(), 0.0, done, False, out
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.env.model, self.render_size, self.camera)
+        return self._renderer.render(self.env.data)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.env.close()
+
+
+# -- demonstrations ----------------------------------------------------------------------------
+
+
+def scripted_rollout(task: str, seed: int = 0, render_size: int | None = 128) -> dict[str, Any]:
+    """One rollout of the scripted policy (actions clipped to [-1, 1]) at simulator steps.
+
+    Returns:
+        ``states`` (S, 39) after each simulator step, ``success`` (S,) bool, ``frames``
+        (S, size, size, 3) uint8 renders (None without ``render_size``); S = the task's
+        simulator steps.
+    """
+    task = check_task(task)
+    sim_steps, camera = TASKS[task]
+    env = _make_task_env(task, seed)
+    env.seed(seed)
+    state, _ = env.reset()
+    policy = scripted_policy(task)
+    renderer = FrameRenderer(env.model, render_size, camera) if render_size else None
+    states, success, frames = [], [], []
+    done = False
+    for _ in range(sim_steps):
+        action = np.clip(policy.get_action(state), -1.0, 1.0)
+        if done and task in STOP_AFTER_SUCCESS:
+            action = np.zeros_like(action)
+        state, _, _, _, info = env.step(action)
+        states.append(np.asarray(state, dtype=np.float64))
+        success.append(bool(info["success"]))
+        done = done or success[-1]
+        if renderer is not None:
+            frames.append(renderer.render(env.data))
+    if renderer is not None:
+        renderer.close()
+    env.close()
+    return {
+        "states": np.stack(states),
+        "success": np.array(success),
+        "frames": np.stack(frames) if frames else None,
+    }
+
+
+def demo_indices(
+    task: str,
+    length: int,
+    misalign: str = "none",
+    sections: int = 1,
+    seed: int = 0,
+    success: np.ndarray | None = None,
+) -> list[int]:
+    """Which frames of a ``length``-frame demonstration a (mis)aligned demo keeps, in order.
+
+    Args:
+        misalign: ``none`` (all frames), ``medium`` (ORCA's hand-picked indices), ``fast`` or
+            ``slow`` (ORCA's random ablation: the demo cut once it has been successful for 10%
+            of its length in a row, split in 5 sections, ``sections`` of them warped: fast keeps
+            every k-th frame, k in {2, 4, 6, 8, 10}; slow repeats each frame 1-5 extra times;
+            ``seed`` draws the sections and factors).
+        success: (length,) the demo's success flags (``fast`` / ``slow``).
+    """
+    if misalign == "none":
+        return list(range(length))
+    if misalign == "medium":
+        indices = MEDIUM_INDICES[check_task(task)]
+        if max(indices) >= length:
+            raise UsageError(f"the {task} demo has {length} frames; ORCA's indices need more.")
+        return list(indices)
+    if misalign not in ("fast", "slow"):
+        raise UsageError(f"misalign must be none, medium, fast or slow, got {misalign!r}.")
+    if not 1 <= sections <= 5:
+        raise UsageError(f"sections must be 1-5 (of the demo's 5), got {sections}.")
+    if success is None or len(success) != length:
+        raise UsageError("fast / slow misalignment needs the demo's success flags.")
+    run = max(1, int(np.ceil(0.1 * length)))
+    end = length
+    for start in range(length - run + 1):
+        if np.all(success[start : start + run]):
+            end = start + run
+            break
+    rng = np.random.default_rng(seed)
+    bounds = np.linspace(0, end, 6).round().astype(int)
+    warped = set(rng.choice(5, size=sections, replace=False).tolist())
+    indices: list[int] = []
+    for k in range(5):
+        section = list(range(bounds[k], bounds[k + 1]))
+        if k in warped and section:
+            if misalign == "fast":
+                section = section[:: int(rng.choice([2, 4, 6, 8, 10]))]
+            else:
+                section = [i for i in section for _ in range(1 + int(rng.integers(1, 6)))]
+        indices += section
+    return indices
+
+
+@dataclass
+class MetaWorldDemoConfig:
+    """What ``seqreward demo metaworld`` writes.
+
+    Attributes:
+        task: one of :data:`TASKS` (``button-press``, ...).
+        seed: the scripted rollout's placement seed.
+        misalign: ``none`` (the aligned demo: every other simulator frame), ``medium`` (ORCA's
+            hand-picked frames), ``fast`` or ``slow`` (ORCA's random misalignment).
+        sections: sections of five warped by ``fast`` / ``slow`` (1, 3 or 5 in ORCA).
+        misalign_seed: the random misalignment's seed.
+        render_size: frame side of the GIF (0: no frames).
+    """
+
+    task: str = "button-press"
+    seed: int = 0
+    misalign: str = "none"
+    sections: int = 1
+    misalign_seed: int = 0
+    render_size: int = 128
+
+    def __post_init__(self) -> None:
+        self.task = check_task(self.task)
+        if self.misalign not in ("none", "medium", "fast", "slow"):
+            raise UsageError(f"misalign must be none, medium, fast or slow, got {self.misalign!r}.")
+        if not 1 <= self.sections <= 5:
+            raise UsageError(f"sections must be 1-5, got {self.sections}.")
+        if self.render_size < 0:
+            raise UsageError(f"render_size must be >= 0, got {self.render_size}.")
+
+
+def make_demo(config: MetaWorldDemoConfig) -> dict[str, Any]:
+    """The demonstration of a config: ``states`` (M, 39), ``frames`` (M, 9) positions,
+    ``images`` (M, size, size, 3) or None, ``indices`` into the aligned demo, ``success`` (M,)."""
+    rollout = scripted_rollout(config.task, config.seed, config.render_size or None)
+    keep = slice(0, None, ACTION_REPEAT)  # every other simulator frame: the agent's time scale
+    states, success = rollout["states"][keep], rollout["success"][keep]
+    images = rollout["frames"][keep] if rollout["frames"] is not None else None
+    indices = demo_indices(
+        config.task,
+        len(states),
+        config.misalign,
+        config.sections,
+        config.misalign_seed,
+        success,
+    )
+    return {
+        "states": states[indices],
+        "frames": learner_frame(states[indices]),
+        "images": images[indices] if images is not None else None,
+        "indices": indices,
+        "success": success[indices],
+        "aligned_success": success,
+    }
+
+
+def write_demo(config: MetaWorldDemoConfig, out: str | Path) -> Path:
+    """Write a demonstration directory: ``states.npy`` (M, 39), ``frames.npy`` (M, 9),
+    ``success.npy`` (M,), ``demo.json`` (task, seeds, misalignment, indices into the aligned
+    demo), ``demo.gif`` (with ``render_size``)."""
+    from seqreward.io import atomic_write, write_json
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    demo = make_demo(config)
+    atomic_write(out / "states.npy", lambda tmp: np.save(tmp, demo["states"]))
+    atomic_write(out / "frames.npy", lambda tmp: np.save(tmp, demo["frames"]))
+    atomic_write(out / "success.npy", lambda tmp: np.save(tmp, demo["success"]))
+    success = demo["aligned_success"]
+    write_json(
+        out / "demo.json",
+        {
+            "env": "metaworld",
+            "task": config.task,
+            "seed": config.seed,
+            "misalign": config.misalign,
+            "sections": config.sections,
+            "misalign_seed": config.misalign_seed,
+            "indices": demo["indices"],
+            "frames": len(demo["indices"]),
+            "aligned_frames": len(success),
+            "first_success": int(np.argmax(success)) if success.any() else None,
+            "frame_layout": "hand xyz, object 1 xyz, object 2 xyz (state [0:3], [4:7], [11:14])",
+        },
+    )
+    if demo["images"] is not None:
+        import imageio.v3 as iio
+
+        images = list(demo["images"])
+        atomic_write(out / "demo.gif", lambda tmp: iio.imwrite(tmp, images, duration=80, loop=0))
+    return out
+
+
+SHIPPED = "data/metaworld"
+SHIPPED_SEED = 0
+
+
+def shipped_demo_dir(task: str) -> Path:
+    """The package's aligned demonstration of ``task`` (scripted policy, seed 0; written by
+    ``seqreward demo metaworld --task TASK --render-size 64``)."""
+    from importlib import resources
+
+    return Path(str(resources.files("seqreward.envs").joinpath(SHIPPED, check_task(task))))
+
+
+def aligned_demo(task: str, seed: int = SHIPPED_SEED) -> tuple[np.ndarray, np.ndarray]:
+    """The aligned demonstration's ``states`` (M, 39) and ``success`` (M,): the shipped one for
+    seed 0 (so runs do not depend on re-simulating it), else a new scripted rollout."""
+    path = shipped_demo_dir(task)
+    if seed == SHIPPED_SEED and (path / "states.npy").is_file():
+        return np.load(path / "states.npy"), np.load(path / "success.npy")
+    rollout = scripted_rollout(task, seed, render_size=None)
+    keep = slice(0, None, ACTION_REPEAT)
+    return rollout["states"][keep], rollout["success"][keep]
+
+
+def load_demo(task_or_dir: str | Path) -> np.ndarray:
+    """The (M, 9) frames of a demo directory written by :func:`write_demo`."""
+    path = Path(task_or_dir)
+    if not (path / "frames.npy").is_file():
+        raise UsageError(
+            f"{task_or_dir} is not a Meta-World demo directory (no frames.npy); write one with "
+            "`seqreward demo metaworld --task TASK --out DIR`."
+        )
+    return np.load(path / "frames.npy")
+
+
+def demo_info(path: str | Path) -> dict[str, Any]:
+    """A demo directory's ``demo.json``."""
+    return json.loads((Path(path) / "demo.json").read_text())

@@ -1,0 +1,338 @@
+"""Meta-World runs (``seqreward train metaworld``): ORCA's benchmark with a state distance.
+
+The run directory is :class:`~seqreward.training.run.Run`'s. Each evaluation plays
+``eval_episodes`` deterministic episodes from fixed placements (seeds 10,000 + k, the same at
+every evaluation and for every run) and records ORCA's metric and two success rates::
+
+    success         episodes successful at some step (fraction)
+    success_steps   steps with info["success"] per episode, mean (ORCA's metric: 0 .. 63 / 88)
+    last_success    episodes successful at their last step (fraction)
+    sequence_return the sequence reward's episode return, mean
+
+This is this project's variant of the release's setting (named wherever results appear): the
+reward compares hand and object positions (:func:`seqreward.envs.metaworld.learner_frame`),
+not ResNet50 features of renders, and the learner is CrossQ (or SAC), not DrQ-v2's DDPG.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.errors import UsageError
+from seqreward.training.common import OFF_POLICY_ALGOS, off_policy_class, off_policy_model
+from seqreward.training.run import Run
+
+METRIC_FIELDS = ["step", "success", "success_steps", "last_success", "sequence_return"]
+SUMMARY_SCORES = ("success", "success_steps", "last_success")
+EVAL_SEED = 10_000
+
+
+@dataclass
+class MetaWorldConfig:
+    """Everything that defines a Meta-World run.
+
+    Attributes:
+        task: a Meta-World task of ORCA's ten (``button-press``, ...; :data:`~seqreward.envs.
+            metaworld.TASKS`).
+        reward: a :data:`seqreward.METHODS` name.
+        misalign: the demonstration: ``medium`` (ORCA's hand-picked misaligned frames, its main
+            table), ``none`` (aligned: every other simulator frame), ``fast`` or ``slow``
+            (ORCA's random misalignment, ``sections`` of five warped, ``misalign_seed``).
+        demo: a directory written by ``seqreward demo metaworld`` instead (None: made from the
+            scripted policy with ``demo_seed`` and the misalignment above).
+        demo_seed: the scripted demonstration's placement seed (0: the shipped demonstration).
+        sections, misalign_seed: the random misalignment (``fast`` / ``slow``).
+        algo: ``crossq`` (SBX) or ``sac`` (Stable-Baselines3).
+        crossq_critic_width: CrossQ's critic hidden width.
+        steps: agent steps (ORCA: 1M).
+        seed: RNG seed of the learner and of the training placements.
+        n_envs: parallel envs; one episode per env per rollout.
+        learning_rate, batch_size, gamma, tau, net_arch: the learner's settings.
+        learning_starts: steps before the first update.
+        gradient_steps: updates per rollout (None: one per vector step, the episode length).
+        buffer_size: replay capacity (None: min(1e6, steps)).
+        eval_every, eval_episodes: evaluation period (agent steps) and deterministic episodes.
+        late_evals: extra evaluations over the last ``eval_every`` steps.
+        checkpoint_every: agent steps between checkpoints (rounded up to whole rollouts).
+        transform, tau_reward: the matching rewards' transform and its exp temperature (the
+            cost is in metres: 0.1 gives rewards a useful range; ORCA and TemporalOT keep their
+            release's transform, ORCA with this temperature).
+        first_episode_scale: the releases' scaling target (10): the first episode's return
+            fixes the factor every reward is multiplied by; None: off.
+        reward_options: further :func:`seqreward.sequence_reward` options.
+        threads: torch and numba threads.
+        device: torch device of SAC's networks.
+    """
+
+    task: str = "button-press"
+    reward: str = "sdtw+"
+    misalign: str = "medium"
+    demo: str | None = None
+    demo_seed: int = 0
+    sections: int = 1
+    misalign_seed: int = 0
+    algo: str = "crossq"
+    crossq_critic_width: int = 256
+    steps: int = 200_000
+    seed: int = 0
+    n_envs: int = 8
+    learning_rate: float = 1e-3
+    batch_size: int = 256
+    gamma: float = 0.99
+    tau: float = 0.005
+    net_arch: list[int] = field(default_factory=lambda: [256, 256])
+    learning_starts: int = 4_000
+    gradient_steps: int | None = None
+    buffer_size: int | None = None
+    eval_every: int = 10_000
+    eval_episodes: int = 10
+    late_evals: int = 0
+    checkpoint_every: int = 10_000
+    transform: str = "exp"
+    tau_reward: float = 0.1
+    first_episode_scale: float | None = 10.0
+    reward_options: dict[str, Any] = field(default_factory=dict)
+    threads: int = 1
+    device: str = "cpu"
+
+    def __post_init__(self) -> None:
+        from seqreward.envs.metaworld import check_task
+        from seqreward.rewards import METHODS
+
+        self.task = check_task(self.task)
+        if self.reward not in METHODS:
+            raise UsageError(
+                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
+            )
+        if self.algo not in OFF_POLICY_ALGOS:
+            raise UsageError(
+                f"algo must be one of {', '.join(OFF_POLICY_ALGOS)}, got {self.algo!r}."
+            )
+        if self.misalign not in ("none", "medium", "fast", "slow"):
+            raise UsageError(f"misalign must be none, medium, fast or slow, got {self.misalign!r}.")
+        for name in ("steps", "n_envs", "eval_every", "eval_episodes", "batch_size"):
+            if int(getattr(self, name)) < 1:
+                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
+        for name in ("learning_starts", "late_evals"):
+            if getattr(self, name) < 0:
+                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        for name in ("learning_rate", "tau_reward"):
+            if not getattr(self, name) > 0:
+                raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
+        if self.first_episode_scale is not None and not self.first_episode_scale > 0:
+            raise UsageError(
+                f"first_episode_scale must be None or > 0, got {self.first_episode_scale!r}."
+            )
+        if self.demo is not None:
+            from seqreward.envs.metaworld import load_demo
+
+            load_demo(self.demo)  # a missing demo directory fails before training starts
+        if self.replay_capacity < self.rollout_steps:
+            raise UsageError(
+                f"the replay buffer ({self.replay_capacity}) is smaller than one rollout "
+                f"({self.rollout_steps} = n_envs x episode length); raise --steps."
+            )
+
+    @property
+    def episode_length(self) -> int:
+        from seqreward.envs.metaworld import agent_steps
+
+        return agent_steps(self.task)
+
+    @property
+    def rollout_steps(self) -> int:
+        return self.n_envs * self.episode_length
+
+    @property
+    def replay_capacity(self) -> int:
+        return int(self.buffer_size or min(1_000_000, self.steps))
+
+    @property
+    def updates_per_rollout(self) -> int:
+        return self.episode_length if self.gradient_steps is None else int(self.gradient_steps)
+
+
+def demonstration(config: MetaWorldConfig) -> np.ndarray:
+    """The run's (M, 9) demonstration frames."""
+    from seqreward.envs.metaworld import aligned_demo, demo_indices, learner_frame, load_demo
+
+    if config.demo is not None:
+        return load_demo(config.demo)
+    states, success = aligned_demo(config.task, config.demo_seed)
+    indices = demo_indices(
+        config.task, len(states), config.misalign, config.sections, config.misalign_seed, success
+    )
+    return learner_frame(states[indices])
+
+
+def sequence_reward_fn(config: MetaWorldConfig, demo: np.ndarray):
+    """The run's :class:`~seqreward.integration.SequenceReward` over (B, T, 9) positions."""
+    from seqreward.distance import euclidean_distance
+    from seqreward.integration import SequenceReward
+    from seqreward.rewards import METHODS
+
+    options = dict(config.reward_options)
+    if not METHODS[config.reward].release:
+        options.setdefault("transform", config.transform)
+    if config.reward == "orca" or not METHODS[config.reward].release:
+        options.setdefault("tau", config.tau_reward)
+    return SequenceReward(
+        demo,
+        euclidean_distance,
+        config.reward,
+        first_episode_scale=config.first_episode_scale,
+        **options,
+    )
+
+
+class MetaWorldRun(Run):
+    """One Meta-World run, resumable (:class:`~seqreward.training.run.Run`)."""
+
+    env = "metaworld"
+    metric_fields = METRIC_FIELDS
+    summary_scores = SUMMARY_SCORES
+
+    def setup(self) -> None:
+        self.demo = demonstration(self.config)
+        self.reward_fn = sequence_reward_fn(self.config, self.demo)
+
+    def _make_env(self, seed: int):
+        from seqreward.envs.metaworld import MetaWorldSequenceEnv
+
+        task = self.config.task
+        return lambda: MetaWorldSequenceEnv(task, seed=seed)
+
+    def make_venv(self):
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        from seqreward.integration import EpisodeRewardVecEnv
+
+        c = self.config
+        venv = DummyVecEnv([self._make_env(c.seed * 1000 + k) for k in range(c.n_envs)])
+        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="frame")
+
+    def algorithm(self):
+        return off_policy_class(self.config.algo)
+
+    def replay_capacity(self) -> int:
+        return self.config.replay_capacity
+
+    def new_model(self, venv):
+        c = self.config
+        return off_policy_model(
+            c,
+            venv,
+            buffer_size=c.replay_capacity,
+            episode_length=c.episode_length,
+            gradient_steps=c.updates_per_rollout,
+            tensorboard_log=str(self.out / "tb"),
+        )
+
+    def evaluate(self, model, step: int) -> dict[str, Any]:
+        """``eval_episodes`` deterministic episodes from fixed placements."""
+        episodes = self.episodes(model, self.config.eval_episodes)
+        success = episodes["success"]  # (n, T) bool
+        return {
+            "step": step,
+            "success": float(success.any(axis=1).mean()),
+            "success_steps": float(success.sum(axis=1).mean()),
+            "last_success": float(success[:, -1].mean()),
+            "sequence_return": float(self.reward_fn(episodes["frames"]).sum(axis=1).mean()),
+        }
+
+    def episodes(self, model, n: int, render: bool = False) -> dict[str, np.ndarray]:
+        """``n`` deterministic episodes, placements seeded :data:`EVAL_SEED` + k.
+
+        Returns:
+            ``frames`` (n, T, 9), ``success`` (n, T) bool, ``images`` (n, T, H, W, 3) with
+            ``render``.
+        """
+        from seqreward.envs.metaworld import MetaWorldSequenceEnv
+
+        c = self.config
+        mode = "rgb_array" if render else None
+        envs = [
+            MetaWorldSequenceEnv(c.task, seed=EVAL_SEED + k, render_mode=mode) for k in range(n)
+        ]
+        obs = np.stack([env.reset(seed=EVAL_SEED + k)[0] for k, env in enumerate(envs)])
+        length = c.episode_length
+        frames = np.zeros((n, length, 9))
+        success = np.zeros((n, length), dtype=bool)
+        images = []
+        for t in range(length):
+            actions, _ = model.predict(obs, deterministic=True)
+            for k, env in enumerate(envs):
+                obs[k], _, _, _, info = env.step(actions[k])
+                frames[k, t] = info["frame"]
+                success[k, t] = info["success"]
+            if render:
+                images.append(np.stack([env.render() for env in envs]))
+        for env in envs:
+            env.close()
+        result = {"frames": frames, "success": success}
+        if render:
+            result["images"] = np.stack(images, axis=1)
+        return result
+
+    def summary_extra(self, model) -> dict[str, Any]:
+        return {"demo_frames": len(self.demo), "episode_length": self.config.episode_length}
+
+    def write_media(self, model) -> None:
+        """``policy.gif``: one deterministic evaluation episode, rendered."""
+        import imageio.v3 as iio
+
+        from seqreward.io import atomic_write
+
+        images = list(self.episodes(model, 1, render=True)["images"][0])
+        atomic_write(
+            self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, images, duration=50, loop=0)
+        )
+
+
+def train_metaworld(
+    config: MetaWorldConfig, out: str | Path, resume: bool = False, progress: bool = True
+) -> dict[str, Any]:
+    """Train (``resume``: continue) one run into ``out``; returns its summary."""
+    if resume:
+        from seqreward.training.run import resume_config
+
+        config = resume_config("metaworld", out, config.steps)
+    return MetaWorldRun(config, out, progress).run(resume=resume)
+
+
+def _register() -> None:
+    from seqreward.envs.metaworld import MetaWorldDemoConfig, check_task, write_demo
+    from seqreward.registry import EnvSpec, register
+
+    register(
+        EnvSpec(
+            name="metaworld",
+            summary="SAC / CrossQ on Meta-World v3 (ORCA's ten tasks, state distance)",
+            config_class=MetaWorldConfig,
+            run_class=MetaWorldRun,
+            task_field="task",
+            algos=OFF_POLICY_ALGOS[::-1],  # crossq first: the default
+            algo_field="algo",
+            check_task=check_task,
+            curve_title="Learning curves",
+            demo_config=MetaWorldDemoConfig,
+            write_demo=write_demo,
+            metric="episodes successful at some step; success steps per episode (ORCA's metric)",
+            scores={
+                "final_success_steps": ("success steps", "success steps per episode (final)"),
+                "last3_success_steps": (
+                    "success steps, last 3",
+                    "success steps per episode (mean of the last 3 evaluations)",
+                ),
+                "final_last_success": ("at the end", "episodes successful at their last step"),
+            },
+            curves={"success_steps": "success steps per episode"},
+        )
+    )
+
+
+_register()

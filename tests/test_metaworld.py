@@ -1,0 +1,123 @@
+"""Meta-World v3 under MuJoCo 4: the compatibility fixes, ORCA's episodes and demonstrations,
+the success metric, and a run through the registry."""
+
+import json
+
+import numpy as np
+import pytest
+
+from seqreward.envs import metaworld as mw  # metaworld is installed by scripts/ensure-venv.sh
+
+
+@pytest.mark.parametrize("task", list(mw.TASKS))
+def test_every_scripted_policy_succeeds_under_this_mujoco(task):
+    rollout = mw.scripted_rollout(task, seed=1, render_size=None)
+    sim_steps = mw.TASKS[task][0]
+    assert rollout["states"].shape == (sim_steps, 39)
+    assert rollout["success"].any(), f"{task}: the scripted policy never succeeds"
+
+
+def test_the_weld_row_is_metaworlds_at_this_mujocos_width():
+    import mujoco
+
+    env = mw.MetaWorldSequenceEnv("button-press", seed=0)
+    env.reset(seed=0)
+    model = env.env.model
+    welds = [i for i in range(model.neq) if model.eq_type[i] == mujoco.mjtEq.mjEQ_WELD]
+    assert welds
+    expected = np.zeros(model.eq_data.shape[1])  # anchor 0, pose 0, quat (-1, 0, 0, 0), scale 5
+    expected[6], expected[10] = -1.0, 5.0
+    for i in welds:
+        np.testing.assert_array_equal(model.eq_data[i], expected)
+
+
+def test_episodes_follow_orcas_setting():
+    env = mw.MetaWorldSequenceEnv("lever-pull", seed=0)
+    obs, info = env.reset(seed=7)
+    assert obs.shape == (40,) and obs[-1] == 0.0
+    np.testing.assert_array_equal(obs[:39], info["state"].astype(np.float32))
+    steps, done = 0, False
+    while not done:
+        obs, reward, done, truncated, info = env.step(np.zeros(4))
+        steps += 1
+        assert reward == 0.0 and not truncated
+        np.testing.assert_array_equal(
+            info["frame"],
+            np.concatenate([info["state"][0:3], info["state"][4:7], info["state"][11:14]]),
+        )
+    assert steps == 88 == mw.agent_steps("lever-pull")  # ceil(175 / 2)
+    assert env._sim_t == 175 and obs[-1] == pytest.approx(1.0)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(4))
+    first, _ = env.reset(seed=7)
+    again, _ = env.reset(seed=7)
+    other, _ = env.reset(seed=8)
+    np.testing.assert_array_equal(first, again)  # reset(seed) reseeds the placement
+    assert not np.array_equal(first[4:7], other[4:7])  # another seed, another placement
+
+
+def test_orcas_misaligned_indices_and_the_random_procedure():
+    assert mw.demo_indices("button-press", 63, "medium") == [*range(15), 31, 43, 44]
+    assert len(mw.demo_indices("door-lock", 63, "medium")) == 25
+    assert len(mw.demo_indices("window-open", 63, "medium")) == 20
+    assert mw.demo_indices("push", 63, "none") == list(range(63))
+    success = np.zeros(63, dtype=bool)
+    success[40:] = True  # successful from frame 40: the cut comes 7 frames (10%) later
+    fast = mw.demo_indices("push", 63, "fast", sections=5, seed=0, success=success)
+    assert max(fast) < 47 and fast == sorted(fast) and len(fast) < 47
+    slow = mw.demo_indices("push", 63, "slow", sections=5, seed=0, success=success)
+    assert sorted(set(slow)) == list(range(47)) and len(slow) >= 2 * 47  # every frame repeated
+    one = mw.demo_indices("push", 63, "slow", sections=1, seed=3, success=success)
+    counts = np.bincount(one)
+    assert set(range(47)) == set(one) and 10 >= (counts > 1).sum() >= 9  # one section of five
+    with pytest.raises(ValueError, match="sections"):
+        mw.demo_indices("push", 63, "fast", sections=6, success=success)
+
+
+def test_the_shipped_demos_are_the_scripted_rollouts():
+    states, success = mw.aligned_demo("door-close")
+    rollout = mw.scripted_rollout("door-close", seed=0, render_size=None)
+    np.testing.assert_allclose(states, rollout["states"][::2], atol=1e-9)
+    np.testing.assert_array_equal(success, rollout["success"][::2])
+    info = json.loads((mw.shipped_demo_dir("door-close") / "demo.json").read_text())
+    assert info["frames"] == 63 and info["first_success"] == int(np.argmax(success))
+
+
+class ScriptedModel:
+    """An SB3-like ``predict`` that plays the scripted policy on the observations' states."""
+
+    def __init__(self, task):
+        self.policy = mw.scripted_policy(task)
+
+    def predict(self, obs, deterministic=True):
+        actions = [np.clip(self.policy.get_action(o[:39].astype(np.float64)), -1, 1) for o in obs]
+        return np.stack(actions), None
+
+
+def test_evaluation_counts_successful_steps_as_orca_does(tmp_path):
+    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
+
+    config = MetaWorldConfig(task="button-press", reward="orca", eval_episodes=2, steps=1008)
+    run = MetaWorldRun(config, tmp_path)
+    run.setup()
+    row = run.evaluate(ScriptedModel("button-press"), 0)
+    episodes = run.episodes(ScriptedModel("button-press"), 2)  # the same placements again
+    counts = episodes["success"].sum(axis=1)
+    assert counts.min() > 0  # the scripted policy succeeds in both evaluation episodes
+    assert row["success_steps"] == counts.mean() and row["success"] == 1.0
+    assert row["last_success"] == episodes["success"][:, -1].mean()
+    assert len(run.demo) == 18  # ORCA's medium misalignment of button-press
+
+
+def test_train_metaworld_from_the_cli(tmp_path, capsys):
+    from seqreward.cli import main
+
+    out = tmp_path / "run"
+    argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
+    argv += ["--learning-starts", "504", "--eval-episodes", "1", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["env"] == "metaworld" and summary["steps"] == 504
+    assert summary["final_success_steps"] <= 63 and "last3_last_success" in summary
+    assert (out / "policy.gif").is_file()
+    assert "orca on button-press (crossq)" in capsys.readouterr().out
