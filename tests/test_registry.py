@@ -80,3 +80,27 @@ def test_sweep_and_report_of_the_toy_env(tmp_path):
         key = (result.run.task, result.run.reward)
         assert finals[key] == pytest.approx(result.summary["final_success"])
     assert "Learning curves" in (tmp_path / "sweep" / "report.md").read_text()
+
+
+def test_a_sweep_grid_crosses_config_values_into_their_own_runs(tmp_path):
+    from seqreward.experiments.sweep import plan_sweep, sweep_from_mapping
+
+    data = {"env": "toy", "tasks": ["walk"], "rewards": ["sdtw+", "ot"], "seeds": [0, 1]}
+    sweep = sweep_from_mapping({**data, "steps": 64, "grid": {"n_envs": [1, 2, 4]}})
+    plan = plan_sweep(sweep, tmp_path)
+    assert len(plan) == 2 * 2 * 3 and all(status == "new" for _, status in plan)
+    assert len({run.path for run, _ in plan}) == 12  # every grid point its own directory
+    first = [run for run, _ in plan if run.seed == 0 and run.reward == "ot"]
+    assert [r.config.n_envs for r in first] == [1, 2, 4]
+    assert first[1].path.name == "seed0-n_envs_2"
+    assert [run.seed for run, _ in plan][:6] == [0] * 6  # seeds outermost
+    assert sweep_from_mapping(sweep.to_dict()) == sweep  # sweep.json round-trips
+    for bad, message in [
+        ({"grid": {"n_envs": []}}, "non-empty list"),
+        ({"grid": {"n_envs": ["x"]}}, "wrong type"),
+        ({"grid": {"nope": [1]}}, "unknown sweep key"),
+        ({"grid": [1]}, "grid must map"),
+        ({"grid": {"n_envs": [1]}, "n_envs": 2}, "both a sweep option and a grid field"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            sweep_from_mapping({**data, "steps": 64, **bad})

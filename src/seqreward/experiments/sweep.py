@@ -9,6 +9,7 @@
     steps: 100000
     algo: sac                     # optional: one name or a list (humanoid: sac, crossq)
     ent_coef: 0.25                # optional: any other field of the env's config
+    grid: {tau_reward: [0.05, 0.1]}   # optional: config fields whose values are crossed too
     cpus_per_run: 1               # optional: resources one run needs (the Ray backend
     gpus_per_run: 0               #   declares them; the local one runs cores // cpus at once)
     description: free text        # optional, ignored
@@ -36,6 +37,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
+import itertools
 import json
 import os
 import re
@@ -64,6 +66,7 @@ SWEEP_KEYS = (
     "algo",
     "cpus_per_run",
     "gpus_per_run",
+    "grid",
     "description",
 )
 REQUIRED_KEYS = ("env", "tasks", "rewards", "seeds", "steps")
@@ -123,6 +126,8 @@ class Sweep:
         steps: environment steps of every run.
         algos: algorithms among the env's (default: its first).
         options: further config fields, the same for every run.
+        grid: config fields and the values each takes, crossed with the rest (a run's
+            directory name gets ``-field=value`` for each).
         cpus_per_run, gpus_per_run: resources one run needs (declared to Ray; the local
             backend runs ``cores // cpus_per_run`` at once).
         description: free text.
@@ -135,6 +140,7 @@ class Sweep:
     steps: int
     algos: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
+    grid: Mapping[str, Sequence[Any]] = field(default_factory=dict)
     cpus_per_run: float = 1.0
     gpus_per_run: float = 0.0
     description: str = ""
@@ -170,6 +176,15 @@ class Sweep:
                 f"and {self.gpus_per_run}."
             )
         valid = kind.option_fields()
+        for key, values in self.grid.items():
+            if key in self.options:
+                raise ValueError(f"{key!r} is both a sweep option and a grid field; keep one.")
+            if isinstance(values, str | bytes) or not isinstance(values, Sequence) or not values:
+                raise ValueError(f"grid field {key!r} needs a non-empty list of values.")
+            if key not in valid:
+                raise ValueError(_unknown_key_message(key, self.env))
+            for value in values:
+                _check_type(key, value, valid[key])
         for key, value in self.options.items():
             if key not in valid:
                 raise ValueError(_unknown_key_message(key, self.env))
@@ -183,22 +198,26 @@ class Sweep:
             if kind.check_task is not None:
                 kind.check_task(task)  # a task naming no demo fails before anything starts
         runs = []
-        for seed in self.seeds:
-            for task in self.tasks:
-                for reward in self.rewards:
-                    for algo in self.algos:
-                        fields = {
-                            kind.task_field: task,
-                            "reward": reward,
-                            "seed": seed,
-                            "steps": self.steps,
-                            **copy.deepcopy(dict(self.options)),  # no dict shared by runs
-                        }
-                        if kind.algo_field:
-                            fields[kind.algo_field] = algo
-                        config = config_class(**fields)
-                        path = run_path(out, self.env, task, reward, algo, seed)
-                        runs.append(RunSpec(self.env, task, reward, algo, seed, config, path))
+        names = list(self.grid)
+        points = list(itertools.product(*(self.grid[n] for n in names)))
+        combos = itertools.product(self.seeds, self.tasks, self.rewards, self.algos, points)
+        for seed, task, reward, algo, point in combos:
+            fields = {
+                kind.task_field: task,
+                "reward": reward,
+                "seed": seed,
+                "steps": self.steps,
+                **copy.deepcopy(dict(self.options)),  # no dict shared by runs
+                **copy.deepcopy(dict(zip(names, point, strict=True))),
+            }
+            if kind.algo_field:
+                fields[kind.algo_field] = algo
+            config = config_class(**fields)
+            path = run_path(out, self.env, task, reward, algo, seed)
+            if names:
+                label = "-".join(f"{n}={v}" for n, v in zip(names, point, strict=True))
+                path = path.with_name(f"{path.name}-{slug(label)}")
+            runs.append(RunSpec(self.env, task, reward, algo, seed, config, path))
         paths = [run.path for run in runs]
         if len(set(paths)) < len(paths):
             raise ValueError(
@@ -220,6 +239,8 @@ class Sweep:
             "gpus_per_run": self.gpus_per_run,
             **dict(self.options),
         }
+        if self.grid:
+            data["grid"] = {k: list(v) for k, v in self.grid.items()}
         if self.description:
             data["description"] = self.description
         return data
@@ -302,12 +323,21 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
             steps=data["steps"],
             algos=tuple(_as_list(algos)),
             options=options,
+            grid=_grid(data.get("grid")),
             cpus_per_run=float(data.get("cpus_per_run", 1)),
             gpus_per_run=float(data.get("gpus_per_run", 0)),
             description=str(data.get("description", "")),
         )
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
+
+
+def _grid(value: Any) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"grid must map config fields to lists of values, got {value!r}.")
+    return {str(k): v for k, v in value.items()}
 
 
 def _as_list(value: Any) -> Any:

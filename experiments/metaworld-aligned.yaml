@@ -1,0 +1,18 @@
+# Issue 23: what aligned demonstrations change (ORCA's second table): the same setting as
+# experiments/metaworld-cpu.yaml with the scripted demo kept whole (every other simulator frame),
+# on two tasks: 2 x 5 x 3 = 30 runs (~2.8 hours with 2 workers).
+#   seqreward sweep experiments/metaworld-aligned.yaml --out results/metaworld-aligned --workers 2
+description: Meta-World, aligned demos - button-press and door-close, 5 rewards x 3 seeds
+env: metaworld
+tasks: [button-press, door-close]
+rewards: [sdtw+, orca, temporal-ot, ot, dtw]
+seeds: [0, 1, 2]
+steps: 200000
+algo: crossq
+misalign: none
+tau_reward: 0.1
+eval_every: 10000
+eval_episodes: 10
+late_evals: 2
+cpus_per_run: 1
+threads: 1

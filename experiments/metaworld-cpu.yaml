@@ -1,0 +1,24 @@
+# Issue 23: ORCA's misaligned-demonstration comparison on Meta-World, with the first SDTW+
+# column: the four tasks whose scripted demo succeeds early and where ORCA's margin is large x
+# five rewards x 3 seeds = 60 runs. This project's variant of the release's setting: a state
+# distance (hand and object positions) instead of ResNet50 features of renders, CrossQ (critic
+# 256, one update per vector step) instead of DrQ-v2's DDPG, a CPU budget instead of 1M steps.
+# steps and tau_reward are set by experiments/metaworld-pilot.yaml and metaworld-tuning.yaml
+# (results/metaworld-pilot, results/metaworld-tuning); update them here before running.
+# Cost: ~11 minutes a 200k-step run with two side by side: about 5.5 hours with 2 workers.
+#   seqreward sweep experiments/metaworld-cpu.yaml --out results/metaworld-cpu --workers 2
+#   seqreward report results/metaworld-cpu
+description: Meta-World on 2 CPU cores - 4 tasks x 5 rewards x 3 seeds, misaligned demos, CrossQ
+env: metaworld
+tasks: [button-press, door-close, window-open, door-lock]
+rewards: [sdtw+, orca, temporal-ot, ot, dtw]
+seeds: [0, 1, 2]
+steps: 200000
+algo: crossq
+misalign: medium
+tau_reward: 0.1
+eval_every: 10000
+eval_episodes: 10
+late_evals: 2
+cpus_per_run: 1
+threads: 1
