@@ -61,7 +61,8 @@ def test_report_reads_the_env_from_config_json(tmp_path):
     ]
 
 
-def test_cli_bad_input_is_one_line_and_bugs_show_a_traceback(monkeypatch, capsys):
+def test_cli_bad_input_is_one_line_and_bugs_show_a_traceback(monkeypatch, capsys, tmp_path):
+    monkeypatch.chdir(tmp_path)  # nothing may land in the working tree
     assert cli.main(["train", "nav", "--reward", "no-such-method", "--out", "unused"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("seqreward: error: ") and "valid rewards" in err
@@ -70,6 +71,6 @@ def test_cli_bad_input_is_one_line_and_bugs_show_a_traceback(monkeypatch, capsys
     def broken(*args, **kwargs):
         raise ValueError("an internal bug")
 
-    monkeypatch.setattr("seqreward.training.nav.train_nav", broken)
+    monkeypatch.setattr("seqreward.training.nav.NavRun.run", broken)
     with pytest.raises(ValueError, match="an internal bug"):
         cli.main(["train", "nav", "--out", "unused"])

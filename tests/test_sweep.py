@@ -34,8 +34,8 @@ TINY = {
 
 def metrics_without_wall_time(run: Path) -> list[str]:
     lines = (run / "metrics.csv").read_text().splitlines()
-    assert lines[0].endswith(",wall_seconds")
-    return [line.rsplit(",", 1)[0] for line in lines]
+    assert lines[0].endswith(",wall_seconds,steps_per_second")
+    return [line.rsplit(",", 2)[0] for line in lines]
 
 
 def sweep_cli(*args, **kwargs):

@@ -339,8 +339,14 @@ class HumanoidRun(Run):
         return replay_capacity(self.config)
 
     def new_model(self, venv):
+        c = self.config
         return off_policy_model(
-            self.config, venv, replay_capacity(self.config), str(self.out / "tb")
+            c,
+            venv,
+            buffer_size=replay_capacity(c),
+            episode_length=c.episode_length,
+            gradient_steps=c.gradient_steps,
+            tensorboard_log=str(self.out / "tb"),
         )
 
     def evaluate(self, model, step: int) -> dict[str, Any]:

@@ -13,7 +13,11 @@ A run directory holds::
     ...              the env's media (policy.gif, ...)
 
 ``run(resume=True)`` continues from the last checkpoint with no lost or repeated environment
-steps: every rollout is whole episodes, so a checkpoint never splits an episode. An env
+steps: every rollout is whole episodes, so a checkpoint never splits an episode. Every
+checkpoint is also a reseed point: the envs are seeded ``seed + steps done`` and start fresh
+episodes there, whether the run goes on or is resumed later, so a resumed run trains on exactly
+the transitions an uninterrupted one does (the RNG states of numpy, Python, torch, the model's
+action space and, in the model file, JAX's key travel with the checkpoint). An env
 subclasses :class:`Run` with what differs: its vector env, its model, its evaluation and media.
 :func:`read_run` is the one reader of run directories.
 """
@@ -62,22 +66,25 @@ def score_summary(rows: Sequence[dict[str, Any]], scores: Sequence[str]) -> dict
     return summary
 
 
-def _rng_state() -> dict[str, Any]:
+def _rng_state(model) -> dict[str, Any]:
     import torch
 
     return {
         "numpy": np.random.get_state(),
         "python": random.getstate(),
         "torch": torch.get_rng_state(),
+        "action_space": model.action_space.np_random.bit_generator.state,  # warm-up actions
     }
 
 
-def _set_rng_state(state: dict[str, Any]) -> None:
+def _set_rng_state(state: dict[str, Any], model) -> None:
     import torch
 
     np.random.set_state(state["numpy"])
     random.setstate(state["python"])
     torch.set_rng_state(state["torch"])
+    if "action_space" in state:
+        model.action_space.np_random.bit_generator.state = state["action_space"]
 
 
 def _pinned_budget(total: int):
@@ -182,7 +189,7 @@ class Run:
         if getattr(model, "replay_buffer", None) is not None:
             model.save_replay_buffer(tmp / "replay_buffer.pkl")
         state = {
-            "rng": _rng_state(),
+            "rng": _rng_state(model),
             "rows": self.rows,
             "elapsed": self.elapsed_before + time.perf_counter() - self.started,
             "reward_seconds": self.ledger.seconds,
@@ -214,9 +221,8 @@ class Run:
             if capacity is not None:  # the rule for the new budget
                 model.replay_buffer.grow(capacity)
                 model.buffer_size = model.replay_buffer.buffer_size * model.replay_buffer.n_envs
-        model._last_obs = None  # the checkpoint sits at an episode boundary: start fresh episodes
         state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
-        _set_rng_state(state["rng"])
+        _set_rng_state(state["rng"], model)
         self.rows = state["rows"]
         self.elapsed_before = state["elapsed"]
         venv.ledger.seconds = state["reward_seconds"]
@@ -248,7 +254,7 @@ class Run:
         self.ledger = venv.ledger
         if resume and self.checkpoint_dir.is_dir():
             model = self.load_checkpoint(venv)
-            venv.seed(c.seed + model.num_timesteps)
+            self._reseed(model, venv)
         else:
             set_random_seed(c.seed)
             venv.seed(c.seed)
@@ -277,7 +283,7 @@ class Run:
                 before = model.num_timesteps
                 model.learn(
                     total_timesteps=min(target, next_eval) - model.num_timesteps,
-                    reset_num_timesteps=False,
+                    reset_num_timesteps=model.num_timesteps == 0,  # tb/<algo>_1, then kept
                     tb_log_name=self.algo,
                     callback=callbacks,
                 )
@@ -291,6 +297,7 @@ class Run:
                     bar.set_postfix(success=f"{row['success']:.2f}")
                     next_eval = after(model.num_timesteps)
             self.save_checkpoint(model)
+            self._reseed(model, venv)  # as a resumed run does: the two go on identically
         bar.close()
         if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
             self._record(self.evaluate(model, model.num_timesteps))
@@ -314,6 +321,12 @@ class Run:
         write_json(self.out / "summary.json", summary)
         venv.close()
         return summary
+
+    def _reseed(self, model, venv) -> None:
+        """A reseed point (after a checkpoint, on resume): envs seeded ``seed + steps done``;
+        the next ``learn`` starts fresh episodes (the last ones ended at this boundary)."""
+        venv.seed(self.config.seed + model.num_timesteps)
+        model._last_obs = None
 
     @property
     def algo(self) -> str:

@@ -1,0 +1,117 @@
+"""Kill and resume equals uninterrupted: a run killed by a real SIGKILL at a random point after a
+checkpoint, then resumed, ends with the metrics, replay buffer and final policy of a run that was
+never stopped (same seed, same machine: bit for bit)."""
+
+import csv
+import os
+import pickle
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+WALL = ("wall_seconds", "steps_per_second")
+HUMANOID = ["--n-envs", "2", "--steps", "1440", "--learning-starts", "240"]
+HUMANOID += ["--gradient-steps", "4", "--eval-every", "480", "--eval-episodes", "1"]
+HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
+NAV = ["--steps", "1280", "--eval-every", "128", "--checkpoint-every", "128", "--no-progress"]
+
+
+def start(env, out, args, cwd):
+    command = [sys.executable, "-m", "seqreward.cli", "train", env, "--out", str(out), *args]
+    return subprocess.Popen(
+        command,
+        cwd=cwd,
+        env={**os.environ, "MUJOCO_GL": "egl"},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: os.nice(10),  # the test's polling keeps up with the run it kills
+    )
+
+
+def checkpoint_steps(run: Path) -> int:
+    try:
+        return pickle.loads((run / "checkpoint" / "state.pkl").read_bytes())["num_timesteps"]
+    except (FileNotFoundError, EOFError, pickle.UnpicklingError):
+        return 0
+
+
+def kill_after(process, run: Path, step: int, seed: int) -> int:
+    """SIGKILL ``process`` as soon as its checkpoint has reached ``step`` (``step`` is drawn at
+    random by the caller; the process is frozen by SIGSTOP first, wherever it then is)."""
+    deadline = time.time() + 600
+    while checkpoint_steps(run) < step and process.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    assert process.poll() is None, process.stderr.read().decode()[-2000:]
+    process.send_signal(signal.SIGSTOP)  # frozen wherever it is in the rollout after `step`
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert not (run / "summary.json").exists()
+    return checkpoint_steps(run)
+
+
+def finish(process) -> None:
+    _, err = process.communicate(timeout=900)
+    assert process.returncode == 0, err.decode()[-3000:]
+
+
+def metrics(run: Path) -> list[dict[str, str]]:
+    with (run / "metrics.csv").open() as handle:
+        return [{k: v for k, v in row.items() if k not in WALL} for row in csv.DictReader(handle)]
+
+
+def assert_same_buffer(a: Path, b: Path) -> None:
+    first = pickle.loads((a / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    second = pickle.loads((b / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    assert first.pos == second.pos and first.full == second.full
+    for name in ("observations", "next_observations", "actions", "rewards", "dones", "labelled"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name), err_msg=name)
+
+
+def policy_arrays(run: Path, algo: str) -> list[np.ndarray]:
+    if algo == "crossq":
+        import jax
+        from sbx import CrossQ
+
+        policy = CrossQ.load(run / "model.zip", device="cpu").policy
+        states = (policy.actor_state.params, policy.qf_state.params, policy.qf_state.batch_stats)
+        return [np.asarray(leaf) for leaf in jax.tree_util.tree_leaves(states)]
+    from stable_baselines3 import PPO, SAC
+
+    model = (SAC if algo == "sac" else PPO).load(run / "model.zip", device="cpu")
+    return [t.detach().numpy() for t in model.policy.state_dict().values()]
+
+
+def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int, buffer: bool):
+    whole, killed = tmp_path / "whole", tmp_path / "killed"
+    reference = start(env, whole, args, tmp_path)
+    process = start(env, killed, args, tmp_path)
+    killed_at = kill_after(process, killed, kill_step, seed=kill_step)
+    assert killed_at >= kill_step
+    finish(reference)
+    finish(start(env, killed, ["--resume", str(killed), "--no-progress"], tmp_path))
+    assert metrics(killed) == metrics(whole)  # every evaluation once, with the same numbers
+    if buffer:
+        assert_same_buffer(killed, whole)
+    for x, y in zip(policy_arrays(killed, algo), policy_arrays(whole, algo), strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["sac", "crossq"])
+def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, algo):
+    if algo == "crossq":
+        pytest.importorskip("sbx")
+    kill_step = random.Random(algo).choice([480, 720, 960])
+    compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
+
+
+@pytest.mark.slow
+def test_a_killed_nav_run_resumes_to_the_uninterrupted_result(tmp_path):
+    kill_step = random.Random("nav").choice([256, 384, 512])
+    compare("nav", NAV, "ppo", tmp_path, kill_step, buffer=False)
