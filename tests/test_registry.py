@@ -104,3 +104,19 @@ def test_a_sweep_grid_crosses_config_values_into_their_own_runs(tmp_path):
     ]:
         with pytest.raises(ValueError, match=message):
             sweep_from_mapping({**data, "steps": 64, **bad})
+
+
+def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_last_one(
+    tmp_path,
+):
+    from toy_env import ToyConfig, ToyRun
+
+    out = tmp_path / "run"
+    ToyRun(ToyConfig(steps=128), out, progress=False).run()
+    first = list(csv.DictReader((out / "metrics.csv").open()))
+    (out / "checkpoint").rename(out / ".checkpoint.old")  # as a kill mid-swap leaves it
+    summary = ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert summary["steps"] == 256 and [int(r["step"]) for r in rows] == [64, 128, 192, 256]
+    assert rows[:2] == first  # the first two evaluations kept, not trained again
+    assert not (out / ".checkpoint.old").exists()

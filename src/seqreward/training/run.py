@@ -17,7 +17,7 @@ steps: every rollout is whole episodes, so a checkpoint never splits an episode.
 checkpoint is also a reseed point: the envs are seeded ``seed + steps done`` and start fresh
 episodes there, whether the run goes on or is resumed later, so a resumed run trains on exactly
 the transitions an uninterrupted one does (the RNG states of numpy, Python, torch, the model's
-action space and, in the model file, JAX's key travel with the checkpoint). An env
+action space and SBX's JAX key travel with the checkpoint). An env
 subclasses :class:`Run` with what differs: its vector env, its model, its evaluation and media.
 :func:`read_run` is the one reader of run directories.
 """
@@ -74,6 +74,8 @@ def _rng_state(model) -> dict[str, Any]:
         "python": random.getstate(),
         "torch": torch.get_rng_state(),
         "action_space": model.action_space.np_random.bit_generator.state,  # warm-up actions
+        # SBX keeps its JAX key on the model, and loading a model reseeds it from ``seed``
+        "jax_key": np.asarray(model.key) if hasattr(model, "key") else None,
     }
 
 
@@ -85,6 +87,10 @@ def _set_rng_state(state: dict[str, Any], model) -> None:
     torch.set_rng_state(state["torch"])
     if "action_space" in state:
         model.action_space.np_random.bit_generator.state = state["action_space"]
+    if state.get("jax_key") is not None:
+        import jax.numpy as jnp
+
+        model.key = jnp.asarray(state["jax_key"])
 
 
 def _pinned_budget(total: int):
@@ -252,6 +258,9 @@ class Run:
         self.setup()
         venv = self.make_venv()
         self.ledger = venv.ledger
+        old = self.out / ".checkpoint.old"
+        if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
+            old.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
         if resume and self.checkpoint_dir.is_dir():
             model = self.load_checkpoint(venv)
             self._reseed(model, venv)
