@@ -291,3 +291,13 @@ tables:
       "SDTW, standing: median": spearman_sdtw_none_standing_median
       "SDTW+, standing: mean": spearman_sdtw+_none_standing_mean
       "SDTW, all rollouts: mean": spearman_sdtw_none_all_mean
+
+  docs/humanoid/standing_control_100k.csv:
+    # Issue 24, part 1: the stability reward alone (`reward: none`), CrossQ 256, 100k steps
+    rows: scores-by-task
+    sweep: results/humanoid-control
+    scores:
+      final_success: ordered success
+      last3_success: ordered success, last 3
+      final_standing_fraction: steps standing
+      final_ends_standing: ends standing

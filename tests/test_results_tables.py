@@ -32,6 +32,7 @@ from seqreward.experiments.table_rows import (
     method_rows,
     record_curve_rows,
     run_record_rows,
+    score_rows,
     seed_budget_rows,
     sweep_cell_rows,
     task_rows,
@@ -152,6 +153,38 @@ def test_task_rows_pivot_the_report_and_add_published_numbers(tmp_path):
     }
     assert [r["task"] for r in standing] == ["left-arm-out", "IQM", "P(SDTW+ > method)"]
     assert task_rows(tmp_path / "not-reported") == []
+
+
+def test_score_rows_put_several_scores_of_each_cell_side_by_side(tmp_path):
+    sweep = tmp_path / "s"
+    _write(
+        sweep / "per_task.csv",
+        PER_TASK
+        + "crossq,final_success,left-arm-up,none,3,9 1 2,0.3667,0.3,0.4125,0.4,100800\n"
+        + "crossq,final_ends_standing,left-arm-up,none,3,9 1 2,0.0,0.0,0.0,0.4,100800\n"
+        + "crossq,final_success,left-arm-up,sdtw+,2,9 1,0.5,0.25,0.75,,100800\n",
+    )
+    _write(sweep / "sweep.json", '{"rewards": ["none", "sdtw+"]}')
+    rows = score_rows(sweep, {"final_success": "success", "final_ends_standing": "ends up"})
+    assert rows == [
+        {
+            "task": "left-arm-up",
+            "method": "none",
+            "success": "0.37 [0.30, 0.41]",
+            "ends up": "0.00 [0.00, 0.00]",
+            "seeds": "3",
+            "floor": "0.4",
+        },
+        {
+            "task": "left-arm-up",
+            "method": "sdtw+",
+            "success": "0.50 [0.25, 0.75]",
+            "ends up": "-",  # no such score for this cell
+            "seeds": "2",
+            "floor": "-",
+        },
+    ]
+    assert score_rows(tmp_path / "missing", {"final_success": "success"}) == []
 
 
 def test_method_rows_give_each_task_and_the_soft_optimum(tmp_path):

@@ -48,6 +48,7 @@ from seqreward.experiments.table_rows import (
     method_rows,
     record_curve_rows,
     run_record_rows,
+    score_rows,
     seed_budget_rows,
     sweep_cell_rows,
     task_rows,
@@ -76,6 +77,7 @@ class Builder:
 BUILDERS: dict[str, Builder] = {
     "methods-by-task": Builder(method_rows, frozenset({"sweep", "soft_optimum"})),
     "tasks-by-method": Builder(task_rows, frozenset({"sweep"})),
+    "scores-by-task": Builder(score_rows, frozenset({"sweep"})),
     "seed-budget": Builder(seed_budget_rows, frozenset({"sweep"})),
     "sweep-cells": Builder(sweep_cell_rows, frozenset({"sweep"})),
     "claims": Builder(claim_rows, frozenset({"sweep"})),

@@ -204,6 +204,41 @@ def task_rows(
     return rows
 
 
+def score_rows(sweep: str | Path, scores: Mapping[str, str], digits: int = 2) -> list[Row]:
+    """One row per (task, method) of ``sweep``, one column per score: the seed mean of each
+    ``scores`` key (a ``per_task.csv`` score) with its 95% bootstrap CI, under the column name
+    it maps to; then the seed count and the task's standing floor ("-" where none).
+
+    ``{"final_success": "success", "final_ends_standing": "ends standing"}`` gives
+    ``task | method | success | ends standing | seeds | floor``.
+    """
+    report = read_sweep(sweep)
+    if report is None:
+        return []
+    cells = {score: report.cells(score) for score in scores}
+    methods = report.in_sweep_order(dict.fromkeys(r["method"] for r in report.per_task))
+    fmt = f"{{:.{digits}f}}"
+    rows = []
+    for task in report.tasks:
+        for method in methods:
+            found = [cells[s].get((task, method)) for s in scores]
+            if not any(found):
+                continue
+            row = {"task": task, "method": method}
+            for column, cell in zip(scores.values(), found, strict=True):
+                row[column] = (
+                    f"{fmt.format(float(cell['mean']))} [{fmt.format(float(cell['ci_low']))}, "
+                    f"{fmt.format(float(cell['ci_high']))}]"
+                    if cell
+                    else "-"
+                )
+            first = next(c for c in found if c)
+            row["seeds"] = first["n_seeds"]
+            row["floor"] = f"{float(first['floor']):.1f}" if first["floor"] else "-"
+            rows.append(row)
+    return rows
+
+
 def seed_budget_rows(sweep: str | Path, reference: str = "sdtw+") -> list[Row]:
     """Seeds per task at which the IQM gap reference - method would leave its 95% CI, if real.
 

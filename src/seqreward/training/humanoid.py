@@ -550,6 +550,16 @@ def _register() -> None:
             write_demo=write_demo_from_config,
             metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
             frame_shape=(18, 3),  # geom positions
+            scores={
+                "final_standing_fraction": (
+                    "steps standing",
+                    "fraction of evaluation steps with the torso above 1.1 (final evaluation)",
+                ),
+                "final_ends_standing": (
+                    "ends standing",
+                    "evaluation episodes that end with the torso above 1.1 (final evaluation)",
+                ),
+            },
             inspect_cost=pose_distance,
         )
     )
