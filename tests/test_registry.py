@@ -120,3 +120,42 @@ def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_
     assert summary["steps"] == 256 and [int(r["step"]) for r in rows] == [64, 128, 192, 256]
     assert rows[:2] == first  # the first two evaluations kept, not trained again
     assert not (out / ".checkpoint.old").exists()
+
+
+def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_only_it(tmp_path):
+    from seqreward.experiments.sweep import FAILED_FILE, Sweep, SweepFailed, run_sweep
+
+    sweep = Sweep(env="toy", tasks=("walk", "broken"), rewards=("ot",), seeds=(0,), steps=64)
+    out = tmp_path / "sweep"
+    with pytest.raises(SweepFailed, match=r"1 of 2 runs failed:\n.*broken/ot/seed0") as failed:
+        run_sweep(sweep, out, workers=2, progress=False)
+    statuses = {r.run.task: r.status for r in failed.value.results}
+    assert statuses == {"walk": "trained", "broken": "failed"}  # the other run finished
+    broken = out / "runs" / "broken" / "ot" / "seed0"
+    assert "RuntimeError: the broken task's run fails" in (broken / FAILED_FILE).read_text()
+    assert (out / "runs" / "walk" / "ot" / "seed0" / "summary.json").is_file()
+    walk_mtime = (out / "runs" / "walk" / "ot" / "seed0" / "summary.json").stat().st_mtime_ns
+
+    (broken / "fixed").write_text("")  # the cause fixed: the same command again
+    results = run_sweep(sweep, out, workers=2, progress=False)
+    assert {r.run.task: r.status for r in results} == {"walk": "skipped", "broken": "trained"}
+    assert not (broken / FAILED_FILE).exists() and (broken / "summary.json").is_file()
+    assert (
+        out / "runs" / "walk" / "ot" / "seed0" / "summary.json"
+    ).stat().st_mtime_ns == walk_mtime
+
+
+def test_a_second_sweep_on_the_same_folder_is_refused_while_the_first_holds_its_lock(tmp_path):
+    import fcntl
+
+    from seqreward.experiments.sweep import Sweep, run_sweep
+
+    sweep = Sweep(env="toy", tasks=("walk",), rewards=("ot",), seeds=(0,), steps=64)
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with (out / ".sweep.lock").open("w") as held:  # as a running sweep holds it
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with pytest.raises(ValueError, match="another sweep is writing to"):
+            run_sweep(sweep, out, workers=1, progress=False)
+        assert not (out / "runs").exists()  # refused before anything was trained
+    assert [r.status for r in run_sweep(sweep, out, workers=1, progress=False)] == ["trained"]

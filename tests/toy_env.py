@@ -9,6 +9,7 @@ with the Euclidean distance.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -19,6 +20,7 @@ from seqreward.registry import EnvSpec, register
 from seqreward.training.run import Run
 
 TASKS = {"walk": np.linspace(0.25, 1.0, 4)[:, None], "back": np.linspace(-0.25, -1.0, 4)[:, None]}
+TASKS["broken"] = TASKS["walk"]  # its runs raise in setup (the sweep-failure test)
 
 
 class LineEnv(gym.Env):
@@ -93,6 +95,9 @@ class ToyRun(Run):
 
     def setup(self) -> None:
         from seqreward.distance import euclidean_distance
+
+        if self.config.task == "broken" and not Path(self.out / "fixed").exists():
+            raise RuntimeError("the broken task's run fails")
         from seqreward.integration import SequenceReward
 
         self.demo = TASKS[self.config.task]

@@ -51,10 +51,12 @@ from pathlib import Path
 from typing import Any
 
 from seqreward.errors import UsageError
-from seqreward.io import write_json
+from seqreward.io import write_json, write_text
 from seqreward.registry import get_env
 
 BACKENDS = ("local", "ray")
+# A failed run's directory holds its error here until a rerun finishes it.
+FAILED_FILE = "failed.txt"
 
 # Keys of a sweep file besides the config fields of its env.
 SWEEP_KEYS = (
@@ -519,7 +521,8 @@ def run_sweep(
     Raises:
         ValueError: an invalid config, a run directory holding another config, or another sweep
             running on ``out`` -- before anything is trained.
-        SweepFailed: after every other run finished, when some runs failed.
+        SweepFailed: after every other run finished, when some runs failed (each failed run's
+            error is also in its directory's ``failed.txt``, removed when a rerun finishes it).
     """
     from tqdm.auto import tqdm
 
@@ -557,8 +560,11 @@ def run_sweep(
                 if isinstance(value, BaseException):
                     message = f"{type(value).__name__}: {value}"
                     results[run.path] = RunResult(run, "failed", error=message)
+                    run.path.mkdir(parents=True, exist_ok=True)
+                    write_text(run.path / FAILED_FILE, message + "\n")  # the run's own record
                     bar.set_postfix_str(f"{run.label}: FAILED")
                 else:
+                    (run.path / FAILED_FILE).unlink(missing_ok=True)
                     done = "resumed" if status == "resume" else "trained"
                     results[run.path] = RunResult(run, done, summary=value)
                     bar.set_postfix_str(f"{run.label}: {value['final_success']:.2f}")
