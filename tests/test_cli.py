@@ -64,7 +64,14 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
         assert (out / name).is_file(), name
     assert list((out / "tb").rglob("events.out.tfevents.*"))
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["steps"] == 640 and 0 <= summary["final_success"] <= 1
+    from seqreward.envs.gridnav import parse_demo, visited_in_order
+
+    cells = [tuple(int(v) for v in c.split(",")) for c in summary["final_cells"].split()]
+    assert summary["steps"] == 640 and len(cells) == 8  # one 8-step deterministic episode
+    # the score is the final path's in-order visits of the demo, recomputed here
+    assert summary["final_success"] == visited_in_order(cells, parse_demo("variable-pace"))
+    rows = [line.split(",")[1] for line in (out / "metrics.csv").read_text().splitlines()[1:]]
+    assert summary["best_success"] == max(map(float, rows))
     header = (out / "metrics.csv").read_text().splitlines()[0]
     assert header.startswith("step,success,sequence_return")
 

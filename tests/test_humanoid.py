@@ -105,8 +105,20 @@ def test_ordered_success_of_replays(task):
     assert ordered_success(geoms, demo, height) == 1.0
     assert ordered_success(geoms[::-1], demo, height) < 1.0
     assert ordered_success(geoms, demo, np.full(len(geoms), 0.3)) == 0.0  # fallen
-    short, h = replay(demo, hold=2)  # frames held 2 steps: only runs of similar frames count
-    assert ordered_success(short, demo, h) <= 1.0
+
+
+def test_a_frame_held_two_steps_is_not_matched_but_three_are():
+    # demo frames far apart (arm distance 5: similarity exp(-5) < 0.5), so a learner frame
+    # matches only its own demo frame, and a match needs 3 consecutive steps
+    demo = np.zeros((3, 18, 3))
+    for k in range(3):
+        demo[k, 12:] = 5.0 * k / np.sqrt(6 * 3)  # ||arm offset||_F = 5 k
+    for hold, expected in ((1, 0.0), (2, 0.0), (3, 1.0), (4, 1.0)):
+        geoms, height = replay(demo, hold=hold)
+        assert ordered_success(geoms, demo, height) == expected, hold
+    geoms, height = replay(demo, hold=3)
+    geoms[3:6] = geoms[6:9]  # the second frame never shown: only the first is matched in order
+    assert ordered_success(geoms, demo, height) == pytest.approx(1 / 3)
 
 
 def test_ordered_success_by_hand():
