@@ -144,6 +144,20 @@ def test_crossq_trains_with_episode_end_rewards(tmp_path):
     assert process.returncode == 0, err.decode()[-2000:]
     summary = json.loads((run / "summary.json").read_text())
     assert summary["algo"] == "crossq" and summary["steps"] == 1920
+    # every stored reward is the env's stability reward, recomputed from the stored next
+    # observation (obs[0] is the torso height) and action, plus the non-negative SDTW+ reward
+    import numpy as np
+
+    from seqreward.envs.humanoid import SPAWN_HEIGHT, HumanoidSequenceEnv
+
+    buffer = replay_buffer(run)
+    assert buffer.full and buffer.labelled.all()
+    space = HumanoidSequenceEnv().action_space
+    ctrl = space.low + (buffer.actions + 1.0) * 0.5 * (space.high - space.low)  # SB3's unscaling
+    height = buffer.next_observations[..., 0].astype(np.float64)
+    stability = np.exp(-((height - SPAWN_HEIGHT) ** 2)) - 0.1 * np.sum(ctrl**2, axis=-1)
+    sequence = buffer.rewards - stability
+    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
 
 
 @pytest.mark.parametrize(("reward", "uncertainty"), [("sdtw+", "distance"), ("roboclip", "none")])
