@@ -194,7 +194,7 @@ def test_a_run_directory_with_another_config_is_refused(local_sweep):
 
 @pytest.mark.slow
 def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
-    spec = {**TINY, "steps": 1920, "eval_every": 640}
+    spec = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec))
     out = tmp_path / "out"
@@ -205,10 +205,12 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
+        preexec_fn=lambda: os.nice(10),  # the polling below keeps up with it
     )
     deadline = time.time() + 240
+    checkpoint = runs[1] / "checkpoint" / "state.pkl"
     while time.time() < deadline and process.poll() is None:
-        if (runs[0] / "summary.json").is_file() and (runs[1] / "config.json").is_file():
+        if (runs[0] / "summary.json").is_file() and checkpoint.is_file():
             break
         time.sleep(0.02)
     assert process.poll() is None, "the sweep ended before it could be killed"
@@ -219,11 +221,16 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
 
     result = sweep_cli(str(path), "--out", str(out), "--no-progress")
     assert result.returncode == 0, result.stderr[-2000:]
-    assert "1 finished (skipped), 0 to resume from a checkpoint, 1 to train" in result.stdout
-    assert "1 skipped, 1 trained, 0 resumed" in result.stdout
+    assert "1 finished (skipped), 1 to resume from a checkpoint, 0 to train" in result.stdout
+    assert "1 skipped, 0 trained, 1 resumed" in result.stdout
     assert (runs[0] / "summary.json").stat().st_mtime_ns == first
+    # the killed and resumed sweep ends where an uninterrupted one does, run for run
+    whole = tmp_path / "whole"
+    run_sweep(sweep_from_mapping(spec), whole, workers=1, progress=False)
     for run in runs:
         assert json.loads((run / "summary.json").read_text())["steps"] == 1920
+        same = run_path(whole, "nav", "variable-pace", run.parent.name, "ppo", 3)
+        assert metrics_without_wall_time(run) == metrics_without_wall_time(same)
 
 
 def test_ray_backend_matches_the_local_backend(local_sweep, tmp_path):
