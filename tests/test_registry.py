@@ -3,6 +3,7 @@ sweeps and reports through the generic code with no other change."""
 
 import csv
 import json
+import os
 
 import pytest
 
@@ -159,3 +160,32 @@ def test_a_second_sweep_on_the_same_folder_is_refused_while_the_first_holds_its_
             run_sweep(sweep, out, workers=1, progress=False)
         assert not (out / "runs").exists()  # refused before anything was trained
     assert [r.status for r in run_sweep(sweep, out, workers=1, progress=False)] == ["trained"]
+
+
+@pytest.mark.slow
+def test_ray_retries_a_dead_worker_and_the_retry_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    pytest.importorskip("ray")
+    from pathlib import Path
+
+    from seqreward.experiments.sweep import Sweep, run_sweep
+    from toy_env import ToyConfig, ToyRun
+
+    tests = str(Path(__file__).parent)  # Ray's workers import toy_env (the configs' module)
+    monkeypatch.setenv(
+        "PYTHONPATH", os.pathsep.join(filter(None, [tests, os.getenv("PYTHONPATH")]))
+    )
+    sweep = Sweep(env="toy", tasks=("crash-once",), rewards=("ot",), seeds=(0,), steps=192)
+    (result,) = run_sweep(sweep, tmp_path / "sweep", backend="ray", workers=1, progress=False)
+    run = tmp_path / "sweep" / "runs" / "crash-once" / "ot" / "seed0"
+    assert result.status == "trained" and result.summary["steps"] == 192
+    assert (run / "crashed").read_text() == "64"  # the first attempt died after 64 steps
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    (whole / "crashed").write_text("")  # this one is not to crash
+    ToyRun(ToyConfig(task="crash-once", reward="ot", steps=192), whole, progress=False).run()
+    strip = ("wall_seconds", "steps_per_second")
+    rows = [
+        [{k: v for k, v in r.items() if k not in strip} for r in csv.DictReader(p.open())]
+        for p in (run / "metrics.csv", whole / "metrics.csv")
+    ]
+    assert rows[0] == rows[1]  # the retry went on from 64 steps to the uninterrupted result

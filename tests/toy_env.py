@@ -8,6 +8,7 @@ with the Euclidean distance.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ from seqreward.training.run import Run
 
 TASKS = {"walk": np.linspace(0.25, 1.0, 4)[:, None], "back": np.linspace(-0.25, -1.0, 4)[:, None]}
 TASKS["broken"] = TASKS["walk"]  # its runs raise in setup (the sweep-failure test)
+TASKS["crash-once"] = TASKS["walk"]  # its process dies after its first checkpoint, once
 
 
 class LineEnv(gym.Env):
@@ -111,6 +113,13 @@ class ToyRun(Run):
         length = self.config.episode_length
         venv = DummyVecEnv([lambda: LineEnv(length)] * self.config.n_envs)
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=lambda obs, info: obs[:1])
+
+    def save_checkpoint(self, model) -> None:
+        super().save_checkpoint(model)
+        marker = self.out / "crashed"
+        if self.config.task == "crash-once" and not marker.exists():
+            marker.write_text(str(model.num_timesteps))
+            os._exit(1)  # a worker that dies (out of memory, a lost node) right after a checkpoint
 
     def algorithm(self):
         from stable_baselines3 import PPO
