@@ -201,7 +201,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         preset = spec.presets.get(args.preset) if args.preset else None
         config = config_from_args(spec.config_class, args, defaults=preset)
         task, algo = spec.task_of(config), spec.algo_of(config)
-        out = args.out or f"runs/{spec.name}/{_slug(task)}/{config.reward}/{algo}-seed{config.seed}"
+        from seqreward.experiments.sweep import slug
+
+        out = args.out or f"runs/{spec.name}/{slug(task)}/{config.reward}/{algo}-seed{config.seed}"
     summary = spec.train(config, out, resume=bool(args.resume), progress=not args.no_progress)
     print(
         f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
@@ -219,12 +221,6 @@ def _saved_steps(run_dir: str) -> int:
     from seqreward.training.run import read_run
 
     return int(read_run(run_dir).config.get("steps", 0))
-
-
-def _slug(text: str) -> str:
-    from seqreward.experiments.sweep import slug
-
-    return slug(text)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:

@@ -22,7 +22,6 @@ Coriolis term to weld constraints), so numbers are comparable in kind, not bit f
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -476,8 +475,3 @@ def load_demo(task_or_dir: str | Path) -> np.ndarray:
             "`seqreward demo metaworld --task TASK --out DIR`."
         )
     return np.load(path / "frames.npy")
-
-
-def demo_info(path: str | Path) -> dict[str, Any]:
-    """A demo directory's ``demo.json``."""
-    return json.loads((Path(path) / "demo.json").read_text())
