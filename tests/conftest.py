@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hygiene import pytest_configure, pytest_sessionfinish  # noqa: F401 (pytest's hooks)
+
 
 @pytest.fixture
 def rng() -> np.random.Generator:
@@ -27,9 +29,8 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
     sockets live below it, and their paths may not exceed 107 bytes). Subprocesses and spawned
     workers inherit both variables.
 
-    Numba is left alone on purpose: its cache is the git-ignored ``__pycache__`` beside the
-    sources, never the temp directory, and a per-session cache dir would compile every kernel
-    again in every run (~15 s here).
+    The system temp directory itself, numba's cache and hypothesis' database are redirected
+    before collection, and the session checked at its end, by the hooks of ``hygiene.py``.
     """
     ray_dir = Path(tempfile.gettempdir()) / f"sr-ray-{os.getpid()}"
     with pytest.MonkeyPatch.context() as patch:
@@ -40,9 +41,12 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
 
 
 @pytest.fixture(autouse=True)
-def _sb3_logs_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Each test's SB3 logs (see above) go to ``tmp_path / "sb3-logs"``, made only if SB3 logs."""
+def _sb3_logs_and_working_dir_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each test's SB3 logs (see above) go to ``tmp_path / "sb3-logs"``, made only if SB3 logs,
+    and each test runs from ``tmp_path``: a command's default output path (``runs/...``) lands
+    there, never in the repository (tests name repository files by absolute path)."""
     monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3-logs"))
+    monkeypatch.chdir(tmp_path)
 
 
 def all_alignment_paths(n_rows: int, n_cols: int):

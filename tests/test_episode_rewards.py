@@ -592,3 +592,47 @@ def test_sac_learns_on_pendulum_with_the_observation_as_the_frame():
         np.array(Record.env_rewards) + np.concatenate(Record.sequence_rewards),
         rtol=1e-5,
     )
+
+
+class CounterEnv(gym.Env):
+    """``info["frame"]`` is the step index (as a (1,) position), so an episode cut after k steps
+    has followed the first k frames of the demonstration ``0, 1, 2, ...`` exactly."""
+
+    observation_space = spaces.Box(-1e6, 1e6, (1,), np.float32)
+    action_space = spaces.Box(-1, 1, (1,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        info = {"frame": np.array([float(self.t)])}
+        self.t += 1
+        return np.full(1, self.t, np.float32), 0.0, False, False, info
+
+
+@pytest.mark.parametrize("truncation", ["open-end", "complete"])
+def test_open_end_scores_a_cut_episode_against_the_demo_prefix_it_followed(truncation):
+    """A real DTW+ reward through the wrapper: an episode cut by its time limit after 5 steps of
+    the 10-frame demonstration, each step exactly on the next demo frame. Open-end: every step
+    is matched at zero cost (similarity exp(0) = 1) and the progress bonus counts the demo
+    frames passed, so step t earns 1 + t, by hand. Complete matching must also align the last
+    step with the five unvisited frames, and pays less there."""
+    demo = np.arange(10.0)[:, None]
+    reward = SequenceReward(demo, euclidean_distance, "dtw+")
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda: TimeLimit(CounterEnv(), 5)]), reward, truncation=truncation
+    )
+    venv.reset()
+    for _ in range(5):
+        *_, dones, infos = venv.step(np.zeros((1, 1)))
+    assert dones[0] and infos[0]["TimeLimit.truncated"]
+    rewards = infos[0]["sequence_rewards"]
+    if truncation == "open-end":
+        np.testing.assert_allclose(rewards, [1.0, 2.0, 3.0, 4.0, 5.0])
+    else:
+        np.testing.assert_allclose(rewards[:4], [1.0, 2.0, 3.0, 4.0])
+        assert rewards[4] < 5.0 - 0.5
+        cost = euclidean_distance(np.arange(5.0)[None, :, None], demo)
+        np.testing.assert_allclose(rewards, sequence_reward(cost, "dtw+")[0])

@@ -146,18 +146,24 @@ def test_crossq_trains_with_episode_end_rewards(tmp_path):
     assert summary["algo"] == "crossq" and summary["steps"] == 1920
     # every stored reward is the env's stability reward, recomputed from the stored next
     # observation (obs[0] is the torso height) and action, plus the non-negative SDTW+ reward
+
+    buffer = replay_buffer(run)
+    assert buffer.full and buffer.labelled.all()
+    sequence = buffer.rewards - stability_rewards(buffer)
+    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
+
+
+def stability_rewards(buffer):
+    """The env's stability reward of every stored transition, recomputed from its next
+    observation (``obs[0]`` is the torso height) and its action: (buffer_size, n_envs)."""
     import numpy as np
 
     from seqreward.envs.humanoid import SPAWN_HEIGHT, HumanoidSequenceEnv
 
-    buffer = replay_buffer(run)
-    assert buffer.full and buffer.labelled.all()
     space = HumanoidSequenceEnv().action_space
     ctrl = space.low + (buffer.actions + 1.0) * 0.5 * (space.high - space.low)  # SB3's unscaling
     height = buffer.next_observations[..., 0].astype(np.float64)
-    stability = np.exp(-((height - SPAWN_HEIGHT) ** 2)) - 0.1 * np.sum(ctrl**2, axis=-1)
-    sequence = buffer.rewards - stability
-    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
+    return np.exp(-((height - SPAWN_HEIGHT) ** 2)) - 0.1 * np.sum(ctrl**2, axis=-1)
 
 
 @pytest.mark.parametrize(("reward", "uncertainty"), [("sdtw+", "distance"), ("roboclip", "none")])
@@ -193,6 +199,13 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
         np.testing.assert_array_equal(np.load(run / "rollout_geom_xpos.npy"), geoms)
         with np.load(run / "rollout_frames.npz") as data:
             np.testing.assert_array_equal(data["frames"], frames)
+    if reward == "roboclip":  # one similarity per episode, paid at its last step only
+        buffer = replay_buffer(run)
+        sequence = buffer.rewards - stability_rewards(buffer)
+        last = buffer.dones.astype(bool)  # the 20-step time limit: 2 episodes per env
+        assert last.sum() == 80 // 20
+        assert np.abs(sequence[~last]).max() < 1e-5
+        assert (np.abs(sequence[last]) > 1e-3).all() and (np.abs(sequence[last]) <= 1.0).all()
     rows = list(csv.DictReader((tmp_path / reward / "metrics.csv").open()))
     assert math.isfinite(float(rows[-1]["sequence_return"]))
     assert (

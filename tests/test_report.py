@@ -2,7 +2,9 @@
 
 import csv
 import dataclasses
+import itertools
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -111,6 +113,35 @@ def hand_probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.mean(per_task))
 
 
+def stratified_quantiles(statistic, matrices, reps: int = 20_000) -> np.ndarray:
+    """The 0.5, 5, 95 and 99.5% quantiles of ``statistic(*matrices)`` when each (runs, tasks)
+    matrix has its runs redrawn with replacement within every task, independently.
+    ``statistic`` takes the resamples stacked, (reps, runs, tasks) each, and gives (reps,)."""
+    rng = np.random.default_rng(7)
+    drawn = [
+        np.take_along_axis(m[None], rng.integers(0, m.shape[0], (reps, *m.shape)), axis=1)
+        for m in matrices
+    ]
+    return np.percentile(statistic(*drawn), [0.5, 5, 95, 99.5])
+
+
+def stacked_iqm(x: np.ndarray) -> np.ndarray:
+    return scipy.stats.trim_mean(x.reshape(len(x), -1), 0.25, axis=1)
+
+
+def stacked_probability_of_improvement(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    diff = x[:, :, None, :] - y[:, None, :, :]  # (reps, runs of x, runs of y, tasks)
+    return ((diff > 0) + 0.5 * (diff == 0)).mean(axis=(1, 2, 3))  # same runs on every task
+
+
+def assert_within_window(low: float, high: float, window: np.ndarray, slack: float = 1e-4):
+    """A percentile-bootstrap 95% CI from fewer resamples than the reference's: its bounds fall
+    within the reference's 0.5-5% and 95-99.5% quantiles, which a CI of another procedure
+    (normal, over the wrong axis, without the stratification) misses."""
+    assert window[0] - slack <= low <= window[1] + slack, (low, window)
+    assert window[2] - slack <= high <= window[3] + slack, (high, window)
+
+
 def test_tables_match_hand_computations(tmp_path):
     humanoid_tree(tmp_path)
     write_report(tmp_path, reps=1000)
@@ -129,16 +160,25 @@ def test_tables_match_hand_computations(tmp_path):
     for r in per_task:
         values = SCORES[r["method"]][:, TASKS.index(r["task"])]
         assert float(r["mean"]) == pytest.approx(values.mean(), abs=1e-4)
-        low, high = float(r["ci_low"]), float(r["ci_high"])
-        assert values.min() - 1e-9 <= low <= values.mean() <= high <= values.max() + 1e-9
+        # the bootstrap over seeds, enumerated exactly (all 4^4 equally likely resamples): the
+        # reported bounds (1000 random resamples) sit within its 0.5-5% and 95-99.5% quantiles
+        resamples = np.array(list(itertools.product(values, repeat=len(values))))
+        exact = np.percentile(resamples.mean(axis=1), [0.5, 5, 95, 99.5])
+        assert_within_window(float(r["ci_low"]), float(r["ci_high"]), exact)
 
     aggregate = {r["method"]: r for r in read_csv(tmp_path / "aggregate.csv", "final_success")}
     for method, matrix in SCORES.items():
         assert float(aggregate[method]["iqm"]) == pytest.approx(hand_iqm(matrix), abs=1e-4)
-        low, high = float(aggregate[method]["iqm_low"]), float(aggregate[method]["iqm_high"])
-        assert low <= hand_iqm(matrix) <= high
+        window = stratified_quantiles(stacked_iqm, [matrix])  # runs resampled within each task
+        r = aggregate[method]
+        assert_within_window(float(r["iqm_low"]), float(r["iqm_high"]), window)
     poi = hand_probability_of_improvement(SCORES["sdtw+"], SCORES["ot"])
     assert float(aggregate["ot"]["p_sdtw+_better"]) == pytest.approx(poi, abs=1e-4)
+    # each method's runs resampled within each task, independently of the other's (rliable's
+    # StratifiedIndependentBootstrap, written out by hand)
+    pair = [SCORES["sdtw+"], SCORES["ot"]]
+    window = stratified_quantiles(stacked_probability_of_improvement, pair)
+    assert_within_window(float(aggregate["ot"]["p_low"]), float(aggregate["ot"]["p_high"]), window)
     assert aggregate["sdtw+"]["p_sdtw+_better"] == ""  # not compared with itself
 
     md = (tmp_path / "report.md").read_text()
@@ -396,7 +436,10 @@ window.addEventListener("load", function () {
 
 def test_html_report_renders_in_headless_chromium(tmp_path):
     if not CHROMIUM.is_file():
-        pytest.skip("no /usr/bin/chromium (apt-get install chromium); HTML not rendered")
+        why = "no /usr/bin/chromium (apt-get install chromium); HTML not rendered"
+        if os.environ.get("SEQREWARD_REQUIRE_CHROMIUM") == "1":  # .ci/run sets it: fail there
+            pytest.fail(why)
+        pytest.skip(why)
     humanoid_tree(tmp_path, seeds=range(2), gif=True)
     write_report(tmp_path, reps=200)
     page = (tmp_path / "report.html").read_text()
@@ -428,6 +471,7 @@ def test_html_report_renders_in_headless_chromium(tmp_path):
         capture_output=True,
         text=True,
         timeout=120,
+        env={**os.environ, "TMPDIR": str(tmp_path)},  # its shared-memory files, not in /tmp
     )
     assert f"IMAGES {n_png + n_gif} BROKEN 0" in result.stdout, result.stderr[-2000:]
 

@@ -294,3 +294,18 @@ def test_bad_options_are_rejected_with_a_clear_error(method, options, message):
     cost = np.abs(np.arange(4.0)[:, None] - np.array([1.0, 3.0])[None, :])
     with pytest.raises(ValueError, match=message):
         sequence_reward(cost, method, **options)
+
+
+@pytest.mark.parametrize("method", ["ot", "temporal-ot", "orca", "dtw+", "sdtw+"])
+def test_float32_costs_give_the_float64_rewards_rounded_once(method):
+    """A float32 cost is matched in float64 and only the rewards are rounded back: equal, bit
+    for bit, to the float64 rewards of the same (rounded) costs cast to float32, and within
+    float32 precision of the rewards of the unrounded float64 costs."""
+    cost64 = np.random.default_rng(3).random((3, 12, 9)) * 3.0
+    cost32 = cost64.astype(np.float32)
+    rewards32 = sequence_reward(cost32, method)
+    assert rewards32.dtype == np.float32
+    expected = sequence_reward(cost32.astype(np.float64), method).astype(np.float32)
+    np.testing.assert_array_equal(rewards32, expected)
+    reference = sequence_reward(cost64, method)
+    assert np.abs(rewards32 - reference).max() <= 1e-6 * np.abs(reference).max()

@@ -323,9 +323,14 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     for column in ("standing_success", "standing_fraction", "ends_standing", "varied_success"):
         assert column in header
     summary = result.summary
-    for key in ("final_standing_success", "last3_success", "last3_standing_success"):
-        assert 0.0 <= summary[key] <= 1.0, key
     rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
+    # the summary's scores are the resumed metrics' rows: the last row, and the mean of all
+    # (two evaluations: the last three are both)
+    assert summary["final_standing_success"] == float(rows[-1]["standing_success"])
+    assert summary["final_ends_standing"] == float(rows[-1]["ends_standing"])
+    assert summary["last3_standing_success"] == pytest.approx(
+        sum(float(r["standing_success"]) for r in rows) / len(rows)
+    )
     assert summary["last3_success"] == pytest.approx(
         sum(float(r["success"]) for r in rows) / len(rows)  # two evaluations: both averaged
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import json
 
@@ -10,6 +11,9 @@ import pytest
 import torch
 
 from seqreward.distance import encoding_confidence, pose_distance, uncertainty, visual_distance
+from seqreward.distance.pose import ARM_GEOMS
+from seqreward.distance.visual import split_encoding
+from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.visual.backbones import build_backbone, load_pretrained
 from seqreward.visual.dataset import (
     FALLEN_HEIGHT,
@@ -221,8 +225,17 @@ def test_train_save_load_and_statistics(tiny_dataset, tmp_path):
         data=str(tiny_dataset), input_size=32, epochs=2, ae_epochs=2, batch_size=8, threads=1
     )
     summary = train_encoder(config, tmp_path / "enc", progress=False)
-    assert summary["best_epoch"] in (1, 2)
+    rows = list(csv.DictReader((tmp_path / "enc" / "metrics.csv").open()))
+    joints = [r for r in rows if r["stage"] == "joints"]
+    best_row = min(joints, key=lambda r: float(r["val_error_cm"]))  # first minimum wins ties
+    assert summary["best_epoch"] == int(best_row["epoch"])
     encoder = VisualEncoder.load(tmp_path / "enc", bf16=False)
+    # the saved model is that epoch's backbone: its validation error, recomputed from the frames
+    val = load_dataset(tiny_dataset, ("val",))
+    val_pred, _ = split_encoding(encoder.encode(val["images"]))
+    assert geom_error_cm(val_pred, val["geom_xpos"]) == pytest.approx(
+        float(best_row["val_error_cm"]), abs=2e-3
+    )
     train = load_dataset(tiny_dataset, ("train",))
     losses = encoder.reconstruction_loss(train["images"])
     assert encoder.spec.recon_mean == pytest.approx(losses.mean(), rel=1e-4)
@@ -241,11 +254,37 @@ def test_train_save_load_and_statistics(tiny_dataset, tmp_path):
     with pytest.raises(ValueError, match="uint8"):
         encoder.encode(batch.astype(np.float32))
     result = evaluate_encoder(encoder, tiny_dataset)  # TINY has test and fallen frames
-    test_rollouts = load_dataset(tiny_dataset, ("test",))["rollout"]
-    assert result["test_rollouts"] == len(set(test_rollouts)) > 1
-    for key in ("mean_geom_error_cm", "mean_arm_error_cm"):  # CIs over the test rollouts
+    test = load_dataset(tiny_dataset, ("test",))
+    assert result["test_rollouts"] == len(set(test["rollout"])) > 1
+    pred, _ = split_encoding(encoder.encode(test["images"]))
+    per_geom = 100.0 * np.linalg.norm(pred - test["geom_xpos"], axis=-1)
+    for key, errors in (
+        ("mean_geom_error_cm", per_geom.mean(axis=1)),
+        ("mean_arm_error_cm", per_geom[:, ARM_GEOMS].mean(axis=1)),
+    ):
+        assert result[key] == pytest.approx(errors.mean(), abs=1e-3)
+        # the CI resamples whole test rollouts: against a hand-written cluster bootstrap, the
+        # reported bounds sit between its 0.5-5% and 95-99.5% quantiles
+        quantiles = cluster_bootstrap_quantiles(errors, test["rollout"], (0.5, 5, 95, 99.5))
         low, high = result[f"{key}_ci"]
-        assert low <= result[key] <= high
+        assert quantiles[0] - 1e-3 <= low <= quantiles[1] + 1e-3, (key, low, quantiles)
+        assert quantiles[2] - 1e-3 <= high <= quantiles[3] + 1e-3, (key, high, quantiles)
+        frame_low, frame_high = bootstrap_mean_ci(errors)  # resampling frames is too narrow:
+        assert frame_low > quantiles[1] or frame_high < quantiles[2]  # the check tells them apart
+
+
+def cluster_bootstrap_quantiles(
+    values: np.ndarray, groups: np.ndarray, percents, reps: int = 20_000
+) -> np.ndarray:
+    """Percentiles of the mean of ``values`` over resamples of whole groups, written as the
+    procedure reads: draw as many groups as there are, with replacement, pool their values."""
+    rng = np.random.default_rng(99)
+    members = [values[groups == g] for g in np.unique(groups)]
+    means = np.empty(reps)
+    for r in range(reps):
+        drawn = rng.integers(0, len(members), len(members))
+        means[r] = np.concatenate([members[g] for g in drawn]).mean()
+    return np.percentile(means, percents)
 
 
 def test_geom_error_is_mean_euclidean_in_cm():

@@ -1,0 +1,107 @@
+"""Pytest hooks that keep the suite's files in its own folders, and fail the session otherwise.
+
+At configure time the session gets a private system temp directory (``TMPDIR`` and
+:data:`tempfile.tempdir`, inherited by subprocesses and spawned workers), so whatever a library
+writes "to /tmp" lands where it can be checked, and libraries that cache get pytest's cache
+directory (``.pytest_cache/d/``, git-ignored and kept between runs, so numba compiles a kernel
+once per checkout rather than once per session):
+
+- numba's on-disk cache (``NUMBA_CACHE_DIR``), which otherwise writes into the package's
+  ``__pycache__``; hypothesis' example database, which otherwise makes ``.hypothesis/`` in the
+  working directory.
+
+When the session ends, the private temp directory must hold nothing but pytest's own folder
+(``pytest-of-<user>``), the real temp directory no new folder of a library we redirect
+(``SB3-*``, ``ray``, ``sr-ray-*``), and ``git status --ignored`` of the repository no new path
+outside pytest's cache and ``__pycache__``; a violation is reported and fails the session. The
+private directory is removed after a clean, passing session and kept otherwise, for a look.
+Used by ``tests/conftest.py``; ``tests/test_hygiene.py`` runs a session that breaks each rule.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import getpass
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+REDIRECTED_PATTERNS = ("SB3-*", "ray", "sr-ray-*")
+STATE = pytest.StashKey[dict]()
+
+
+def _git_status(repo: Path) -> set[str] | None:
+    try:
+        result = subprocess.run(
+            ["git", "status", "--porcelain", "--ignored"],
+            cwd=repo,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return None  # not a git checkout: nothing to compare
+    return {line[3:] for line in result.stdout.splitlines()}
+
+
+def _allowed_in_repo(path: str) -> bool:
+    return path.startswith(".pytest_cache") or path.rstrip("/").endswith("__pycache__")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    real = Path(tempfile.gettempdir())
+    private = Path(tempfile.mkdtemp(prefix="seqreward-tests-", dir=real))
+    os.environ["TMPDIR"] = str(private)
+    tempfile.tempdir = None  # gettempdir() reads TMPDIR again
+    cache = getattr(config, "cache", None)
+    if cache is not None:
+        os.environ.setdefault("NUMBA_CACHE_DIR", str(cache.mkdir("numba")))
+        from hypothesis.configuration import set_hypothesis_home_dir
+
+        set_hypothesis_home_dir(str(cache.mkdir("hypothesis")))
+    repo = Path(config.rootpath)
+    config.stash[STATE] = {
+        "real": real,
+        "private": private,
+        "real_before": {p.name for p in real.iterdir()},
+        "repo": repo,
+        "repo_before": _git_status(repo),
+    }
+
+
+def find_violations(state: dict) -> list[str]:
+    """What the session left where it should not have, one line each."""
+    problems = []
+    own = f"pytest-of-{getpass.getuser()}"
+    for entry in sorted(p.name for p in state["private"].iterdir()):
+        if entry != own:
+            problems.append(f"system temp dir: {entry}")
+    for entry in sorted({p.name for p in state["real"].iterdir()} - state["real_before"]):
+        if any(fnmatch.fnmatch(entry, pattern) for pattern in REDIRECTED_PATTERNS):
+            problems.append(f"{state['real']}: {entry}")
+    before, after = state["repo_before"], _git_status(state["repo"])
+    if before is not None and after is not None:
+        for path in sorted(after - before):
+            if not _allowed_in_repo(path):
+                problems.append(f"repository: {path}")
+    return problems
+
+
+@pytest.hookimpl(trylast=True)  # after the session fixtures' teardown (the Ray folder)
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    state = session.config.stash.get(STATE, None)
+    if state is None:
+        return
+    problems = find_violations(state)
+    if problems:
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        lines = ["tests wrote outside their temporary folders:", *problems]
+        if reporter is not None:
+            reporter.write_line("\n".join(lines), red=True, bold=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+    elif exitstatus == 0:
+        shutil.rmtree(state["private"], ignore_errors=True)
