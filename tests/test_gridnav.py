@@ -109,3 +109,51 @@ def test_demos_by_name_cells_and_file(tmp_path):
         parse_demo("1,2")
     with pytest.raises(ValueError, match="neither a known demo"):
         parse_demo("fast")
+
+
+def test_entropy_schedule_sets_ppos_weight_at_each_rollout(tmp_path, monkeypatch):
+    """``ent_coef_schedule=[[0, 0.3], [0.5, 0.05]]`` over 4 rollouts: PPO trains the first two
+    with 0.3 and the last two with 0.05 (fractions 0, 1/4 < 1/2; 1/2, 3/4 >= 1/2), by hand."""
+    from stable_baselines3 import PPO
+
+    from seqreward.training.nav import NavConfig, train_nav
+
+    seen = []
+    original = PPO.train
+
+    def recording_train(self):
+        seen.append(self.ent_coef)
+        return original(self)
+
+    monkeypatch.setattr(PPO, "train", recording_train)
+    config = NavConfig(
+        steps=4 * 16, n_envs=2, eval_every=64, ent_coef_schedule=[[0, 0.3], [0.5, 0.05]]
+    )
+    train_nav(config, tmp_path / "run", progress=False)
+    assert seen == [0.3, 0.3, 0.05, 0.05]
+
+
+def test_dqn_stores_each_transition_with_its_own_episodes_sequence_reward(tmp_path):
+    """DQN through the same wrapper: every stored reward equals the run's sequence reward of
+    the episode it belongs to, recomputed from the cells decoded from the stored one-hot
+    observations (each env's column holds its episodes in order, 8 steps each)."""
+    import pickle
+
+    from seqreward.envs.gridnav import N_COLS, N_ROWS
+    from seqreward.training.nav import NavConfig, sequence_reward_fn, train_nav
+
+    config = NavConfig(
+        algo="dqn", steps=160, n_envs=2, eval_every=160, dqn_learning_starts=32, batch_size=16
+    )
+    summary = train_nav(config, tmp_path / "run", progress=False)
+    assert summary["algo"] == "dqn" and summary["steps"] == 160
+    buffer = pickle.loads((tmp_path / "run" / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    assert buffer.full and buffer.rewards.shape == (80, 2)
+    assert np.ptp(buffer.rewards) > 0.1  # episodes differ: a wrong pairing would show
+    cells = np.argmax(buffer.next_observations[..., : N_ROWS * N_COLS], axis=-1)  # (80, 2)
+    reward_fn = sequence_reward_fn(config)
+    for env in range(2):
+        episodes = [divmod(int(i), N_COLS) for i in cells[:, env]]
+        episodes = np.array(episodes).reshape(10, 8, 2)  # 10 episodes of 8 cells (row, col)
+        expected = reward_fn(episodes)  # (10, 8)
+        np.testing.assert_allclose(buffer.rewards[:, env].reshape(10, 8), expected, rtol=1e-6)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import zlib
 
 import numpy as np
 import pytest
@@ -665,3 +666,62 @@ def test_shipped_encoders_by_name_and_a_local_directory_wins(tmp_path, monkeypat
         encoder_dir("front")
     with pytest.raises(ValueError, match="shipped encoder"):
         encoder_dir(tmp_path / "elsewhere")
+
+
+class LookupEncoder:
+    """An encoder that knows the true geom positions of every frame it will be shown (looked up
+    by the frame's bytes), with u = 1; ``depth_error`` adds a per-frame error along the front
+    camera's line of sight, the part a frame cannot show."""
+
+    def __init__(self, render, frames, geoms, depth_error: float = 0.0):
+        from types import SimpleNamespace
+
+        from seqreward.envs.humanoid import camera_forward
+
+        self.spec = SimpleNamespace(render_spec=lambda: render)
+        self.table = {f.tobytes(): g for f, g in zip(frames, geoms, strict=True)}
+        self.forward, self.depth_error = camera_forward(), depth_error
+
+    def encode(self, images: np.ndarray) -> np.ndarray:
+        flat = images.reshape(-1, *images.shape[-3:])
+        codes = np.empty((len(flat), 55), np.float32)
+        for i, frame in enumerate(flat):
+            key = frame.tobytes()
+            shift = self.depth_error * (zlib.crc32(key) / 2**32 - 0.5)  # fixed per frame
+            codes[i, :54] = (self.table[key] + shift * self.forward).ravel()
+            codes[i, 54] = 1.0
+        return codes.reshape(*images.shape[:-3], 55)
+
+
+def test_reward_fidelity_is_one_for_a_perfect_encoder_and_the_depth_oracle_restores_it(tmp_path):
+    """By construction: predicted positions equal to the true ones (u = 1) make the visual
+    distance the state distance, so every rollout's visual and state reward sequences are
+    equal and their Spearman correlation is 1. An encoder wrong only in depth falls below 1,
+    and ``oracle="depth"`` takes exactly that error out: 1 again; ``image-plane`` does not."""
+    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+    from seqreward.envs.humanoid import RenderSpec
+    from seqreward.experiments.fidelity import heldout_rollouts, reward_fidelity
+
+    render = RenderSpec(size=32, cameras=("front",))
+    task, seed = "left-arm-up", 777
+    data = heldout_rollouts(2, render, seed)
+    assert data["images"].shape == (2, 120, 32, 32, 3)
+    assert data["geom_xpos"].shape == (2, 120, 18, 3)
+    again = heldout_rollouts(2, render, seed)
+    np.testing.assert_array_equal(again["geom_xpos"], data["geom_xpos"])  # seeded
+    frames = np.concatenate([data["images"].reshape(-1, 32, 32, 3), load_demo_frames(task, render)])
+    geoms = np.concatenate([data["geom_xpos"].reshape(-1, 18, 3), load_demo_geoms(task)])
+
+    def rhos(encoder, oracle=None):
+        out = tmp_path / f"{encoder.depth_error}-{oracle}"
+        reward_fidelity(encoder, out, [task], 2, ("sdtw+",), seed=seed, oracle=oracle)
+        rows = list(csv.DictReader((out / "fidelity.csv").open()))
+        return np.array(
+            [float(r[f"spearman_sdtw+_{v}"]) for r in rows for v in ("none", "distance")]
+        )
+
+    np.testing.assert_allclose(rhos(LookupEncoder(render, frames, geoms)), 1.0)
+    wrong_in_depth = LookupEncoder(render, frames, geoms, depth_error=0.3)
+    assert rhos(wrong_in_depth).min() < 0.99
+    np.testing.assert_allclose(rhos(wrong_in_depth, "depth"), 1.0)
+    assert rhos(wrong_in_depth, "image-plane").min() < 0.99
