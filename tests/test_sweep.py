@@ -193,13 +193,20 @@ def test_a_run_directory_with_another_config_is_refused(local_sweep):
 
 
 @pytest.mark.slow
-def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
+@pytest.mark.parametrize("backend", ["local", "ray"])
+def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path, backend):
+    """SIGKILL to the sweep's whole process group (driver, workers; with Ray its local cluster
+    too) once the first run is recorded and the second has checkpointed; the same command on
+    the same backend skips the first, resumes the second, and both end as uninterrupted."""
+    if backend == "ray":
+        pytest.importorskip("ray")
     spec = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec))
     out = tmp_path / "out"
     runs = [run_path(out, "nav", "variable-pace", m, "ppo", 3) for m in spec["rewards"]]
     args = [sys.executable, "-m", "seqreward.cli", "sweep", str(path), "--out", str(out)]
+    args += ["--backend", backend]
     process = subprocess.Popen(
         [*args, "--workers", "1", "--no-progress"],
         stdout=subprocess.DEVNULL,
@@ -219,10 +226,14 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path):
     assert not (runs[1] / "summary.json").exists()
     first = (runs[0] / "summary.json").stat().st_mtime_ns
 
-    result = sweep_cli(str(path), "--out", str(out), "--no-progress")
+    result = sweep_cli(str(path), "--out", str(out), "--backend", backend, "--no-progress")
     assert result.returncode == 0, result.stderr[-2000:]
-    assert "1 finished (skipped), 1 to resume from a checkpoint, 0 to train" in result.stdout
-    assert "1 skipped, 0 trained, 1 resumed" in result.stdout
+    if backend == "local":
+        assert "1 finished (skipped), 1 to resume from a checkpoint, 0 to train" in result.stdout
+        assert "1 skipped, 0 trained, 1 resumed" in result.stdout
+    else:  # the killed driver's Ray task may have gone on with the second run (its lock says
+        # so) and finished or not by the time the sweep is planned again
+        assert "0 to train" in result.stdout and "0 trained" in result.stdout
     assert (runs[0] / "summary.json").stat().st_mtime_ns == first
     # the killed and resumed sweep ends where an uninterrupted one does, run for run
     whole = tmp_path / "whole"
@@ -338,3 +349,30 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
         assert float(r["standing_success"]) <= float(r["success"]) + 1e-12
         if float(r["ends_standing"]) == 0.0:
             assert float(r["standing_success"]) == 0.0
+
+
+def test_a_run_being_trained_elsewhere_is_waited_for_then_read(tmp_path):
+    """While another process holds a run's ``.run.lock`` (a worker that outlived a killed
+    driver), ``execute_run`` waits; once it is released it takes the run's status again: here
+    the other process finished the run meanwhile, so it is read, not trained a second time."""
+    import fcntl
+    import threading
+
+    from seqreward.experiments.sweep import execute_run
+
+    (run,) = sweep_from_mapping({**TINY, "rewards": ["ot"]}).runs(tmp_path)
+    run.path.mkdir(parents=True)
+    results = []
+    with (run.path / ".run.lock").open("w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        worker = threading.Thread(target=lambda: results.append(execute_run(run)))
+        worker.start()
+        worker.join(timeout=3.0)
+        assert worker.is_alive() and not results  # waiting: nothing trained, nothing written
+        assert sorted(p.name for p in run.path.iterdir()) == [".run.lock"]
+        finished = {"steps": run.config.steps, "final_success": 0.5, "by": "the other process"}
+        (run.path / "summary.json").write_text(json.dumps(finished))
+        fcntl.flock(held, fcntl.LOCK_UN)
+    worker.join(timeout=60)
+    assert results == [finished]
+    assert not (run.path / "metrics.csv").exists()  # read, not retrained

@@ -37,6 +37,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import difflib
+import fcntl
 import itertools
 import json
 import os
@@ -405,15 +406,23 @@ def execute_run(run: RunSpec) -> dict[str, Any]:
     summary. The status is taken again here, so a retried task (Ray retries a task whose worker
     died) continues from the checkpoint its first attempt wrote.
 
+    The run's directory is locked while it trains (``.run.lock``): a worker that outlived its
+    sweep's driver (a killed Ray driver leaves its cluster's tasks running for a while) keeps
+    training its run, and a restarted sweep waits for it, then finds the run done or resumes
+    it -- never two writers in one run directory.
+
     Top-level so that spawned pool workers and Ray workers can import it.
     """
-    status = run_status(run)
-    if status == "done":
-        return json.loads((run.path / "summary.json").read_text())
-    if status == "new":
-        shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
-    spec = get_env(run.env, module=type(run.config).__module__)
-    return spec.train(run.config, run.path, resume=status == "resume", progress=False)
+    run.path.mkdir(parents=True, exist_ok=True)
+    with (run.path / ".run.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released by the OS when its holder dies
+        status = run_status(run)
+        if status == "done":
+            return json.loads((run.path / "summary.json").read_text())
+        if status == "new":
+            shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
+        spec = get_env(run.env, module=type(run.config).__module__)
+        return spec.train(run.config, run.path, resume=status == "resume", progress=False)
 
 
 # -- backends --------------------------------------------------------------------------------
@@ -476,7 +485,6 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
 @contextmanager
 def _sweep_lock(out: Path) -> Iterator[None]:
     """One sweep at a time per output directory (two would train the same runs twice)."""
-    import fcntl
 
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".sweep.lock").open("w") as handle:
