@@ -301,3 +301,17 @@ tables:
       last3_success: ordered success, last 3
       final_standing_fraction: steps standing
       final_ends_standing: ends standing
+
+  docs/humanoid/budget_5x.csv:
+    # Issue 24, part 3: the same two tasks at 100k (the six-task sweep and the control) and 500k
+    rows: budget-by-method
+    tasks: [left-arm-up, both-arms-out]
+    methods: [none, sdtw+, dtw+, ot]
+    scores:
+      final_success: IQM final success
+      final_standing_success: IQM standing-aware success
+    sweeps:
+      - sweep: [results/humanoid-cpu, results/humanoid-control]
+        label: 100k
+      - sweep: results/humanoid-500k
+        label: 500k

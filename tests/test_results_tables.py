@@ -25,6 +25,7 @@ from seqreward.experiments.results_tables import (
 )
 from seqreward.experiments.table_claims import claim_rows
 from seqreward.experiments.table_rows import (
+    budget_rows,
     encoder_rows,
     fidelity_rows,
     inspect_return_rows,
@@ -906,3 +907,71 @@ def test_the_repository_tables_are_what_their_records_give():
     for page in pages(spec["pages"], ROOT):
         assert stale_tables(page.read_text(), ROOT) == [], f"{page}: run scripts/render-results.py"
     assert _render_script().main(["--check"]) == 0
+
+
+def _summary_sweep(path: Path, scores: dict[tuple[str, str], list[tuple[float, float]]]) -> Path:
+    """A reported sweep as budget_rows reads it: summary.csv rows of (reward, task) -> per seed
+    (final_success, final_standing_success); per_task.csv only marks it reported."""
+    rows = [
+        {
+            "task": task,
+            "reward": reward,
+            "seed": seed,
+            "final_success": a,
+            "final_standing_success": b,
+        }
+        for (reward, task), values in scores.items()
+        for seed, (a, b) in enumerate(values)
+    ]
+    write_csv(path / "summary.csv", rows, list(rows[0]))
+    _write(path / "per_task.csv", "score,task,method\n")
+    return path
+
+
+def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(tmp_path):
+    import numpy as np
+    import scipy.stats
+
+    sdtw = {"t1": [(1.0, 0.0), (0.6, 0.2), (0.8, 0.0)], "t2": [(0.4, 0.0), (0.9, 0.4), (0.5, 0.0)]}
+    ot = {"t1": [(0.7, 0.0), (0.6, 0.0), (0.2, 0.1)], "t2": [(0.3, 0.0), (0.9, 0.0), (0.1, 0.0)]}
+    none = {"t1": [(0.4, 0.0)] * 3, "t2": [(0.4, 0.0)] * 3}
+    small = _summary_sweep(
+        tmp_path / "100k",
+        {
+            **{("sdtw+", t): v for t, v in sdtw.items()},
+            **{("ot", t): v for t, v in ot.items()},
+            ("sdtw+", "other-task"): [(0.0, 0.0)],
+        },
+    )
+    control = _summary_sweep(tmp_path / "control", {("none", t): v for t, v in none.items()})
+    large = _summary_sweep(tmp_path / "500k", {("sdtw+", t): [(1.0, 0.5)] for t in ("t1", "t2")})
+    rows = budget_rows(
+        [
+            {"sweep": [small, control], "label": "100k"},
+            {"sweep": large, "label": "500k"},
+            {"sweep": tmp_path / "not-reported", "label": "1M"},
+        ],
+        tasks=["t1", "t2"],
+        scores={"final_success": "success", "final_standing_success": "standing"},
+        methods=["none", "sdtw+", "ot"],
+        reps=200,
+    )
+    assert [(r["steps"], r["method"], r["seeds per task"]) for r in rows] == [
+        ("100k", "none", "3"),
+        ("100k", "sdtw+", "3"),
+        ("100k", "ot", "3"),
+        ("500k", "sdtw+", "1"),
+    ]
+
+    def matrix(cells, k):  # (seeds, tasks) of score k
+        return np.array([[v[k] for v in cells[t]] for t in ("t1", "t2")]).T
+
+    for row, cells in zip(rows[:3], (none, sdtw, ot), strict=True):
+        for k, column in enumerate(("success", "standing")):
+            iqm = scipy.stats.trim_mean(matrix(cells, k).ravel(), 0.25)
+            assert row[column].startswith(f"{iqm:.2f} ["), (row, iqm)
+    diff = matrix(sdtw, 0)[:, None, :] - matrix(ot, 0)[None, :, :]
+    poi = ((diff > 0) + 0.5 * (diff == 0)).mean()
+    assert rows[2]["P(sdtw+ > method)"].startswith(f"{poi:.2f} [")
+    assert rows[1]["P(sdtw+ > method)"] == "-"
+    assert rows[3]["success"] == "1.00 (1 seed)" and rows[3]["standing"] == "0.50 (1 seed)"

@@ -41,6 +41,7 @@ import yaml
 from seqreward.experiments.table_claims import claim_rows
 from seqreward.experiments.table_rows import (
     Row,
+    budget_rows,
     encoder_rows,
     fidelity_rows,
     inspect_return_rows,
@@ -79,6 +80,7 @@ BUILDERS: dict[str, Builder] = {
     "tasks-by-method": Builder(task_rows, frozenset({"sweep"})),
     "scores-by-task": Builder(score_rows, frozenset({"sweep"})),
     "seed-budget": Builder(seed_budget_rows, frozenset({"sweep"})),
+    "budget-by-method": Builder(budget_rows, frozenset({"sweep"})),
     "sweep-cells": Builder(sweep_cell_rows, frozenset({"sweep"})),
     "claims": Builder(claim_rows, frozenset({"sweep"})),
     "inspect-returns": Builder(inspect_return_rows, frozenset({"sweep", "inspect"})),

@@ -239,6 +239,79 @@ def score_rows(sweep: str | Path, scores: Mapping[str, str], digits: int = 2) ->
     return rows
 
 
+def budget_rows(
+    sweeps: Sequence[Mapping[str, Any]],
+    tasks: Sequence[str],
+    scores: Mapping[str, str],
+    reference: str = "sdtw+",
+    methods: Sequence[str] | None = None,
+    reps: int = 2000,
+) -> list[Row]:
+    """One row per (budget, method): the same tasks of several sweeps (e.g. one at 100k steps,
+    one at 500k), each method's IQM over ``tasks`` x seeds of every ``scores`` key (a run
+    summary's score -> its column) and P(``reference`` > method) on the first score, with
+    rliable's stratified-bootstrap 95% CIs, computed here from the runs' summaries.
+
+    ``sweeps``: one mapping per budget, in row order: ``sweep`` (a reported directory, or a
+    list of them pooled, e.g. a comparison and its control; unreported ones are left out) and
+    ``label`` (the budget cell, e.g. ``100k``). A method is listed where it has a run on every
+    task; per task its first ``k`` seeds count, ``k`` its smallest seed count. ``methods``:
+    only these, in this order (default: all, in the order the runs list them).
+    """
+    import numpy as np
+
+    from seqreward.experiments.report import improvement_estimates, iqm_estimates
+
+    def fmt(estimate: tuple[float, float, float]) -> str:
+        point, low, high = estimate
+        return f"{point:.2f}" + (f" [{low:.2f}, {high:.2f}]" if np.isfinite(low) else " (1 seed)")
+
+    rows = []
+    for entry in sweeps:
+        paths = entry["sweep"] if isinstance(entry["sweep"], list) else [entry["sweep"]]
+        reports = [r for r in map(read_sweep, paths) if r is not None]
+        if not reports:
+            continue
+        runs = [r for report in reports for r in report.runs if r["task"] in tasks]
+        found = dict.fromkeys(r["reward"] for r in runs)
+        listed = [m for m in methods if m in found] if methods is not None else list(found)
+        matrices: dict[str, dict[str, np.ndarray]] = {score: {} for score in scores}
+        for method in listed:
+            by_task = {
+                t: sorted(
+                    (r for r in runs if (r["reward"], r["task"]) == (method, t)),
+                    key=lambda r: int(r["seed"]),
+                )
+                for t in tasks
+            }
+            k = min(len(v) for v in by_task.values())
+            if k == 0:
+                continue
+            for score in scores:
+                columns = [[float(r[score]) for r in by_task[t][:k]] for t in tasks]
+                matrices[score][method] = np.array(columns).T  # (k, tasks)
+        first = next(iter(scores))
+        iqm = {score: iqm_estimates(matrices[score], reps=reps) for score in scores}
+        better = (
+            improvement_estimates(matrices[first], reference, reps=reps)
+            if reference in matrices[first]
+            else {}
+        )
+        for method in matrices[first]:
+            row = {
+                "steps": entry["label"],
+                "method": method,
+                "seeds per task": str(matrices[first][method].shape[0]),
+            }
+            for score, column in scores.items():
+                row[column] = fmt(iqm[score][method])
+            row[f"P({reference} > method)"] = (
+                fmt(better[method]) if method in better else "-"
+            )
+            rows.append(row)
+    return rows
+
+
 def seed_budget_rows(sweep: str | Path, reference: str = "sdtw+") -> list[Row]:
     """Seeds per task at which the IQM gap reference - method would leave its 95% CI, if real.
 
