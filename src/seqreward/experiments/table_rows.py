@@ -305,9 +305,7 @@ def budget_rows(
             }
             for score, column in scores.items():
                 row[column] = fmt(iqm[score][method])
-            row[f"P({reference} > method)"] = (
-                fmt(better[method]) if method in better else "-"
-            )
+            row[f"P({reference} > method)"] = fmt(better[method]) if method in better else "-"
             rows.append(row)
     return rows
 
