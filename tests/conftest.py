@@ -1,14 +1,13 @@
 import itertools
 import os
 import shutil
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from hygiene import pytest_configure, pytest_sessionfinish  # noqa: F401 (pytest's hooks)
+from hygiene import pytest_configure, pytest_sessionfinish, real_temp_dir  # noqa: F401 (hooks)
 
 
 @pytest.fixture
@@ -17,7 +16,9 @@ def rng() -> np.random.Generator:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+def _library_dirs_for_the_session(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[None]:
     """Keep what libraries write by default out of the system temp directory, for the session's
     fixtures too (module- and session-scoped fixtures run before the per-test one below).
 
@@ -32,7 +33,7 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
     The system temp directory itself, numba's cache and hypothesis' database are redirected
     before collection, and the session checked at its end, by the hooks of ``hygiene.py``.
     """
-    ray_dir = Path(tempfile.gettempdir()) / f"sr-ray-{os.getpid()}"
+    ray_dir = real_temp_dir(request.config) / f"sr-ray-{os.getpid()}"
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("SB3_LOGDIR", str(tmp_path_factory.getbasetemp() / "sb3-logs"))
         patch.setenv("RAY_TMPDIR", str(ray_dir))

@@ -8,7 +8,8 @@ once per checkout rather than once per session):
 
 - numba's on-disk cache (``NUMBA_CACHE_DIR``), which otherwise writes into the package's
   ``__pycache__``; hypothesis' example database, which otherwise makes ``.hypothesis/`` in the
-  working directory.
+  working directory; torch's inductor cache (``TORCHINDUCTOR_CACHE_DIR``), which otherwise
+  makes ``torchinductor_<user>`` in the system temp directory.
 
 When the session ends, the private temp directory must hold nothing but pytest's own folder
 (``pytest-of-<user>``), the real temp directory no new folder of a library we redirect
@@ -54,12 +55,13 @@ def _allowed_in_repo(path: str) -> bool:
 
 def pytest_configure(config: pytest.Config) -> None:
     real = Path(tempfile.gettempdir())
-    private = Path(tempfile.mkdtemp(prefix="seqreward-tests-", dir=real))
+    private = Path(tempfile.mkdtemp(prefix="sr-", dir=real))  # short: Unix socket paths below
     os.environ["TMPDIR"] = str(private)
     tempfile.tempdir = None  # gettempdir() reads TMPDIR again
     cache = getattr(config, "cache", None)
     if cache is not None:
         os.environ.setdefault("NUMBA_CACHE_DIR", str(cache.mkdir("numba")))
+        os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(cache.mkdir("torchinductor")))
         from hypothesis.configuration import set_hypothesis_home_dir
 
         set_hypothesis_home_dir(str(cache.mkdir("hypothesis")))
@@ -71,6 +73,13 @@ def pytest_configure(config: pytest.Config) -> None:
         "repo": repo,
         "repo_before": _git_status(repo),
     }
+
+
+def real_temp_dir(config: pytest.Config) -> Path:
+    """The system temp directory as it was before the session's private one replaced it: for
+    what needs short paths (Ray's Unix sockets may not exceed 107 bytes)."""
+    state = config.stash.get(STATE, None)
+    return state["real"] if state is not None else Path(tempfile.gettempdir())
 
 
 def find_violations(state: dict) -> list[str]:

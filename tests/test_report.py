@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -450,6 +451,7 @@ def test_html_report_renders_in_headless_chromium(tmp_path):
     assert figures == ["curves_sac.png", "fig7_sac.png", "fig7_sac_last3_success.png"]
     assert n_png == len(figures) and n_gif == 6  # one rollout per (task, method)
     probe = tmp_path / "probe" / "report.html"  # a copy elsewhere: nothing relative to load
+    short = Path(tempfile.mkdtemp(prefix="chr-"))  # in the session's own temp dir
     probe.parent.mkdir()
     probe.write_text(page.replace("</body>", CHECK_IMAGES + "</body>"))
     result = subprocess.run(
@@ -471,8 +473,9 @@ def test_html_report_renders_in_headless_chromium(tmp_path):
         capture_output=True,
         text=True,
         timeout=120,
-        env={**os.environ, "TMPDIR": str(tmp_path)},  # its shared-memory files, not in /tmp
+        env={**os.environ, "TMPDIR": str(short)},  # its socket dir, a short path (<108 bytes)
     )
+    shutil.rmtree(short, ignore_errors=True)
     assert f"IMAGES {n_png + n_gif} BROKEN 0" in result.stdout, result.stderr[-2000:]
 
 

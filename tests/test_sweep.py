@@ -337,6 +337,8 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     rows = [dict(zip(header, line.split(","), strict=True)) for line in lines[1:]]
     # the summary's scores are the resumed metrics' rows: the last row, and the mean of all
     # (two evaluations: the last three are both)
+    assert summary["final_success"] == float(rows[-1]["success"])
+    assert summary["best_success"] == max(float(r["success"]) for r in rows)
     assert summary["final_standing_success"] == float(rows[-1]["standing_success"])
     assert summary["final_ends_standing"] == float(rows[-1]["ends_standing"])
     assert summary["last3_standing_success"] == pytest.approx(
