@@ -121,3 +121,99 @@ def test_train_metaworld_from_the_cli(tmp_path, capsys):
     assert summary["final_success_steps"] <= 63 and "last3_last_success" in summary
     assert (out / "policy.gif").is_file()
     assert "orca on button-press (crossq)" in capsys.readouterr().out
+
+
+def _pretrain_config(**overrides):
+    from seqreward.training.metaworld import MetaWorldConfig
+
+    # rollouts of 2 envs x 63 steps = 126: TemporalOT for two rollouts, then ORCA for two
+    settings = {
+        "task": "button-press",
+        "reward": "orca",
+        "pretrain_reward": "temporal-ot",
+        "pretrain_steps": 252,
+        "steps": 504,
+        "n_envs": 2,
+        "learning_starts": 126,
+        "gradient_steps": 4,
+        "batch_size": 32,
+        "eval_every": 252,
+        "eval_episodes": 1,
+        "checkpoint_every": 126,
+    }
+    return MetaWorldConfig(**{**settings, **overrides})
+
+
+@pytest.mark.slow
+def test_pretraining_switches_the_reward_and_starts_a_fresh_buffer(tmp_path):
+    """ORCA's "ORCA+TOT": after 252 TemporalOT steps the buffer holds only the 252 ORCA steps
+    that followed (126 per env), each with the ORCA reward of its own episode, recomputed from
+    the stored observations (the new reward's first episode fixing its scale), and the random
+    warm-up restarted at the switch (learning_starts = 252 + 126)."""
+    import pickle
+
+    from seqreward.envs.metaworld import learner_frame
+    from seqreward.training.metaworld import demonstration, sequence_reward_fn, train_metaworld
+
+    config = _pretrain_config()
+    train_metaworld(config, tmp_path / "run", progress=False)
+    checkpoint = tmp_path / "run" / "checkpoint"
+    buffer = pickle.loads((checkpoint / "replay_buffer.pkl").read_bytes())
+    assert not buffer.full and buffer.pos == 126 and buffer.labelled[:126].all()
+    frames = learner_frame(buffer.next_observations[:126, :, :39])  # (126, envs, 9)
+    episodes = frames.transpose(1, 0, 2).reshape(2, 2, 63, 9)  # (env, episode, step, 9)
+    orca = sequence_reward_fn(config, demonstration(config))
+    for k in range(2):  # the rollouts in order: each env's k-th episode ends at the same step
+        expected = orca(episodes[:, k])  # env 0's first episode fixes ORCA's scale
+        stored = buffer.rewards[63 * k : 63 * (k + 1)].T
+        np.testing.assert_allclose(stored, expected, rtol=1e-5, atol=1e-6)
+    temporal = sequence_reward_fn(config, demonstration(config), "temporal-ot")
+    assert not np.allclose(temporal(episodes[:, 0]), orca(episodes[:, 0]))  # a real switch
+    state = pickle.loads((checkpoint / "state.pkl").read_bytes())
+    assert state["episode_scale"] == orca.episode_scale  # the final reward's, kept for resumes
+    from sbx import CrossQ
+
+    assert CrossQ.load(checkpoint / "model.zip").learning_starts == 252 + 126
+
+
+@pytest.mark.slow
+def test_a_run_resumed_past_the_switch_keeps_the_final_reward(tmp_path):
+    """Stopped at 378 steps (after the switch) and resumed to 504: the same evaluations and the
+    same buffer as the uninterrupted run (a resume that went back to TemporalOT, or lost ORCA's
+    scale, would change both)."""
+    import pickle
+
+    from seqreward.training.metaworld import train_metaworld
+
+    train_metaworld(_pretrain_config(), tmp_path / "whole", progress=False)
+    train_metaworld(_pretrain_config(steps=378), tmp_path / "cut", progress=False)
+    train_metaworld(_pretrain_config(steps=504), tmp_path / "cut", progress=False, resume=True)
+
+    def rows(run):
+        lines = (run / "metrics.csv").read_text().splitlines()
+        return [",".join(line.split(",")[:-2]) for line in lines]  # without the wall clock
+
+    cut = rows(tmp_path / "cut")  # the stopped run's own last evaluation (378) is extra
+    assert [r for r in cut if not r.startswith("378,")] == rows(tmp_path / "whole")
+    buffers = [
+        pickle.loads((tmp_path / run / "checkpoint" / "replay_buffer.pkl").read_bytes())
+        for run in ("whole", "cut")
+    ]
+    np.testing.assert_array_equal(buffers[0].rewards, buffers[1].rewards)
+    np.testing.assert_array_equal(buffers[0].observations, buffers[1].observations)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"pretrain_reward": "nope"}, "unknown pretrain_reward"),
+        ({"pretrain_reward": "orca"}, "pretrain_reward is the run's reward"),
+        ({"pretrain_steps": 200}, r"multiple of one rollout \(126.*e\.g\. 252"),
+        ({"pretrain_steps": 504}, "between 0 and steps"),
+    ],
+)
+def test_bad_pretraining_is_refused_with_the_fix(overrides, message):
+    from seqreward.errors import UsageError
+
+    with pytest.raises(UsageError, match=message):
+        _pretrain_config(**overrides)

@@ -459,6 +459,13 @@ class SequenceReplayBuffer(ReplayBuffer):
         self._running_id = np.full(self.n_envs, -1, dtype=np.int64)
         self._running: list[list[tuple[int, int]]] = [[] for _ in range(self.n_envs)]
 
+    def empty(self, episode_rewards: EpisodeRewardLedger) -> None:
+        """Forget every stored transition (a run that switches its reward starts a fresh
+        buffer), keeping the capacity; ``episode_rewards`` labels the episodes from now on."""
+        self.reset()
+        self.labelled[:] = False
+        self.attach(episode_rewards)
+
     def grow(self, buffer_size: int) -> None:
         """Enlarge the capacity to ``buffer_size`` transitions (all envs together), keeping every
         stored transition, its label and the running episodes; the oldest come first. A size

@@ -64,6 +64,14 @@ class MetaWorldConfig:
         first_episode_scale: the releases' scaling target (10): the first episode's return
             fixes the factor every reward is multiplied by; None: off.
         reward_options: further :func:`seqreward.sequence_reward` options.
+        pretrain_reward: None, or a reward trained with for the first ``pretrain_steps``
+            before ``reward`` takes over: ORCA's plotted "ORCA" is ``--reward orca
+            --pretrain-reward temporal-ot`` at half the budget each. At the switch the policy
+            and critics are kept, the replay buffer is emptied, the new reward's first episode
+            fixes its own scale, and ``learning_starts`` steps of random actions restart
+            exploration (the release also runs 6,000 critic-only updates there; not here).
+        pretrain_steps: agent steps with ``pretrain_reward`` (a multiple of ``n_envs`` x the
+            episode length).
         threads: torch and numba threads.
         device: torch device of SAC's networks.
     """
@@ -96,6 +104,8 @@ class MetaWorldConfig:
     tau_reward: float = 0.1
     first_episode_scale: float | None = 10.0
     reward_options: dict[str, Any] = field(default_factory=dict)
+    pretrain_reward: str | None = None
+    pretrain_steps: int = 0
     threads: int = 1
     device: str = "cpu"
 
@@ -127,6 +137,8 @@ class MetaWorldConfig:
             raise UsageError(
                 f"first_episode_scale must be None or > 0, got {self.first_episode_scale!r}."
             )
+        if self.pretrain_reward is not None:
+            self._check_pretraining(METHODS)
         if self.demo is not None:
             from seqreward.envs.metaworld import load_demo
 
@@ -135,6 +147,23 @@ class MetaWorldConfig:
             raise UsageError(
                 f"the replay buffer ({self.replay_capacity}) is smaller than one rollout "
                 f"({self.rollout_steps} = n_envs x episode length); raise --steps."
+            )
+
+    def _check_pretraining(self, methods) -> None:
+        if self.pretrain_reward not in methods:
+            raise UsageError(
+                f"unknown pretrain_reward {self.pretrain_reward!r}; valid rewards are "
+                f"{', '.join(methods)}."
+            )
+        if self.pretrain_reward == self.reward:
+            raise UsageError(f"pretrain_reward is the run's reward ({self.reward}); drop it.")
+        rollout = self.rollout_steps
+        if not 0 < self.pretrain_steps < self.steps or self.pretrain_steps % rollout:
+            nearest = max(rollout, round(self.pretrain_steps / rollout) * rollout)
+            raise UsageError(
+                f"pretrain_steps must be a multiple of one rollout ({rollout} = n_envs x "
+                f"episode length) between 0 and steps ({self.steps}), got "
+                f"{self.pretrain_steps}; e.g. {nearest}."
             )
 
     @property
@@ -169,21 +198,23 @@ def demonstration(config: MetaWorldConfig) -> np.ndarray:
     return learner_frame(states[indices])
 
 
-def sequence_reward_fn(config: MetaWorldConfig, demo: np.ndarray):
-    """The run's :class:`~seqreward.integration.SequenceReward` over (B, T, 9) positions."""
+def sequence_reward_fn(config: MetaWorldConfig, demo: np.ndarray, reward: str | None = None):
+    """The run's :class:`~seqreward.integration.SequenceReward` over (B, T, 9) positions, for
+    ``reward`` (default: the run's; its pretraining reward is the other one used)."""
     from seqreward.distance import euclidean_distance
     from seqreward.integration import SequenceReward
     from seqreward.rewards import METHODS
 
-    options = dict(config.reward_options)
-    if not METHODS[config.reward].release:
+    reward = reward or config.reward
+    options = dict(config.reward_options) if reward == config.reward else {}
+    if not METHODS[reward].release:
         options.setdefault("transform", config.transform)
-    if config.reward == "orca" or not METHODS[config.reward].release:
+    if reward == "orca" or not METHODS[reward].release:
         options.setdefault("tau", config.tau_reward)
     return SequenceReward(
         demo,
         euclidean_distance,
-        config.reward,
+        reward,
         first_episode_scale=config.first_episode_scale,
         **options,
     )
@@ -198,7 +229,18 @@ class MetaWorldRun(Run):
 
     def setup(self) -> None:
         self.demo = demonstration(self.config)
-        self.reward_fn = sequence_reward_fn(self.config, self.demo)
+        first = self.config.pretrain_reward  # None: the run's reward from the start
+        self.reward_fn = sequence_reward_fn(self.config, self.demo, first)
+
+    def switch_step(self) -> int | None:
+        c = self.config
+        return c.pretrain_steps if c.pretrain_reward is not None else None
+
+    def final_reward_fn(self):
+        return sequence_reward_fn(self.config, self.demo)
+
+    def restart_steps(self) -> int:
+        return self.config.learning_starts
 
     def _make_env(self, seed: int):
         from seqreward.envs.metaworld import MetaWorldSequenceEnv

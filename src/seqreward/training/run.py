@@ -176,6 +176,33 @@ class Run:
     def write_media(self, model) -> None:
         """Videos and figures of the final policy."""
 
+    def switch_step(self) -> int | None:
+        """The env step at which training switches from ``self.reward_fn`` to
+        :meth:`final_reward_fn` (a pretraining reward, then the run's own), or None (one
+        reward). A whole number of rollouts, so that no episode is running across it."""
+        return None
+
+    def final_reward_fn(self):
+        """The reward after :meth:`switch_step`."""
+        raise NotImplementedError
+
+    def restart_steps(self) -> int:
+        """Steps of uniform random actions after the switch (exploration restarted)."""
+        return 0
+
+    def _use_final_reward(self, venv) -> None:
+        self.reward_fn = self.final_reward_fn()
+        venv.reward_fn = self.reward_fn
+
+    def _switch_reward(self, model, venv) -> None:
+        """At :meth:`switch_step`: the final reward, an empty replay buffer (its transitions
+        carry the old reward), and random actions for :meth:`restart_steps` before updates."""
+        self._use_final_reward(venv)
+        if getattr(model, "replay_buffer", None) is not None:
+            model.replay_buffer.empty(venv.ledger)
+        if hasattr(model, "learning_starts"):
+            model.learning_starts = model.num_timesteps + self.restart_steps()
+
     # -- checkpoints ----------------------------------------------------------------------------
 
     @property
@@ -228,6 +255,9 @@ class Run:
                 model.replay_buffer.grow(capacity)
                 model.buffer_size = model.replay_buffer.buffer_size * model.replay_buffer.n_envs
         state = pickle.loads((self.checkpoint_dir / "state.pkl").read_bytes())
+        switch = self.switch_step()
+        if switch is not None and state["num_timesteps"] >= switch:  # past the switch already
+            self._use_final_reward(venv)
         _set_rng_state(state["rng"], model)
         self.rows = state["rows"]
         self.elapsed_before = state["elapsed"]
@@ -286,8 +316,11 @@ class Run:
             unit="step",
         )
         callbacks = [_pinned_budget(c.steps), *self.callbacks()]
+        switch = self.switch_step()
         while model.num_timesteps < c.steps:
             target = min(c.steps, model.num_timesteps + chunk)
+            if switch is not None and model.num_timesteps < switch:
+                target = min(target, switch)
             while model.num_timesteps < target:
                 before = model.num_timesteps
                 model.learn(
@@ -305,6 +338,8 @@ class Run:
                     model.logger.dump(model.num_timesteps)
                     bar.set_postfix(success=f"{row['success']:.2f}")
                     next_eval = after(model.num_timesteps)
+            if model.num_timesteps == switch:
+                self._switch_reward(model, venv)  # before the checkpoint: a resume starts there
             self.save_checkpoint(model)
             self._reseed(model, venv)  # as a resumed run does: the two go on identically
         bar.close()
