@@ -16,9 +16,7 @@ def rng() -> np.random.Generator:
 
 
 @pytest.fixture(scope="session", autouse=True)
-def _library_dirs_for_the_session(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[None]:
+def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
     """Keep what libraries write by default out of the system temp directory, for the session's
     fixtures too (module- and session-scoped fixtures run before the per-test one below).
 
@@ -33,7 +31,7 @@ def _library_dirs_for_the_session(
     The system temp directory itself, numba's cache and hypothesis' database are redirected
     before collection, and the session checked at its end, by the hooks of ``hygiene.py``.
     """
-    ray_dir = real_temp_dir(request.config) / f"sr-ray-{os.getpid()}"
+    ray_dir = real_temp_dir() / f"sr-ray-{os.getpid()}"
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("SB3_LOGDIR", str(tmp_path_factory.getbasetemp() / "sb3-logs"))
         patch.setenv("RAY_TMPDIR", str(ray_dir))

@@ -9,14 +9,18 @@ once per checkout rather than once per session):
 - numba's on-disk cache (``NUMBA_CACHE_DIR``), which otherwise writes into the package's
   ``__pycache__``; hypothesis' example database, which otherwise makes ``.hypothesis/`` in the
   working directory; torch's inductor cache (``TORCHINDUCTOR_CACHE_DIR``), which otherwise
-  makes ``torchinductor_<user>`` in the system temp directory.
+  makes ``torchinductor_<user>`` in the system temp directory; JAX's persistent compilation
+  cache (``JAX_COMPILATION_CACHE_DIR``), off by default, on here to spare each CrossQ process
+  its compilation.
 
 When the session ends, the private temp directory must hold nothing but pytest's own folder
 (``pytest-of-<user>``), the real temp directory no new folder of a library we redirect
 (``SB3-*``, ``ray``, ``sr-ray-*``), and ``git status --ignored`` of the repository no new path
 outside pytest's cache and ``__pycache__``; a violation is reported and fails the session. The
 private directory is removed after a clean, passing session and kept otherwise, for a look.
-Used by ``tests/conftest.py``; ``tests/test_hygiene.py`` runs a session that breaks each rule.
+Under pytest-xdist (``-n``) the controller does all of this once: its workers inherit the
+private directory and caches through the environment. Used by ``tests/conftest.py``;
+``tests/test_hygiene.py`` runs a session that breaks each rule.
 """
 
 from __future__ import annotations
@@ -33,9 +37,11 @@ import pytest
 
 REDIRECTED_PATTERNS = ("SB3-*", "ray", "sr-ray-*")
 STATE = pytest.StashKey[dict]()
+REAL_TMPDIR = "SEQREWARD_TESTS_REAL_TMPDIR"
 
 
 def _git_status(repo: Path) -> set[str] | None:
+    """The repository's untracked and ignored paths, or None outside a git checkout."""
     try:
         result = subprocess.run(
             ["git", "status", "--porcelain", "--ignored"],
@@ -46,25 +52,42 @@ def _git_status(repo: Path) -> set[str] | None:
         )
     except (OSError, subprocess.CalledProcessError):
         return None  # not a git checkout: nothing to compare
-    return {line[3:] for line in result.stdout.splitlines()}
+    # new paths only (untracked "??", ignored "!!"): a tracked file edited while the suite runs
+    # is the developer's, not a test's
+    return {line[3:] for line in result.stdout.splitlines() if line[:2] in ("??", "!!")}
 
 
 def _allowed_in_repo(path: str) -> bool:
     return path.startswith(".pytest_cache") or path.rstrip("/").endswith("__pycache__")
 
 
+def _is_xdist_worker(config: pytest.Config) -> bool:
+    return hasattr(config, "workerinput")
+
+
 def pytest_configure(config: pytest.Config) -> None:
-    real = Path(tempfile.gettempdir())
-    private = Path(tempfile.mkdtemp(prefix="sr-", dir=real))  # short: Unix socket paths below
-    os.environ["TMPDIR"] = str(private)
-    tempfile.tempdir = None  # gettempdir() reads TMPDIR again
     cache = getattr(config, "cache", None)
     if cache is not None:
         os.environ.setdefault("NUMBA_CACHE_DIR", str(cache.mkdir("numba")))
         os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(cache.mkdir("torchinductor")))
+        # XLA's compiled CrossQ steps, shared by the suite's processes (a CrossQ run compiles
+        # ~100 executables, 30-60 s; a killed-and-resumed run is three processes)
+        os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(cache.mkdir("jax")))
+        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
         from hypothesis.configuration import set_hypothesis_home_dir
 
-        set_hypothesis_home_dir(str(cache.mkdir("hypothesis")))
+        set_hypothesis_home_dir(str(cache.mkdir("hypothesis")))  # per process: no env var
+    if _is_xdist_worker(config):
+        # A pytest-xdist worker inherits the controller's private TMPDIR through its
+        # environment, and the controller checks everything once all workers are done (a
+        # worker that checked the real temp dir would see its sibling's Ray folder).
+        return
+    real = Path(tempfile.gettempdir())
+    private = Path(tempfile.mkdtemp(prefix="sr-", dir=real))  # short: Unix socket paths below
+    os.environ[REAL_TMPDIR] = str(real)
+    os.environ["TMPDIR"] = str(private)
+    tempfile.tempdir = None  # gettempdir() reads TMPDIR again
     repo = Path(config.rootpath)
     config.stash[STATE] = {
         "real": real,
@@ -75,11 +98,11 @@ def pytest_configure(config: pytest.Config) -> None:
     }
 
 
-def real_temp_dir(config: pytest.Config) -> Path:
-    """The system temp directory as it was before the session's private one replaced it: for
-    what needs short paths (Ray's Unix sockets may not exceed 107 bytes)."""
-    state = config.stash.get(STATE, None)
-    return state["real"] if state is not None else Path(tempfile.gettempdir())
+def real_temp_dir() -> Path:
+    """The system temp directory as it was before the session's private one replaced it (in
+    pytest-xdist workers too): for what needs short paths (Ray's Unix sockets may not exceed
+    107 bytes)."""
+    return Path(os.environ.get(REAL_TMPDIR) or tempfile.gettempdir())
 
 
 def find_violations(state: dict) -> list[str]:

@@ -1,7 +1,8 @@
 """The suite's own hygiene check (``tests/hygiene.py``) fails a session that leaves files behind.
 
 Each case runs a one-test pytest session in a subprocess, in a fresh git repository, with its
-own system temp directory, and reads the session's exit code and report.
+own system temp directory, and reads the session's exit code and report; serially and under
+pytest-xdist (the controller checks what its workers left).
 """
 
 from __future__ import annotations
@@ -27,8 +28,9 @@ CASES = {
 }
 
 
+@pytest.mark.parametrize("workers", [0, 2], ids=["serial", "xdist"])
 @pytest.mark.parametrize("case", list(CASES))
-def test_a_session_that_leaves_files_behind_fails(tmp_path: Path, case: str) -> None:
+def test_a_session_that_leaves_files_behind_fails(tmp_path: Path, case: str, workers: int) -> None:
     body, message = CASES[case]
     repo = tmp_path / "repo"
     repo.mkdir()
@@ -40,7 +42,7 @@ def test_a_session_that_leaves_files_behind_fails(tmp_path: Path, case: str) -> 
     temp.mkdir()
     env = {**os.environ, "TMPDIR": str(temp), "PYTHONPATH": str(Path(__file__).parent)}
     result = subprocess.run(
-        [sys.executable, "-m", "pytest", "-p", "hygiene", "-q", "test_case.py"],
+        [sys.executable, "-m", "pytest", "-p", "hygiene", "-q", "-n", str(workers), "test_case.py"],
         cwd=repo,
         env=env,
         capture_output=True,

@@ -898,15 +898,11 @@ def test_the_script_writes_and_checks_csvs_and_tables(tmp_path, capsys):
     assert "pages/runs.md: the table from tables/runs.csv is stale" in capsys.readouterr().out
 
 
-def test_the_repository_tables_are_what_their_records_give():
-    """docs/tables.yaml renders the committed CSVs and every marked table unchanged."""
-    spec = load_tables(ROOT / "docs" / "tables.yaml")
-    assert stale_derived(spec["tables"], ROOT) == [], (
-        "run: .venv/bin/python scripts/render-results.py"
-    )
-    for page in pages(spec["pages"], ROOT):
-        assert stale_tables(page.read_text(), ROOT) == [], f"{page}: run scripts/render-results.py"
-    assert _render_script().main(["--check"]) == 0
+def test_the_repository_tables_are_what_their_records_give(capsys):
+    """docs/tables.yaml renders the committed CSVs and every marked table unchanged (the
+    script's --check: each derived CSV recomputed from its records, each page's tables)."""
+    status = _render_script().main(["--check"])
+    assert status == 0, capsys.readouterr().out  # names what is stale and the command to fix it
 
 
 def _summary_sweep(path: Path, scores: dict[tuple[str, str], list[tuple[float, float]]]) -> Path:

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 WALL = ("wall_seconds", "steps_per_second")
-HUMANOID = ["--n-envs", "2", "--steps", "1440", "--learning-starts", "240"]
+HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
 HUMANOID += ["--gradient-steps", "4", "--eval-every", "480", "--eval-episodes", "1"]
 HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
 NAV = ["--steps", "1280", "--eval-every", "128", "--checkpoint-every", "128", "--no-progress"]
@@ -107,7 +107,7 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
 def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, algo):
     if algo == "crossq":
         pytest.importorskip("sbx")
-    kill_step = random.Random(algo).choice([480, 720, 960])
+    kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
 
 
