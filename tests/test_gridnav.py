@@ -157,3 +157,37 @@ def test_dqn_stores_each_transition_with_its_own_episodes_sequence_reward(tmp_pa
         episodes = np.array(episodes).reshape(10, 8, 2)  # 10 episodes of 8 cells (row, col)
         expected = reward_fn(episodes)  # (10, 8)
         np.testing.assert_allclose(buffer.rewards[:, env].reshape(10, 8), expected, rtol=1e-6)
+
+
+class ScriptedPolicy:
+    """A stand-in for an SB3 model: ``predict`` plays a fixed list of actions."""
+
+    def __init__(self, actions: list[int]) -> None:
+        self.actions = iter(actions)
+
+    def predict(self, obs, deterministic: bool = True):
+        return np.int64(next(self.actions)), None
+
+
+@pytest.mark.parametrize(
+    ("actions", "path", "expected"),
+    [  # down 0, right 1, up 2, left 3; from (1, 0) around the wall in row 1
+        ([2, 1, 1, 1, 1, 0, 0, 3], CLOCKWISE, 1.0),  # (0,3), (1,4), (2,3): in the demo's order
+        (  # the same three cells, last to first: only (0, 3) counts, at the end
+            [0, 1, 1, 1, 1, 2, 2, 3],
+            [(2, 0), (2, 1), (2, 2), (2, 3), (2, 4), (1, 4), (0, 4), (0, 3)],
+            1 / 3,
+        ),
+    ],
+)
+def test_a_nav_evaluation_scores_the_policys_path_in_order(tmp_path, actions, path, expected):
+    pytest.importorskip("stable_baselines3")
+    from seqreward.training.nav import NavConfig, NavRun
+
+    run = NavRun(NavConfig(demo="variable-pace", steps=64), tmp_path, progress=False)
+    run.setup()
+    row = run.evaluate(ScriptedPolicy(actions), step=64)
+    assert row["cells"] == " ".join(f"{r},{c}" for r, c in path)
+    assert row["success"] == pytest.approx(expected)
+    assert row["success"] == visited_in_order(path, DEMOS["variable-pace"])
+    assert row["sequence_return"] == pytest.approx(float(run.reward_fn(np.array([path]))[0].sum()))
