@@ -4,7 +4,8 @@ At configure time the session gets a private system temp directory (``TMPDIR`` a
 :data:`tempfile.tempdir`, inherited by subprocesses and spawned workers), so whatever a library
 writes "to /tmp" lands where it can be checked, and libraries that cache get pytest's cache
 directory (``.pytest_cache/d/``, git-ignored and kept between runs, so numba compiles a kernel
-once per checkout rather than once per session):
+once per checkout rather than once per session; with ``-p no:cacheprovider``, a ``caches``
+folder of the private temp dir):
 
 - numba's on-disk cache (``NUMBA_CACHE_DIR``), which otherwise writes into the package's
   ``__pycache__``; hypothesis' example database, which otherwise makes ``.hypothesis/`` in the
@@ -38,6 +39,7 @@ import pytest
 REDIRECTED_PATTERNS = ("SB3-*", "ray", "sr-ray-*")
 STATE = pytest.StashKey[dict]()
 REAL_TMPDIR = "SEQREWARD_TESTS_REAL_TMPDIR"
+NO_CACHE_DIR = "caches"  # in the private temp dir, when pytest runs without its cache
 
 
 def _git_status(repo: Path) -> set[str] | None:
@@ -65,29 +67,43 @@ def _is_xdist_worker(config: pytest.Config) -> bool:
     return hasattr(config, "workerinput")
 
 
-def pytest_configure(config: pytest.Config) -> None:
+def _cache_dir(config: pytest.Config, name: str) -> str:
+    """pytest's cache folder ``name``; without the cache plugin (``-p no:cacheprovider``) a
+    folder of the session's private temp dir, removed with it."""
     cache = getattr(config, "cache", None)
     if cache is not None:
-        os.environ.setdefault("NUMBA_CACHE_DIR", str(cache.mkdir("numba")))
-        os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(cache.mkdir("torchinductor")))
-        # XLA's compiled CrossQ steps, shared by the suite's processes (a CrossQ run compiles
-        # ~100 executables, 30-60 s; a killed-and-resumed run is three processes)
-        os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(cache.mkdir("jax")))
-        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
-        os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
-        from hypothesis.configuration import set_hypothesis_home_dir
+        return str(cache.mkdir(name))
+    path = Path(tempfile.gettempdir()) / NO_CACHE_DIR / name
+    path.mkdir(parents=True, exist_ok=True)
+    return str(path)
 
-        set_hypothesis_home_dir(str(cache.mkdir("hypothesis")))  # per process: no env var
+
+def _redirect_caches(config: pytest.Config) -> None:
+    os.environ.setdefault("NUMBA_CACHE_DIR", _cache_dir(config, "numba"))
+    os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", _cache_dir(config, "torchinductor"))
+    # XLA's compiled CrossQ steps, shared by the suite's processes (a CrossQ run compiles ~100
+    # executables, 30-60 s; a killed-and-resumed run is three processes)
+    os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", _cache_dir(config, "jax"))
+    os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+    os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+    from hypothesis.configuration import set_hypothesis_home_dir
+
+    set_hypothesis_home_dir(_cache_dir(config, "hypothesis"))  # per process: no env var
+
+
+def pytest_configure(config: pytest.Config) -> None:
     if _is_xdist_worker(config):
-        # A pytest-xdist worker inherits the controller's private TMPDIR through its
-        # environment, and the controller checks everything once all workers are done (a
-        # worker that checked the real temp dir would see its sibling's Ray folder).
+        # A pytest-xdist worker inherits the controller's private TMPDIR and cache folders
+        # through its environment, and the controller checks everything once all workers are
+        # done (a worker that checked the real temp dir would see its sibling's Ray folder).
+        _redirect_caches(config)
         return
     real = Path(tempfile.gettempdir())
     private = Path(tempfile.mkdtemp(prefix="sr-", dir=real))  # short: Unix socket paths below
     os.environ[REAL_TMPDIR] = str(real)
     os.environ["TMPDIR"] = str(private)
     tempfile.tempdir = None  # gettempdir() reads TMPDIR again
+    _redirect_caches(config)
     repo = Path(config.rootpath)
     config.stash[STATE] = {
         "real": real,
@@ -110,7 +126,7 @@ def find_violations(state: dict) -> list[str]:
     problems = []
     own = f"pytest-of-{getpass.getuser()}"
     for entry in sorted(p.name for p in state["private"].iterdir()):
-        if entry != own:
+        if entry not in (own, NO_CACHE_DIR):
             problems.append(f"system temp dir: {entry}")
     for entry in sorted({p.name for p in state["real"].iterdir()} - state["real_before"]):
         if any(fnmatch.fnmatch(entry, pattern) for pattern in REDIRECTED_PATTERNS):
