@@ -485,7 +485,6 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
 @contextmanager
 def _sweep_lock(out: Path) -> Iterator[None]:
     """One sweep at a time per output directory (two would train the same runs twice)."""
-
     out.mkdir(parents=True, exist_ok=True)
     with (out / ".sweep.lock").open("w") as handle:
         try:
