@@ -15,7 +15,11 @@ import numpy as np
 import pytest
 import scipy.stats
 
-from seqreward.evaluation.statistics import bootstrap_mean_ci
+from seqreward.evaluation.statistics import (
+    bootstrap_mean_ci,
+    interquartile_mean,
+    probability_of_improvement,
+)
 from seqreward.experiments.report import (
     curve_band,
     discover_runs,
@@ -306,6 +310,26 @@ def test_iqm_interval_agrees_with_an_independent_stratified_bootstrap():
     assert iqm_low == pytest.approx(low, abs=0.03) and iqm_high == pytest.approx(high, abs=0.03)
     single = iqm_estimates({"a": SCORES["ot"][:1]}, reps=100)["a"]
     assert single[0] == pytest.approx(hand_iqm(SCORES["ot"][:1])) and np.isnan(single[1:]).all()
+
+
+def test_the_statistics_equal_rliables_bit_for_bit():
+    """The report's IQM and P(X > Y) are rliable's (scipy's trim_mean, Mann-Whitney U) to the
+    last bit, on scores with ties, equal columns and unequal run counts."""
+    from rliable import metrics
+
+    rng = np.random.default_rng(3)
+    for trial in range(300):
+        runs_x, runs_y, tasks = rng.integers(1, 9, 3)
+        x = np.round(rng.random((runs_x, tasks)), int(trial % 3))  # 0-2 decimals: many ties
+        y = np.round(rng.random((runs_y, tasks)), int(trial % 3))
+        if trial % 10 == 0 and runs_x == runs_y:
+            y[:, 0] = x[:, 0]  # an equal column: 0.5 by definition
+        assert interquartile_mean(x) == metrics.aggregate_iqm(x)
+        assert probability_of_improvement(x, y) == metrics.probability_of_improvement(x, y)
+    with pytest.raises(ValueError, match="the same tasks"):
+        probability_of_improvement(np.zeros((3, 2)), np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="must not hold NaN"):
+        probability_of_improvement(np.full((2, 1), np.nan), np.zeros((2, 1)))
 
 
 def test_bootstrap_ci_agrees_with_scipy_and_is_undefined_for_one_seed():

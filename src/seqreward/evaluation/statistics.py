@@ -49,3 +49,44 @@ def bootstrap_mean_ci(
     tail = 100 * (1 - confidence) / 2
     low, high = np.percentile(means, [tail, 100 - tail])
     return float(low), float(high)
+
+
+def interquartile_mean(scores: np.ndarray) -> float:
+    """The 25%-trimmed mean of all of ``scores`` (runs x tasks), as rliable's ``aggregate_iqm``.
+
+    The same arithmetic as scipy's ``trim_mean`` (one partition, the mean of the middle half),
+    bit for bit, without its per-call overhead: a stratified bootstrap calls it thousands of times.
+    """
+    flat = np.asarray(scores, dtype=float).ravel()
+    cut = int(0.25 * flat.size)
+    return float(np.partition(flat, (cut, flat.size - cut - 1))[cut : flat.size - cut].mean())
+
+
+def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> float:
+    """P(X > Y) + P(X = Y) / 2 over all pairs of runs, per task, averaged over tasks.
+
+    rliable's ``probability_of_improvement`` (the Mann-Whitney U statistic over the product of
+    the run counts; 0.5 where the two columns are equal), bit for bit: U counted pair by pair is
+    the same exact half-integer as U from average ranks.
+
+    Args:
+        scores_x: (runs_x, tasks); scores_y: (runs_y, tasks), the same tasks.
+    """
+    x, y = np.asarray(scores_x, dtype=float), np.asarray(scores_y, dtype=float)
+    if x.ndim != 2 or y.ndim != 2 or x.shape[1] != y.shape[1]:
+        raise UsageError(
+            f"scores_x and scores_y must be (runs, tasks) with the same tasks; got shapes "
+            f"{x.shape} and {y.shape}."
+        )
+    if np.isnan(x).any() or np.isnan(y).any():
+        raise UsageError("scores_x and scores_y must not hold NaN; drop the runs without scores.")
+    per_task = []
+    for task in range(x.shape[1]):
+        a, b = x[:, task], y[:, task]
+        if np.array_equal(a, b):
+            per_task.append(0.5)
+            continue
+        greater = np.count_nonzero(a[:, None] > b[None, :])
+        ties = np.count_nonzero(a[:, None] == b[None, :])
+        per_task.append((greater + 0.5 * ties) / (a.size * b.size))
+    return float(np.mean(per_task))

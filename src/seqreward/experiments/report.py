@@ -37,7 +37,11 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.evaluation.statistics import bootstrap_mean_ci
+from seqreward.evaluation.statistics import (
+    bootstrap_mean_ci,
+    interquartile_mean,
+    probability_of_improvement,
+)
 from seqreward.experiments.plots import plot_intervals, plot_success_bands
 from seqreward.experiments.sweep import slug, sweep_from_mapping
 from seqreward.io import write_csv, write_text
@@ -405,10 +409,8 @@ def iqm_estimates(
         ``{method: (iqm, low, high)}``; low/high NaN when a method has one run per task (the
         bootstrap then has nothing to resample).
     """
-    from rliable import metrics
-
     estimates = _rliable_intervals(
-        dict(matrices), lambda x: np.array([metrics.aggregate_iqm(x)]), reps, seed
+        dict(matrices), lambda x: np.array([interquartile_mean(x)]), reps, seed
     )
     return {m: _undefined_if_single(matrices[m], est) for m, est in estimates.items()}
 
@@ -425,8 +427,6 @@ def improvement_estimates(
     Returns:
         ``{method: (probability, low, high)}``; low/high NaN when both have one run per task.
     """
-    from rliable import metrics
-
     if reference not in matrices:
         raise UsageError(
             f"reference method {reference!r} has no runs here; choose one of {', '.join(matrices)}."
@@ -435,7 +435,7 @@ def improvement_estimates(
     if not pairs:
         return {}
     estimates = _rliable_intervals(
-        pairs, lambda x, y: np.array([metrics.probability_of_improvement(x, y)]), reps, seed
+        pairs, lambda x, y: np.array([probability_of_improvement(x, y)]), reps, seed
     )
     single = matrices[reference].shape[0] < 2
     return {
