@@ -1,6 +1,7 @@
 """Smoke tests of the console script (subprocesses), and its one-line errors (in-process)."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -11,13 +12,24 @@ from seqreward.cli import main
 
 
 def run_cli(*args, check=True):
+    """The console script in its own process (what a user runs)."""
     return subprocess.run(
         [sys.executable, "-m", "seqreward.cli", *args], capture_output=True, text=True, check=check
     )
 
 
-def test_showcase_writes_its_results_and_ranks_order(tmp_path):
-    result = run_cli("showcase", "--out", str(tmp_path), "--frames", "16")
+def run_main(capsys, *args, check=True) -> subprocess.CompletedProcess:
+    """The same command in this process (the same parser and code, without a second process's
+    start-up): its exit code and output as :func:`run_cli` gives them."""
+    capsys.readouterr()
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    assert code == 0 or not check, err
+    return subprocess.CompletedProcess(args, code, out, err)
+
+
+def test_showcase_writes_its_results_and_ranks_order(tmp_path, capsys):
+    result = run_main(capsys, "showcase", "--out", str(tmp_path), "--frames", "16")
     assert "sdtw+" in result.stdout
     totals = json.loads((tmp_path / "totals.json").read_text())
     assert set(totals) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"}
@@ -76,29 +88,9 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
     assert header.startswith("step,success,sequence_return")
 
 
-def test_same_seed_same_metrics(tmp_path):
-    for name in ("a", "b"):
-        run_cli(
-            "train",
-            "nav",
-            "--reward",
-            "dtw+",
-            "--steps",
-            "320",
-            "--seed",
-            "5",
-            "--out",
-            str(tmp_path / name),
-            "--no-progress",
-        )
-    metrics = [(tmp_path / n / "metrics.csv").read_text().splitlines() for n in ("a", "b")]
-    # drop the wall-clock columns (wall_seconds, steps_per_second)
-    strip = [[",".join(line.split(",")[:-2]) for line in m] for m in metrics]
-    assert strip[0] == strip[1]
-
-
-def test_audit_shows_the_propositions(tmp_path):
-    out = run_cli("audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path)).stdout
+def test_audit_shows_the_propositions(tmp_path, capsys):
+    out = run_main(capsys, "audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path))
+    out = out.stdout
     assert "6561 distinct paths" in out
     hard, soft = out.split("Entropy-regularised optimum")
     rows = {line.split()[0]: line.split() for line in hard.splitlines()[2:] if line.strip()}
@@ -116,7 +108,7 @@ def test_reward_library_imports_without_torch():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_inspect_plots_and_tabulates_every_method(tmp_path):
+def test_inspect_plots_and_tabulates_every_method(tmp_path, capsys, monkeypatch):
     import numpy as np
 
     demo = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]])
@@ -124,7 +116,8 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path):
     np.save(tmp_path / "demo.npy", demo)
     np.save(tmp_path / "rollout.npy", rollout)
     out = tmp_path / "inspect"
-    run_cli(
+    run_main(
+        capsys,
         "inspect",
         "--demo",
         str(tmp_path / "demo.npy"),
@@ -136,11 +129,36 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path):
     lines = (out / "rewards.csv").read_text().splitlines()
     assert lines[0] == "step,ot,dtw,sdtw,dtw+,sdtw+,temporal-ot,orca" and len(lines) == 13
     assert (out / "inspect.png").stat().st_size > 10_000
-    bad = run_cli("inspect", "--demo", "demo.gif", "--rollout", "x.npy", check=False)
+    monkeypatch.chdir(tmp_path)
+    bad = run_main(capsys, "inspect", "--demo", "demo.gif", "--rollout", "x.npy", check=False)
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
-def test_inspect_videos_with_the_visual_distance(tmp_path):
+def test_a_command_loads_pot_without_its_jax_backend(tmp_path, monkeypatch):
+    """As a command, seqreward turns POT's JAX backend off (seconds per process); called from
+    Python with arguments it leaves the environment alone."""
+    import numpy as np
+
+    from seqreward.cli import POT_BACKENDS_OFF, main
+
+    np.save(tmp_path / "demo.npy", np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]]))
+    np.save(tmp_path / "rollout.npy", np.zeros((6, 2)))
+    args = ["inspect", "--demo", str(tmp_path / "demo.npy"), "--rollout"]
+    args += [str(tmp_path / "rollout.npy"), "--methods", "ot", "--out", str(tmp_path / "out")]
+    code = (
+        "import sys; from seqreward.cli import main; sys.argv = ['seqreward', *sys.argv[1:]]; "
+        "assert main() == 0; import ot; "
+        "assert 'ot' in sys.modules and 'jax' not in sys.modules, 'POT imported JAX'"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in POT_BACKENDS_OFF}
+    subprocess.run([sys.executable, "-c", code, *args], check=True, env=env, cwd=tmp_path)
+    for key in POT_BACKENDS_OFF:
+        monkeypatch.delenv(key, raising=False)
+    assert main(args) == 0
+    assert not any(key in os.environ for key in POT_BACKENDS_OFF)
+
+
+def test_inspect_videos_with_the_visual_distance(tmp_path, capsys):
     from importlib import resources
 
     import numpy as np
@@ -154,14 +172,16 @@ def test_inspect_videos_with_the_visual_distance(tmp_path):
     # each frame is nearest to itself or a neighbour (consecutive demo frames are 1/10 apart)
     assert (np.abs(cost.argmin(axis=1) - np.arange(10)) <= 1).all()
     out = tmp_path / "inspect"
-    result = run_cli("inspect", "--demo", "left-arm-out", "--rollout", str(gif), "--out", str(out))
+    result = run_main(
+        capsys, "inspect", "--demo", "left-arm-out", "--rollout", str(gif), "--out", str(out)
+    )
     assert "visual distance" in result.stdout
     assert len((out / "rewards.csv").read_text().splitlines()) == 11
     assert (out / "inspect.png").stat().st_size > 10_000
     # one view of the two the default encoder reads: not rendered as the demo is
     np.savez(tmp_path / "front.npz", frames=np.ascontiguousarray(frames[:, :, :64]))
     front = str(tmp_path / "front.npz")
-    bad = run_cli("inspect", "--demo", "left-arm-out", "--rollout", front, check=False)
+    bad = run_main(capsys, "inspect", "--demo", "left-arm-out", "--rollout", front, check=False)
     assert bad.returncode == 2 and "rendered the same way" in bad.stderr
 
 

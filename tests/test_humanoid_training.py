@@ -1,31 +1,13 @@
-"""SAC on the humanoid: a short run, a killed run resumed with no lost or repeated steps, and a
-finished run resumed with a larger step budget."""
+"""SAC and CrossQ on the humanoid: short runs, and a finished run resumed with a larger step
+budget (a killed run resumed: tests/test_resume.py)."""
 
 import csv
 import json
 import os
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
-
-ARGS = [
-    "--steps",
-    "3840",
-    "--learning-starts",
-    "960",
-    "--gradient-steps",
-    "5",
-    "--eval-every",
-    "960",
-    "--eval-episodes",
-    "1",
-    "--checkpoint-every",
-    "960",
-    "--no-progress",
-]
 
 
 def train(*args, **kwargs):
@@ -34,43 +16,6 @@ def train(*args, **kwargs):
     return subprocess.Popen(
         command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kwargs
     )
-
-
-def checkpoint_steps(run):
-    state = run / "checkpoint" / "state.pkl"
-    if not state.is_file():
-        return 0
-    import pickle
-
-    return pickle.loads(state.read_bytes())["num_timesteps"]
-
-
-@pytest.mark.slow
-def test_killed_run_resumes_without_lost_or_repeated_steps(tmp_path):
-    run = tmp_path / "run"
-    process = train("--out", str(run), *ARGS)
-    deadline = time.time() + 300
-    while checkpoint_steps(run) < 1920 and time.time() < deadline and process.poll() is None:
-        time.sleep(0.2)
-    assert process.poll() is None, process.stderr.read().decode()[-2000:]
-    process.send_signal(signal.SIGKILL)
-    process.wait()
-    killed_at = checkpoint_steps(run)
-    assert 1920 <= killed_at < 3840
-    assert not (run / "summary.json").exists()
-
-    resumed = train("--resume", str(run), "--steps", "3840", "--no-progress")
-    _, err = resumed.communicate(timeout=600)
-    assert resumed.returncode == 0, err.decode()[-2000:]
-    summary = json.loads((run / "summary.json").read_text())
-    assert summary["steps"] == 3840
-    with (run / "metrics.csv").open() as handle:
-        steps = [int(row["step"]) for row in csv.DictReader(handle)]
-    assert steps == [960, 1920, 2880, 3840]  # every evaluation once: nothing lost or repeated
-    config = json.loads((run / "config.json").read_text())["config"]
-    assert config["task"] == "left-arm-out" and config["gradient_steps"] == 5
-    for name in ("model.zip", "policy.gif", "metrics.csv"):
-        assert (run / name).is_file()
 
 
 def replay_buffer(run):
@@ -131,26 +76,6 @@ def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale
     assert state["episode_scale"] == scale  # fixed by the first run's first episode, kept
     saved = json.loads((run / "config.json").read_text())
     assert saved["env"] == "humanoid" and saved["config"]["first_episode_scale"] == 10.0
-
-
-@pytest.mark.slow
-def test_crossq_trains_with_episode_end_rewards(tmp_path):
-    pytest.importorskip("sbx")
-    run = tmp_path / "crossq"
-    args = ["--algo", "crossq", "--steps", "1920", "--learning-starts", "960"]
-    args += ["--gradient-steps", "5", "--eval-every", "960", "--eval-episodes", "1"]
-    process = train("--out", str(run), *args, "--no-progress")
-    _, err = process.communicate(timeout=600)
-    assert process.returncode == 0, err.decode()[-2000:]
-    summary = json.loads((run / "summary.json").read_text())
-    assert summary["algo"] == "crossq" and summary["steps"] == 1920
-    # every stored reward is the env's stability reward, recomputed from the stored next
-    # observation (obs[0] is the torso height) and action, plus the non-negative SDTW+ reward
-
-    buffer = replay_buffer(run)
-    assert buffer.full and buffer.labelled.all()
-    sequence = buffer.rewards - stability_rewards(buffer)
-    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
 
 
 def stability_rewards(buffer):

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from test_humanoid_training import stability_rewards
+
 WALL = ("wall_seconds", "steps_per_second")
 HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
 HUMANOID += ["--gradient-steps", "4", "--eval-every", "480", "--eval-episodes", "1"]
@@ -65,6 +67,10 @@ def metrics(run: Path) -> list[dict[str, str]]:
         return [{k: v for k, v in row.items() if k not in WALL} for row in csv.DictReader(handle)]
 
 
+def files(run: Path) -> list[str]:
+    return sorted(str(p.relative_to(run)) for p in run.rglob("*") if "tb" not in p.parts)
+
+
 def assert_same_buffer(a: Path, b: Path) -> None:
     first = pickle.loads((a / "checkpoint" / "replay_buffer.pkl").read_bytes())
     second = pickle.loads((b / "checkpoint" / "replay_buffer.pkl").read_bytes())
@@ -96,6 +102,7 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
     finish(reference)
     finish(start(env, killed, ["--resume", str(killed), "--no-progress"], tmp_path))
     assert metrics(killed) == metrics(whole)  # every evaluation once, with the same numbers
+    assert files(killed) == files(whole)  # the same artefacts (model, media, summary, ...)
     if buffer:
         assert_same_buffer(killed, whole)
     for x, y in zip(policy_arrays(killed, algo), policy_arrays(whole, algo), strict=True):
@@ -109,6 +116,12 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, alg
         pytest.importorskip("sbx")
     kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
+    # every stored reward is the env's stability reward, recomputed from the stored next
+    # observation and action, plus the non-negative SDTW+ reward of its episode's end
+    stored = pickle.loads((tmp_path / "whole" / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    assert stored.full and stored.labelled.all()
+    sequence = stored.rewards - stability_rewards(stored)
+    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
 
 
 @pytest.mark.slow

@@ -47,7 +47,7 @@ def sweep_cli(*args, **kwargs):
     )
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")  # session: xdist interleaves modules, a module fixture reruns
 def local_sweep(tmp_path_factory):
     """Two nav runs trained by the local (spawn) backend: (sweep, out, results)."""
     out = tmp_path_factory.mktemp("local")
@@ -192,15 +192,29 @@ def test_a_run_directory_with_another_config_is_refused(local_sweep):
         plan_sweep(changed, out)
 
 
+KILLED = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
+
+
+@pytest.fixture(scope="session")
+def uninterrupted_sweep(tmp_path_factory) -> Path:
+    """The sweep the killed-sweep tests are killed in, run to its end without a stop (local)."""
+    out = tmp_path_factory.mktemp("uninterrupted")
+    run_sweep(sweep_from_mapping(KILLED), out, workers=1, progress=False)
+    return out
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["local", "ray"])
-def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path, backend):
+def test_killed_sweep_resumes_without_repeating_finished_runs(
+    tmp_path, backend, uninterrupted_sweep
+):
     """SIGKILL to the sweep's whole process group (driver, workers; with Ray its local cluster
     too) once the first run is recorded and the second has checkpointed; the same command on
-    the same backend skips the first, resumes the second, and both end as uninterrupted."""
+    the same backend skips the first, resumes the second, and both end as an uninterrupted
+    sweep of the local backend does (so Ray's runs equal the local backend's too)."""
     if backend == "ray":
         pytest.importorskip("ray")
-    spec = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
+    spec = KILLED
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec))
     out = tmp_path / "out"
@@ -236,26 +250,14 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(tmp_path, backend)
         assert "0 to train" in result.stdout and "0 trained" in result.stdout
     assert (runs[0] / "summary.json").stat().st_mtime_ns == first
     # the killed and resumed sweep ends where an uninterrupted one does, run for run
-    whole = tmp_path / "whole"
-    run_sweep(sweep_from_mapping(spec), whole, workers=1, progress=False)
     for run in runs:
-        assert json.loads((run / "summary.json").read_text())["steps"] == 1920
-        same = run_path(whole, "nav", "variable-pace", run.parent.name, "ppo", 3)
-        assert metrics_without_wall_time(run) == metrics_without_wall_time(same)
-
-
-def test_ray_backend_matches_the_local_backend(local_sweep, tmp_path):
-    pytest.importorskip("ray")
-    sweep, local_out, _ = local_sweep
-    results = run_sweep(sweep, tmp_path, backend="ray", workers=2, progress=False)
-    assert [r.status for r in results] == ["trained", "trained"]
-    for r in results:
-        local = run_path(local_out, "nav", r.run.task, r.run.reward, "ppo", r.run.seed)
-        assert metrics_without_wall_time(r.run.path) == metrics_without_wall_time(local)
+        summary = json.loads((run / "summary.json").read_text())
+        same = run_path(uninterrupted_sweep, "nav", "variable-pace", run.parent.name, "ppo", 3)
+        assert summary["steps"] == 1920
         assert (
-            r.summary["final_cells"]
-            == json.loads((local / "summary.json").read_text())["final_cells"]
+            summary["final_cells"] == json.loads((same / "summary.json").read_text())["final_cells"]
         )
+        assert metrics_without_wall_time(run) == metrics_without_wall_time(same)
 
 
 def test_figure6_and_the_report_reuse_the_sweep(local_sweep):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -694,7 +695,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# POT registers a backend, at its import, for every array library it finds; JAX alone costs
+# seconds in each process. seqreward hands POT numpy arrays only.
+POT_BACKENDS_OFF = (
+    "POT_BACKEND_DISABLE_JAX",
+    "POT_BACKEND_DISABLE_TENSORFLOW",
+    "POT_BACKEND_DISABLE_CUPY",
+)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run a command; ``argv`` None: the process's own arguments (``seqreward ...``).
+
+    As a command (``argv`` None) it also turns POT's JAX, TensorFlow and CuPy backends off for
+    itself and the workers it starts (:data:`POT_BACKENDS_OFF`; a value the user set is kept):
+    ~4 s less per process that computes OT. Called with ``argv`` from Python it changes no
+    environment variable.
+    """
+    if argv is None:
+        for key in POT_BACKENDS_OFF:
+            os.environ.setdefault(key, "1")
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "frames", 2) < 2:
@@ -705,8 +725,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"seqreward: error: {error}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
 
