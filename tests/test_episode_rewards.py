@@ -636,3 +636,58 @@ def test_open_end_scores_a_cut_episode_against_the_demo_prefix_it_followed(trunc
         assert rewards[4] < 5.0 - 0.5
         cost = euclidean_distance(np.arange(5.0)[None, :, None], demo)
         np.testing.assert_allclose(rewards, sequence_reward(cost, "dtw+")[0])
+
+
+def test_n_step_samples_equal_sb3s_n_step_buffer_on_the_same_transitions():
+    """Three-step returns over episodes that end by termination and by the time limit, with the
+    sequence rewards labelled at their ends: every labelled step's sample equals SB3's
+    NStepReplayBuffer's on a copy of the same arrays (returns, discounts, next observation,
+    done), and windows cut by both kinds of end occur."""
+    from stable_baselines3.common.buffers import NStepReplayBuffer
+
+    venv = make_venv(random_lengths=(1, 9), time_limit=5)
+    kwargs = {"episode_rewards": venv.ledger, "n_steps": 3, "gamma": 0.9}
+    model = SAC(
+        "MlpPolicy",
+        venv,
+        buffer_size=120,
+        learning_starts=10_000,  # no updates: only the buffer is under test
+        replay_buffer_class=SequenceReplayBuffer,
+        replay_buffer_kwargs=kwargs,
+        seed=0,
+    )
+    model.learn(total_timesteps=3 * 50)  # 50 steps per env: 2.5 laps of the 40-step buffer
+    ours = model.replay_buffer
+    assert ours.full
+    peer = NStepReplayBuffer(
+        120, venv.observation_space, venv.action_space, n_envs=3, n_steps=3, gamma=0.9
+    )
+    for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
+        setattr(peer, name, getattr(ours, name).copy())
+    peer.pos, peer.full = ours.pos, ours.full
+    # SB3 draws each sample's env itself: seed its draw, and compare where it drew the env of a
+    # labelled step (ours samples labelled steps only)
+    positions, envs = np.nonzero(ours.labelled)
+    np.random.seed(5)  # noqa: NPY002 (SB3 draws from numpy's global RNG)
+    keep = np.random.randint(0, 3, size=len(positions)) == envs  # noqa: NPY002
+    np.random.seed(5)  # noqa: NPY002
+    reference = peer._get_samples(positions)
+    positions, envs = positions[keep], envs[keep]
+    mine = ours._samples_at(positions, envs, None)
+    for field in ("observations", "actions", "next_observations", "dones", "rewards", "discounts"):
+        want = getattr(reference, field).numpy()[keep]
+        np.testing.assert_array_equal(getattr(mine, field).numpy(), want, err_msg=field)
+    summed = np.round(np.log(mine.discounts.numpy()[:, 0]) / np.log(0.9)).astype(int)
+    assert len(positions) > 20 and set(summed) == {1, 2, 3}  # full windows and cut ones
+    last = (positions + summed - 1) % ours.buffer_size
+    cut = summed < 3
+    assert ours.timeouts[last[cut], envs[cut]].any()  # cut by the time limit
+    assert not ours.timeouts[last[cut], envs[cut]].all()  # and by termination
+    # an episode's reward is its id at every step: a full window is id x (1 + 0.9 + 0.81)
+    ids = ours.observations[positions, envs, 0]
+    full = summed == 3
+    np.testing.assert_allclose(mine.rewards.numpy()[full, 0], ids[full] * 2.71, rtol=1e-6)
+    with pytest.raises(ValueError, match="n_steps must be >= 1"):
+        SequenceReplayBuffer(
+            8, *[spaces.Box(-1, 1, (1,))] * 2, episode_rewards=venv.ledger, n_steps=0
+        )

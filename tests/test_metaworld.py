@@ -217,3 +217,64 @@ def test_bad_pretraining_is_refused_with_the_fix(overrides, message):
 
     with pytest.raises(UsageError, match=message):
         _pretrain_config(**overrides)
+
+
+def test_ddpg_is_orcas_learner_with_n_step_returns_and_a_decaying_exploration(tmp_path):
+    """algo ddpg: TD3's machinery with twin critics, the actor updated every step, target noise
+    0.1 clipped at 0.3, a LayerNorm trunk per network, 3-step returns in the sequence buffer,
+    and the action noise's std set before each rollout from the linear schedule."""
+    import pickle
+
+    from stable_baselines3 import TD3
+
+    from seqreward.training.metaworld import train_metaworld
+    from seqreward.training.networks import LayerNormTrunk
+
+    config = _pretrain_config(
+        algo="ddpg",
+        reward="sdtw+",
+        pretrain_reward=None,
+        pretrain_steps=0,
+        steps=378,
+        n_step_returns=3,
+        gamma=0.9,
+        trunk_width=50,
+        net_arch=[64, 64],
+        eval_every=378,
+    )
+    summary = train_metaworld(config, tmp_path / "run", progress=False)
+    assert summary["algo"] == "ddpg" and summary["steps"] == 378
+    model = TD3.load(tmp_path / "run" / "model.zip", device="cpu")
+    assert model.policy_delay == 1 and len(model.critic.q_networks) == 2
+    assert (model.target_policy_noise, model.target_noise_clip) == (0.1, 0.3)
+    trunks = [model.actor.features_extractor, model.critic.features_extractor]
+    assert all(isinstance(t, LayerNormTrunk) and t.features_dim == 50 for t in trunks)
+    assert trunks[0] is not trunks[1]  # DrQ-v2: each network its own trunk
+    # the last rollout started at step 252 of 378: std 0.4 + (0 - 0.4) x 252 / 378
+    for noise in model.action_noise.noises:  # one per env
+        np.testing.assert_allclose(noise._sigma, np.full(4, 0.4 * (1 - 252 / 378)))
+    buffer = pickle.loads((tmp_path / "run" / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    assert (buffer.n_steps, buffer.gamma) == (3, 0.9)
+    with pytest.raises(ValueError, match="trunk_width is DDPG's LayerNorm trunk"):
+        _pretrain_config(trunk_width=50)  # crossq
+
+
+def test_the_exploration_schedule_is_linear_per_phase_and_restarts_at_a_switch():
+    from types import SimpleNamespace
+
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    from seqreward.training.common import exploration_schedule
+
+    model = SimpleNamespace(
+        num_timesteps=0, action_noise=NormalActionNoise(np.zeros(2), np.ones(2))
+    )
+    callback = exploration_schedule(0.4, 0.0, [(0, 100), (100, 300)])
+    callback.init_callback(model)
+    seen = {}
+    for step in (0, 50, 100, 250, 400, 1000):
+        model.num_timesteps = step
+        callback.on_rollout_start()
+        seen[step] = model.action_noise._sigma.tolist()
+    expected = {0: 0.4, 50: 0.2, 100: 0.4, 250: 0.2, 400: 0.0, 1000: 0.0}
+    assert seen == {step: [pytest.approx(std)] * 2 for step, std in expected.items()}

@@ -22,9 +22,12 @@ Coriolis term to weld constraints), so numbers are comparable in kind, not bit f
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede the mujoco import
 
 import gymnasium as gym
 import numpy as np

@@ -438,12 +438,30 @@ class SequenceReplayBuffer(ReplayBuffer):
     Extra args:
         episode_rewards: the :class:`EpisodeRewardLedger` of the env's
             :class:`EpisodeRewardVecEnv`. After loading a pickled buffer, :meth:`attach` one.
+        n_steps, gamma: ``n_steps`` > 1 samples n-step returns, as SB3's
+            ``NStepReplayBuffer`` does: the discounted rewards of the next ``n_steps`` steps of
+            the same episode (fewer where it ends first), the observation after the last of
+            them, and ``gamma`` to the power of the steps summed as the sample's discount. A
+            sampled step's episode has ended in the buffer (it is labelled), so its window never
+            reaches the write position.
     """
 
-    def __init__(self, *args: Any, episode_rewards: EpisodeRewardLedger, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        *args: Any,
+        episode_rewards: EpisodeRewardLedger,
+        n_steps: int = 1,
+        gamma: float = 0.99,
+        **kwargs: Any,
+    ) -> None:
         super().__init__(*args, **kwargs)
         if self.optimize_memory_usage:
             raise ValueError("SequenceReplayBuffer does not support optimize_memory_usage=True.")
+        if int(n_steps) < 1:
+            raise ValueError(f"n_steps must be >= 1 (1: one-step returns), got {n_steps}.")
+        if not 0 < gamma <= 1:
+            raise ValueError(f"gamma must be in (0, 1], got {gamma}.")
+        self.n_steps, self.gamma = int(n_steps), float(gamma)
         # float64 observations are kept as float32: the networks read float32 anyway, and half
         # the bytes make sampling ~8x cheaper (np.zeros pages are not touched before use).
         for name in ("observations", "next_observations"):
@@ -560,6 +578,8 @@ class SequenceReplayBuffer(ReplayBuffer):
         return self._samples_at(positions, envs, env)
 
     def _samples_at(self, positions: np.ndarray, envs: np.ndarray, env: Any) -> ReplayBufferSamples:
+        if getattr(self, "n_steps", 1) > 1:  # buffers pickled before n-step returns have none
+            return self._n_step_samples_at(positions, envs, env)
         data = (
             self._normalize_obs(self.observations[positions, envs, :], env),
             self.actions[positions, envs, :],
@@ -568,4 +588,30 @@ class SequenceReplayBuffer(ReplayBuffer):
             self._normalize_reward(self.rewards[positions, envs].reshape(-1, 1), env),
         )
         # fancy indexing made fresh arrays already: no second copy into torch
+        return ReplayBufferSamples(*(self.to_torch(array, copy=False) for array in data))
+
+    def _n_step_samples_at(
+        self, positions: np.ndarray, envs: np.ndarray, env: Any
+    ) -> ReplayBufferSamples:
+        """(B,) positions and envs of labelled steps -> their n-step samples (SB3's arithmetic,
+        float32 discounts, so a window equals ``NStepReplayBuffer``'s to the bit)."""
+        n = self.n_steps
+        window = (positions[:, None] + np.arange(n)) % self.buffer_size  # (B, n)
+        column = envs[:, None]
+        ends = np.logical_or(self.dones[window, column], self.timeouts[window, column])
+        last = np.where(ends.any(axis=1), ends.argmax(axis=1), n - 1)  # (B,) inclusive
+        mask = np.arange(n)[None, :] <= last[:, None]
+        rewards = self._normalize_reward(self.rewards[window, column], env)
+        powers = self.gamma ** np.arange(n, dtype=np.float32)[None, :]
+        returns = (rewards * powers * mask).sum(axis=1, keepdims=True)
+        discounts = self.gamma ** mask.sum(axis=1, keepdims=True).astype(np.float32)
+        final = (positions + last) % self.buffer_size
+        data = (
+            self._normalize_obs(self.observations[positions, envs, :], env),
+            self.actions[positions, envs, :],
+            self._normalize_obs(self.next_observations[final, envs, :], env),
+            (self.dones[final, envs] * (1 - self.timeouts[final, envs])).reshape(-1, 1),
+            returns,
+            discounts,
+        )
         return ReplayBufferSamples(*(self.to_torch(array, copy=False) for array in data))

@@ -56,12 +56,18 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
 
 
 OFF_POLICY_ALGOS = ("sac", "crossq")
+# DDPG as DrQ-v2 trains it (twin critics, target noise): SB3's TD3 updating its actor every step
+DDPG_ALGO = "ddpg"
 
 
 def off_policy_class(algo: str) -> type:
-    """SB3's SAC or SBX's CrossQ (CPU JAX; ``pip install sbx-rl``)."""
+    """SB3's SAC, SBX's CrossQ (CPU JAX; ``pip install sbx-rl``) or, for ``ddpg``, SB3's TD3."""
     from seqreward.errors import UsageError
 
+    if algo == DDPG_ALGO:
+        from stable_baselines3 import TD3
+
+        return TD3
     if algo == "crossq":
         try:
             from sbx import CrossQ
@@ -90,7 +96,11 @@ def off_policy_model(
 
     ``config`` needs ``algo``, ``learning_rate``, ``learning_starts``, ``batch_size``,
     ``gamma``, ``net_arch``, ``seed``, ``device``, ``crossq_critic_width`` (CrossQ: no target
-    network, batch-normalised critic) and ``tau`` (SAC's target update).
+    network, batch-normalised critic) and ``tau`` (SAC's and DDPG's target update); it may have
+    ``n_step_returns`` (default 1). ``ddpg`` also needs ``exploration_noise`` (the Gaussian
+    action noise's starting std; :func:`exploration_schedule` moves it), ``target_noise``,
+    ``target_noise_clip`` and ``trunk_width`` (None, or DrQ-v2's LayerNorm trunk of that width
+    before each network).
     """
     from seqreward.integration import SequenceReplayBuffer
 
@@ -104,7 +114,11 @@ def off_policy_model(
         "train_freq": (episode_length, "step"),
         "gradient_steps": gradient_steps,
         "replay_buffer_class": SequenceReplayBuffer,
-        "replay_buffer_kwargs": {"episode_rewards": venv.ledger},
+        "replay_buffer_kwargs": {
+            "episode_rewards": venv.ledger,
+            "n_steps": getattr(c, "n_step_returns", 1),
+            "gamma": c.gamma,
+        },
         "tensorboard_log": tensorboard_log,
         "seed": c.seed,
         "device": c.device,
@@ -113,7 +127,52 @@ def off_policy_model(
     if c.algo == "crossq":
         width = c.crossq_critic_width
         kwargs["policy_kwargs"] = {"net_arch": {"pi": list(c.net_arch), "qf": [width, width]}}
+    elif c.algo == DDPG_ALGO:
+        import numpy as np
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        size = venv.action_space.shape[0]
+        kwargs["action_noise"] = NormalActionNoise(
+            np.zeros(size), np.full(size, c.exploration_noise)
+        )
+        kwargs.update(tau=c.tau, policy_delay=1, target_policy_noise=c.target_noise)
+        kwargs["target_noise_clip"] = c.target_noise_clip
+        policy: dict[str, Any] = {"net_arch": list(c.net_arch), "n_critics": 2}
+        if c.trunk_width is not None:
+            from seqreward.training.networks import LayerNormTrunk
+
+            policy["features_extractor_class"] = LayerNormTrunk
+            policy["features_extractor_kwargs"] = {"width": int(c.trunk_width)}
+        kwargs["policy_kwargs"] = policy
     else:
         kwargs["tau"] = c.tau
         kwargs["policy_kwargs"] = {"net_arch": list(c.net_arch)}
     return off_policy_class(c.algo)("MlpPolicy", venv, **kwargs)
+
+
+def linear_value(start: float, end: float, fraction: float) -> float:
+    """``start`` + (``end`` - ``start``) x ``fraction``, ``fraction`` clipped to [0, 1]."""
+    return start + (end - start) * min(max(fraction, 0.0), 1.0)
+
+
+def exploration_schedule(start: float, end: float, phases: list[tuple[int, int]]):
+    """An SB3 callback that sets the action noise's std before every rollout: linear from
+    ``start`` to ``end`` over each ``(first step, steps)`` phase, restarting at each (a run
+    that switches its reward restarts exploration). The std follows from ``num_timesteps``
+    alone, so a resumed run explores as an uninterrupted one does."""
+    import numpy as np
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ExplorationSchedule(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            step = self.model.num_timesteps
+            first, length = max((p for p in phases if p[0] <= step), default=phases[0])
+            std = linear_value(start, end, (step - first) / max(length, 1))
+            noise = self.model.action_noise  # SB3 gives each env a copy with several envs
+            for each in getattr(noise, "noises", [noise]):
+                each._sigma = np.full_like(each._sigma, std)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return ExplorationSchedule()

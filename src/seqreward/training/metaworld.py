@@ -23,11 +23,18 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.training.common import OFF_POLICY_ALGOS, off_policy_class, off_policy_model
+from seqreward.training.common import (
+    DDPG_ALGO,
+    OFF_POLICY_ALGOS,
+    exploration_schedule,
+    off_policy_class,
+    off_policy_model,
+)
 from seqreward.training.run import Run
 
 METRIC_FIELDS = ["step", "success", "success_steps", "last_success", "sequence_return"]
 SUMMARY_SCORES = ("success", "success_steps", "last_success")
+ALGOS = (*OFF_POLICY_ALGOS[::-1], DDPG_ALGO)  # crossq first: the default
 EVAL_SEED = 10_000
 
 
@@ -46,7 +53,9 @@ class MetaWorldConfig:
             scripted policy with ``demo_seed`` and the misalignment above).
         demo_seed: the scripted demonstration's placement seed (0: the shipped demonstration).
         sections, misalign_seed: the random misalignment (``fast`` / ``slow``).
-        algo: ``crossq`` (SBX) or ``sac`` (Stable-Baselines3).
+        algo: ``crossq`` (SBX), ``sac`` (Stable-Baselines3) or ``ddpg``: DrQ-v2's DDPG, ORCA's
+            learner (SB3's TD3 with twin critics and its actor updated every step; ORCA's
+            settings: experiments/metaworld-orca-learner.yaml).
         crossq_critic_width: CrossQ's critic hidden width.
         steps: agent steps (ORCA: 1M).
         seed: RNG seed of the learner and of the training placements.
@@ -64,6 +73,13 @@ class MetaWorldConfig:
         first_episode_scale: the releases' scaling target (10): the first episode's return
             fixes the factor every reward is multiplied by; None: off.
         reward_options: further :func:`seqreward.sequence_reward` options.
+        n_step_returns: the critics' targets sum this many rewards (ORCA: 3; any algo).
+        exploration_noise, exploration_noise_final: ``ddpg``'s Gaussian action noise std,
+            linear from the first to the second over the run (over each phase with
+            ``pretrain_reward``: exploration restarts at the switch), set before each rollout.
+        target_noise, target_noise_clip: ``ddpg``'s target-policy smoothing noise and its clip.
+        trunk_width: ``ddpg`` only: DrQ-v2's Linear-LayerNorm-tanh trunk of this width before
+            the actor's and each critic's MLP (ORCA: 50); None: none.
         pretrain_reward: None, or a reward trained with for the first ``pretrain_steps``
             before ``reward`` takes over: ORCA's plotted "ORCA" is ``--reward orca
             --pretrain-reward temporal-ot`` at half the budget each. At the switch the policy
@@ -104,6 +120,12 @@ class MetaWorldConfig:
     tau_reward: float = 0.1
     first_episode_scale: float | None = 10.0
     reward_options: dict[str, Any] = field(default_factory=dict)
+    n_step_returns: int = 1
+    exploration_noise: float = 0.4
+    exploration_noise_final: float = 0.0
+    target_noise: float = 0.1
+    target_noise_clip: float = 0.3
+    trunk_width: int | None = None
     pretrain_reward: str | None = None
     pretrain_steps: int = 0
     threads: int = 1
@@ -118,21 +140,34 @@ class MetaWorldConfig:
             raise UsageError(
                 f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
             )
-        if self.algo not in OFF_POLICY_ALGOS:
-            raise UsageError(
-                f"algo must be one of {', '.join(OFF_POLICY_ALGOS)}, got {self.algo!r}."
-            )
+        if self.algo not in ALGOS:
+            raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.misalign not in ("none", "medium", "fast", "slow"):
             raise UsageError(f"misalign must be none, medium, fast or slow, got {self.misalign!r}.")
-        for name in ("steps", "n_envs", "eval_every", "eval_episodes", "batch_size"):
+        for name in (
+            "steps",
+            "n_envs",
+            "eval_every",
+            "eval_episodes",
+            "batch_size",
+            "n_step_returns",
+        ):
             if int(getattr(self, name)) < 1:
                 raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        for name in ("learning_starts", "late_evals"):
+        for name in ("learning_starts", "late_evals", "exploration_noise"):
             if getattr(self, name) < 0:
                 raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
         for name in ("learning_rate", "tau_reward"):
             if not getattr(self, name) > 0:
                 raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
+        for name in ("exploration_noise_final", "target_noise", "target_noise_clip"):
+            if getattr(self, name) < 0:
+                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        if self.trunk_width is not None and (self.algo != DDPG_ALGO or self.trunk_width < 1):
+            raise UsageError(
+                f"trunk_width is DDPG's LayerNorm trunk: set it (>= 1) with algo ddpg only, or "
+                f"leave it None; got trunk_width={self.trunk_width} with algo {self.algo}."
+            )
         if self.first_episode_scale is not None and not self.first_episode_scale > 0:
             raise UsageError(
                 f"first_episode_scale must be None or > 0, got {self.first_episode_scale!r}."
@@ -260,6 +295,16 @@ class MetaWorldRun(Run):
     def algorithm(self):
         return off_policy_class(self.config.algo)
 
+    def callbacks(self) -> list:
+        c = self.config
+        if c.algo != DDPG_ALGO:
+            return []
+        if c.pretrain_reward is None:
+            phases = [(0, c.steps)]
+        else:  # exploration restarts with the final reward
+            phases = [(0, c.pretrain_steps), (c.pretrain_steps, c.steps - c.pretrain_steps)]
+        return [exploration_schedule(c.exploration_noise, c.exploration_noise_final, phases)]
+
     def replay_capacity(self) -> int:
         return self.config.replay_capacity
 
@@ -353,11 +398,11 @@ def _register() -> None:
     register(
         EnvSpec(
             name="metaworld",
-            summary="SAC / CrossQ on Meta-World v3 (ORCA's ten tasks, state distance)",
+            summary="CrossQ / SAC / DDPG on Meta-World v3 (ORCA's ten tasks, state distance)",
             config_class=MetaWorldConfig,
             run_class=MetaWorldRun,
             task_field="task",
-            algos=OFF_POLICY_ALGOS[::-1],  # crossq first: the default
+            algos=ALGOS,
             algo_field="algo",
             check_task=check_task,
             curve_title="Learning curves",
