@@ -333,12 +333,17 @@ def test_the_statistics_equal_rliables_bit_for_bit():
 
 
 def test_bootstrap_ci_agrees_with_scipy_and_is_undefined_for_one_seed():
-    values = np.random.default_rng(3).uniform(size=30)
+    # skewed scores: the percentile interval (ours) and the basic one differ by ~1.2 here
+    values = np.random.default_rng(3).lognormal(0.0, 1.0, size=20)
     low, high = bootstrap_mean_ci(values, reps=20_000, seed=1)
-    ref = scipy.stats.bootstrap(
-        (values,), np.mean, n_resamples=20_000, method="percentile", random_state=2
-    ).confidence_interval
-    assert low == pytest.approx(ref.low, abs=0.01) and high == pytest.approx(ref.high, abs=0.01)
+    ref, basic = (
+        scipy.stats.bootstrap(
+            (values,), np.mean, n_resamples=20_000, method=method, random_state=2
+        ).confidence_interval
+        for method in ("percentile", "basic")
+    )
+    assert low == pytest.approx(ref.low, abs=0.1) and high == pytest.approx(ref.high, abs=0.1)
+    assert abs(low - basic.low) > 0.5 and abs(high - basic.high) > 0.5  # the test can tell
     assert all(np.isnan(bootstrap_mean_ci([0.7])))
     assert bootstrap_mean_ci([0.5, 0.5, 0.5]) == (0.5, 0.5)
 
