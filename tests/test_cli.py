@@ -134,27 +134,21 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path, capsys, monkeypatch)
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
-def test_a_command_loads_pot_without_its_jax_backend(tmp_path, monkeypatch):
-    """As a command, seqreward turns POT's JAX backend off (seconds per process); called from
-    Python with arguments it leaves the environment alone."""
-    import numpy as np
-
+def test_a_command_loads_pot_without_its_jax_backend(tmp_path, monkeypatch, capsys):
+    """As a command, seqreward turns POT's JAX backend off (seconds per process; the workers it
+    starts inherit the setting); called from Python with arguments it changes no variable."""
     from seqreward.cli import POT_BACKENDS_OFF, main
 
-    np.save(tmp_path / "demo.npy", np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 1.0]]))
-    np.save(tmp_path / "rollout.npy", np.zeros((6, 2)))
-    args = ["inspect", "--demo", str(tmp_path / "demo.npy"), "--rollout"]
-    args += [str(tmp_path / "rollout.npy"), "--methods", "ot", "--out", str(tmp_path / "out")]
     code = (
-        "import sys; from seqreward.cli import main; sys.argv = ['seqreward', *sys.argv[1:]]; "
-        "assert main() == 0; import ot; "
-        "assert 'ot' in sys.modules and 'jax' not in sys.modules, 'POT imported JAX'"
+        "import sys; from seqreward.cli import main; sys.argv = ['seqreward', "
+        "'methods']; assert main() == 0; import ot; assert 'jax' not in sys.modules, "
+        "'POT imported JAX'"
     )
     env = {k: v for k, v in os.environ.items() if k not in POT_BACKENDS_OFF}
-    subprocess.run([sys.executable, "-c", code, *args], check=True, env=env, cwd=tmp_path)
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=tmp_path)
     for key in POT_BACKENDS_OFF:
         monkeypatch.delenv(key, raising=False)
-    assert main(args) == 0
+    assert main(["methods"]) == 0
     assert not any(key in os.environ for key in POT_BACKENDS_OFF)
 
 
