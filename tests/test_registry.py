@@ -4,6 +4,7 @@ sweeps and reports through the generic code with no other change."""
 import csv
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -121,6 +122,34 @@ def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_
     assert summary["steps"] == 256 and [int(r["step"]) for r in rows] == [64, 128, 192, 256]
     assert rows[:2] == first  # the first two evaluations kept, not trained again
     assert not (out / ".checkpoint.old").exists()
+
+
+def test_a_resumed_run_removes_the_half_written_files_of_the_killed_one(tmp_path):
+    """A SIGKILL during an atomic write leaves its temporary file (".metrics.csv.<8>.csv", seen
+    in tests/test_resume.py's nav run); the resumed run deletes those and nothing else."""
+    import tempfile
+
+    from seqreward.io import remove_partial_writes
+    from toy_env import ToyConfig, ToyRun
+
+    out = tmp_path / "run"
+    ToyRun(ToyConfig(steps=128), out, progress=False).run()
+    partials = []
+    for name in ("metrics.csv", "summary.json", "policy.gif"):
+        fd, path = tempfile.mkstemp(dir=out, prefix=f".{name}.", suffix=Path(name).suffix)
+        os.write(fd, b"half")
+        os.close(fd)
+        partials.append(Path(path))
+    kept = [out / ".notes", out / ".metrics.csv", out / ".x.abcdefgh.csv"]  # not mkstemp's
+    for path in kept:
+        path.write_text("user's")
+    (out / ".tb.abcdefgh").mkdir()  # a folder is never removed
+    before = {p.name for p in out.iterdir()}
+    ToyRun(ToyConfig(steps=192), out, progress=False).run(resume=True)
+    assert not any(p.exists() for p in partials)
+    assert all(p.read_text() == "user's" for p in kept) and (out / ".tb.abcdefgh").is_dir()
+    assert before - {p.name for p in out.iterdir()} == {p.name for p in partials}
+    assert remove_partial_writes(out) == []
 
 
 def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_only_it(tmp_path):

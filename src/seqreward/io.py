@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
@@ -27,6 +28,23 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+# what atomic_write's mkstemp names a temporary file: ".<name>.<8 of [a-z0-9_]><name's suffix>"
+_PARTIAL = re.compile(r"^\.(?P<name>.+)\.[a-z0-9_]{8}(?P<suffix>\.[^.]*)?$")
+
+
+def remove_partial_writes(directory: str | os.PathLike) -> list[Path]:
+    """Delete the temporary files a killed :func:`atomic_write` left in ``directory`` (not its
+    subfolders); every other file stays. Call it where one process owns the directory (a run
+    starting or resuming). Returns the removed paths."""
+    removed = []
+    for path in sorted(Path(directory).glob(".*")):
+        match = _PARTIAL.match(path.name)
+        if match and path.is_file() and (match["suffix"] or "") == Path(match["name"]).suffix:
+            path.unlink()
+            removed.append(path)
+    return removed
 
 
 def write_text(path: str | os.PathLike, text: str) -> Path:

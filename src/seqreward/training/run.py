@@ -38,7 +38,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.io import write_csv, write_json
+from seqreward.io import remove_partial_writes, write_csv, write_json
 from seqreward.training.common import configure_threads, run_record
 
 
@@ -285,6 +285,7 @@ class Run:
         c = self.config
         configure_threads(c.threads)
         self.out.mkdir(parents=True, exist_ok=True)
+        remove_partial_writes(self.out)  # a killed process's half-written metrics.csv and such
         self.setup()
         venv = self.make_venv()
         self.ledger = venv.ledger
