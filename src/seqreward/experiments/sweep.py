@@ -52,7 +52,7 @@ from pathlib import Path
 from typing import Any
 
 from seqreward.errors import UsageError
-from seqreward.io import write_json, write_text
+from seqreward.io import remove_partial_writes, write_json, write_text
 from seqreward.registry import get_env
 
 BACKENDS = ("local", "ray")
@@ -542,6 +542,7 @@ def run_sweep(
     out = Path(out)
     plan = plan_sweep(sweep, out)
     with _sweep_lock(out):
+        remove_partial_writes(out)  # a killed sweep's half-written sweep.json (runs: their own)
         write_json(out / "sweep.json", sweep.to_dict())
         results = {
             run.path: RunResult(run, "skipped", summary=_load_json(run.path / "summary.json"))
