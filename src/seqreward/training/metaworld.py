@@ -154,15 +154,14 @@ class MetaWorldConfig:
         ):
             if int(getattr(self, name)) < 1:
                 raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        for name in ("learning_starts", "late_evals", "exploration_noise"):
+        non_negative = ("learning_starts", "late_evals", "exploration_noise")
+        non_negative += ("exploration_noise_final", "target_noise", "target_noise_clip")
+        for name in non_negative:
             if getattr(self, name) < 0:
                 raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
         for name in ("learning_rate", "tau_reward"):
             if not getattr(self, name) > 0:
                 raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
-        for name in ("exploration_noise_final", "target_noise", "target_noise_clip"):
-            if getattr(self, name) < 0:
-                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
         if self.trunk_width is not None and (self.algo != DDPG_ALGO or self.trunk_width < 1):
             raise UsageError(
                 f"trunk_width is DDPG's LayerNorm trunk: set it (>= 1) with algo ddpg only, or "
