@@ -50,7 +50,7 @@ def main() -> None:
     from sbx import CrossQ
     from stable_baselines3 import TD3
 
-    from seqreward.training.networks import LayerNormTrunk
+    from seqreward.training.ddpg import LayerNormTrunk
 
     torch.set_num_threads(1)
     env = RandomStateEnv()

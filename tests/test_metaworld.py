@@ -227,8 +227,8 @@ def test_ddpg_is_orcas_learner_with_n_step_returns_and_a_decaying_exploration(tm
 
     from stable_baselines3 import TD3
 
+    from seqreward.training.ddpg import LayerNormTrunk
     from seqreward.training.metaworld import train_metaworld
-    from seqreward.training.networks import LayerNormTrunk
 
     config = _pretrain_config(
         algo="ddpg",
@@ -278,3 +278,32 @@ def test_the_exploration_schedule_is_linear_per_phase_and_restarts_at_a_switch()
         seen[step] = model.action_noise._sigma.tolist()
     expected = {0: 0.4, 50: 0.2, 100: 0.4, 250: 0.2, 400: 0.0, 1000: 0.0}
     assert seen == {step: [pytest.approx(std)] * 2 for step, std in expected.items()}
+
+
+def test_ddpg_trains_its_critics_alone_after_the_switch_and_a_resume_finishes_them(tmp_path):
+    """ORCA's critic-only updates after the reward switch: 6 asked for, 4 done by step 504
+    (one rollout of updates after the restarted warm-up): the actor and both target networks
+    are those of the checkpoint at 378, the critics moved, and the 2 left are saved."""
+    import torch
+    from stable_baselines3 import TD3
+
+    from seqreward.training.metaworld import train_metaworld
+
+    settings = {"algo": "ddpg", "net_arch": [32, 32], "switch_critic_updates": 6}
+    run = tmp_path / "run"
+    train_metaworld(_pretrain_config(steps=378, **settings), run, progress=False)
+    before = TD3.load(run / "model.zip", device="cpu")  # updated at 252, then the warm-up
+    assert before.critic_only_updates == 6
+    train_metaworld(_pretrain_config(steps=504, **settings), run, progress=False, resume=True)
+    after = TD3.load(run / "model.zip", device="cpu")
+    assert after.critic_only_updates == 2 and after._n_updates == before._n_updates + 4
+
+    def same(a, b) -> bool:
+        pairs = zip(a.state_dict().values(), b.state_dict().values(), strict=True)
+        return all(torch.equal(x, y) for x, y in pairs)
+
+    for name in ("actor", "actor_target", "critic_target"):
+        assert same(getattr(before, name), getattr(after, name)), name
+    assert not same(before.critic, after.critic)
+    with pytest.raises(ValueError, match="switch_critic_updates are DDPG's critic-only"):
+        _pretrain_config(switch_critic_updates=6)  # crossq

@@ -57,17 +57,19 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
 
 OFF_POLICY_ALGOS = ("sac", "crossq")
 # DDPG as DrQ-v2 trains it (twin critics, target noise): SB3's TD3 updating its actor every step
+# (seqreward.training.ddpg.DrQDDPG)
 DDPG_ALGO = "ddpg"
 
 
 def off_policy_class(algo: str) -> type:
-    """SB3's SAC, SBX's CrossQ (CPU JAX; ``pip install sbx-rl``) or, for ``ddpg``, SB3's TD3."""
+    """SB3's SAC, SBX's CrossQ (CPU JAX; ``pip install sbx-rl``) or, for ``ddpg``, SB3's TD3 as
+    :class:`~seqreward.training.ddpg.DrQDDPG`."""
     from seqreward.errors import UsageError
 
     if algo == DDPG_ALGO:
-        from stable_baselines3 import TD3
+        from seqreward.training.ddpg import DrQDDPG
 
-        return TD3
+        return DrQDDPG
     if algo == "crossq":
         try:
             from sbx import CrossQ
@@ -139,7 +141,7 @@ def off_policy_model(
         kwargs["target_noise_clip"] = c.target_noise_clip
         policy: dict[str, Any] = {"net_arch": list(c.net_arch), "n_critics": 2}
         if c.trunk_width is not None:
-            from seqreward.training.networks import LayerNormTrunk
+            from seqreward.training.ddpg import LayerNormTrunk
 
             policy["features_extractor_class"] = LayerNormTrunk
             policy["features_extractor_kwargs"] = {"width": int(c.trunk_width)}

@@ -80,6 +80,9 @@ class MetaWorldConfig:
         target_noise, target_noise_clip: ``ddpg``'s target-policy smoothing noise and its clip.
         trunk_width: ``ddpg`` only: DrQ-v2's Linear-LayerNorm-tanh trunk of this width before
             the actor's and each critic's MLP (ORCA: 50); None: none.
+        switch_critic_updates: ``ddpg`` with ``pretrain_reward`` only: the first this many
+            updates after the switch train the critics alone (ORCA: 6,000; the actor and the
+            target networks wait, as TD3 moves its targets with its actor).
         pretrain_reward: None, or a reward trained with for the first ``pretrain_steps``
             before ``reward`` takes over: ORCA's plotted "ORCA" is ``--reward orca
             --pretrain-reward temporal-ot`` at half the budget each. At the switch the policy
@@ -126,6 +129,7 @@ class MetaWorldConfig:
     target_noise: float = 0.1
     target_noise_clip: float = 0.3
     trunk_width: int | None = None
+    switch_critic_updates: int = 0
     pretrain_reward: str | None = None
     pretrain_steps: int = 0
     threads: int = 1
@@ -156,6 +160,7 @@ class MetaWorldConfig:
                 raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
         non_negative = ("learning_starts", "late_evals", "exploration_noise")
         non_negative += ("exploration_noise_final", "target_noise", "target_noise_clip")
+        non_negative += ("switch_critic_updates",)
         for name in non_negative:
             if getattr(self, name) < 0:
                 raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
@@ -166,6 +171,12 @@ class MetaWorldConfig:
             raise UsageError(
                 f"trunk_width is DDPG's LayerNorm trunk: set it (>= 1) with algo ddpg only, or "
                 f"leave it None; got trunk_width={self.trunk_width} with algo {self.algo}."
+            )
+        if self.switch_critic_updates and (self.algo != DDPG_ALGO or self.pretrain_reward is None):
+            raise UsageError(
+                "switch_critic_updates are DDPG's critic-only updates after a reward switch: "
+                f"set them with algo ddpg and pretrain_reward, or leave them 0; got algo "
+                f"{self.algo} and pretrain_reward {self.pretrain_reward}."
             )
         if self.first_episode_scale is not None and not self.first_episode_scale > 0:
             raise UsageError(
@@ -275,6 +286,11 @@ class MetaWorldRun(Run):
 
     def restart_steps(self) -> int:
         return self.config.learning_starts
+
+    def _switch_reward(self, model, venv) -> None:
+        super()._switch_reward(model, venv)
+        if self.config.switch_critic_updates:
+            model.critic_only_updates = int(self.config.switch_critic_updates)
 
     def _make_env(self, seed: int):
         from seqreward.envs.metaworld import MetaWorldSequenceEnv
