@@ -152,6 +152,28 @@ def test_a_resumed_run_removes_the_half_written_files_of_the_killed_one(tmp_path
     assert remove_partial_writes(out) == []
 
 
+def test_retraining_a_runs_prefix_reproduces_its_evaluations_and_names_a_changed_one(
+    tmp_path, capsys
+):
+    import importlib.util
+
+    from toy_env import ToyConfig, ToyRun
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "retrain-prefix.py"
+    spec = importlib.util.spec_from_file_location("retrain_prefix", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    record = tmp_path / "record"
+    ToyRun(ToyConfig(steps=256), record, progress=False).run()
+    assert script.main([str(record), "--steps", "128", "--out", str(tmp_path / "a")]) == 0
+    assert capsys.readouterr().out.splitlines()[-2:] == ["step 64: same", "step 128: same"]
+    lines = (record / "metrics.csv").read_text().splitlines()
+    lines[2] = lines[2].replace(",", ",9", 1)  # the record's second evaluation changed
+    (record / "metrics.csv").write_text("\n".join(lines) + "\n")
+    assert script.main([str(record), "--steps", "128", "--out", str(tmp_path / "b")]) == 1
+    assert capsys.readouterr().out.splitlines()[-1] == "step 128: differs"
+
+
 def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_only_it(tmp_path):
     from seqreward.experiments.sweep import FAILED_FILE, Sweep, SweepFailed, run_sweep
 
