@@ -4,6 +4,7 @@ sweeps and reports through the generic code with no other change."""
 import csv
 import json
 import os
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -165,6 +166,11 @@ def test_retraining_a_runs_prefix_reproduces_its_evaluations_and_names_a_changed
     spec.loader.exec_module(script)
     record = tmp_path / "record"
     ToyRun(ToyConfig(steps=256), record, progress=False).run()
+    commit = json.loads((record / "config.json").read_text())["versions"]["seqreward_commit"]
+    head = subprocess.run(
+        ["git", "-C", str(path.parent), "rev-parse", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+    assert commit.removesuffix("+dirty") == head  # the record names the code that wrote it
     assert script.main([str(record), "--steps", "128", "--out", str(tmp_path / "a")]) == 0
     assert capsys.readouterr().out.splitlines()[-2:] == ["step 64: same", "step 128: same"]
     lines = (record / "metrics.csv").read_text().splitlines()
@@ -240,3 +246,18 @@ def test_ray_retries_a_dead_worker_and_the_retry_resumes_from_its_checkpoint(tmp
         for p in (run / "metrics.csv", whole / "metrics.csv")
     ]
     assert rows[0] == rows[1]  # the retry went on from 64 steps to the uninterrupted result
+
+
+def test_a_record_without_its_env_is_read_as_the_built_in_env_it_predates():
+    """config.json files older than the registry have no "env": only nav and humanoid wrote
+    them, so the toy env (registered first here, with the same task field) never claims one."""
+    import dataclasses
+
+    from seqreward.registry import find_env_for_config
+    from seqreward.training.humanoid import HumanoidConfig
+    from seqreward.training.nav import NavConfig
+
+    assert get_env("toy").task_field == "task" == get_env("humanoid").task_field
+    humanoid = {"config": dataclasses.asdict(HumanoidConfig(task="left-arm-out"))}
+    assert find_env_for_config(humanoid).name == "humanoid"
+    assert find_env_for_config({"config": dataclasses.asdict(NavConfig())}).name == "nav"

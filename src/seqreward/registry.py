@@ -253,7 +253,15 @@ def find_env_for_config(record: dict[str, Any]) -> EnvSpec | None:
             return None
     _load_builtins()
     config = record.get("config", {})
-    return next((s for s in _REGISTRY.values() if s.task_field in config), None)
+
+    # such records predate the registry: nav and humanoid wrote them, so the built-ins come
+    # first in their own order, whatever was registered (or imported) before them
+    def rank(spec: EnvSpec) -> int:
+        module = spec.module
+        return BUILTIN_MODULES.index(module) if module in BUILTIN_MODULES else len(BUILTIN_MODULES)
+
+    candidates = sorted(_REGISTRY.values(), key=rank)
+    return next((s for s in candidates if s.task_field in config), None)
 
 
 def envs_by_frame_shape(shape: Sequence[int]) -> list[EnvSpec]:

@@ -16,8 +16,33 @@ def configure_threads(threads: int) -> None:
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
-def versions() -> dict[str, str]:
-    """Versions of the packages a run's numbers depend on."""
+def source_commit() -> str | None:
+    """The git commit seqreward runs from (``+dirty`` with uncommitted changes to tracked
+    files), or None outside a git checkout: a record reproduces with the code that wrote it."""
+    import subprocess
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    try:
+        git = ["git", "-C", str(here)]
+        tracked = subprocess.run(  # not an installed copy inside some other checkout
+            [*git, "ls-files", "--error-unmatch", "__init__.py"], capture_output=True
+        )
+        head = subprocess.run([*git, "rev-parse", "HEAD"], capture_output=True, text=True)
+        if tracked.returncode or head.returncode:
+            return None
+        dirty = subprocess.run(
+            [*git, "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+    except OSError:  # no git
+        return None
+    return head.stdout.strip() + ("+dirty" if dirty else "")
+
+
+def versions() -> dict[str, str | None]:
+    """Versions of the packages a run's numbers depend on, and seqreward's commit."""
     import gymnasium
     import numpy
     import stable_baselines3
@@ -27,6 +52,7 @@ def versions() -> dict[str, str]:
 
     return {
         "seqreward": seqreward.__version__,
+        "seqreward_commit": source_commit(),
         "stable_baselines3": stable_baselines3.__version__,
         "gymnasium": gymnasium.__version__,
         "torch": torch.__version__,
