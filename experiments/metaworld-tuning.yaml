@@ -1,8 +1,9 @@
 # Issue 23: the same small tuning budget for every reward, spent before the sweep: the exp
 # transform's temperature (tau_reward; the cost is in metres) on one task and seed, with ORCA's
-# misaligned button-press demo. TemporalOT keeps its release's reward (no exp transform, so no
-# temperature) and is not tuned here. The best tau per reward (final success steps, then the
-# last-3 mean) goes into experiments/metaworld-cpu.yaml.
+# misaligned button-press demo. TemporalOT's reward has no exp transform: its three runs tune
+# Sinkhorn's eps instead (experiments/metaworld-tuning-tot.yaml, into this folder). The best
+# value per reward (final success steps, then the last-3 mean) goes into
+# experiments/metaworld-cpu.yaml.
 # Cost: 12 runs of 100k steps, ~6-8 minutes each with two side by side: about 45 minutes.
 #   seqreward sweep experiments/metaworld-tuning.yaml --out results/metaworld-tuning --workers 2
 #   seqreward report results/metaworld-tuning
