@@ -107,11 +107,36 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "visual-front-top-confidence.yaml": 3,
         "visual-front-top-seeds.yaml": 12,
         "visual-front-top-gated.yaml": 3,
+        "humanoid-control.yaml": 6,
+        "humanoid-500k.yaml": 24,
+        "metaworld-tuning.yaml": 12,
+        "metaworld-tuning-tot.yaml": 3,
+        "metaworld-pilot.yaml": 4,
+        "metaworld-cpu.yaml": 60,
+        "metaworld-aligned.yaml": 30,
+        "metaworld-orca-tot.yaml": 12,
+        "metaworld-orca-learner.yaml": 6,
     }
+    shipped = {path.name for path in (REPO / "experiments").glob("*.yaml")}
+    assert shipped == set(sizes), "a sweep file is missing here: add it with its run count"
     for name, n_runs in sizes.items():
         sweep = load_sweep(REPO / "experiments" / name)
         runs = sweep.runs(tmp_path)
         assert len(runs) == n_runs, name
+    # Meta-World's tuning: every reward gets three values of its temperature on the same task,
+    # demo, seed and budget; only the tuned field (and the reward) tells two runs apart
+    tuning = load_sweep(REPO / "experiments" / "metaworld-tuning.yaml").runs(tmp_path)
+    tuning += load_sweep(REPO / "experiments" / "metaworld-tuning-tot.yaml").runs(tmp_path)
+    tuned: dict[str, set] = {}
+    common = []
+    for run in tuning:
+        config = dataclasses.asdict(run.config)
+        value = config.pop("tau_reward"), json.dumps(config.pop("reward_options"))
+        tuned.setdefault(config.pop("reward"), set()).add(value)
+        common.append(config)
+    assert all(config == common[0] for config in common)
+    assert set(tuned) == set(load_sweep(REPO / "experiments" / "metaworld-cpu.yaml").rewards)
+    assert all(len(values) == 3 for values in tuned.values())
     cpu = load_sweep(REPO / "experiments" / "humanoid-cpu.yaml")
     assert cpu.algos == ("crossq",) and cpu.options["crossq_critic_width"] == 256
     from seqreward.envs.humanoid import load_tasks
