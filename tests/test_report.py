@@ -434,6 +434,46 @@ def test_one_seed_half_done_sweep_and_mixed_settings(tmp_path):
     assert float(sac["iqm"]) == pytest.approx(hand_iqm(kept), abs=1e-4)
 
 
+def test_a_field_tuned_per_reward_is_part_of_the_method_not_a_setting(tmp_path):
+    """A sweep's per_reward field (each reward's tuned temperature) leaves one setting whose
+    statistics are those of the same runs with the field equal, and the report names it; the
+    same runs without the declaration split into one setting per value."""
+    sweep = {"env": "humanoid", "tasks": TASKS, "rewards": ["sdtw+", "ot"], "seeds": [0, 1, 2]}
+    sweep |= {"steps": 4000, "algo": ["sac"]}
+    scale = {"sdtw+": 0.3, "ot": 0.03}
+    for root, scales in (("tuned", scale), ("plain", {"sdtw+": 0.1, "ot": 0.1})):
+        for method, scores in SCORES.items():
+            for j, task in enumerate(TASKS):
+                for i in range(3):
+                    config = HumanoidConfig(
+                        task=task, reward=method, seed=i, steps=4000, reward_scale=scales[method]
+                    )
+                    run = tmp_path / root / "runs" / task / method / f"sac-seed{i}"
+                    fake_run(run, config, float(scores[i, j]))
+    per_reward = {m: {"reward_scale": s} for m, s in scale.items()}
+    (tmp_path / "tuned" / "sweep.json").write_text(json.dumps({**sweep, "per_reward": per_reward}))
+    (tmp_path / "plain" / "sweep.json").write_text(json.dumps(sweep))
+    for root in ("tuned", "plain"):
+        write_report(tmp_path / root, reps=300)
+    for name in ("per_task.csv", "aggregate.csv"):
+        tuned, plain = (read_csv(tmp_path / root / name) for root in ("tuned", "plain"))
+        assert tuned == plain and len(tuned) > 0
+    md = (tmp_path / "tuned" / "report.md").read_text()
+    assert "Set per method (the sweep's per_reward): reward_scale: ot 0.03, sdtw+ 0.3." in md
+    # undeclared, the same field is a setting of its own (the seeds no longer pool)
+    (tmp_path / "tuned" / "sweep.json").write_text(json.dumps(sweep))
+    records, _ = discover_runs(tmp_path / "tuned")
+    assert {r.setting for r in records} == {"sac (reward_scale=0.3)", "sac (reward_scale=0.03)"}
+    # declared, but one reward's runs disagree on it: they do not pool either
+    (tmp_path / "tuned" / "sweep.json").write_text(json.dumps({**sweep, "per_reward": per_reward}))
+    odd = tmp_path / "tuned" / "runs" / TASKS[0] / "ot" / "sac-seed0" / "config.json"
+    record = json.loads(odd.read_text())
+    record["config"]["reward_scale"] = 0.1
+    odd.write_text(json.dumps(record))
+    records, _ = discover_runs(tmp_path / "tuned")
+    assert len({r.setting for r in records}) == 3
+
+
 def test_nav_runs_get_the_trajectory_figure(tmp_path):
     for demo in ("constant-pace", "variable-pace"):
         for method in ("sdtw+", "ot"):

@@ -96,6 +96,29 @@ def test_every_config_is_validated_before_anything_starts(tmp_path):
     assert not (tmp_path / "c").exists()
 
 
+def test_per_reward_fields_set_one_rewards_runs_over_the_options(tmp_path):
+    data = {**TINY, "env": "humanoid", "tasks": ["left-arm-up"], "steps": 4000, "reward_scale": 2.0}
+    data["per_reward"] = {"ot": {"reward_scale": 0.3, "transform": "linear"}}
+    sweep = sweep_from_mapping(data)
+    runs = {run.reward: run for run in sweep.runs(tmp_path)}
+    assert (runs["ot"].config.reward_scale, runs["ot"].config.transform) == (0.3, "linear")
+    assert (runs["sdtw+"].config.reward_scale, runs["sdtw+"].config.transform) == (2.0, "exp")
+    assert runs["ot"].path == run_path(tmp_path, "humanoid", "left-arm-up", "ot", "sac", 3)
+    assert sweep_from_mapping(json.loads(json.dumps(sweep.to_dict()))) == sweep
+    bad = {
+        "per_reward names reward 'dtw', which is not in rewards": {"dtw": {"reward_scale": 1.0}},
+        "per_reward\\['ot'\\]: unknown sweep key 'reward_scle'": {"ot": {"reward_scle": 1.0}},
+        "reward_scale=.a. has the wrong type": {"ot": {"reward_scale": "a"}},
+        "per_reward\\['ot'\\] must map config fields to values": {"ot": 0.3},
+    }
+    for message, per_reward in bad.items():
+        with pytest.raises(ValueError, match=message):
+            sweep_from_mapping({**data, "per_reward": per_reward})
+    with pytest.raises(ValueError, match="both a grid field and a per_reward field"):
+        no_option = {k: v for k, v in data.items() if k != "reward_scale"}
+        sweep_from_mapping({**no_option, "grid": {"reward_scale": [0.1, 0.2]}})
+
+
 def test_shipped_experiment_files_are_valid(tmp_path):
     sizes = {
         "nav.yaml": 140,

@@ -236,22 +236,80 @@ def _scores(summary: Mapping[str, Any], path: Path) -> dict[str, float]:
     return scores
 
 
-def _setting_labels(runs: Sequence[Mapping[str, Any]]) -> list[str]:
-    """``algo`` plus ``field=value`` for each config field that varies among that algo's runs."""
+def _setting_labels(
+    runs: Sequence[Mapping[str, Any]], per_reward: Sequence[frozenset[str]]
+) -> list[str]:
+    """``algo`` plus ``field=value`` for each config field that varies among that algo's runs.
+
+    ``per_reward[i]``: the fields run i's sweep set per reward (its ``sweep.json``'s
+    ``per_reward``); such a field is part of the method, not of the setting, while each reward's
+    runs agree on it."""
     labels = []
-    by_algo: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
-    for run in runs:
-        by_algo.setdefault((run["env"], run["algo"]), []).append(run)
+    by_algo: dict[tuple[str, str], list[int]] = {}
+    for i, run in enumerate(runs):
+        by_algo.setdefault((run["env"], run["algo"]), []).append(i)
     varying = {}
-    for key, group in by_algo.items():
+    for key, members in by_algo.items():
+        group = [runs[i] for i in members]
+        declared = frozenset().union(*(per_reward[i] for i in members))
         names = sorted({k for run in group for k in run["config"]} - set(RUN_FIELDS))
         varying[key] = [
-            k for k in names if len({json.dumps(r["config"].get(k)) for r in group}) > 1
+            k
+            for k in names
+            if _distinct(group, k) > 1
+            and not (k in declared and _distinct_per_reward(group, k) == 1)
         ]
     for run in runs:
         extra = [f"{k}={run['config'].get(k)}" for k in varying[(run["env"], run["algo"])]]
         labels.append(run["algo"] + (f" ({', '.join(extra)})" if extra else ""))
     return labels
+
+
+def _distinct(runs: Sequence[Mapping[str, Any]], field: str) -> int:
+    return len({json.dumps(r["config"].get(field)) for r in runs})
+
+
+def _distinct_per_reward(runs: Sequence[Mapping[str, Any]], field: str) -> int:
+    """The most values ``field`` takes among the runs of one reward."""
+    rewards = {r["config"]["reward"] for r in runs}
+    return max(_distinct([r for r in runs if r["config"]["reward"] == m], field) for m in rewards)
+
+
+def _per_reward_fields(
+    path: Path, root: Path, cache: dict[Path, frozenset[str] | None]
+) -> frozenset[str]:
+    """The ``per_reward`` fields of the nearest ``sweep.json`` above run ``path`` (up to
+    ``root``): the sweep that wrote the run, or the sweep whose folder holds it."""
+    for folder in path.parents:
+        if folder not in cache:
+            cache[folder] = _sweep_per_reward_fields(folder / "sweep.json")
+        if cache[folder] is not None:
+            return cache[folder]
+        if folder == root:
+            break
+    return frozenset()
+
+
+def _sweep_per_reward_fields(path: Path) -> frozenset[str] | None:
+    """None without a sweep file; a broken one declares nothing (:func:`expected_runs` warns)."""
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text()).get("per_reward") or {}
+        return frozenset(k for fields in data.values() for k in fields)
+    except (json.JSONDecodeError, AttributeError, TypeError):
+        return frozenset()
+
+
+def _method_fields(records: Sequence[RunRecord]) -> list[tuple[str, dict[str, Any]]]:
+    """The config fields that differ between the runs of one setting (only fields set per
+    reward can), each with its value per method."""
+    names = sorted({k for r in records for k in r.config} - set(RUN_FIELDS))
+    found = []
+    for name in names:
+        if len({json.dumps(r.config.get(name)) for r in records}) > 1:
+            found.append((name, {r.reward: r.config.get(name) for r in records}))
+    return found
 
 
 def discover_runs(root: str | Path) -> tuple[list[RunRecord], list[Path]]:
@@ -265,9 +323,11 @@ def discover_runs(root: str | Path) -> tuple[list[RunRecord], list[Path]]:
         raise UsageError(f"report directory {str(root)!r} does not exist.")
     finished, started = _walk_runs(root)
     runs = [r for r in (_read_run(p) for p in finished) if r is not None]
+    cache: dict[Path, frozenset[str] | None] = {}
+    declared = [_per_reward_fields(run["path"], root, cache) for run in runs]
     records = [
         RunRecord(setting=label, **run)
-        for run, label in zip(runs, _setting_labels(runs), strict=True)
+        for run, label in zip(runs, _setting_labels(runs, declared), strict=True)
     ]
     order = _method_order([r.reward for r in records])
     records.sort(key=lambda r: (r.setting, r.task, order.index(r.reward), r.seed))
@@ -700,6 +760,13 @@ def _analyse_setting(
     cells = {(t, m): by_cell[(t, m)] for t in tasks for m in methods if (t, m) in by_cell}
     scores = [k for k in score_table() if any(np.isfinite(r.scores[k]) for r in records)]
     blocks, task_rows = _per_task_part(setting, cells, reps, seed, scores)
+    per_method = _method_fields(records)
+    if per_method:
+        text = "; ".join(
+            f"{name}: " + ", ".join(f"{m} {values[m]}" for m in methods if m in values)
+            for name, values in per_method
+        )
+        blocks.insert(0, ("p", f"Set per method (the sweep's per_reward): {text}."))
     aggregate, aggregate_rows = _aggregate_part(
         out, setting, records, methods, reference, reps, seed, scores
     )

@@ -10,6 +10,7 @@
     algo: sac                     # optional: one name or a list (humanoid: sac, crossq)
     ent_coef: 0.25                # optional: any other field of the env's config
     grid: {tau_reward: [0.05, 0.1]}   # optional: config fields whose values are crossed too
+    per_reward: {ot: {tau_reward: 0.3}}  # optional: fields set for one reward's runs only
     cpus_per_run: 1               # optional: resources one run needs (the Ray backend
     gpus_per_run: 0               #   declares them; the local one runs cores // cpus at once)
     description: free text        # optional, ignored
@@ -70,6 +71,7 @@ SWEEP_KEYS = (
     "cpus_per_run",
     "gpus_per_run",
     "grid",
+    "per_reward",
     "description",
 )
 REQUIRED_KEYS = ("env", "tasks", "rewards", "seeds", "steps")
@@ -131,6 +133,10 @@ class Sweep:
         options: further config fields, the same for every run.
         grid: config fields and the values each takes, crossed with the rest (a run's
             directory name gets ``-field=value`` for each).
+        per_reward: ``{reward: {field: value}}``, config fields set for one reward's runs only
+            (over ``options``; e.g. each reward's tuned temperature). Run directories do not
+            change, and ``seqreward report`` reads such a field as part of the method, not as a
+            setting of its own.
         cpus_per_run, gpus_per_run: resources one run needs (declared to Ray; the local
             backend runs ``cores // cpus_per_run`` at once).
         description: free text.
@@ -144,6 +150,7 @@ class Sweep:
     algos: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
     grid: Mapping[str, Sequence[Any]] = field(default_factory=dict)
+    per_reward: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     cpus_per_run: float = 1.0
     gpus_per_run: float = 0.0
     description: str = ""
@@ -192,6 +199,26 @@ class Sweep:
             if key not in valid:
                 raise ValueError(_unknown_key_message(key, self.env))
             _check_type(key, value, valid[key])
+        for reward, fields in self.per_reward.items():
+            if reward not in self.rewards:
+                raise ValueError(
+                    f"per_reward names reward {reward!r}, which is not in rewards "
+                    f"{list(self.rewards)}; add it there or remove its entry."
+                )
+            if not isinstance(fields, Mapping) or not fields:
+                raise ValueError(
+                    f"per_reward[{reward!r}] must map config fields to values, got {fields!r}."
+                )
+            for key, value in fields.items():
+                if key in self.grid:
+                    raise ValueError(
+                        f"{key!r} is both a grid field and a per_reward field; keep one."
+                    )
+                if key not in valid:
+                    raise ValueError(
+                        f"per_reward[{reward!r}]: {_unknown_key_message(key, self.env)}"
+                    )
+                _check_type(key, value, valid[key])
 
     def runs(self, out: str | Path) -> list[RunSpec]:
         """Every run, seeds outermost (a half-done sweep has whole seeds), configs validated."""
@@ -211,6 +238,7 @@ class Sweep:
                 "seed": seed,
                 "steps": self.steps,
                 **copy.deepcopy(dict(self.options)),  # no dict shared by runs
+                **copy.deepcopy(dict(self.per_reward.get(reward, {}))),
                 **copy.deepcopy(dict(zip(names, point, strict=True))),
             }
             if kind.algo_field:
@@ -244,6 +272,8 @@ class Sweep:
         }
         if self.grid:
             data["grid"] = {k: list(v) for k, v in self.grid.items()}
+        if self.per_reward:
+            data["per_reward"] = {r: dict(f) for r, f in self.per_reward.items()}
         if self.description:
             data["description"] = self.description
         return data
@@ -327,6 +357,7 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
             algos=tuple(_as_list(algos)),
             options=options,
             grid=_grid(data.get("grid")),
+            per_reward=_per_reward(data.get("per_reward")),
             cpus_per_run=float(data.get("cpus_per_run", 1)),
             gpus_per_run=float(data.get("gpus_per_run", 0)),
             description=str(data.get("description", "")),
@@ -340,6 +371,16 @@ def _grid(value: Any) -> dict[str, Any]:
         return {}
     if not isinstance(value, Mapping):
         raise ValueError(f"grid must map config fields to lists of values, got {value!r}.")
+    return {str(k): v for k, v in value.items()}
+
+
+def _per_reward(value: Any) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(
+            f"per_reward must map rewards to {{field: value}} mappings, got {value!r}."
+        )
     return {str(k): v for k, v in value.items()}
 
 
