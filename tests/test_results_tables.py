@@ -37,6 +37,7 @@ from seqreward.experiments.table_rows import (
     seed_budget_rows,
     sweep_cell_rows,
     task_rows,
+    tuning_rows,
 )
 from seqreward.io import write_csv
 
@@ -971,3 +972,52 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
     assert rows[2]["P(sdtw+ > method)"].startswith(f"{poi:.2f} [")
     assert rows[1]["P(sdtw+ > method)"] == "-"
     assert rows[3]["success"] == "1.00 (1 seed)" and rows[3]["standing"] == "0.50 (1 seed)"
+
+
+def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
+    """Two seeds per value; orca ties on the score and is decided by the tie score, ot ties on
+    both (the first value wins); TemporalOT's runs sit in a nested sweep tuning its own option."""
+    scores = {  # (reward, value) -> per seed (final, last-3)
+        ("sdtw+", 0.03): [(0.0, 1.0), (2.0, 1.0)],
+        ("sdtw+", 0.1): [(6.0, 2.0), (4.0, 4.0)],
+        ("sdtw+", 0.3): [(3.0, 9.0), (3.0, 9.0)],
+        ("orca", 0.03): [(5.0, 1.0), (5.0, 1.0)],
+        ("orca", 0.1): [(5.0, 3.0), (5.0, 3.0)],
+        ("ot", 0.1): [(1.0, 1.0), (1.0, 1.0)],
+        ("ot", 0.3): [(1.0, 1.0), (1.0, 1.0)],
+    }
+    nested = {("temporal-ot", 0.01): [(2.0, 0.0)], ("temporal-ot", 0.003): [(7.0, 0.0)]}
+    rows = []
+    for (reward, value), found in {**scores, **nested}.items():
+        for seed, (final, last3) in enumerate(found):
+            if reward == "temporal-ot":
+                name, config = f"tot/runs/{seed}-{value}", {"reward_options": {"eps": value}}
+            else:
+                name, config = f"runs/{reward}/{seed}-{value}", {"tau_reward": value}
+            config |= {"reward": reward, "seed": seed}
+            _write(tmp_path / name / "config.json", json.dumps({"config": config}))
+            rows.append({"reward": reward, "seed": seed, "path": name, "f": final, "l3": last3})
+    sweep = {"rewards": ["sdtw+", "orca", "temporal-ot", "ot"]}
+    _write(tmp_path / "sweep.json", json.dumps({**sweep, "grid": {"tau_reward": [0.03, 0.1, 0.3]}}))
+    eps = {"reward_options": [{"eps": 0.003}, {"eps": 0.01}]}
+    _write(tmp_path / "tot" / "sweep.json", json.dumps({"rewards": ["temporal-ot"], "grid": eps}))
+    rows.sort(key=lambda r: str(r["l3"]))  # summary.csv's order is not the grid's
+    write_csv(tmp_path / "summary.csv", rows, list(rows[0]))
+    _write(tmp_path / "per_task.csv", "score,task,method\n")
+    table = tuning_rows(tmp_path, score="f", tie="l3")
+    got = [
+        (r["method"], r["tuned"], r["value"], r["f"], r["l3"], r["runs"], r["chosen"])
+        for r in table
+    ]
+    assert got == [
+        ("sdtw+", "tau_reward", "0.03", "1.00", "1.00", "2", ""),
+        ("sdtw+", "tau_reward", "0.1", "5.00", "3.00", "2", "yes"),
+        ("sdtw+", "tau_reward", "0.3", "3.00", "9.00", "2", ""),
+        ("orca", "tau_reward", "0.03", "5.00", "1.00", "2", ""),
+        ("orca", "tau_reward", "0.1", "5.00", "3.00", "2", "yes"),
+        ("temporal-ot", "reward_options", "eps=0.003", "7.00", "0.00", "1", "yes"),
+        ("temporal-ot", "reward_options", "eps=0.01", "2.00", "0.00", "1", ""),
+        ("ot", "tau_reward", "0.1", "1.00", "1.00", "2", "yes"),
+        ("ot", "tau_reward", "0.3", "1.00", "1.00", "2", ""),
+    ]
+    assert tuning_rows(tmp_path / "not-reported", score="f", tie="l3") == []

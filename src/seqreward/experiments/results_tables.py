@@ -53,6 +53,7 @@ from seqreward.experiments.table_rows import (
     seed_budget_rows,
     sweep_cell_rows,
     task_rows,
+    tuning_rows,
 )
 from seqreward.io import write_text
 
@@ -82,6 +83,7 @@ BUILDERS: dict[str, Builder] = {
     "seed-budget": Builder(seed_budget_rows, frozenset({"sweep"})),
     "budget-by-method": Builder(budget_rows, frozenset({"sweep"})),
     "sweep-cells": Builder(sweep_cell_rows, frozenset({"sweep"})),
+    "tuning-choice": Builder(tuning_rows, frozenset({"sweep"})),
     "claims": Builder(claim_rows, frozenset({"sweep"})),
     "inspect-returns": Builder(inspect_return_rows, frozenset({"sweep", "inspect"})),
     "run-records": Builder(run_record_rows, frozenset({"records"})),

@@ -351,6 +351,75 @@ def seed_budget_rows(sweep: str | Path, reference: str = "sdtw+") -> list[Row]:
     return rows
 
 
+def tuning_rows(sweep: str | Path, score: str, tie: str, digits: int = 2) -> list[Row]:
+    """A tuning sweep's choice: one row per (method, value of its tuned field), the mean over
+    its runs of ``score`` and of ``tie`` (``summary.csv`` columns, e.g. ``final_success_steps``
+    and ``last3_success_steps``), and ``chosen`` on each method's best value (highest ``score``,
+    then highest ``tie``; the first value listed on a full tie).
+
+    The tuned field of a run is its sweep's ``grid`` (the nearest ``sweep.json`` above it: a
+    sweep written inside the tuning folder may tune another field, e.g. one reward's own
+    option); a ``reward_options`` value is shown as ``key=value``. Runs pool over tasks and
+    seeds; methods come in the sweep file's order, values in the grid's.
+    """
+    report = read_sweep(sweep)
+    if report is None or not report.runs:
+        return []
+    root = report.path
+    cells: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
+    place: dict[tuple[str, str, str], int] = {}  # a value's place in its grid
+    for run in report.runs:
+        path = root / run["path"]
+        grid = _nearest_grid(path, root)
+        config = json.loads((path / "config.json").read_text())["config"]
+        for name, values in grid.items():
+            value = config.get(name)
+            if value not in values:
+                continue
+            key = (run["reward"], name, _tuned_value(value))
+            place[key] = values.index(value)
+            cells.setdefault(key, []).append((float(run[score]), float(run[tie])))
+    fmt = f"{{:.{digits}f}}"
+    best: dict[str, tuple[float, float]] = {}
+    means = {}
+    for key, found in cells.items():
+        mean = tuple(sum(v) / len(v) for v in zip(*found, strict=True))
+        means[key] = mean
+        best[key[0]] = max(best.get(key[0], mean), mean)
+    rows, chosen = [], set()
+    for method in report.in_sweep_order(dict.fromkeys(k[0] for k in cells)):
+        for key in sorted((k for k in cells if k[0] == method), key=place.__getitem__):
+            pick = means[key] == best[method] and method not in chosen
+            chosen |= {method} if pick else set()
+            rows.append(
+                {
+                    "method": method,
+                    "tuned": key[1],
+                    "value": key[2],
+                    score: fmt.format(means[key][0]),
+                    tie: fmt.format(means[key][1]),
+                    "runs": str(len(cells[key])),
+                    "chosen": "yes" if pick else "",
+                }
+            )
+    return rows
+
+
+def _nearest_grid(path: Path, root: Path) -> dict[str, list[Any]]:
+    for folder in path.parents:
+        if (folder / "sweep.json").is_file():
+            return json.loads((folder / "sweep.json").read_text()).get("grid") or {}
+        if folder == root:
+            break
+    return {}
+
+
+def _tuned_value(value: Any) -> str:
+    if isinstance(value, dict):
+        return ", ".join(f"{k}={v}" for k, v in value.items())
+    return str(value)
+
+
 def _success_at(run: Path, step: int) -> float | None:
     """A run's ordered success at its first evaluation at or past ``step`` (None: none yet)."""
     if not (run / "metrics.csv").is_file():
