@@ -134,6 +134,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "humanoid-500k.yaml": 24,
         "metaworld-tuning.yaml": 12,
         "metaworld-tuning-tot.yaml": 3,
+        "metaworld-tuning-sdtw.yaml": 3,
         "metaworld-pilot.yaml": 4,
         "metaworld-cpu.yaml": 60,
         "metaworld-aligned.yaml": 30,
@@ -150,6 +151,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     # demo, seed and budget; only the tuned field (and the reward) tells two runs apart
     tuning = load_sweep(REPO / "experiments" / "metaworld-tuning.yaml").runs(tmp_path)
     tuning += load_sweep(REPO / "experiments" / "metaworld-tuning-tot.yaml").runs(tmp_path)
+    gamma = load_sweep(REPO / "experiments" / "metaworld-tuning-sdtw.yaml").runs(tmp_path)
     tuned: dict[str, set] = {}
     common = []
     for run in tuning:
@@ -160,6 +162,10 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     assert all(config == common[0] for config in common)
     assert set(tuned) == set(load_sweep(REPO / "experiments" / "metaworld-cpu.yaml").rewards)
     assert all(len(values) == 3 for values in tuned.values())
+    for run in gamma:  # SDTW+'s own temperature, on the same setting
+        config = dataclasses.asdict(run.config)
+        assert set(config.pop("reward_options")) == {"gamma"}
+        assert {**config, "reward": "-"} == {**common[0], "reward": "-", "tau_reward": 0.1}
     cpu = load_sweep(REPO / "experiments" / "humanoid-cpu.yaml")
     assert cpu.algos == ("crossq",) and cpu.options["crossq_critic_width"] == 256
     from seqreward.envs.humanoid import load_tasks
