@@ -1,6 +1,7 @@
 """Meta-World v3 under MuJoCo 4: the compatibility fixes, ORCA's episodes and demonstrations,
 the success metric, and a run through the registry."""
 
+import csv
 import json
 
 import numpy as np
@@ -307,3 +308,75 @@ def test_ddpg_trains_its_critics_alone_after_the_switch_and_a_resume_finishes_th
     assert not same(before.critic, after.critic)
     with pytest.raises(ValueError, match="switch_critic_updates are DDPG's critic-only"):
         _pretrain_config(switch_critic_updates=6)  # crossq
+
+
+def test_reference_policies_are_the_expert_its_stopped_copies_and_a_still_hand():
+    expert, expert_steps = mw.policy_episode("button-press", 3)
+    held, held_steps = mw.policy_episode("button-press", 3, hold_after=12)
+    still, still_steps = mw.policy_episode("button-press", 3, hold_after=0)
+    other, _ = mw.policy_episode("button-press", 4)
+    assert expert.shape == (63, 9) and expert_steps > 0 and held_steps == still_steps == 0
+    np.testing.assert_array_equal(held[:12], expert[:12])  # the same placement and actions
+    for frames in (held[12:], still):  # then the hand stays (within 2 cm over 50 steps)
+        assert np.abs(frames[:, :3] - frames[0, :3]).max() < 0.02
+    assert np.abs(expert[:, :3] - expert[0, :3]).max() > 0.05
+    assert not np.allclose(other[0, 3:6], expert[0, 3:6])  # another seed: another placement
+    with pytest.raises(ValueError, match="hold_after must be >= 0"):
+        mw.policy_episode("button-press", 3, hold_after=-1)
+
+
+def test_rank_policies_returns_hand_discounted_sums_in_order():
+    from seqreward.evaluation.audit import rank_policies
+
+    rng = np.random.default_rng(0)
+    episodes = {"a": rng.random((2, 5, 3)), "b": rng.random((2, 5, 3)) + 0.5}
+    success = {"a": np.array([1.0, 3.0]), "b": np.array([0.0, 0.0])}
+    rewards = {"first coordinate": lambda f: f[..., 0], "minus it": lambda f: -f[..., 0]}
+    rows = rank_policies(rewards, episodes, success, discount=0.9)
+
+    def hand_return(frames):
+        return [sum(0.9**t * frames[n, t, 0] for t in range(5)) for n in range(2)]
+
+    got = {(r.reward, r.policy): r for r in rows}
+    for policy, frames in episodes.items():
+        mean = np.mean(hand_return(frames))
+        assert got[("first coordinate", policy)].mean_return == pytest.approx(mean)
+        assert got[("minus it", policy)].mean_return == pytest.approx(-mean)
+    assert [(r.reward, r.policy, r.rank) for r in rows] == [
+        ("first coordinate", "b", 1),
+        ("first coordinate", "a", 2),
+        ("minus it", "a", 1),
+        ("minus it", "b", 2),
+    ]
+    assert got[("minus it", "a")].success == 2.0 and got[("minus it", "a")].episodes == 2
+
+
+def test_audit_metaworld_orca_pays_the_expert_and_never_a_still_hand(tmp_path, capsys):
+    """ORCA's coverage reward needs the last demo frames reached (its paper's point): a hand
+    that never moves earns almost nothing, the expert the most. The command writes its files."""
+    from seqreward.cli import main
+
+    argv = ["audit", "metaworld", "--task", "button-press", "--methods", "orca", "ot"]
+    argv += ["--seeds", "1,2", "--holds", "0", "--option", "ot:tau=0.05,0.2", "--no-progress"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader((tmp_path / "audit.csv").open()))
+    assert len(rows) == 3 * 3 and {r["reward"] for r in rows} == {
+        "orca",
+        "ot (tau=0.05)",
+        "ot (tau=0.2)",
+    }
+    orca = {r["policy"]: r for r in rows if r["reward"] == "orca"}
+    assert orca["scripted expert"]["rank"] == "1"
+    assert float(orca["never moves"]["mean_return"]) < 0.01 * float(
+        orca["scripted expert"]["mean_return"]
+    )
+    assert float(orca["scripted expert"]["success"]) > 0 and orca["never moves"]["success"] == "0.0"
+    assert (tmp_path / "audit.png").is_file() and (tmp_path / "audit_summary.csv").is_file()
+    assert "orca" in capsys.readouterr().out
+    for bad, message in (
+        (["--option", "gamma=5"], "--option expects METHOD:KEY=VALUE"),
+        (["--option", "sdtw+:gamma=5"], "not among the audited methods"),
+        (["--holds", "-1"], "--holds must be agent steps >= 0"),
+    ):
+        assert main([*argv[:6], *bad, "--no-progress"]) == 2
+        assert message in capsys.readouterr().err

@@ -261,6 +261,42 @@ class MetaWorldSequenceEnv(gym.Env):
         self.env.close()
 
 
+def policy_episode(
+    task: str, seed: int, hold_after: int | None = None, random_actions: bool = False
+) -> tuple[np.ndarray, int]:
+    """One learner episode of a reference policy, for reward audits.
+
+    The scripted policy acting every agent step (on the 39-d state; action repeat as the
+    learner's), or with ``hold_after = k`` the same for k agent steps and then the zero action
+    (the hand stays where it is: ``0`` never moves), or with ``random_actions`` uniform
+    actions (seeded by ``seed``). ``seed`` draws the placements, as ``reset(seed=...)`` does.
+
+    Returns:
+        ``(frames (T, 9), success steps)``: the learner frames and the number of steps with
+        ``info["success"]``.
+    """
+    if hold_after is not None and hold_after < 0:
+        raise ValueError(f"hold_after must be >= 0 or None, got {hold_after}.")
+    env = MetaWorldSequenceEnv(task, seed=seed)
+    policy = scripted_policy(task)
+    rng = np.random.default_rng(seed)
+    _, info = env.reset(seed=seed)
+    state, frames, successes = info["state"], [], 0
+    for t in range(env.episode_length):
+        if random_actions:
+            action = rng.uniform(-1.0, 1.0, 4)
+        elif hold_after is not None and t >= hold_after:
+            action = np.zeros(4)
+        else:
+            action = np.clip(policy.get_action(state), -1.0, 1.0)
+        _, _, _, _, info = env.step(action)
+        state = info["state"]
+        frames.append(info["frame"])
+        successes += info["success"]
+    env.close()
+    return np.stack(frames), int(successes)
+
+
 # -- demonstrations ----------------------------------------------------------------------------
 
 

@@ -1,0 +1,188 @@
+"""Does a reward pay the expert most? ``seqreward audit metaworld --task T``.
+
+Before spending a training run on a reward, score a few reference policies with it on the
+learner's own episodes: Meta-World's scripted expert, the expert stopped after k agent steps
+(the hand then holds still: a policy that reaches part of the way and stays), a hand that never
+moves, and random actions. A reward that pays a stopped or motionless hand more than the expert
+makes stopping the learner's optimum, whatever the learner; one that ranks the expert first
+at least points the right way. Returns are taken before the releases' first-episode scaling,
+which multiplies every return of a run by the same positive number (ranks unchanged).
+
+Writes ``audit.csv`` (every reward x policy: mean and std of the discounted return, the
+policy's success steps, its rank), ``audit_summary.csv`` (per reward: the expert's rank and
+its margin over the best other policy) and ``audit.png`` (returns scaled per reward).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
+from seqreward.io import save_figure, write_csv
+
+EXPERT = "scripted expert"
+
+
+def policy_name(hold_after: int | None = None, random_actions: bool = False) -> str:
+    """The label of a reference policy (:func:`seqreward.envs.metaworld.policy_episode`)."""
+    if random_actions:
+        return "random actions"
+    if hold_after is None:
+        return EXPERT
+    return "never moves" if hold_after == 0 else f"expert, holds after {hold_after}"
+
+
+def reward_variants(
+    methods: Sequence[str], options: Mapping[str, Mapping[str, Sequence[Any]]]
+) -> dict[str, tuple[str, dict[str, Any]]]:
+    """Label -> (method, its ``sequence_reward`` options): every combination of the values
+    listed for a method (``{"sdtw+": {"gamma": [5, 0.1]}}`` gives ``sdtw+ (gamma=5)`` and
+    ``sdtw+ (gamma=0.1)``); a method without options is itself."""
+    from seqreward.rewards import METHODS
+
+    for method in options:
+        if method not in methods:
+            raise ValueError(
+                f"options name {method!r}, which is not among the audited methods "
+                f"{list(methods)}; add it to --methods."
+            )
+    variants = {}
+    for method in methods:
+        if method not in METHODS:
+            raise ValueError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
+        given = options.get(method, {})
+        names = list(given)
+        for values in itertools.product(*(given[n] for n in names)):
+            chosen = dict(zip(names, values, strict=True))
+            shown = ", ".join(
+                f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in chosen.items()
+            )
+            variants[f"{method} ({shown})" if chosen else method] = (method, chosen)
+    return variants
+
+
+def audit_metaworld(
+    config: Any,
+    methods: Sequence[str],
+    options: Mapping[str, Mapping[str, Sequence[Any]]] | None = None,
+    seeds: Sequence[int] = (1, 2, 3),
+    holds: Sequence[int] = (0, 10, 20),
+    discount: float = 0.99,
+    progress: bool = True,
+) -> list[PolicyReturnRow]:
+    """Rank the reference policies under each reward variant on ``config``'s task and demo.
+
+    Args:
+        config: a :class:`~seqreward.training.metaworld.MetaWorldConfig` (task, demonstration,
+            transform and temperature; its ``reward`` is replaced by each method).
+        methods: :data:`seqreward.METHODS` names.
+        options: per method, option -> values to try (see :func:`reward_variants`).
+        seeds: placement seeds: one episode of every policy on each.
+        holds: agent steps after which the stopped experts hold still (0: never moves).
+        discount: the return's discount.
+    """
+    from tqdm import tqdm
+
+    from seqreward.envs.metaworld import policy_episode
+    from seqreward.training.metaworld import demonstration, sequence_reward_fn
+
+    variants = reward_variants(methods, options or {})
+    if not seeds:
+        raise ValueError("seeds must name at least one placement seed.")
+    policies = {policy_name(): {}, **{policy_name(k): {"hold_after": k} for k in holds}}
+    policies[policy_name(random_actions=True)] = {"random_actions": True}
+    demo = demonstration(config)
+    episodes, success = {}, {}
+    bar = tqdm(total=len(policies) * len(seeds), desc="episodes", disable=not progress)
+    for name, kwargs in policies.items():
+        found = []
+        for seed in seeds:
+            found.append(policy_episode(config.task, seed, **kwargs))
+            bar.update()
+        episodes[name] = np.stack([frames for frames, _ in found])
+        success[name] = np.array([steps for _, steps in found], dtype=float)
+    bar.close()
+    rewards = {}
+    for label, (method, chosen) in variants.items():
+        settings = dataclasses.replace(
+            config, reward=method, reward_options=dict(chosen), first_episode_scale=None
+        )
+        rewards[label] = sequence_reward_fn(settings, demo)
+    return rank_policies(rewards, episodes, success, discount=discount)
+
+
+def summary_rows(rows: Sequence[PolicyReturnRow]) -> list[dict[str, Any]]:
+    """Per reward: the expert's rank and return, the best other policy, and the expert's margin
+    over it as a fraction of the spread of all the policies' returns (> 0: the expert first)."""
+    out = []
+    for label in dict.fromkeys(r.reward for r in rows):
+        mine = [r for r in rows if r.reward == label]
+        expert = next(r for r in mine if r.policy == EXPERT)
+        other = next(r for r in mine if r.policy != EXPERT)
+        spread = max(r.mean_return for r in mine) - min(r.mean_return for r in mine)
+        margin = (expert.mean_return - other.mean_return) / spread if spread > 0 else 0.0
+        out.append(
+            {
+                "reward": label,
+                "expert rank": f"{expert.rank} of {len(mine)}",
+                "expert return": f"{expert.mean_return:.3g}",
+                "best other policy": other.policy,
+                "its return": f"{other.mean_return:.3g}",
+                "expert margin": f"{margin:+.2f}",
+            }
+        )
+    return out
+
+
+def write_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = "") -> list[Path]:
+    """``audit.csv``, ``audit_summary.csv`` and ``audit.png`` in ``out``; returns their paths."""
+    out = Path(out)
+    table = [dataclasses.asdict(r) for r in rows]
+    write_csv(out / "audit.csv", table, list(table[0]))
+    summary = summary_rows(rows)
+    write_csv(out / "audit_summary.csv", summary, list(summary[0]))
+    return [
+        out / "audit.csv",
+        out / "audit_summary.csv",
+        plot_audit(rows, out / "audit.png", title),
+    ]
+
+
+def plot_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = "") -> Path:
+    """Rewards x policies: each reward's returns scaled to [0, 1] (its lowest to its highest
+    policy), the rank written in each cell and the expert's column outlined."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = list(dict.fromkeys(r.reward for r in rows))
+    policies = list(dict.fromkeys(r.policy for r in rows if r.reward == labels[0]))
+    policies = [EXPERT, *(p for p in policies if p != EXPERT)]
+    scaled = np.zeros((len(labels), len(policies)))
+    ranks = np.zeros_like(scaled, dtype=int)
+    for i, label in enumerate(labels):
+        mine = {r.policy: r for r in rows if r.reward == label}
+        values = np.array([mine[p].mean_return for p in policies])
+        spread = values.max() - values.min()
+        scaled[i] = (values - values.min()) / spread if spread > 0 else 1.0
+        ranks[i] = [mine[p].rank for p in policies]
+    fig, ax = plt.subplots(figsize=(1.3 * len(policies) + 2.5, 0.42 * len(labels) + 1.6))
+    ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+    for i, j in itertools.product(range(len(labels)), range(len(policies))):
+        color = "black" if scaled[i, j] > 0.6 else "white"
+        ax.text(j, i, str(ranks[i, j]), ha="center", va="center", fontsize=9, color=color)
+    ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, len(labels), fill=False, lw=2, ec="red"))
+    ax.set_xticks(range(len(policies)), policies, rotation=25, ha="right", fontsize=8)
+    ax.set_yticks(range(len(labels)), labels, fontsize=8)
+    ax.set_title(title or "return per policy (scaled per reward; number: rank)", fontsize=9)
+    fig.tight_layout()
+    save_figure(out, fig, dpi=110)
+    plt.close(fig)
+    return Path(out)
