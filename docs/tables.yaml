@@ -315,3 +315,11 @@ tables:
         label: 100k
       - sweep: results/humanoid-500k
         label: 500k
+
+  docs/metaworld/audit.csv:
+    # Issue 23: `seqreward audit metaworld --task T --methods sdtw+ dtw+ ot dtw temporal-ot orca
+    # --option sdtw+:gamma=5,1,0.1,0.01 --option orca:tau=0.03,0.1,0.3 --seeds 1,2,3,4,5
+    # --out docs/metaworld/audit-T`: the expert's rank among 5 reference policies (margin)
+    rows: policy-audit
+    audit: docs/metaworld/audit-{task}
+    tasks: [button-press, door-close, window-open, door-lock]

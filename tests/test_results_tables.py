@@ -31,6 +31,7 @@ from seqreward.experiments.table_rows import (
     inspect_return_rows,
     json_column_rows,
     method_rows,
+    policy_audit_rows,
     record_curve_rows,
     run_record_rows,
     score_rows,
@@ -1021,3 +1022,25 @@ def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
         ("ot", "tau_reward", "0.3", "1.00", "1.00", "2", ""),
     ]
     assert tuning_rows(tmp_path / "not-reported", score="f", tie="l3") == []
+
+
+def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):
+    from seqreward.evaluation.audit import PolicyReturnRow
+    from seqreward.experiments.policy_audit import write_audit
+
+    def row(reward, policy, value, rank):
+        return PolicyReturnRow(reward, policy, 2, value, 0.0, 0.0, rank)
+
+    a = [row("orca", "scripted expert", 4.0, 1), row("orca", "never moves", 0.0, 2)]
+    a += [row("ot", "never moves", 3.0, 1), row("ot", "scripted expert", 2.0, 2)]
+    a += [row("ot", "random actions", 0.0, 3)]
+    b = [row("ot", "scripted expert", 5.0, 1), row("ot", "never moves", 1.0, 2)]
+    write_audit(a, tmp_path / "audit-t1")
+    write_audit(b, tmp_path / "audit-t2")
+    rows = policy_audit_rows(tmp_path / "audit-{task}", ["t1", "t2", "t3"])
+    # margins: (expert - best other) / (highest - lowest): orca 4/4, ot (2 - 3)/3 and 4/4
+    assert rows == [
+        {"reward": "orca", "t1": "1 (+1.00)", "t2": "-"},
+        {"reward": "ot", "t1": "2 (-0.33)", "t2": "1 (+1.00)"},
+    ]
+    assert policy_audit_rows(tmp_path / "none-{task}", ["t1"]) == []

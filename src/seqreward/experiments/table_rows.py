@@ -420,6 +420,31 @@ def _tuned_value(value: Any) -> str:
     return str(value)
 
 
+def policy_audit_rows(audit: str | Path, tasks: Sequence[str]) -> list[Row]:
+    """One row per audited reward, one column per task: the scripted expert's rank among the
+    reference policies and its margin over the best other one (``seqreward audit metaworld
+    --out`` summaries; ``audit`` is a path in which ``{task}`` stands for the task). Tasks
+    without an audit are left out; rewards come in the first audit's order."""
+    found = {}
+    for task in tasks:
+        path = Path(str(audit).replace("{task}", task)) / "audit_summary.csv"
+        if path.is_file():
+            found[task] = {r["reward"]: r for r in read_csv_rows(path)}
+    if not found:
+        return []
+    rewards = list(dict.fromkeys(k for by_reward in found.values() for k in by_reward))
+    rows = []
+    for reward in rewards:
+        row = {"reward": reward}
+        for task, by_reward in found.items():
+            cell = by_reward.get(reward)
+            row[task] = (
+                f"{cell['expert rank'].split(' of ')[0]} ({cell['expert margin']})" if cell else "-"
+            )
+        rows.append(row)
+    return rows
+
+
 def _success_at(run: Path, step: int) -> float | None:
     """A run's ordered success at its first evaluation at or past ``step`` (None: none yet)."""
     if not (run / "metrics.csv").is_file():
