@@ -323,3 +323,13 @@ tables:
     rows: policy-audit
     audit: docs/metaworld/audit-{task}
     tasks: [button-press, door-close, window-open, door-lock]
+
+  docs/metaworld/tuning.csv:
+    # Issue 23: the tuning budget, 3 runs per reward on button-press (misaligned demo, seed 0,
+    # 100k steps): final success steps, then the last-3 mean; the chosen values go into the
+    # sweeps' per_reward (tests/test_sweep.py checks they agree)
+    rows: tuning-choice
+    sweep: results/metaworld-tuning
+    score: final_success_steps
+    tie: last3_success_steps
+    prefer: {tau_reward: "0.1", reward_options: "eps=0.01"}  # a full tie keeps the default

@@ -1022,6 +1022,12 @@ def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
         ("ot", "tau_reward", "0.3", "1.00", "1.00", "2", ""),
     ]
     assert tuning_rows(tmp_path / "not-reported", score="f", tie="l3") == []
+    # a full tie goes to the preferred (untuned) value where there is one
+    prefer = {"tau_reward": 0.3, "reward_options": "eps=0.01"}
+    chosen = {
+        r["method"]: r["value"] for r in tuning_rows(tmp_path, "f", "l3", prefer) if r["chosen"]
+    }
+    assert chosen == {"sdtw+": "0.1", "orca": "0.1", "temporal-ot": "eps=0.003", "ot": "0.3"}
 
 
 def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):

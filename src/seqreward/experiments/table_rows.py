@@ -351,11 +351,19 @@ def seed_budget_rows(sweep: str | Path, reference: str = "sdtw+") -> list[Row]:
     return rows
 
 
-def tuning_rows(sweep: str | Path, score: str, tie: str, digits: int = 2) -> list[Row]:
+def tuning_rows(
+    sweep: str | Path,
+    score: str,
+    tie: str,
+    prefer: Mapping[str, Any] | None = None,
+    digits: int = 2,
+) -> list[Row]:
     """A tuning sweep's choice: one row per (method, value of its tuned field), the mean over
     its runs of ``score`` and of ``tie`` (``summary.csv`` columns, e.g. ``final_success_steps``
     and ``last3_success_steps``), and ``chosen`` on each method's best value (highest ``score``,
-    then highest ``tie``; the first value listed on a full tie).
+    then highest ``tie``). On a full tie the value ``prefer`` names for that field (shown as in
+    the table, e.g. ``{"tau_reward": "0.1", "reward_options": "eps=0.01"}``: the untuned
+    defaults) wins, else the first value listed.
 
     The tuned field of a run is its sweep's ``grid`` (the nearest ``sweep.json`` above it: a
     sweep written inside the tuning folder may tune another field, e.g. one reward's own
@@ -386,11 +394,13 @@ def tuning_rows(sweep: str | Path, score: str, tie: str, digits: int = 2) -> lis
         mean = tuple(sum(v) / len(v) for v in zip(*found, strict=True))
         means[key] = mean
         best[key[0]] = max(best.get(key[0], mean), mean)
-    rows, chosen = [], set()
+    preferred = {str(k): str(v) for k, v in (prefer or {}).items()}
+    rows = []
     for method in report.in_sweep_order(dict.fromkeys(k[0] for k in cells)):
-        for key in sorted((k for k in cells if k[0] == method), key=place.__getitem__):
-            pick = means[key] == best[method] and method not in chosen
-            chosen |= {method} if pick else set()
+        keys = sorted((k for k in cells if k[0] == method), key=place.__getitem__)
+        tied = [k for k in keys if means[k] == best[method]]
+        pick = next((k for k in tied if preferred.get(k[1]) == k[2]), tied[0])
+        for key in keys:
             rows.append(
                 {
                     "method": method,
@@ -399,7 +409,7 @@ def tuning_rows(sweep: str | Path, score: str, tie: str, digits: int = 2) -> lis
                     score: fmt.format(means[key][0]),
                     tie: fmt.format(means[key][1]),
                     "runs": str(len(cells[key])),
-                    "chosen": "yes" if pick else "",
+                    "chosen": "yes" if key == pick else "",
                 }
             )
     return rows
