@@ -333,3 +333,6 @@ tables:
     score: final_success_steps
     tie: last3_success_steps
     prefer: {tau_reward: "0.1", reward_options: "eps=0.01"}  # a full tie keeps the default
+    # ... except SDTW+, whose six runs all tie at 0: the audit (docs/metaworld/audit.csv) ranks
+    # the expert first on all four tasks at gamma 0.1 (widest margins), last on three at 5
+    prefer_method: {sdtw+: "gamma=0.1"}

@@ -17,6 +17,13 @@ steps: 200000
 algo: crossq
 misalign: medium
 tau_reward: 0.1
+# Each reward's tuned value (docs/metaworld/tuning.csv, from results/metaworld-tuning; the test
+# suite checks they agree): ORCA tau 0.3, SDTW+ soft-DTW gamma 0.1, TemporalOT eps 0.01, OT and
+# DTW the default tau 0.1.
+per_reward:
+  orca: {tau_reward: 0.3}
+  sdtw+: {reward_options: {gamma: 0.1}}
+  temporal-ot: {reward_options: {eps: 0.01}}
 eval_every: 10000
 eval_episodes: 10
 late_evals: 2

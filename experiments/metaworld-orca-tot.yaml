@@ -14,6 +14,9 @@ pretrain_steps: 100296
 algo: crossq
 misalign: medium
 tau_reward: 0.1
+# ORCA at its tuned tau (docs/metaworld/tuning.csv); TemporalOT pretrains at its tuned (default) eps
+per_reward:
+  orca: {tau_reward: 0.3}
 eval_every: 10000
 eval_episodes: 10
 late_evals: 2

@@ -11,6 +11,10 @@ seeds: [0]
 steps: 300000
 algo: crossq
 misalign: medium
+# each reward at its tuned value (docs/metaworld/tuning.csv)
+per_reward:
+  orca: {tau_reward: 0.3}
+  sdtw+: {reward_options: {gamma: 0.1}}
 eval_every: 10000
 eval_episodes: 10
 cpus_per_run: 1

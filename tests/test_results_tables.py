@@ -1007,19 +1007,19 @@ def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
     _write(tmp_path / "per_task.csv", "score,task,method\n")
     table = tuning_rows(tmp_path, score="f", tie="l3")
     got = [
-        (r["method"], r["tuned"], r["value"], r["f"], r["l3"], r["runs"], r["chosen"])
+        (r["method"], r["tuned"], r["value"], r["f"], r["l3"], r["runs"], r["chosen"], r["why"])
         for r in table
     ]
     assert got == [
-        ("sdtw+", "tau_reward", "0.03", "1.00", "1.00", "2", ""),
-        ("sdtw+", "tau_reward", "0.1", "5.00", "3.00", "2", "yes"),
-        ("sdtw+", "tau_reward", "0.3", "3.00", "9.00", "2", ""),
-        ("orca", "tau_reward", "0.03", "5.00", "1.00", "2", ""),
-        ("orca", "tau_reward", "0.1", "5.00", "3.00", "2", "yes"),
-        ("temporal-ot", "reward_options", "eps=0.003", "7.00", "0.00", "1", "yes"),
-        ("temporal-ot", "reward_options", "eps=0.01", "2.00", "0.00", "1", ""),
-        ("ot", "tau_reward", "0.1", "1.00", "1.00", "2", "yes"),
-        ("ot", "tau_reward", "0.3", "1.00", "1.00", "2", ""),
+        ("sdtw+", "tau_reward", "0.03", "1.00", "1.00", "2", "", ""),
+        ("sdtw+", "tau_reward", "0.1", "5.00", "3.00", "2", "yes", "best"),
+        ("sdtw+", "tau_reward", "0.3", "3.00", "9.00", "2", "", ""),
+        ("orca", "tau_reward", "0.03", "5.00", "1.00", "2", "", ""),
+        ("orca", "tau_reward", "0.1", "5.00", "3.00", "2", "yes", "best"),
+        ("temporal-ot", "reward_options", "eps=0.003", "7.00", "0.00", "1", "yes", "best"),
+        ("temporal-ot", "reward_options", "eps=0.01", "2.00", "0.00", "1", "", ""),
+        ("ot", "tau_reward", "0.1", "1.00", "1.00", "2", "yes", "tie: first listed"),
+        ("ot", "tau_reward", "0.3", "1.00", "1.00", "2", "", ""),
     ]
     assert tuning_rows(tmp_path / "not-reported", score="f", tie="l3") == []
     # a full tie goes to the preferred (untuned) value where there is one
@@ -1028,6 +1028,12 @@ def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
         r["method"]: r["value"] for r in tuning_rows(tmp_path, "f", "l3", prefer) if r["chosen"]
     }
     assert chosen == {"sdtw+": "0.1", "orca": "0.1", "temporal-ot": "eps=0.003", "ot": "0.3"}
+    # a value named for a method decides its tie (other evidence) and no clear winner's choice
+    named = {"ot": "0.1", "sdtw+": "0.3"}
+    rows = tuning_rows(tmp_path, "f", "l3", prefer, prefer_method=named)
+    chosen = {r["method"]: (r["value"], r["why"]) for r in rows if r["chosen"]}
+    assert chosen["ot"] == ("0.1", "tie: named for this method")
+    assert chosen["sdtw+"] == ("0.1", "best")
 
 
 def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):

@@ -1,5 +1,6 @@
 """`seqreward sweep`: validation before launch, skip/resume, the Ray backend, figure 6 on top."""
 
+import csv
 import dataclasses
 import json
 import os
@@ -192,6 +193,26 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         assert config["reward_options"] == {"bonus_gate": True}
         paper = {**three[(run.task, run.reward)], "seed": run.seed}
         assert {**config, "reward_options": {}} == paper
+
+
+def test_the_metaworld_sweeps_use_the_tuned_value_of_each_reward(tmp_path):
+    """The tuning table (docs/metaworld/tuning.csv, rendered from the committed tuning runs)
+    chose one value per reward; every later Meta-World sweep runs each reward with it."""
+    chosen = {
+        r["method"]: (r["tuned"], r["value"])
+        for r in csv.DictReader((REPO / "docs" / "metaworld" / "tuning.csv").open())
+        if r["chosen"] == "yes"
+    }
+    assert set(chosen) == {"sdtw+", "orca", "temporal-ot", "ot", "dtw"}
+    for name in ("pilot", "cpu", "aligned", "orca-tot"):
+        for run in load_sweep(REPO / "experiments" / f"metaworld-{name}.yaml").runs(tmp_path):
+            field, value = chosen[run.reward]
+            config = dataclasses.asdict(run.config)
+            if field == "reward_options":
+                shown = ", ".join(f"{k}={v}" for k, v in config["reward_options"].items())
+                assert (shown, config["tau_reward"]) == (value, 0.1), (name, run.reward)
+            else:
+                assert (config[field], config["reward_options"]) == (float(value), {}), name
 
 
 # -- training, skipping, resuming ------------------------------------------------------------

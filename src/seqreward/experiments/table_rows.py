@@ -356,6 +356,7 @@ def tuning_rows(
     score: str,
     tie: str,
     prefer: Mapping[str, Any] | None = None,
+    prefer_method: Mapping[str, Any] | None = None,
     digits: int = 2,
 ) -> list[Row]:
     """A tuning sweep's choice: one row per (method, value of its tuned field), the mean over
@@ -363,12 +364,14 @@ def tuning_rows(
     and ``last3_success_steps``), and ``chosen`` on each method's best value (highest ``score``,
     then highest ``tie``). On a full tie the value ``prefer`` names for that field (shown as in
     the table, e.g. ``{"tau_reward": "0.1", "reward_options": "eps=0.01"}``: the untuned
-    defaults) wins, else the first value listed.
+    defaults) wins, else the first value listed; ``prefer_method`` names a method's value
+    instead (``{"sdtw+": "gamma=0.1"}``: a choice made by other evidence, e.g. an audit, that the
+    table's ``why`` column then names).
 
     The tuned field of a run is its sweep's ``grid`` (the nearest ``sweep.json`` above it: a
     sweep written inside the tuning folder may tune another field, e.g. one reward's own
     option); a ``reward_options`` value is shown as ``key=value``. Runs pool over tasks and
-    seeds; methods come in the sweep file's order, values in the grid's.
+    seeds; methods come in the sweep file's order, then fields by name, values in the grid's.
     """
     report = read_sweep(sweep)
     if report is None or not report.runs:
@@ -395,11 +398,19 @@ def tuning_rows(
         means[key] = mean
         best[key[0]] = max(best.get(key[0], mean), mean)
     preferred = {str(k): str(v) for k, v in (prefer or {}).items()}
+    by_method = {str(k): str(v) for k, v in (prefer_method or {}).items()}
     rows = []
     for method in report.in_sweep_order(dict.fromkeys(k[0] for k in cells)):
-        keys = sorted((k for k in cells if k[0] == method), key=place.__getitem__)
+        keys = sorted((k for k in cells if k[0] == method), key=lambda k: (k[1], place[k]))
         tied = [k for k in keys if means[k] == best[method]]
-        pick = next((k for k in tied if preferred.get(k[1]) == k[2]), tied[0])
+        why = "best" if len(tied) == 1 else "tie: first listed"
+        pick = tied[0]
+        for k in tied if len(tied) > 1 else []:
+            if by_method.get(method) == k[2]:
+                pick, why = k, "tie: named for this method"
+                break
+            if preferred.get(k[1]) == k[2] and why == "tie: first listed":
+                pick, why = k, "tie: the default"
         for key in keys:
             rows.append(
                 {
@@ -410,6 +421,7 @@ def tuning_rows(
                     tie: fmt.format(means[key][1]),
                     "runs": str(len(cells[key])),
                     "chosen": "yes" if key == pick else "",
+                    "why": why if key == pick else "",
                 }
             )
     return rows
