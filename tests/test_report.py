@@ -557,3 +557,28 @@ def test_report_cli(tmp_path):
     assert "report.html" in result.stdout and (tmp_path / "report.html").is_file()
     missing = subprocess.run([*run, str(tmp_path / "nothing")], capture_output=True, text=True)
     assert missing.returncode == 2 and "does not exist" in missing.stderr
+
+
+def test_score_axes_fit_counts_and_keep_the_unit_range_for_fractions(tmp_path, monkeypatch):
+    """Meta-World's success steps (0-63) must not be clipped to a success fraction's [0, 1]."""
+    from seqreward.experiments import plots
+
+    limits = []
+
+    def capture(path, figure, **kwargs):
+        axis = figure.axes[0]
+        limits.append(axis.get_ylim() if axis.get_ylabel() else axis.get_xlim())
+        return Path(path)
+
+    monkeypatch.setattr(plots, "save_figure", capture)
+    steps = np.array([10.0, 20.0, 30.0])
+    nan = np.full(3, np.nan)
+    counts = {"t": {"orca": (steps, np.array([0.0, 17.4, 26.0]), nan, nan)}}
+    fractions = {"t": {"orca": (steps, np.array([0.0, 0.5, 1.0]), nan, nan)}}
+    plots.plot_success_bands(counts, tmp_path / "a.png", ylabel="success steps")
+    plots.plot_success_bands(fractions, tmp_path / "b.png", ylabel="ordered success")
+    plots.plot_intervals({"IQM": {"orca": (25.0, 20.0, 31.0)}}, tmp_path / "c.png")
+    plots.plot_intervals({"IQM": {"orca": (0.4, 0.2, 0.6)}}, tmp_path / "d.png")
+    (a, b, c, d) = limits
+    assert a[0] < 0 and 26.0 < a[1] < 28.0 and b == pytest.approx((-0.05, 1.05))
+    assert c[0] < 0 and 31.0 < c[1] < 32.0 and d == pytest.approx((-0.02, 1.02))

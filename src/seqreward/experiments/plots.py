@@ -110,6 +110,18 @@ def _steps_label(x: float) -> str:
     return f"{x / 1e3:g}k" if abs(x) >= 1e3 else f"{x:g}"
 
 
+def score_limits(values: Sequence[float] | np.ndarray, pad: float = 0.05) -> tuple[float, float]:
+    """Axis limits for a score: [0, 1] padded when every finite value lies in it (success
+    fractions, probabilities), else from 0 (or the lowest value, if negative) to the highest,
+    padded (counts such as Meta-World's success steps per episode)."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    low = min(0.0, float(finite.min())) if finite.size else 0.0
+    high = max(1.0, float(finite.max())) if finite.size else 1.0
+    span = high - low
+    return low - pad * span, high + pad * span
+
+
 def plot_success_bands(
     panels: Mapping[str, Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]],
     out: str | Path,
@@ -129,7 +141,7 @@ def plot_success_bands(
         floors: ``{task: value}`` drawn as a dashed line (e.g. the still-standing floor).
         columns: panels per row.
         colors: ``{method: matplotlib color}`` (default: C0, C1, ... in order of appearance).
-        ylabel: the y-axis label (a score in [0, 1]).
+        ylabel: the y-axis label (the y range is :func:`score_limits` of every curve and band).
     """
     import matplotlib
 
@@ -150,6 +162,8 @@ def plot_success_bands(
     )
     methods = list(dict.fromkeys(m for curves in panels.values() for m in curves))
     colors = {**{m: f"C{k}" for k, m in enumerate(methods)}, **(colors or {})}
+    every = [np.concatenate(c[1:]) for curves in panels.values() for c in curves.values()]
+    limits = score_limits(np.concatenate(every) if every else [])
     for ax, (task, curves) in zip(axes.flat, panels.items(), strict=False):
         for method, (steps, mean, low, high) in curves.items():
             color = colors[method]
@@ -162,7 +176,7 @@ def plot_success_bands(
         ax.set_xlabel("environment steps")
         ax.xaxis.set_major_locator(MaxNLocator(5))
         ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: _steps_label(x)))
-        ax.set_ylim(-0.05, 1.05)
+        ax.set_ylim(*limits)
         ax.grid(alpha=0.3)
     for ax in axes[:, 0]:
         ax.set_ylabel(ylabel)
@@ -214,7 +228,7 @@ def plot_intervals(
             ax.plot([point, point], [y - 0.3, y + 0.3], color="black", lw=2)
         ax.set_yticks(range(len(labels)), labels)
         ax.invert_yaxis()
-        ax.set_xlim(-0.02, 1.02)
+        ax.set_xlim(*score_limits([v for e in estimates.values() for v in e], pad=0.02))
         ax.set_title(name, fontsize=10)
         ax.grid(axis="x", alpha=0.3)
         if reference and name in reference:
