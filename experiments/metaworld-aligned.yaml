@@ -1,13 +1,13 @@
 # Issue 23: what aligned demonstrations change (ORCA's second table): the same setting as
 # experiments/metaworld-cpu.yaml with the scripted demo kept whole (every other simulator frame),
-# on two tasks: 2 x 5 x 3 = 30 runs (~2.8 hours with 2 workers).
+# on two tasks: 2 x 5 x 3 = 30 runs (~2.6 hours with 2 workers).
 #   seqreward sweep experiments/metaworld-aligned.yaml --out results/metaworld-aligned --workers 2
 description: Meta-World, aligned demos - button-press and door-close, 5 rewards x 3 seeds
 env: metaworld
 tasks: [button-press, door-close]
 rewards: [sdtw+, orca, temporal-ot, ot, dtw]
 seeds: [0, 1, 2]
-steps: 200000
+steps: 150000
 algo: crossq
 misalign: none
 tau_reward: 0.1

@@ -3,9 +3,10 @@
 # five rewards x 3 seeds = 60 runs. This project's variant of the release's setting: a state
 # distance (hand and object positions) instead of ResNet50 features of renders, CrossQ (critic
 # 256, one update per vector step) instead of DrQ-v2's DDPG, a CPU budget instead of 1M steps.
-# steps and tau_reward are set by experiments/metaworld-pilot.yaml and metaworld-tuning.yaml
-# (results/metaworld-pilot, results/metaworld-tuning); update them here before running.
-# Cost: ~11 minutes a 200k-step run with two side by side: about 5.5 hours with 2 workers.
+# steps come from the pilot (results/metaworld-pilot: ORCA flattens by 50-70k on both tasks,
+# SDTW+ gains nothing from 100k to 300k): 150k, about twice ORCA's time to learn; each reward's
+# temperature from the tuning (results/metaworld-tuning, per_reward below).
+# Cost: 240 env steps/s with two side by side, ~10.5 minutes a run: about 5.3 hours with 2 workers.
 #   seqreward sweep experiments/metaworld-cpu.yaml --out results/metaworld-cpu --workers 2
 #   seqreward report results/metaworld-cpu
 description: Meta-World on 2 CPU cores - 4 tasks x 5 rewards x 3 seeds, misaligned demos, CrossQ
@@ -13,7 +14,7 @@ env: metaworld
 tasks: [button-press, door-close, window-open, door-lock]
 rewards: [sdtw+, orca, temporal-ot, ot, dtw]
 seeds: [0, 1, 2]
-steps: 200000
+steps: 150000
 algo: crossq
 misalign: medium
 tau_reward: 0.1
