@@ -335,6 +335,58 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(
         assert metrics_without_wall_time(run) == metrics_without_wall_time(same)
 
 
+def _children(pid: int) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_a_killed_driver_takes_its_pool_workers_with_it(tmp_path):
+    """SIGKILL to the sweep's driver alone (not its process group): its training worker dies
+    with it instead of training on unseen, and the run directory stops changing."""
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump({**KILLED, "steps": 64_000, "rewards": ["ot"]}))
+    out = tmp_path / "out"
+    run = run_path(out, "nav", "variable-pace", "ot", "ppo", 3)
+    args = [sys.executable, "-m", "seqreward.cli", "sweep", str(path), "--out", str(out)]
+    process = subprocess.Popen(
+        [*args, "--workers", "1", "--no-progress"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.time() + 240
+    while time.time() < deadline and not (run / "metrics.csv").is_file():
+        time.sleep(0.05)
+    workers = [
+        p for p in _children(process.pid) if "spawn_main" in Path(f"/proc/{p}/cmdline").read_text()
+    ]
+    assert workers and process.poll() is None, "no training worker seen"
+    process.kill()  # the driver alone
+    process.wait()
+    time.sleep(2.0)
+    alive = [
+        p
+        for p in workers
+        if Path(f"/proc/{p}").exists()
+        and "Z" not in Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    ]
+    for pid in alive:  # whatever the verdict, leave no trainer behind
+        os.kill(pid, signal.SIGKILL)
+    assert alive == [], "a pool worker outlived its sweep"
+    before = sorted((p, p.stat().st_mtime_ns) for p in run.rglob("*") if p.is_file())
+    time.sleep(1.5)
+    assert sorted((p, p.stat().st_mtime_ns) for p in run.rglob("*") if p.is_file()) == before
+
+
 def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
     from seqreward.experiments.figure6 import paper_dir, run_figure6
     from seqreward.experiments.report import write_report

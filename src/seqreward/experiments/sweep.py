@@ -44,6 +44,8 @@ import json
 import os
 import re
 import shutil
+import signal
+import sys
 import types
 import typing
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -471,13 +473,35 @@ def execute_run(run: RunSpec) -> dict[str, Any]:
 Submit = Callable[[list[tuple[RunSpec, str]]], Iterator[tuple[RunSpec, str, Any]]]
 
 
+def _die_with_driver(driver: int) -> None:
+    """Pool-worker initializer: the worker is killed when the sweep that started it dies (a
+    SIGKILL or SIGTERM to the driver alone would otherwise leave it training, unseen). Linux's
+    PR_SET_PDEATHSIG; elsewhere the worker outlives a killed driver until its run ends (its run
+    lock keeps a restarted sweep from writing beside it)."""
+    import ctypes
+    import ctypes.util
+
+    if not sys.platform.startswith("linux"):
+        return
+    libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
+    pr_set_pdeathsig = 1
+    libc.prctl(pr_set_pdeathsig, signal.SIGKILL)
+    if os.getppid() != driver:  # the driver died before the call above
+        os._exit(1)
+
+
 def _local_backend(workers: int) -> Submit:
     def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         context = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context)
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(todo)),
+            mp_context=context,
+            initializer=_die_with_driver,
+            initargs=(os.getpid(),),
+        )
         try:
             futures = {pool.submit(execute_run, run): (run, status) for run, status in todo}
             for future in as_completed(futures):
