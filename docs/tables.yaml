@@ -336,3 +336,21 @@ tables:
     # ... except SDTW+, whose six runs all tie at 0: the audit (docs/metaworld/audit.csv) ranks
     # the expert first on all four tasks at gamma 0.1 (widest margins), last on three at 5
     prefer_method: {sdtw+: "gamma=0.1"}
+
+  docs/metaworld/comparison.csv:
+    # Issue 23: ORCA's comparison on 2 CPU cores (experiments/metaworld-cpu.yaml: misaligned
+    # demos, CrossQ, 150k steps, 3 seeds): mean success steps per evaluation episode (of 63) at
+    # the last evaluation, beside the authors' development numbers at 1M steps (DDPG, ResNet50
+    # features; ORCA from scratch and TemporalOT are the only per-task numbers they give)
+    rows: tasks-by-method
+    sweep: results/metaworld-cpu
+    score: final_success_steps
+    mean_label: mean over tasks
+    iqm_label: IQM over tasks x seeds
+    published:
+      label: authors, 1M steps
+      tasks:
+        button-press: {orca: 14.30, temporal-ot: 3.20}
+        door-close: {orca: 31.70, temporal-ot: 7.13}
+        window-open: {orca: 15.53, temporal-ot: 4.60}
+        door-lock: {orca: 7.27, temporal-ot: 0.00}

@@ -158,6 +158,41 @@ def test_task_rows_pivot_the_report_and_add_published_numbers(tmp_path):
     assert task_rows(tmp_path / "not-reported") == []
 
 
+def test_task_rows_set_published_numbers_per_task_beside_the_means_over_tasks(tmp_path):
+    # No standing floor (Meta-World): no floor column. ORCA has both tasks, SDTW+ only one.
+    sweep = tmp_path / "s"
+    _write(
+        sweep / "per_task.csv",
+        PER_TASK
+        + "crossq,final_success_steps,button-press,sdtw+,3,0 1 2,1.0,0.0,3.0,,150000\n"
+        + "crossq,final_success_steps,button-press,orca,3,0 1 2,9.0,5.0,12.0,,150000\n"
+        + "crossq,final_success_steps,door-close,orca,1,0,20.0,,,,150000\n",
+    )
+    _write(sweep / "aggregate.csv", AGGREGATE)
+    _write(sweep / "sweep.json", '{"rewards": ["sdtw+", "orca"]}')
+    published = {
+        "label": "authors",
+        "tasks": {"button-press": {"orca": 14.3}, "door-close": {"orca": 31.7, "sdtw+": 2}},
+    }
+    rows = task_rows(
+        sweep, "final_success_steps", published=published, mean_label="mean over tasks"
+    )
+    assert rows[:6] == [
+        {
+            "task": "button-press",
+            "sdtw+": "1.00 [0.00, 3.00] (n=3)",
+            "orca": "9.00 [5.00, 12.00] (n=3)",
+        },
+        {"task": "button-press, authors", "sdtw+": "-", "orca": "14.30"},
+        {"task": "door-close", "sdtw+": "-", "orca": "20.00 (n=1)"},
+        {"task": "door-close, authors", "sdtw+": "2.00", "orca": "31.70"},
+        # (9 + 20) / 2; SDTW+ lacks door-close here, the authors' SDTW+ lacks button-press
+        {"task": "mean over tasks", "sdtw+": "-", "orca": "14.50"},
+        {"task": "mean over tasks, authors", "sdtw+": "-", "orca": "23.00"},
+    ]
+    assert [r["task"] for r in rows[6:]] == ["IQM", "P(SDTW+ > method)"]
+
+
 def test_score_rows_put_several_scores_of_each_cell_side_by_side(tmp_path):
     sweep = tmp_path / "s"
     _write(

@@ -157,16 +157,23 @@ def task_rows(
     iqm_label: str = "IQM",
     paper: Mapping[str, Any] | None = None,
     reference: str = "sdtw+",
+    published: Mapping[str, Any] | None = None,
+    mean_label: str | None = None,
 ) -> list[Row]:
     """One row per task of ``sweep``, one column per method (the sweep file's order), then the
     aggregate rows.
 
     A task's cell: the seed mean of ``score`` with its 95% bootstrap CI and the seed count
     (``"0.75 [0.50, 1.00] (n=2)"``, "-" where the method has no such score); its ``floor``: the
-    standing floor when one is shared by the task's runs, else "-". Then a row labelled
-    ``iqm_label`` (IQM over tasks x seeds), a row of P(``reference`` > method), both with
-    rliable's CIs, and with ``paper`` (``{"label": ..., "values": {method: cell},
-    "otherwise": cell}``) a row of published numbers, ``otherwise`` for the methods it lacks.
+    standing floor when one is shared by the task's runs, else "-" (no ``floor`` column when no
+    task has one). With ``published`` (``{"label": ..., "tasks": {task: {method: number}}}``),
+    each listed task's row is followed by a row ``"<task>, <label>"`` of those numbers (two
+    decimals; "-" for the methods it lacks). With ``mean_label``, a row of the mean over tasks
+    of the seed means (a method missing a task: "-"), then with ``published`` a row
+    ``"<mean_label>, <label>"`` of the published numbers' mean over the same tasks. Then a row
+    labelled ``iqm_label`` (IQM over tasks x seeds), a row of P(``reference`` > method), both
+    with rliable's CIs, and with ``paper`` (``{"label": ..., "values": {method: cell},
+    "otherwise": cell}``) a row of published aggregates, ``otherwise`` for the methods it lacks.
     The columns are the same for every score (methods with any score).
     """
     report = read_sweep(sweep)
@@ -176,8 +183,26 @@ def task_rows(
     aggregate = report.aggregates(score)
     methods = report.in_sweep_order(dict.fromkeys(r["method"] for r in report.per_task))
 
+    tasks = report.tasks
+    published_tasks = published["tasks"] if published else {}
+
+    def numbers_row(label: str, values: Mapping[str, Any]) -> Row:
+        def cell(value: Any) -> str:
+            return f"{value:.2f}" if isinstance(value, int | float) else str(value)
+
+        return {"task": label, **{m: cell(values[m]) if m in values else "-" for m in methods}}
+
+    def mean_over_tasks(values: Mapping[str, Mapping[str, Any]]) -> dict[str, str]:
+        means = {}
+        for method in methods:
+            per_task = [values.get(task, {}).get(method) for task in tasks]
+            if all(v is not None and v != "" for v in per_task):
+                means[method] = f"{sum(float(v) for v in per_task) / len(tasks):.2f}"
+        return means
+
     rows = []
-    for task in report.tasks:
+    floors_shown = False
+    for task in tasks:
         row = {"task": task}
         for method in methods:
             cell = cells.get((task, method))
@@ -188,20 +213,31 @@ def task_rows(
             )
         floors = {c["floor"] for (t, _), c in cells.items() if t == task and c["floor"]}
         row["floor"] = f"{float(floors.pop()):.1f}" if len(floors) == 1 else "-"
+        floors_shown |= row["floor"] != "-"
         rows.append(row)
+        if task in published_tasks:
+            rows.append(numbers_row(f"{task}, {published['label']}", published_tasks[task]))
+    if mean_label:
+        seed_means = {
+            task: {m: c["mean"] for (t, m), c in cells.items() if t == task} for task in tasks
+        }
+        rows.append(numbers_row(mean_label, mean_over_tasks(seed_means)))
+        if published:
+            label = f"{mean_label}, {published['label']}"
+            rows.append(numbers_row(label, mean_over_tasks(published_tasks)))
     iqm = {"task": iqm_label}
     better = {"task": f"P({reference.upper()} > method)"}
     for method in methods:
         agg = aggregate.get(method)
         iqm[method] = interval(agg["iqm"], agg["iqm_low"], agg["iqm_high"]) if agg else "-"
         better[method] = p_better(agg, reference) if agg else "-"
-    rows += [{**iqm, "floor": ""}, {**better, "floor": ""}]
+    rows += [iqm, better]
     if paper:
-        published = {"task": paper["label"]}
-        for method in methods:
-            published[method] = str(paper["values"].get(method, paper.get("otherwise", "-")))
-        rows.append({**published, "floor": ""})
-    return rows
+        values = {m: paper["values"].get(m, paper.get("otherwise", "-")) for m in methods}
+        rows.append(numbers_row(paper["label"], values))
+    if not floors_shown:
+        return [{k: v for k, v in row.items() if k != "floor"} for row in rows]
+    return [{**row, "floor": row.get("floor", "")} for row in rows]
 
 
 def score_rows(sweep: str | Path, scores: Mapping[str, str], digits: int = 2) -> list[Row]:
