@@ -43,7 +43,7 @@ from seqreward.evaluation.statistics import (
     probability_of_improvement,
 )
 from seqreward.experiments.plots import plot_intervals, plot_success_bands
-from seqreward.experiments.sweep import slug, sweep_from_mapping
+from seqreward.experiments.sweep import nearest_sweep_file, slug, sweep_from_mapping
 from seqreward.io import write_csv, write_text
 from seqreward.registry import find_env_for_config, get_env
 from seqreward.training.run import read_metrics, read_run
@@ -275,30 +275,19 @@ def _distinct_per_reward(runs: Sequence[Mapping[str, Any]], field: str) -> int:
     return max(_distinct([r for r in runs if r["config"]["reward"] == m], field) for m in rewards)
 
 
-def _per_reward_fields(
-    path: Path, root: Path, cache: dict[Path, frozenset[str] | None]
-) -> frozenset[str]:
-    """The ``per_reward`` fields of the nearest ``sweep.json`` above run ``path`` (up to
-    ``root``): the sweep that wrote the run, or the sweep whose folder holds it."""
-    for folder in path.parents:
-        if folder not in cache:
-            cache[folder] = _sweep_per_reward_fields(folder / "sweep.json")
-        if cache[folder] is not None:
-            return cache[folder]
-        if folder == root:
-            break
-    return frozenset()
-
-
-def _sweep_per_reward_fields(path: Path) -> frozenset[str] | None:
-    """None without a sweep file; a broken one declares nothing (:func:`expected_runs` warns)."""
-    if not path.is_file():
-        return None
-    try:
-        data = json.loads(path.read_text()).get("per_reward") or {}
-        return frozenset(k for fields in data.values() for k in fields)
-    except (json.JSONDecodeError, AttributeError, TypeError):
+def _per_reward_fields(path: Path, root: Path, cache: dict[Path, frozenset[str]]) -> frozenset[str]:
+    """The ``per_reward`` fields of the sweep file nearest above run ``path`` (up to ``root``);
+    a broken file declares nothing (:func:`expected_runs` warns)."""
+    sweep_file = nearest_sweep_file(path, root)
+    if sweep_file is None:
         return frozenset()
+    if sweep_file not in cache:
+        try:
+            data = json.loads(sweep_file.read_text()).get("per_reward") or {}
+            cache[sweep_file] = frozenset(k for fields in data.values() for k in fields)
+        except (json.JSONDecodeError, AttributeError, TypeError):
+            cache[sweep_file] = frozenset()
+    return cache[sweep_file]
 
 
 def _method_fields(records: Sequence[RunRecord]) -> list[tuple[str, dict[str, Any]]]:
@@ -323,7 +312,7 @@ def discover_runs(root: str | Path) -> tuple[list[RunRecord], list[Path]]:
         raise UsageError(f"report directory {str(root)!r} does not exist.")
     finished, started = _walk_runs(root)
     runs = [r for r in (_read_run(p) for p in finished) if r is not None]
-    cache: dict[Path, frozenset[str] | None] = {}
+    cache: dict[Path, frozenset[str]] = {}
     declared = [_per_reward_fields(run["path"], root, cache) for run in runs]
     records = [
         RunRecord(setting=label, **run)

@@ -420,6 +420,18 @@ def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed:
 # -- status of a run directory ---------------------------------------------------------------
 
 
+def nearest_sweep_file(run: str | Path, root: str | Path) -> Path | None:
+    """The ``sweep.json`` nearest above the run directory ``run``, looking no higher than
+    ``root``: the sweep that wrote the run, or the sweep whose folder holds it (None: none)."""
+    root = Path(root)
+    for folder in Path(run).parents:
+        if (folder / "sweep.json").is_file():
+            return folder / "sweep.json"
+        if folder == root:
+            break
+    return None
+
+
 def _load_json(path: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 

@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from seqreward.experiments.sweep import nearest_sweep_file
+
 Row = dict[str, str]
 
 
@@ -417,7 +419,8 @@ def tuning_rows(
     place: dict[tuple[str, str, str], int] = {}  # a value's place in its grid
     for run in report.runs:
         path = root / run["path"]
-        grid = _nearest_grid(path, root)
+        sweep_file = nearest_sweep_file(path, root)
+        grid = (json.loads(sweep_file.read_text()).get("grid") or {}) if sweep_file else {}
         config = json.loads((path / "config.json").read_text())["config"]
         for name, values in grid.items():
             value = config.get(name)
@@ -461,15 +464,6 @@ def tuning_rows(
                 }
             )
     return rows
-
-
-def _nearest_grid(path: Path, root: Path) -> dict[str, list[Any]]:
-    for folder in path.parents:
-        if (folder / "sweep.json").is_file():
-            return json.loads((folder / "sweep.json").read_text()).get("grid") or {}
-        if folder == root:
-            break
-    return {}
 
 
 def _tuned_value(value: Any) -> str:
