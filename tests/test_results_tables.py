@@ -977,7 +977,13 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         },
     )
     control = _summary_sweep(tmp_path / "control", {("none", t): v for t, v in none.items()})
-    large = _summary_sweep(tmp_path / "500k", {("sdtw+", t): [(1.0, 0.5)] for t in ("t1", "t2")})
+    large = _summary_sweep(
+        tmp_path / "500k",
+        {
+            **{("sdtw+", t): [(1.0, 0.5), (0.5, 0.5)] for t in ("t1", "t2")},
+            **{("ot", t): [(0.8, 0.0)] for t in ("t1", "t2")},
+        },
+    )
     rows = budget_rows(
         [
             {"sweep": [small, control], "label": "100k"},
@@ -993,7 +999,8 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         ("100k", "none", "3"),
         ("100k", "sdtw+", "3"),
         ("100k", "ot", "3"),
-        ("500k", "sdtw+", "1"),
+        ("500k", "sdtw+", "2"),
+        ("500k", "ot", "1"),
     ]
 
     def matrix(cells, k):  # (seeds, tasks) of score k
@@ -1007,7 +1014,10 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
     poi = ((diff > 0) + 0.5 * (diff == 0)).mean()
     assert rows[2]["P(sdtw+ > method)"].startswith(f"{poi:.2f} [")
     assert rows[1]["P(sdtw+ > method)"] == "-"
-    assert rows[3]["success"] == "1.00 (1 seed)" and rows[3]["standing"] == "0.50 (1 seed)"
+    assert rows[3]["standing"] == "0.50 [0.50, 0.50]"
+    assert rows[4]["success"] == "0.80 (1 seed)" and rows[4]["standing"] == "0.00 (1 seed)"
+    # SDTW+'s two seeds against OT's one: beats it on one seed of each task, no interval
+    assert rows[4]["P(sdtw+ > method)"] == "0.50 (1 seed)"
 
 
 def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):

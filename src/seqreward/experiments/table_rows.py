@@ -288,7 +288,8 @@ def budget_rows(
     """One row per (budget, method): the same tasks of several sweeps (e.g. one at 100k steps,
     one at 500k), each method's IQM over ``tasks`` x seeds of every ``scores`` key (a run
     summary's score -> its column) and P(``reference`` > method) on the first score, with
-    rliable's stratified-bootstrap 95% CIs, computed here from the runs' summaries.
+    rliable's stratified-bootstrap 95% CIs, computed here from the runs' summaries (no CI
+    where a method, or the reference for P, has one seed per task: "(1 seed)").
 
     ``sweeps``: one mapping per budget, in row order: ``sweep`` (a reported directory, or a
     list of them pooled, e.g. a comparison and its control; unreported ones are left out) and
@@ -343,7 +344,13 @@ def budget_rows(
             }
             for score, column in scores.items():
                 row[column] = fmt(iqm[score][method])
-            row[f"P({reference} > method)"] = fmt(better[method]) if method in better else "-"
+            if method not in better:
+                row[f"P({reference} > method)"] = "-"
+            elif min(len(matrices[first][m]) for m in (method, reference)) < 2:
+                # a bootstrap of one run is that run: no interval, whatever the other side has
+                row[f"P({reference} > method)"] = f"{better[method][0]:.2f} (1 seed)"
+            else:
+                row[f"P({reference} > method)"] = fmt(better[method])
             rows.append(row)
     return rows
 
