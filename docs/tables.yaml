@@ -354,3 +354,22 @@ tables:
         door-close: {orca: 31.70, temporal-ot: 7.13}
         window-open: {orca: 15.53, temporal-ot: 4.60}
         door-lock: {orca: 7.27, temporal-ot: 0.00}
+    # their means over all ten tasks (ORCA: from scratch; no SDTW+ column anywhere)
+    paper:
+      label: authors, mean over 10 tasks, 1M steps
+      values: {orca: "12.25", temporal-ot: "2.98", ot: "0.83", dtw: "0.16"}
+      otherwise: "-"
+
+  docs/metaworld/aligned.csv:
+    # Issue 23: what aligned demos change (experiments/metaworld-aligned.yaml: the scripted demo
+    # kept whole, two tasks, otherwise as docs/metaworld/comparison.csv); the authors give only
+    # their means over ten tasks on aligned demos
+    rows: tasks-by-method
+    sweep: results/metaworld-aligned
+    score: final_success_steps
+    mean_label: mean over tasks
+    iqm_label: IQM over tasks x seeds
+    paper:
+      label: authors, mean over 10 tasks, 1M steps
+      values: {orca: "11.03", temporal-ot: "12.14", ot: "12.33"}
+      otherwise: "-"
