@@ -360,6 +360,21 @@ tables:
       values: {orca: "12.25", temporal-ot: "2.98", ot: "0.83", dtw: "0.16"}
       otherwise: "-"
 
+  docs/metaworld/orca_vs.csv:
+    # Issue 23, ORCA's claim: ORCA above TemporalOT, OT and DTW on misaligned demos, here with
+    # P(ORCA > method) over the four tasks x seeds (rliable's CIs, from the runs' summaries)
+    rows: budget-by-method
+    tasks: [button-press, door-close, window-open, door-lock]
+    methods: [orca, sdtw+, temporal-ot, ot, dtw]
+    reference: orca
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+      final_last_success: IQM success at the last step
+    sweeps:
+      - sweep: results/metaworld-cpu
+        label: 150k
+
   docs/metaworld/aligned.csv:
     # Issue 23: what aligned demos change (experiments/metaworld-aligned.yaml: the scripted demo
     # kept whole, two tasks, otherwise as docs/metaworld/comparison.csv); the authors give only
