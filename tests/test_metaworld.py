@@ -351,6 +351,47 @@ def test_rank_policies_returns_hand_discounted_sums_in_order():
     assert got[("minus it", "a")].success == 2.0 and got[("minus it", "a")].episodes == 2
 
 
+def test_audit_scores_a_trained_runs_policy_on_the_episodes_its_evaluation_plays(tmp_path, capsys):
+    """--policy-runs: the audit's "learned" row is the run's final policy, played one
+    placement at a time (policy_episode); the run's own evaluation plays the same placements
+    vectorised. The audit's return must be the hand-discounted reward of those episodes."""
+    import dataclasses
+
+    from seqreward.cli import main
+    from seqreward.training.common import off_policy_class
+    from seqreward.training.metaworld import (
+        EVAL_SEED,
+        MetaWorldConfig,
+        MetaWorldRun,
+        demonstration,
+        sequence_reward_fn,
+    )
+
+    run_dir = tmp_path / "run"
+    argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
+    argv += ["--learning-starts", "252", "--eval-episodes", "1", "--out", str(run_dir)]
+    assert main([*argv, "--no-progress"]) == 0
+    seeds = f"{EVAL_SEED},{EVAL_SEED + 1}"
+    argv = ["audit", "metaworld", "--task", "button-press", "--methods", "orca", "--seeds", seeds]
+    argv += ["--holds", "0", "--policy-runs", str(run_dir), "--no-progress", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    rows = {r["policy"]: r for r in csv.DictReader((tmp_path / "audit.csv").open())}
+    learned = rows["learned: orca seed 0"]
+
+    config = MetaWorldConfig(task="button-press", reward="orca", eval_episodes=2)
+    model = off_policy_class(config.algo).load(run_dir / "model.zip")
+    episodes = MetaWorldRun(config, tmp_path / "eval").episodes(model, 2)
+    reward = sequence_reward_fn(
+        dataclasses.replace(config, first_episode_scale=None), demonstration(config)
+    )
+    returns = reward(episodes["frames"]) @ 0.99 ** np.arange(episodes["frames"].shape[1])
+    assert float(learned["mean_return"]) == pytest.approx(returns.mean(), rel=1e-6)
+    assert float(learned["success"]) == episodes["success"].sum(axis=1).mean()
+    capsys.readouterr()
+    assert main([*argv[:3], "door-close", *argv[4:]]) == 2  # a button-press run, a door-close audit
+    assert "is a button-press run; the audit is of door-close" in capsys.readouterr().err
+
+
 def test_audit_metaworld_orca_pays_the_expert_and_never_a_still_hand(tmp_path, capsys):
     """ORCA's coverage reward needs the last demo frames reached (its paper's point): a hand
     that never moves earns almost nothing, the expert the most. The command writes its files."""

@@ -651,6 +651,7 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
         holds=holds,
         discount=args.discount,
         progress=not args.no_progress,
+        policy_runs=args.policy_runs,
     )
     demo = f"{config.misalign} demo" if config.demo is None else f"demo {config.demo}"
     print(
@@ -719,6 +720,14 @@ def _add_audit_command(sub) -> None:
         "--holds", default="0,10,20", help="agent steps after which a stopped expert holds still"
     )
     p.add_argument("--discount", type=float, default=0.99)
+    p.add_argument(
+        "--policy-runs",
+        nargs="+",
+        default=[],
+        metavar="RUN_DIR",
+        help="finished runs of the task (with model.zip) whose final policies join the "
+        "reference policies",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--out", default=None, help="also write OUT/audit.csv, audit_summary.csv, audit.png"

@@ -23,6 +23,7 @@ Coriolis term to weld constraints), so numbers are comparable in kind, not bit f
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -262,14 +263,19 @@ class MetaWorldSequenceEnv(gym.Env):
 
 
 def policy_episode(
-    task: str, seed: int, hold_after: int | None = None, random_actions: bool = False
+    task: str,
+    seed: int,
+    hold_after: int | None = None,
+    random_actions: bool = False,
+    act: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, int]:
     """One learner episode of a reference policy, for reward audits.
 
     The scripted policy acting every agent step (on the 39-d state; action repeat as the
     learner's), or with ``hold_after = k`` the same for k agent steps and then the zero action
     (the hand stays where it is: ``0`` never moves), or with ``random_actions`` uniform
-    actions (seeded by ``seed``). ``seed`` draws the placements, as ``reset(seed=...)`` does.
+    actions (seeded by ``seed``), or with ``act`` a learned policy: the learner's (40,)
+    observation -> its (4,) action. ``seed`` draws the placements, as ``reset(seed=...)`` does.
 
     Returns:
         ``(frames (T, 9), success steps)``: the learner frames and the number of steps with
@@ -277,19 +283,23 @@ def policy_episode(
     """
     if hold_after is not None and hold_after < 0:
         raise ValueError(f"hold_after must be >= 0 or None, got {hold_after}.")
+    if sum((hold_after is not None, random_actions, act is not None)) > 1:
+        raise ValueError("give at most one of hold_after, random_actions and act.")
     env = MetaWorldSequenceEnv(task, seed=seed)
     policy = scripted_policy(task)
     rng = np.random.default_rng(seed)
-    _, info = env.reset(seed=seed)
+    obs, info = env.reset(seed=seed)
     state, frames, successes = info["state"], [], 0
     for t in range(env.episode_length):
-        if random_actions:
+        if act is not None:
+            action = np.asarray(act(obs), dtype=float)
+        elif random_actions:
             action = rng.uniform(-1.0, 1.0, 4)
         elif hold_after is not None and t >= hold_after:
             action = np.zeros(4)
         else:
             action = np.clip(policy.get_action(state), -1.0, 1.0)
-        _, _, _, _, info = env.step(action)
+        obs, _, _, _, info = env.step(action)
         state = info["state"]
         frames.append(info["frame"])
         successes += info["success"]

@@ -5,8 +5,11 @@ learner's own episodes: Meta-World's scripted expert, the expert stopped after k
 (the hand then holds still: a policy that reaches part of the way and stays), a hand that never
 moves, and random actions. A reward that pays a stopped or motionless hand more than the expert
 makes stopping the learner's optimum, whatever the learner; one that ranks the expert first
-at least points the right way. Returns are taken before the releases' first-episode scaling,
-which multiplies every return of a run by the same positive number (ranks unchanged).
+at least points the right way. Trained runs' final policies can join them (``--policy-runs``):
+whether a reward pays another reward's learned policy more than its own tells a learner that
+missed the reward's optimum from a reward whose optimum is not the task. Returns are taken
+before the releases' first-episode scaling, which multiplies every return of a run by the same
+positive number (ranks unchanged).
 
 Writes ``audit.csv`` (every reward x policy: mean and std of the discounted return, the
 policy's success steps, its rank), ``audit_summary.csv`` (per reward: the expert's rank and
@@ -17,7 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +39,46 @@ def policy_name(hold_after: int | None = None, random_actions: bool = False) -> 
     if hold_after is None:
         return EXPERT
     return "never moves" if hold_after == 0 else f"expert, holds after {hold_after}"
+
+
+def learned_policies(
+    run_dirs: Sequence[str | Path], task: str
+) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
+    """Label -> the deterministic final policy of each finished Meta-World run of ``task``
+    (its ``model.zip``), as (40,) observation -> (4,) action. Labels: ``learned: <reward>
+    seed <s>`` (with the run's reward options when it has any)."""
+    import json
+
+    from seqreward.errors import UsageError
+    from seqreward.training.common import off_policy_class
+    from seqreward.training.run import resume_config
+
+    policies = {}
+    for run_dir in map(Path, run_dirs):
+        path = run_dir / "config.json"
+        steps = json.loads(path.read_text())["config"]["steps"] if path.is_file() else 1
+        config = resume_config("metaworld", run_dir, steps)  # no config.json: a UsageError
+        if config.task != task:
+            raise UsageError(
+                f"--policy-runs: {run_dir} is a {config.task} run; the audit is of {task}."
+            )
+        if not (run_dir / "model.zip").is_file():
+            raise UsageError(
+                f"--policy-runs: {run_dir} has no model.zip (unfinished, or its files did not "
+                "travel with its records); resume it or train it again."
+            )
+        model = off_policy_class(config.algo).load(run_dir / "model.zip", device=config.device)
+        shown = ", ".join(f"{k}={v}" for k, v in sorted(config.reward_options.items()))
+        label = f"learned: {config.reward}" + (f" ({shown})" if shown else "")
+        label += f" seed {config.seed}"
+        if label in policies:
+            raise UsageError(f"--policy-runs names two runs labelled {label!r}.")
+
+        def act(obs: np.ndarray, model=model) -> np.ndarray:
+            return model.predict(obs[None], deterministic=True)[0][0]
+
+        policies[label] = act
+    return policies
 
 
 def reward_variants(
@@ -75,6 +118,7 @@ def audit_metaworld(
     holds: Sequence[int] = (0, 10, 20),
     discount: float = 0.99,
     progress: bool = True,
+    policy_runs: Sequence[str | Path] = (),
 ) -> list[PolicyReturnRow]:
     """Rank the reference policies under each reward variant on ``config``'s task and demo.
 
@@ -86,6 +130,8 @@ def audit_metaworld(
         seeds: placement seeds: one episode of every policy on each.
         holds: agent steps after which the stopped experts hold still (0: never moves).
         discount: the return's discount.
+        policy_runs: finished runs of the task whose final policies join the references
+            (:func:`learned_policies`).
     """
     from tqdm import tqdm
 
@@ -97,6 +143,8 @@ def audit_metaworld(
         raise ValueError("seeds must name at least one placement seed.")
     policies = {policy_name(): {}, **{policy_name(k): {"hold_after": k} for k in holds}}
     policies[policy_name(random_actions=True)] = {"random_actions": True}
+    for label, act in learned_policies(policy_runs, config.task).items():
+        policies[label] = {"act": act}
     demo = demonstration(config)
     episodes, success = {}, {}
     bar = tqdm(total=len(policies) * len(seeds), desc="episodes", disable=not progress)
