@@ -32,6 +32,7 @@ from seqreward.experiments.table_rows import (
     json_column_rows,
     method_rows,
     policy_audit_rows,
+    policy_return_rows,
     record_curve_rows,
     run_record_rows,
     score_rows,
@@ -1101,3 +1102,34 @@ def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):
         {"reward": "ot", "t1": "2 (-0.33)", "t2": "1 (+1.00)"},
     ]
     assert policy_audit_rows(tmp_path / "none-{task}", ["t1"]) == []
+
+
+def test_policy_return_rows_give_each_policys_rank_and_scaled_return_per_reward(tmp_path):
+    from seqreward.evaluation.audit import PolicyReturnRow
+    from seqreward.experiments.policy_audit import write_audit
+
+    def row(reward, policy, value, rank, success=0.0):
+        return PolicyReturnRow(reward, policy, 2, value, 0.0, success, rank)
+
+    rows = [row("orca", "scripted expert", 4.0, 1, 30.0), row("orca", "learned: ot seed 1", 1.0, 2)]
+    rows += [row("orca", "never moves", 0.0, 3)]
+    rows += [row("ot", "never moves", 3.0, 1), row("ot", "scripted expert", 2.0, 2, 30.0)]
+    rows += [row("ot", "learned: ot seed 1", -1.0, 3)]
+    write_audit(rows, tmp_path / "audit")
+    # scaled: (return - lowest) / (highest - lowest) per reward; orca 4/4, 1/4, 0; ot 3/4, 4/4, 0
+    assert policy_return_rows(tmp_path / "audit") == [
+        {
+            "policy": "scripted expert",
+            "success steps": "30.0",
+            "orca": "1 (1.00)",
+            "ot": "2 (0.75)",
+        },
+        {
+            "policy": "learned: ot seed 1",
+            "success steps": "0.0",
+            "orca": "2 (0.25)",
+            "ot": "3 (0.00)",
+        },
+        {"policy": "never moves", "success steps": "0.0", "orca": "3 (0.00)", "ot": "1 (1.00)"},
+    ]
+    assert policy_return_rows(tmp_path / "none") == []

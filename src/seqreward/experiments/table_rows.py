@@ -504,6 +504,36 @@ def policy_audit_rows(audit: str | Path, tasks: Sequence[str]) -> list[Row]:
     return rows
 
 
+def policy_return_rows(audit: str | Path) -> list[Row]:
+    """One row per reference policy of one ``seqreward audit metaworld --out`` folder, one
+    column per reward: the policy's rank under that reward and, in brackets, its return scaled
+    to the reward's range over the policies (1: the best-paid policy, 0: the worst); the
+    policy's success steps beside its name. Policies in the first reward's rank order; none
+    before the audit is written."""
+    path = Path(audit) / "audit.csv"
+    if not path.is_file():
+        return []
+    rows_in = read_csv_rows(path)
+    rewards = list(dict.fromkeys(r["reward"] for r in rows_in))
+    by_reward = {
+        reward: {r["policy"]: r for r in rows_in if r["reward"] == reward} for reward in rewards
+    }
+    rows = []
+    for policy in by_reward[rewards[0]]:
+        row = {
+            "policy": policy,
+            "success steps": f"{float(by_reward[rewards[0]][policy]['success']):.1f}",
+        }
+        for reward, policies in by_reward.items():
+            values = [float(r["mean_return"]) for r in policies.values()]
+            low, high = min(values), max(values)
+            mine = policies[policy]
+            scaled = (float(mine["mean_return"]) - low) / (high - low) if high > low else 1.0
+            row[reward] = f"{mine['rank']} ({scaled:.2f})"
+        rows.append(row)
+    return rows
+
+
 def _success_at(run: Path, step: int) -> float | None:
     """A run's ordered success at its first evaluation at or past ``step`` (None: none yet)."""
     if not (run / "metrics.csv").is_file():
