@@ -324,15 +324,20 @@ tables:
     audit: docs/metaworld/audit-{task}
     tasks: [button-press, door-close, window-open, door-lock]
 
-  docs/metaworld/audit_learned.csv:
-    # Issue 23: the comparison's trained policies as reference policies, button-press seed 1
-    # (`seqreward audit metaworld --task button-press --methods sdtw+ orca ot temporal-ot dtw
+  docs/metaworld/audit_learned_button_press.csv:
+    # Issue 23: the comparison's trained policies as reference policies, seed 1 of ORCA and
+    # SDTW+ (`seqreward audit metaworld --task T --methods sdtw+ orca ot temporal-ot dtw
     # --option sdtw+:gamma=0.1 --option orca:tau=0.3 --option temporal-ot:eps=0.01 --seeds
     # 1,2,3,4,5 --policy-runs R/orca/crossq-seed1 R/sdtw+/crossq-seed1 --out
-    # docs/metaworld/audit-learned-button-press`, R = results/metaworld-cpu/runs/button-press
-    # where the sweep ran: model.zip is not in git): rank (return scaled to the reward's range)
+    # docs/metaworld/audit-learned-T`, R = results/metaworld-cpu/runs/T where the sweep ran:
+    # model.zip is not in git): rank (return scaled to the reward's range over the policies)
     rows: policy-returns
     audit: docs/metaworld/audit-learned-button-press
+
+  docs/metaworld/audit_learned_door_close.csv:
+    # the same on door-close
+    rows: policy-returns
+    audit: docs/metaworld/audit-learned-door-close
 
   docs/metaworld/tuning.csv:
     # Issue 23: the tuning budget, 3 runs per reward on button-press (misaligned demo, seed 0,
