@@ -186,5 +186,8 @@ def policy_grid(
                 continue
             value = run.final_success if score == "final_success" else run.scores[score]
             labels[-1].append(f"{method} s{run.seed}: {value:.4g}")
-    titles = [f"{task} ({score})" for task in tasks]
+    from seqreward.experiments.report import score_table
+
+    long_name = score_table().get(score, (score, score))[1]
+    titles = [f"{task}: {long_name}" for task in tasks]
     return gif_grid(tiles, out, labels, row_titles=titles, tile=tile, stride=stride)
