@@ -104,6 +104,12 @@ def gif_grid(
         for j in range(len(tiles[0]))
     ]
     length = max(len(c) for c in clips.values())
+    captions = (
+        {(i, j): _caption(labels[i][j], widths[j]) for i, j in np.ndindex(len(tiles), len(widths))}
+        if labels is not None
+        else {}
+    )
+    titles = [_caption(t, sum(widths)) for t in row_titles] if row_titles is not None else []
     frames = []
     for t in range(length):
         rows = []
@@ -114,12 +120,12 @@ def gif_grid(
                 if (i, j) in clips:
                     image = clips[i, j][min(t, len(clips[i, j]) - 1)]
                     body[:, : image.shape[1]] = image[:, : widths[j]]
-                if labels is not None:
-                    body = np.concatenate([_caption(labels[i][j], widths[j]), body])
+                if captions:
+                    body = np.concatenate([captions[i, j], body])
                 cells.append(body)
             band = np.concatenate(cells, axis=1)
-            if row_titles is not None:
-                band = np.concatenate([_caption(row_titles[i], band.shape[1]), band])
+            if titles:
+                band = np.concatenate([titles[i], band])
             rows.append(band)
         frames.append(np.concatenate(rows, axis=0))
 
