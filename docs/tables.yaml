@@ -339,6 +339,11 @@ tables:
     rows: policy-returns
     audit: docs/metaworld/audit-learned-door-close
 
+  docs/metaworld/audit_learned_window_open.csv:
+    # the same on window-open
+    rows: policy-returns
+    audit: docs/metaworld/audit-learned-window-open
+
   docs/metaworld/tuning.csv:
     # Issue 23: the tuning budget, 3 runs per reward on button-press (misaligned demo, seed 0,
     # 100k steps): final success steps, then the last-3 mean; the chosen values go into the
