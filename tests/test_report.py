@@ -582,3 +582,26 @@ def test_score_axes_fit_counts_and_keep_the_unit_range_for_fractions(tmp_path, m
     (a, b, c, d) = limits
     assert a[0] < 0 and 26.0 < a[1] < 28.0 and b == pytest.approx((-0.05, 1.05))
     assert c[0] < 0 and 31.0 < c[1] < 32.0 and d == pytest.approx((-0.02, 1.02))
+
+
+def test_each_env_names_the_shared_scores_in_its_own_report(tmp_path):
+    """Meta-World's "success" is a success at some step, not the humanoid's ordered success:
+    its report says so, and the humanoid's report keeps its name."""
+    from seqreward.experiments.report import score_table
+    from seqreward.training.metaworld import MetaWorldConfig
+
+    humanoid_tree(tmp_path / "humanoid", seeds=range(2))
+    for seed in range(2):
+        config = MetaWorldConfig(task="button-press", reward="orca", seed=seed, steps=4000)
+        run = tmp_path / "mw" / "runs" / f"orca-seed{seed}"
+        fake_run(run, config, 0.5)
+        record = json.loads((run / "config.json").read_text())
+        (run / "config.json").write_text(json.dumps({**record, "env": "metaworld"}))
+    write_report(tmp_path / "humanoid", reps=50)
+    write_report(tmp_path / "mw", reps=50)
+    humanoid = (tmp_path / "humanoid" / "report.md").read_text()
+    metaworld = (tmp_path / "mw" / "report.md").read_text()
+    assert "success: ordered success (final evaluation)" in humanoid
+    assert "success: episodes with a success at some step (final)" in metaworld
+    assert "ordered success" not in metaworld
+    assert score_table()["final_success"][1] == "ordered success (final evaluation)"

@@ -194,6 +194,6 @@ def policy_grid(
             labels[-1].append(f"{method} s{run.seed}: {value:.4g}")
     from seqreward.experiments.report import score_table
 
-    long_name = score_table().get(score, (score, score))[1]
+    long_name = score_table(records[0].env).get(score, (score, score))[1]
     titles = [f"{task}: {long_name}" for task in tasks]
     return gif_grid(tiles, out, labels, row_titles=titles, tile=tile, stride=stride)

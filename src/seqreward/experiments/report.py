@@ -79,23 +79,30 @@ CURVES = {
 }
 
 
-def score_table() -> dict[str, tuple[str, str]]:
-    """:data:`SCORES` and the scores every registered env adds (``EnvSpec.scores``)."""
+def score_table(env: str | None = None) -> dict[str, tuple[str, str]]:
+    """:data:`SCORES` and the scores every registered env adds (``EnvSpec.scores``); an env's
+    own names for the shared scores (Meta-World's "success" is not an ordered success) apply
+    to that ``env`` only."""
     from seqreward.registry import env_names
 
     table = dict(SCORES)
     for name in env_names():
-        table.update(get_env(name).scores)
+        table.update((k, v) for k, v in get_env(name).scores.items() if k not in SCORES)
+    if env is not None:
+        table.update(get_env(env).scores)
     return table
 
 
-def curve_table() -> dict[str, str]:
-    """:data:`CURVES` and the curves every registered env adds (``EnvSpec.curves``)."""
+def curve_table(env: str | None = None) -> dict[str, str]:
+    """:data:`CURVES` and the curves every registered env adds (``EnvSpec.curves``); an env's
+    own names for the shared curves apply to that ``env`` only."""
     from seqreward.registry import env_names
 
     table = dict(CURVES)
     for name in env_names():
-        table.update(get_env(name).curves)
+        table.update((k, v) for k, v in get_env(name).curves.items() if k not in CURVES)
+    if env is not None:
+        table.update(get_env(env).curves)
     return table
 
 
@@ -531,8 +538,11 @@ def _per_task_part(
     reps: int,
     seed: int,
     scores: Sequence[str],
+    env: str | None = None,
 ) -> tuple[list[Block], list[dict[str, Any]]]:
-    """Mean of each score per (task, method) with its bootstrap CI over seeds."""
+    """Mean of each score per (task, method) with its bootstrap CI over seeds (labels:
+    ``env``'s names)."""
+    labels = score_table(env)
     rows, csv_rows = [], []
     for (task, method), group in cells.items():
         steps = sorted({r.steps for r in group})
@@ -563,7 +573,7 @@ def _per_task_part(
                 }
             )
         rows.append([*row, _fmt(floor), steps_text])
-    legend = "; ".join(f"{score_table()[s][0]}: {score_table()[s][1]}" for s in scores)
+    legend = "; ".join(f"{labels[s][0]}: {labels[s][1]}" for s in scores)
     blocks = [
         ("h3", "Per task and method (Fig. 7, per task)"),
         (
@@ -572,7 +582,7 @@ def _per_task_part(
             f"({reps} resamples). Columns: {legend}. Floor: the still-standing floor.",
         ),
         _table(
-            ["task", "method", "seeds", *(score_table()[s][0] for s in scores), "floor", "steps"],
+            ["task", "method", "seeds", *(labels[s][0] for s in scores), "floor", "steps"],
             rows,
         ),
     ]
@@ -588,9 +598,11 @@ def _aggregate_part(
     reps: int,
     seed: int,
     scores: Sequence[str],
+    env: str | None = None,
 ) -> tuple[list[Block], list[dict[str, Any]]]:
     """Per score: IQM per method and P(reference > method), rliable's stratified-bootstrap
-    CIs (Fig. 7); one table over the scores, one figure per score."""
+    CIs (Fig. 7); one table over the scores, one figure per score (labels: ``env``'s)."""
+    labels = score_table(env)
     why = "1 seed per task"
     rows, csv_rows, texts, figures = [], [], [], []
     for score in scores:
@@ -602,7 +614,7 @@ def _aggregate_part(
         poi = (
             improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
         )
-        text = f"{score_table()[score][0]}: {len(kept)} task(s)"
+        text = f"{labels[score][0]}: {len(kept)} task(s)"
         if reference not in matrices:
             text += f", no {reference} runs on every task: no probability of improvement"
         texts.append(text + (f" (note: {note})" if note else ""))
@@ -611,7 +623,7 @@ def _aggregate_part(
             p = poi.get(m)
             rows.append(
                 [
-                    score_table()[score][0],
+                    labels[score][0],
                     m,
                     matrices[m].shape[0],
                     _fmt(point),
@@ -636,7 +648,7 @@ def _aggregate_part(
                 }
             )
         poi_title = f"P({reference} > method)"
-        panels = {f"IQM of {score_table()[score][1]}": {m: iqm[m] for m in methods if m in iqm}}
+        panels = {f"IQM of {labels[score][1]}": {m: iqm[m] for m in methods if m in iqm}}
         if poi:
             panels[poi_title] = {m: poi[m] for m in methods if m in poi}
         suffix = "" if score == "final_success" else f"_{score}"
@@ -696,23 +708,23 @@ def _curves_part(
         return []
     single = all(len(group) == 1 for group in cells.values())
     band = "1 seed: no CI band" if single else "band: 95% bootstrap CI over seeds"
-    caption = f"Mean {curve_table()[column]} over seeds ({band})."
+    caption = f"Mean {curve_table(env)[column]} over seeds ({band})."
     if floors:
         caption += " Dashed: the still-standing floor."
     suffix = "" if column == "success" else f"_{column}"
     figure = plot_success_bands(
         panels,
         out / FIGURES / f"curves_{slug(setting)}{suffix}.png",
-        title=f"{setting}: {curve_table()[column]}",
+        title=f"{setting}: {curve_table(env)[column]}",
         floors=floors,
         colors=_method_colors(methods),
-        ylabel=curve_table()[column],
+        ylabel=curve_table(env)[column],
     )
     title = get_env(env).curve_title
     return [
-        ("h3", title + ("" if column == "success" else f": {curve_table()[column]}")),
+        ("h3", title + ("" if column == "success" else f": {curve_table(env)[column]}")),
         ("p", caption),
-        ("figure", (figure, f"learning curves: {curve_table()[column]}")),
+        ("figure", (figure, f"learning curves: {curve_table(env)[column]}")),
     ]
 
 
@@ -748,7 +760,7 @@ def _analyse_setting(
     by_cell = _by_cell(records)
     cells = {(t, m): by_cell[(t, m)] for t in tasks for m in methods if (t, m) in by_cell}
     scores = [k for k in score_table() if any(np.isfinite(r.scores[k]) for r in records)]
-    blocks, task_rows = _per_task_part(setting, cells, reps, seed, scores)
+    blocks, task_rows = _per_task_part(setting, cells, reps, seed, scores, env)
     per_method = _method_fields(records)
     if per_method:
         text = "; ".join(
@@ -757,7 +769,7 @@ def _analyse_setting(
         )
         blocks.insert(0, ("p", f"Set per method (the sweep's per_reward): {text}."))
     aggregate, aggregate_rows = _aggregate_part(
-        out, setting, records, methods, reference, reps, seed, scores
+        out, setting, records, methods, reference, reps, seed, scores, env
     )
     blocks += aggregate
     for column in curve_table():

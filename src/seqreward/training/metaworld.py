@@ -425,6 +425,11 @@ def _register() -> None:
             write_demo=write_demo,
             metric="episodes successful at some step; success steps per episode (ORCA's metric)",
             scores={
+                "final_success": ("success", "episodes with a success at some step (final)"),
+                "last3_success": (
+                    "success, last 3",
+                    "episodes with a success at some step (mean of the last 3 evaluations)",
+                ),
                 "final_success_steps": ("success steps", "success steps per episode (final)"),
                 "last3_success_steps": (
                     "success steps, last 3",
@@ -432,7 +437,10 @@ def _register() -> None:
                 ),
                 "final_last_success": ("at the end", "episodes successful at their last step"),
             },
-            curves={"success_steps": "success steps per episode"},
+            curves={
+                "success": "episodes with a success at some step",
+                "success_steps": "success steps per episode",
+            },
         )
     )
 
