@@ -161,7 +161,7 @@ def policy_grid(
     Returns:
         ``out``.
     """
-    from seqreward.experiments.report import discover_runs
+    from seqreward.experiments.report import discover_runs, score_table
 
     records, _ = discover_runs(Path(root))
     records = [r for r in records if (r.path / "policy.gif").is_file()]
@@ -173,7 +173,7 @@ def policy_grid(
             + (f" for seed {seed}" if seed is not None else "")
             + " (runs write one when they finish; the file is not kept in git)."
         )
-    if score != "final_success" and score not in records[0].scores:
+    if score not in records[0].scores:
         raise UsageError(f"score {score!r} is not a report score of these runs.")
     tasks = list(tasks) if tasks else sorted({r.task for r in records})
     methods = list(methods) if methods else sorted({r.reward for r in records})
@@ -190,10 +190,7 @@ def policy_grid(
             if run is None:
                 labels[-1].append(f"{method}: no run")
                 continue
-            value = run.final_success if score == "final_success" else run.scores[score]
-            labels[-1].append(f"{method} s{run.seed}: {value:.4g}")
-    from seqreward.experiments.report import score_table
-
+            labels[-1].append(f"{method} s{run.seed}: {run.scores[score]:.4g}")
     long_name = score_table(records[0].env).get(score, (score, score))[1]
     titles = [f"{task}: {long_name}" for task in tasks]
     return gif_grid(tiles, out, labels, row_titles=titles, tile=tile, stride=stride)

@@ -47,17 +47,13 @@ def learned_policies(
     """Label -> the deterministic final policy of each finished Meta-World run of ``task``
     (its ``model.zip``), as (40,) observation -> (4,) action. Labels: ``learned: <reward>
     seed <s>`` (with the run's reward options when it has any)."""
-    import json
-
     from seqreward.errors import UsageError
     from seqreward.training.common import off_policy_class
     from seqreward.training.run import resume_config
 
     policies = {}
     for run_dir in map(Path, run_dirs):
-        path = run_dir / "config.json"
-        steps = json.loads(path.read_text())["config"]["steps"] if path.is_file() else 1
-        config = resume_config("metaworld", run_dir, steps)  # no config.json: a UsageError
+        config = resume_config("metaworld", run_dir)  # no config.json: a UsageError
         if config.task != task:
             raise UsageError(
                 f"--policy-runs: {run_dir} is a {config.task} run; the audit is of {task}."
@@ -188,6 +184,13 @@ def summary_rows(rows: Sequence[PolicyReturnRow]) -> list[dict[str, Any]]:
     return out
 
 
+def scaled_returns(returns: Mapping[str, float]) -> dict[str, float]:
+    """Policy -> its mean return under one reward scaled to that reward's range over the
+    policies (1: the best paid, 0: the worst; all 1 when every policy is paid the same)."""
+    low, high = min(returns.values()), max(returns.values())
+    return {p: (v - low) / (high - low) if high > low else 1.0 for p, v in returns.items()}
+
+
 def write_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = "") -> list[Path]:
     """``audit.csv``, ``audit_summary.csv`` and ``audit.png`` in ``out``; returns their paths."""
     out = Path(out)
@@ -217,9 +220,8 @@ def plot_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = ""
     ranks = np.zeros_like(scaled, dtype=int)
     for i, label in enumerate(labels):
         mine = {r.policy: r for r in rows if r.reward == label}
-        values = np.array([mine[p].mean_return for p in policies])
-        spread = values.max() - values.min()
-        scaled[i] = (values - values.min()) / spread if spread > 0 else 1.0
+        by_policy = scaled_returns({p: mine[p].mean_return for p in policies})
+        scaled[i] = [by_policy[p] for p in policies]
         ranks[i] = [mine[p].rank for p in policies]
     fig, ax = plt.subplots(figsize=(1.3 * len(policies) + 2.5, 0.42 * len(labels) + 1.6))
     ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")

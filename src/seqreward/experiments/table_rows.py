@@ -518,6 +518,12 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
     by_reward = {
         reward: {r["policy"]: r for r in rows_in if r["reward"] == reward} for reward in rewards
     }
+    from seqreward.experiments.policy_audit import scaled_returns
+
+    scaled = {
+        reward: scaled_returns({p: float(r["mean_return"]) for p, r in policies.items()})
+        for reward, policies in by_reward.items()
+    }
     rows = []
     for policy in by_reward[rewards[0]]:
         row = {
@@ -525,11 +531,7 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
             "success steps": f"{float(by_reward[rewards[0]][policy]['success']):.1f}",
         }
         for reward, policies in by_reward.items():
-            values = [float(r["mean_return"]) for r in policies.values()]
-            low, high = min(values), max(values)
-            mine = policies[policy]
-            scaled = (float(mine["mean_return"]) - low) / (high - low) if high > low else 1.0
-            row[reward] = f"{mine['rank']} ({scaled:.2f})"
+            row[reward] = f"{policies[policy]['rank']} ({scaled[reward][policy]:.2f})"
         rows.append(row)
     return rows
 

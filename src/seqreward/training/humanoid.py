@@ -10,7 +10,6 @@ episode per env, so a checkpoint never splits an episode.
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -509,9 +508,7 @@ def replay_final_policy(run_dir: str | Path) -> Path:
     training ends: :meth:`HumanoidRun.write_video`), e.g. ``rollout_frames.npz`` for a run
     made before it was written. Returns the run directory."""
     run_dir = Path(run_dir)
-    path = run_dir / "config.json"
-    steps = json.loads(path.read_text())["config"]["steps"] if path.is_file() else 1
-    config = resume_config(run_dir, steps)  # a missing or bad config.json is a UsageError here
+    config = resume_config(run_dir)  # a missing or bad config.json is a UsageError here
     if not (run_dir / "model.zip").is_file():
         raise UsageError(f"{run_dir} has no model.zip: the run has not finished; resume it first.")
     run = HumanoidRun(config, run_dir, progress=False)
@@ -523,8 +520,9 @@ def replay_final_policy(run_dir: str | Path) -> Path:
     return run_dir
 
 
-def resume_config(run_dir: str | Path, steps: int) -> HumanoidConfig:
-    """The config of the humanoid run in ``run_dir`` (its ``config.json``) with a new budget."""
+def resume_config(run_dir: str | Path, steps: int | None = None) -> HumanoidConfig:
+    """The config of the humanoid run in ``run_dir`` (its ``config.json``) with a new budget
+    (``None``: its own)."""
     from seqreward.training.run import resume_config as resume
 
     return resume("humanoid", run_dir, steps)

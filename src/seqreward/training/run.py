@@ -463,8 +463,9 @@ def read_run(path: str | Path) -> RunFiles:
     return RunFiles(path, record, summary, metrics)
 
 
-def resume_config(spec_name: str, run_dir: str | Path, steps: int) -> Any:
-    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget."""
+def resume_config(spec_name: str, run_dir: str | Path, steps: int | None = None) -> Any:
+    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget
+    (``None``: its own, e.g. to load its final model)."""
     import dataclasses
 
     from seqreward.registry import get_env
@@ -493,4 +494,4 @@ def resume_config(spec_name: str, run_dir: str | Path, steps: int) -> Any:
             f"{path} has settings this version does not know ({', '.join(unknown)}); "
             "resume it with the seqreward version that started it."
         )
-    return spec.config_class(**{**saved, "steps": steps})
+    return spec.config_class(**{**saved, "steps": saved["steps"] if steps is None else steps})
