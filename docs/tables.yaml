@@ -408,3 +408,21 @@ tables:
       label: authors, mean over 10 tasks, 1M steps
       values: {orca: "11.03", temporal-ot: "12.14", ot: "12.33"}
       otherwise: "-"
+
+  docs/metaworld/aligned_vs_misaligned.csv:
+    # Issue 23: the same two tasks, the same settings, misaligned demos (the comparison's runs)
+    # against aligned ones: IQM over tasks x seeds and P(ORCA > method), rliable's CIs
+    rows: budget-by-method
+    label_column: demo
+    tasks: [button-press, door-close]
+    methods: [orca, sdtw+, temporal-ot, ot, dtw]
+    reference: orca
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+      final_last_success: IQM success at the last step
+    sweeps:
+      - sweep: results/metaworld-cpu
+        label: misaligned
+      - sweep: results/metaworld-aligned
+        label: aligned

@@ -1019,6 +1019,16 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
     assert rows[4]["success"] == "0.80 (1 seed)" and rows[4]["standing"] == "0.00 (1 seed)"
     # SDTW+'s two seeds against OT's one: beats it on one seed of each task, no interval
     assert rows[4]["P(sdtw+ > method)"] == "0.50 (1 seed)"
+    # the first column can name what differs between the sweeps, e.g. the demo
+    (named,) = budget_rows(
+        [{"sweep": large, "label": "aligned"}],
+        tasks=["t1"],
+        scores={"final_success": "success"},
+        methods=["sdtw+"],
+        reps=50,
+        label_column="demo",
+    )
+    assert list(named)[:2] == ["demo", "method"] and named["demo"] == "aligned"
 
 
 def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):

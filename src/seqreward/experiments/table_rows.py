@@ -284,18 +284,21 @@ def budget_rows(
     reference: str = "sdtw+",
     methods: Sequence[str] | None = None,
     reps: int = 2000,
+    label_column: str = "steps",
 ) -> list[Row]:
     """One row per (budget, method): the same tasks of several sweeps (e.g. one at 100k steps,
-    one at 500k), each method's IQM over ``tasks`` x seeds of every ``scores`` key (a run
-    summary's score -> its column) and P(``reference`` > method) on the first score, with
-    rliable's stratified-bootstrap 95% CIs, computed here from the runs' summaries (no CI
-    where a method, or the reference for P, has one seed per task: "(1 seed)").
+    one at 500k, or one on misaligned demos and one on aligned), each method's IQM over
+    ``tasks`` x seeds of every ``scores`` key (a run summary's score -> its column) and
+    P(``reference`` > method) on the first score, with rliable's stratified-bootstrap 95% CIs,
+    computed here from the runs' summaries (no CI where a method, or the reference for P, has
+    one seed per task: "(1 seed)").
 
     ``sweeps``: one mapping per budget, in row order: ``sweep`` (a reported directory, or a
     list of them pooled, e.g. a comparison and its control; unreported ones are left out) and
-    ``label`` (the budget cell, e.g. ``100k``). A method is listed where it has a run on every
-    task; per task its first ``k`` seeds count, ``k`` its smallest seed count. ``methods``:
-    only these, in this order (default: all, in the order the runs list them).
+    ``label`` (the row's first cell, e.g. ``100k``, in the column named ``label_column``). A
+    method is listed where it has a run on every task; per task its first ``k`` seeds count,
+    ``k`` its smallest seed count. ``methods``: only these, in this order (default: all, in
+    the order the runs list them).
     """
     import numpy as np
 
@@ -338,7 +341,7 @@ def budget_rows(
         )
         for method in matrices[first]:
             row = {
-                "steps": entry["label"],
+                label_column: entry["label"],
                 "method": method,
                 "seeds per task": str(matrices[first][method].shape[0]),
             }
