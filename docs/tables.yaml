@@ -344,6 +344,17 @@ tables:
     rows: policy-returns
     audit: docs/metaworld/audit-learned-window-open
 
+  docs/metaworld/audit_aligned_button_press.csv:
+    # the same policies (trained on the misaligned demo) scored against the aligned demo
+    # (`... --misalign none ... --out docs/metaworld/audit-aligned-T`), before the aligned sweep
+    rows: policy-returns
+    audit: docs/metaworld/audit-aligned-button-press
+
+  docs/metaworld/audit_aligned_door_close.csv:
+    # the same on door-close
+    rows: policy-returns
+    audit: docs/metaworld/audit-aligned-door-close
+
   docs/metaworld/tuning.csv:
     # Issue 23: the tuning budget, 3 runs per reward on button-press (misaligned demo, seed 0,
     # 100k steps): final success steps, then the last-3 mean; the chosen values go into the
