@@ -215,6 +215,25 @@ def test_the_metaworld_sweeps_use_the_tuned_value_of_each_reward(tmp_path):
                 assert (config[field], config["reward_options"]) == (float(value), {}), name
 
 
+def test_the_committed_records_are_what_their_sweep_files_ask_for():
+    """Each shipped sweep file names its records (``--out results/...`` in its header); every
+    committed run there is a run of that file with that file's config (plan_sweep refuses a
+    directory holding another config), so rerunning the file skips them and its tables follow
+    from them. A sweep still in progress has recorded and new runs, never others."""
+    checked = 0
+    for path in sorted((REPO / "experiments").glob("*.yaml")):
+        named = [w for w in path.read_text().split() if w.startswith("results/")]
+        if not named or not (REPO / named[0] / "runs").is_dir():
+            continue
+        out = REPO / named[0]
+        statuses = [status for _, status in plan_sweep(load_sweep(path), out)]
+        # (a sub-sweep nested beside out/runs, e.g. out/temporal-ot/runs, is its own file's)
+        recorded = len(list((out / "runs").rglob("summary.json")))
+        assert statuses.count("done") == recorded, path.name
+        assert set(statuses) <= {"done", "new"}, path.name
+        checked += 1
+    assert checked >= 10  # the paper's, the humanoid's and Meta-World's sweeps
+
 # -- training, skipping, resuming ------------------------------------------------------------
 
 
