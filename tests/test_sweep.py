@@ -234,6 +234,7 @@ def test_the_committed_records_are_what_their_sweep_files_ask_for():
         checked += 1
     assert checked >= 10  # the paper's, the humanoid's and Meta-World's sweeps
 
+
 # -- training, skipping, resuming ------------------------------------------------------------
 
 
