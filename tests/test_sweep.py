@@ -2,6 +2,7 @@
 
 import csv
 import dataclasses
+import itertools
 import json
 import os
 import signal
@@ -139,6 +140,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-pilot.yaml": 4,
         "metaworld-cpu.yaml": 60,
         "metaworld-aligned.yaml": 30,
+        "metaworld-aligned-orca-tau.yaml": 12,
         "metaworld-orca-tot.yaml": 12,
         "metaworld-orca-learner.yaml": 6,
     }
@@ -220,19 +222,20 @@ def test_the_committed_records_are_what_their_sweep_files_ask_for():
     committed run there is a run of that file with that file's config (plan_sweep refuses a
     directory holding another config), so rerunning the file skips them and its tables follow
     from them. A sweep still in progress has recorded and new runs, never others."""
-    checked = 0
+    checked = []
     for path in sorted((REPO / "experiments").glob("*.yaml")):
-        named = [w for w in path.read_text().split() if w.startswith("results/")]
+        words = path.read_text().split()
+        named = [b for a, b in itertools.pairwise(words) if a == "--out"]
         if not named or not (REPO / named[0] / "runs").is_dir():
             continue
         out = REPO / named[0]
+        checked.append(named[0])
         statuses = [status for _, status in plan_sweep(load_sweep(path), out)]
         # (a sub-sweep nested beside out/runs, e.g. out/temporal-ot/runs, is its own file's)
         recorded = len(list((out / "runs").rglob("summary.json")))
         assert statuses.count("done") == recorded, path.name
         assert set(statuses) <= {"done", "new"}, path.name
-        checked += 1
-    assert checked >= 10  # the paper's, the humanoid's and Meta-World's sweeps
+    assert len(set(checked)) == len(checked) >= 10, checked  # one file per records folder
 
 
 # -- training, skipping, resuming ------------------------------------------------------------
