@@ -355,6 +355,16 @@ tables:
     rows: policy-returns
     audit: docs/metaworld/audit-aligned-door-close
 
+  docs/metaworld/audit_aligned_learned_button_press.csv:
+    # the aligned sweep's own seed-0 policies of OT, DTW and SDTW+ against the aligned demo
+    # (`seqreward audit metaworld --task button-press --misalign none --methods sdtw+ orca ot
+    # temporal-ot dtw --option sdtw+:gamma=0.1 --option orca:tau=0.3 --option
+    # temporal-ot:eps=0.01 --seeds 1,2,3,4,5 --policy-runs R/ot/crossq-seed0 R/dtw/crossq-seed0
+    # R/sdtw+/crossq-seed0 --out docs/metaworld/audit-aligned-learned-button-press`,
+    # R = results/metaworld-aligned/runs/button-press where the sweep ran)
+    rows: policy-returns
+    audit: docs/metaworld/audit-aligned-learned-button-press
+
   docs/metaworld/tuning.csv:
     # Issue 23: the tuning budget, 3 runs per reward on button-press (misaligned demo, seed 0,
     # 100k steps): final success steps, then the last-3 mean; the chosen values go into the
