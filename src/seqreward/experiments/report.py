@@ -708,23 +708,24 @@ def _curves_part(
         return []
     single = all(len(group) == 1 for group in cells.values())
     band = "1 seed: no CI band" if single else "band: 95% bootstrap CI over seeds"
-    caption = f"Mean {curve_table(env)[column]} over seeds ({band})."
+    name = curve_table(env)[column]
+    caption = f"Mean {name} over seeds ({band})."
     if floors:
         caption += " Dashed: the still-standing floor."
     suffix = "" if column == "success" else f"_{column}"
     figure = plot_success_bands(
         panels,
         out / FIGURES / f"curves_{slug(setting)}{suffix}.png",
-        title=f"{setting}: {curve_table(env)[column]}",
+        title=f"{setting}: {name}",
         floors=floors,
         colors=_method_colors(methods),
-        ylabel=curve_table(env)[column],
+        ylabel=name,
     )
     title = get_env(env).curve_title
     return [
-        ("h3", title + ("" if column == "success" else f": {curve_table(env)[column]}")),
+        ("h3", title + ("" if column == "success" else f": {name}")),
         ("p", caption),
-        ("figure", (figure, f"learning curves: {curve_table(env)[column]}")),
+        ("figure", (figure, f"learning curves: {name}")),
     ]
 
 

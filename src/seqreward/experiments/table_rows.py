@@ -513,6 +513,8 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
     to the reward's range over the policies (1: the best-paid policy, 0: the worst); the
     policy's success steps beside its name. Policies in the first reward's rank order; none
     before the audit is written."""
+    from seqreward.experiments.policy_audit import scaled_returns
+
     path = Path(audit) / "audit.csv"
     if not path.is_file():
         return []
@@ -521,8 +523,6 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
     by_reward = {
         reward: {r["policy"]: r for r in rows_in if r["reward"] == reward} for reward in rewards
     }
-    from seqreward.experiments.policy_audit import scaled_returns
-
     scaled = {
         reward: scaled_returns({p: float(r["mean_return"]) for p, r in policies.items()})
         for reward, policies in by_reward.items()
