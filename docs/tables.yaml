@@ -447,3 +447,22 @@ tables:
         label: misaligned
       - sweep: results/metaworld-aligned
         label: aligned
+
+  docs/metaworld/aligned_orca_tau.csv:
+    # Issue 23, after the aligned sweep: ORCA at tau 1 and 3 on the same aligned demos
+    # (experiments/metaworld-aligned-orca-tau.yaml, a sensitivity check outside the comparison's
+    # equal tuning budget) beside the aligned sweep's rewards ("orca": its tau 0.3, tuned on the
+    # misaligned demo): IQM over tasks x seeds and P(SDTW+ > method), rliable's CIs
+    rows: budget-by-method
+    label_column: demo
+    by_setting: true
+    tasks: [button-press, door-close]
+    methods: [sdtw+, orca, "orca (tau_reward=1.0)", "orca (tau_reward=3.0)", temporal-ot, ot, dtw]
+    reference: sdtw+
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+      final_last_success: IQM success at the last step
+    sweeps:
+      - sweep: [results/metaworld-aligned, results/metaworld-aligned-orca-tau]
+        label: aligned

@@ -1031,6 +1031,45 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
     assert list(named)[:2] == ["demo", "method"] and named["demo"] == "aligned"
 
 
+def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
+    """A comparison (setting ``crossq``) pooled with a sweep of one reward over a grid: with
+    ``by_setting`` each grid value is its own method, scored on its own runs only."""
+    import numpy as np
+    import scipy.stats
+
+    def sweep(path: Path, runs: list[tuple[str, str, str, float]]) -> Path:
+        rows = [
+            {"setting": setting, "algo": "crossq", "task": task, "reward": reward, "seed": seed,
+             "final_success_steps": score}
+            for seed, (setting, reward, task, score) in enumerate(runs)
+        ]  # fmt: skip
+        write_csv(path / "summary.csv", rows, list(rows[0]))
+        _write(path / "per_task.csv", "score,task,method\n")
+        return path
+
+    comparison = sweep(
+        tmp_path / "aligned",
+        [("crossq", m, t, v) for m, v in (("sdtw+", 30.0), ("orca", 0.0)) for t in ("a", "b")],
+    )
+    tau = sweep(
+        tmp_path / "tau",
+        [("crossq (tau_reward=1.0)", "orca", t, v) for t, v in (("a", 5.0), ("b", 40.0))],
+    )
+    entry = {"sweep": [comparison, tau], "label": "aligned"}
+    kwargs = {"tasks": ["a", "b"], "scores": {"final_success_steps": "steps"}, "reps": 50}
+    rows = budget_rows([entry], by_setting=True, **kwargs)
+    assert [r["method"] for r in rows] == ["sdtw+", "orca", "orca (tau_reward=1.0)"]
+    (tuned,) = [r for r in rows if r["method"] == "orca (tau_reward=1.0)"]
+    assert tuned["steps"].startswith(f"{scipy.stats.trim_mean([5.0, 40.0], 0.25):.2f}")
+    # SDTW+'s 30 beats 5 and loses to 40: P = 1/2 over task pairs, 0 runs of the other grid value
+    diff = np.array([[30.0 - 5.0, 30.0 - 40.0]])
+    assert tuned["P(sdtw+ > method)"].startswith(f"{(diff > 0).mean():.2f}")
+    (plain,) = [r for r in rows if r["method"] == "orca"]
+    assert plain["steps"].startswith("0.00") and plain["P(sdtw+ > method)"].startswith("1.00")
+    # without it the grid's runs join the reward's own: one orca row of both
+    assert [r["method"] for r in budget_rows([entry], **kwargs)] == ["sdtw+", "orca"]
+
+
 def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
     """Two seeds per value; orca ties on the score and is decided by the tie score, ot ties on
     both (the first value wins); TemporalOT's runs sit in a nested sweep tuning its own option."""

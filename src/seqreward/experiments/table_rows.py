@@ -285,6 +285,7 @@ def budget_rows(
     methods: Sequence[str] | None = None,
     reps: int = 2000,
     label_column: str = "steps",
+    by_setting: bool = False,
 ) -> list[Row]:
     """One row per (budget, method): the same tasks of several sweeps (e.g. one at 100k steps,
     one at 500k, or one on misaligned demos and one on aligned), each method's IQM over
@@ -298,9 +299,18 @@ def budget_rows(
     ``label`` (the row's first cell, e.g. ``100k``, in the column named ``label_column``). A
     method is listed where it has a run on every task; per task its first ``k`` seeds count,
     ``k`` its smallest seed count. ``methods``: only these, in this order (default: all, in
-    the order the runs list them).
+    the order the runs list them). ``by_setting``: a run's method is its reward and, where its
+    report setting is more than the algorithm, what the setting adds (``orca (tau_reward=1.0)``),
+    so the values of a sweep's ``grid`` are rows of their own beside the rewards of another sweep
+    pooled with it.
     """
     import numpy as np
+
+    def method_of(run: Row) -> str:
+        setting, algo = run.get("setting", ""), run.get("algo", "")
+        if not by_setting or setting in ("", algo):
+            return run["reward"]
+        return f"{run['reward']} {setting.removeprefix(algo).strip()}"
 
     from seqreward.experiments.report import improvement_estimates, iqm_estimates
 
@@ -315,13 +325,13 @@ def budget_rows(
         if not reports:
             continue
         runs = [r for report in reports for r in report.runs if r["task"] in tasks]
-        found = dict.fromkeys(r["reward"] for r in runs)
+        found = dict.fromkeys(map(method_of, runs))
         listed = [m for m in methods if m in found] if methods is not None else list(found)
         matrices: dict[str, dict[str, np.ndarray]] = {score: {} for score in scores}
         for method in listed:
             by_task = {
                 t: sorted(
-                    (r for r in runs if (r["reward"], r["task"]) == (method, t)),
+                    (r for r in runs if (method_of(r), r["task"]) == (method, t)),
                     key=lambda r: int(r["seed"]),
                 )
                 for t in tasks
