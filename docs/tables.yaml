@@ -448,6 +448,39 @@ tables:
       - sweep: results/metaworld-aligned
         label: aligned
 
+  docs/metaworld/orca_tot.csv:
+    # Issue 23: ORCA's plotted "ORCA", TemporalOT for half the budget then ORCA
+    # (experiments/metaworld-orca-tot.yaml: the comparison's tasks, seeds, demos and 150k steps,
+    # the switch at 75,096), per task; the authors give only its mean over their ten tasks
+    rows: tasks-by-method
+    sweep: results/metaworld-orca-tot
+    score: final_success_steps
+    mean_label: mean over tasks
+    iqm_label: IQM over tasks x seeds
+    reference: orca
+    paper:
+      label: authors (ORCA after TemporalOT), mean over 10 tasks, 1M steps
+      values: {orca: "13.41"}
+      otherwise: "-"
+
+  docs/metaworld/orca_pretrain.csv:
+    # the same four tasks: ORCA from scratch and TemporalOT (the comparison's runs) beside ORCA
+    # after TemporalOT, IQM over tasks x seeds and P(ORCA > method) within a start, rliable's CIs
+    rows: budget-by-method
+    label_column: ORCA's start
+    tasks: [button-press, door-close, window-open, door-lock]
+    methods: [orca, temporal-ot]
+    reference: orca
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+      final_last_success: IQM success at the last step
+    sweeps:
+      - sweep: results/metaworld-cpu
+        label: from scratch
+      - sweep: results/metaworld-orca-tot
+        label: after TemporalOT (75k)
+
   docs/metaworld/aligned_orca_tau.csv:
     # Issue 23, after the aligned sweep: ORCA at tau 1 and 3 on the same aligned demos
     # (experiments/metaworld-aligned-orca-tau.yaml, a sensitivity check outside the comparison's
