@@ -1061,7 +1061,7 @@ def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
     assert [r["method"] for r in rows] == ["sdtw+", "orca", "orca (tau_reward=1.0)"]
     (tuned,) = [r for r in rows if r["method"] == "orca (tau_reward=1.0)"]
     assert tuned["steps"].startswith(f"{scipy.stats.trim_mean([5.0, 40.0], 0.25):.2f}")
-    # SDTW+'s 30 beats 5 and loses to 40: P = 1/2 over task pairs, 0 runs of the other grid value
+    # SDTW+'s 30 beats 5 and loses to 40 (orca's own 0s do not count here): P = 1/2
     diff = np.array([[30.0 - 5.0, 30.0 - 40.0]])
     assert tuned["P(sdtw+ > method)"].startswith(f"{(diff > 0).mean():.2f}")
     (plain,) = [r for r in rows if r["method"] == "orca"]

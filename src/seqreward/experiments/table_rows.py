@@ -306,13 +306,13 @@ def budget_rows(
     """
     import numpy as np
 
+    from seqreward.experiments.report import improvement_estimates, iqm_estimates
+
     def method_of(run: Row) -> str:
         setting, algo = run.get("setting", ""), run.get("algo", "")
         if not by_setting or setting in ("", algo):
             return run["reward"]
         return f"{run['reward']} {setting.removeprefix(algo).strip()}"
-
-    from seqreward.experiments.report import improvement_estimates, iqm_estimates
 
     def fmt(estimate: tuple[float, float, float]) -> str:
         point, low, high = estimate
