@@ -324,14 +324,14 @@ def budget_rows(
         reports = [r for r in map(read_sweep, paths) if r is not None]
         if not reports:
             continue
-        runs = [r for report in reports for r in report.runs if r["task"] in tasks]
-        found = dict.fromkeys(map(method_of, runs))
+        runs = [(method_of(r), r) for report in reports for r in report.runs if r["task"] in tasks]
+        found = dict.fromkeys(method for method, _ in runs)
         listed = [m for m in methods if m in found] if methods is not None else list(found)
         matrices: dict[str, dict[str, np.ndarray]] = {score: {} for score in scores}
         for method in listed:
             by_task = {
                 t: sorted(
-                    (r for r in runs if (method_of(r), r["task"]) == (method, t)),
+                    (r for m, r in runs if (m, r["task"]) == (method, t)),
                     key=lambda r: int(r["seed"]),
                 )
                 for t in tasks
