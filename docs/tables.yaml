@@ -322,7 +322,8 @@ tables:
     # --out docs/metaworld/audit-T`: the expert's rank among 5 reference policies (margin)
     rows: policy-audit
     audit: docs/metaworld/audit-{task}
-    tasks: [button-press, door-close, window-open, door-lock]
+    tasks: [button-press, door-close, window-open, door-lock, door-open, lever-pull, hand-insert,
+      push, basketball, stick-push]
 
   docs/metaworld/audit_learned_button_press.csv:
     # Issue 23: the comparison's trained policies as reference policies, seed 1 of ORCA and

@@ -1,17 +1,19 @@
-# Issue 23: ORCA's misaligned-demonstration comparison on Meta-World, with the first SDTW+
-# column: the four tasks whose scripted demo succeeds early and where ORCA's margin is large x
-# five rewards x 3 seeds = 60 runs. This project's variant of the release's setting: a state
-# distance (hand and object positions) instead of ResNet50 features of renders, CrossQ (critic
-# 256, one update per vector step) instead of DrQ-v2's DDPG, a CPU budget instead of 1M steps.
+# ORCA's misaligned-demonstration comparison on Meta-World, with an SDTW+ column: ORCA's ten
+# tasks x five rewards x 3 seeds = 150 runs (the first four tasks were run first; the six
+# others after their predictions, docs/diagnosis/predictions-metaworld.csv, were committed).
+# This project's variant of the release's setting: a state distance (hand and object
+# positions) instead of ResNet50 features of renders, CrossQ (critic 256, one update per vector
+# step) instead of DrQ-v2's DDPG, a CPU budget instead of 1M steps.
 # steps come from the pilot (results/metaworld-pilot: ORCA flattens by 50-70k on both tasks,
 # SDTW+ gains nothing from 100k to 300k): 150k, about twice ORCA's time to learn; each reward's
 # temperature from the tuning (results/metaworld-tuning, per_reward below).
-# Cost: 240 env steps/s with two side by side, ~10.5 minutes a run: about 5.3 hours with 2 workers.
+# Cost: 240 env steps/s with two side by side, ~10.5 minutes a run (88-step tasks a little more).
 #   seqreward sweep experiments/metaworld-cpu.yaml --out results/metaworld-cpu --workers 2
 #   seqreward report results/metaworld-cpu
-description: Meta-World on 2 CPU cores - 4 tasks x 5 rewards x 3 seeds, misaligned demos, CrossQ
+description: Meta-World on 2 CPU cores - 10 tasks x 5 rewards x 3 seeds, misaligned demos, CrossQ
 env: metaworld
-tasks: [button-press, door-close, window-open, door-lock]
+tasks: [button-press, door-close, window-open, door-lock,
+        door-open, lever-pull, hand-insert, push, basketball, stick-push]
 rewards: [sdtw+, orca, temporal-ot, ot, dtw]
 seeds: [0, 1, 2]
 steps: 150000

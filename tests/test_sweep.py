@@ -138,7 +138,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-tuning-tot.yaml": 3,
         "metaworld-tuning-sdtw.yaml": 3,
         "metaworld-pilot.yaml": 4,
-        "metaworld-cpu.yaml": 60,
+        "metaworld-cpu.yaml": 150,
         "metaworld-aligned.yaml": 30,
         "metaworld-aligned-orca-tau.yaml": 12,
         "metaworld-orca-tot.yaml": 12,
