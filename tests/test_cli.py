@@ -32,7 +32,7 @@ def test_showcase_writes_its_results_and_ranks_order(tmp_path, capsys):
     result = run_main(capsys, "showcase", "--out", str(tmp_path), "--frames", "16")
     assert "sdtw+" in result.stdout
     totals = json.loads((tmp_path / "totals.json").read_text())
-    assert set(totals) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"}
+    assert set(totals) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca", "nearest"}
     # Proposition 2 visible in the output: OT scores the reversed learner like the in-order one
     assert abs(totals["ot"]["in-order"] - totals["ot"]["reversed"]) < 1e-9
     assert totals["sdtw+"]["in-order"] > totals["sdtw+"]["reversed"]
@@ -42,7 +42,7 @@ def test_showcase_writes_its_results_and_ranks_order(tmp_path, capsys):
 
 def test_methods_lists_every_method():
     out = run_cli("methods").stdout
-    for name in ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"):
+    for name in ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca", "nearest"):
         assert name in out
     (sdtw_plus,) = [line for line in out.splitlines() if line.startswith("sdtw+ ")]
     for option in ("gamma=5.0", "bonus=forward", "bonus_normalize=False", "bonus_gate=False"):

@@ -68,3 +68,14 @@ def test_plus_reward_never_below_the_plain_reward(cost, method):
     plus = sequence_reward(cost, method)
     plain = sequence_reward(cost, method.rstrip("+"))
     assert (plus >= plain - 1e-12).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(batches, st.permutations(range(5)))
+def test_nearest_reward_ignores_order(cost, order):
+    """Nearest-frame matching has no alignment: shuffling the demo frames changes no reward,
+    and reversing the learner's steps reverses its rewards (the paper's Prop. 2, exactly)."""
+    rewards = sequence_reward(cost, "nearest")
+    columns = [j for j in order if j < cost.shape[2]]
+    np.testing.assert_array_equal(sequence_reward(cost[:, :, columns], "nearest"), rewards)
+    np.testing.assert_array_equal(sequence_reward(cost[:, ::-1], "nearest"), rewards[:, ::-1])

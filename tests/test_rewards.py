@@ -1,6 +1,7 @@
 """sequence_reward: hand-computed cases, the paper's Propositions 1-3, validation."""
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -249,11 +250,42 @@ def test_gated_bonus_gives_up_proposition_1(method):
     assert progress < linger
 
 
+def _nearest_by_loop(cost: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """The nearest-frame coupling and exp reward, one learner step and one demo frame at a
+    time: weight 1/k on each of the k demo frames at the row's minimum cost."""
+    n_steps, n_frames = cost.shape
+    plan = np.zeros((n_steps, n_frames))
+    rewards = np.zeros(n_steps)
+    for t in range(n_steps):
+        best = min(cost[t, j] for j in range(n_frames))
+        ties = [j for j in range(n_frames) if cost[t, j] == best]
+        for j in ties:
+            plan[t, j] = 1.0 / len(ties)
+        rewards[t] = math.exp(-best / tau)
+    return plan, rewards
+
+
+@pytest.mark.parametrize("tau", [0.1, 1.0, 3.0])
+def test_nearest_matches_a_brute_force_loop(tau):
+    rng = np.random.default_rng(11)
+    # whole numbers in 0..3 make exact ties common, so their even split is exercised
+    cost = rng.integers(0, 4, size=(20, 6)).astype(np.float64)
+    cost[4] = 2.0  # a row of six ties
+    plan, rewards = _nearest_by_loop(cost, tau)
+    np.testing.assert_array_equal(coupling(cost, "nearest"), plan)
+    np.testing.assert_allclose(sequence_reward(cost, "nearest", tau=tau), rewards, rtol=1e-12)
+    np.testing.assert_allclose(coupling(cost, "nearest")[4], np.full(6, 1 / 6))
+    # transform="none": minus the nearest cost itself
+    np.testing.assert_allclose(
+        sequence_reward(cost, "nearest", transform="none"), -cost.min(axis=1), rtol=1e-12
+    )
+
+
 # --- options and validation ---------------------------------------------------------------------
 
 
 def test_every_method_is_registered_with_a_summary():
-    assert set(METHODS) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca"}
+    assert set(METHODS) == {"ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca", "nearest"}
     assert all(m.summary for m in METHODS.values())
     releases = {name: m.release for name, m in METHODS.items() if m.release}
     assert releases == {"temporal-ot": "fuyw/TemporalOT", "orca": "portal-cornell/orca"}

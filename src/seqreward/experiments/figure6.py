@@ -27,8 +27,10 @@ from seqreward.envs.gridnav import DEMOS
 from seqreward.experiments.plots import plot_nav_trajectories
 from seqreward.experiments.sweep import Sweep, run_path, run_sweep
 from seqreward.io import save_figure, write_csv, write_text
-from seqreward.rewards import METHODS
 from seqreward.training.nav import PAPER_SETTINGS, load_metrics
+
+# The seven rewards of the paper's Figure 6 (later additions to METHODS are not in it).
+FIGURE6_METHODS = ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca")
 
 
 def paper_dir(out: Path) -> Path:
@@ -63,7 +65,7 @@ def run_figure6(
     """
     out = Path(out)
     demos = demos or list(DEMOS)
-    methods = methods or list(METHODS)
+    methods = methods or list(FIGURE6_METHODS)
     paper_methods = ["sdtw+"] if paper_methods is None else paper_methods
     seeds = seeds or [9]
     sweeps = [("default", out, methods, options or {})]

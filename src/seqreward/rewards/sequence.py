@@ -21,6 +21,10 @@ both sequences, :func:`seqreward.distance.context_cost`; TemporalOT's release us
    match worsens, so a learner that leaves the demonstration's poses (falls, say) stops
    collecting what it earned before.
 
+``nearest`` matches each learner frame to its nearest demo frame, with no alignment at all
+(its coupling is the row-wise argmin of the cost): the baseline every alignment is measured
+against.
+
 ORCA's reward is the last column ``covered[t, M-1]`` of the ordered coverage of the per-cell
 similarities ``transform(-cost)`` (already in [0, 1]).
 
@@ -127,6 +131,13 @@ def _temporal_ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
     )
 
 
+def _nearest(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
+    # No alignment: each learner frame matched to its nearest demo frame alone, exact ties
+    # sharing the weight evenly, so the matching reward is transform(-min_j cost[t, j]).
+    nearest = cost == cost.min(axis=-1, keepdims=True)
+    return nearest / nearest.sum(axis=-1, keepdims=True)
+
+
 def _orca(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
     similarity = positive_transform(-cost, opts["transform"], opts["tau"], opts["max_cost"])
     return ordered_coverage(similarity, monotone=opts["monotone"])
@@ -171,6 +182,11 @@ METHODS: dict[str, RewardMethod] = {
             {"monotone": False},
             summary="ordered coverage (Huey et al., ICML 2025)",
             release="portal-cornell/orca",
+        ),
+        RewardMethod(
+            "nearest",
+            _nearest,
+            summary="nearest demo frame, no alignment (the baseline of arXiv 2506.06793)",
         ),
     )
 }
@@ -314,8 +330,10 @@ def coupling(cost: np.ndarray, method: str, **options: Any) -> np.ndarray:
 
     Returns:
         Array of the shape of ``cost`` (float64): the transport plan (``ot``, ``temporal-ot``),
-        the (expected) alignment (``dtw``, ``sdtw`` and their "+" variants) or the ordered
-        coverage table (``orca``), of the context cost when ``context > 1``.
+        the (expected) alignment (``dtw``, ``sdtw`` and their "+" variants), the ordered
+        coverage table (``orca``) or the nearest-frame matching (``nearest``: each row puts
+        its weight on the row's minimum cost, ties split evenly), of the context cost when
+        ``context > 1``.
     """
     spec, opts, cost64, _, single = _prepare(cost, method, options)
     result = spec.coupling(cost64, opts)
@@ -329,7 +347,7 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
         cost: (T, M) or (B, T, M) pairwise costs, float32 or float64: ``cost[t, j]`` is the
             distance between learner frame t and demonstration frame j.
         method: one of ``"ot"``, ``"dtw"``, ``"sdtw"``, ``"dtw+"``, ``"sdtw+"``,
-            ``"temporal-ot"``, ``"orca"`` (:data:`METHODS`).
+            ``"temporal-ot"``, ``"orca"``, ``"nearest"`` (:data:`METHODS`).
         **options:
             transform: ``"exp"`` (default), ``"linear"`` or ``"none"`` (the coupling-weighted
             negative cost; TemporalOT's default); tau: exp temperature (1);
