@@ -5,6 +5,7 @@ Data flows one way: distance (frames -> cost (T, M)) -> matching (cost -> alignm
 numba and POT; training pulls in torch and Stable-Baselines3 lazily.
 """
 
+from seqreward.diagnosis import diagnose
 from seqreward.evaluation.ordered import ordered_success
 from seqreward.matching import dtw, ot_plan, soft_dtw
 from seqreward.rewards import METHODS, coupling, sequence_reward
@@ -15,6 +16,7 @@ __all__ = [
     "METHODS",
     "__version__",
     "coupling",
+    "diagnose",
     "dtw",
     "ordered_success",
     "ot_plan",

@@ -770,6 +770,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_audit_command(sub)
 
+    from seqreward.diagnosis.command import add_diagnose_command
+
+    add_diagnose_command(sub)
+
     p = sub.add_parser(
         "replay", help="rewrite a finished humanoid run's videos from its final policy"
     )

@@ -72,6 +72,10 @@ class EnvSpec:
         curves: further ``{metrics.csv column: axis label}`` the report draws.
         presets: named groups of config values (``seqreward train NAME --preset KEY``; nav:
             ``paper``, the paper's literal settings).
+        diagnosis: ``(config, seeds, policy_runs, progress) ->``
+            :class:`~seqreward.diagnosis.EnvDiagnosis`: the env's reference episodes for
+            ``seqreward diagnose NAME`` (None: the env has none; the demo-only diagnosis
+            still works on its demo).
     """
 
     name: str
@@ -92,6 +96,7 @@ class EnvSpec:
     scores: Mapping[str, tuple[str, str]] = field(default_factory=dict)
     curves: Mapping[str, str] = field(default_factory=dict)
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    diagnosis: Callable[..., Any] | None = None
 
     def __post_init__(self) -> None:
         if not dataclasses.is_dataclass(self.config_class):

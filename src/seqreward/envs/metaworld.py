@@ -23,7 +23,7 @@ Coriolis term to weld constraints), so numbers are comparable in kind, not bit f
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
@@ -33,6 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede th
 import gymnasium as gym
 import numpy as np
 
+from seqreward.envs.misalign import misaligned_indices
 from seqreward.errors import UsageError
 
 # The ten tasks of ORCA's Meta-World comparison: simulator steps per episode, and the camera
@@ -310,6 +311,56 @@ def policy_episode(
 # -- demonstrations ----------------------------------------------------------------------------
 
 
+EXPERT = "scripted expert"
+
+
+def policy_name(hold_after: int | None = None, random_actions: bool = False) -> str:
+    """The label of a reference policy (:func:`seqreward.envs.metaworld.policy_episode`)."""
+    if random_actions:
+        return "random actions"
+    if hold_after is None:
+        return EXPERT
+    return "never moves" if hold_after == 0 else f"expert, holds after {hold_after}"
+
+
+def reference_episodes(
+    task: str,
+    seeds: Sequence[int],
+    holds: Sequence[int] = (0, 10, 20),
+    learned: Mapping[str, Callable[[np.ndarray], np.ndarray]] | None = None,
+    progress: bool = False,
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The reference policies' episodes, one per placement seed: the scripted expert, the
+    expert holding still after each of ``holds`` agent steps (0: never moves), random actions,
+    and each ``learned`` policy (label -> (40,) observation -> (4,) action).
+
+    Returns:
+        Policy label (:func:`policy_name`) -> ``(frames (S, T, 9), success steps (S,))``.
+    """
+    from tqdm import tqdm
+
+    if not seeds:
+        raise ValueError("seeds must name at least one placement seed.")
+    if any(k < 0 for k in holds):
+        raise ValueError(f"holds must be agent steps >= 0, got {list(holds)}.")
+    policies: dict[str, dict[str, Any]] = {policy_name(): {}}
+    policies.update({policy_name(k): {"hold_after": k} for k in holds})
+    policies[policy_name(random_actions=True)] = {"random_actions": True}
+    for label, act in (learned or {}).items():
+        policies[label] = {"act": act}
+    found = {}
+    bar = tqdm(total=len(policies) * len(seeds), desc="episodes", disable=not progress)
+    for name, kwargs in policies.items():
+        episodes = []
+        for seed in seeds:
+            episodes.append(policy_episode(task, seed, **kwargs))
+            bar.update()
+        frames = np.stack([f for f, _ in episodes])
+        found[name] = (frames, np.array([steps for _, steps in episodes], dtype=float))
+    bar.close()
+    return found
+
+
 def scripted_rollout(task: str, seed: int = 0, render_size: int | None = 128) -> dict[str, Any]:
     """One rollout of the scripted policy (actions clipped to [-1, 1]) at simulator steps.
 
@@ -384,19 +435,7 @@ def demo_indices(
         if np.all(success[start : start + run]):
             end = start + run
             break
-    rng = np.random.default_rng(seed)
-    bounds = np.linspace(0, end, 6).round().astype(int)
-    warped = set(rng.choice(5, size=sections, replace=False).tolist())
-    indices: list[int] = []
-    for k in range(5):
-        section = list(range(bounds[k], bounds[k + 1]))
-        if k in warped and section:
-            if misalign == "fast":
-                section = section[:: int(rng.choice([2, 4, 6, 8, 10]))]
-            else:
-                section = [i for i in section for _ in range(1 + int(rng.integers(1, 6)))]
-        indices += section
-    return indices
+    return misaligned_indices(length, misalign, sections, np.random.default_rng(seed), end)
 
 
 @dataclass

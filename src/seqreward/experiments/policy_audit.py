@@ -20,61 +20,15 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from seqreward.envs.metaworld import EXPERT
 from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
 from seqreward.io import save_figure, write_csv
-
-EXPERT = "scripted expert"
-
-
-def policy_name(hold_after: int | None = None, random_actions: bool = False) -> str:
-    """The label of a reference policy (:func:`seqreward.envs.metaworld.policy_episode`)."""
-    if random_actions:
-        return "random actions"
-    if hold_after is None:
-        return EXPERT
-    return "never moves" if hold_after == 0 else f"expert, holds after {hold_after}"
-
-
-def learned_policies(
-    run_dirs: Sequence[str | Path], task: str
-) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
-    """Label -> the deterministic final policy of each finished Meta-World run of ``task``
-    (its ``model.zip``), as (40,) observation -> (4,) action. Labels: ``learned: <reward>
-    seed <s>`` (with the run's reward options when it has any)."""
-    from seqreward.errors import UsageError
-    from seqreward.training.common import off_policy_class
-    from seqreward.training.run import resume_config
-
-    policies = {}
-    for run_dir in map(Path, run_dirs):
-        config = resume_config("metaworld", run_dir)  # no config.json: a UsageError
-        if config.task != task:
-            raise UsageError(
-                f"--policy-runs: {run_dir} is a {config.task} run; the audit is of {task}."
-            )
-        if not (run_dir / "model.zip").is_file():
-            raise UsageError(
-                f"--policy-runs: {run_dir} has no model.zip (unfinished, or its files did not "
-                "travel with its records); resume it or train it again."
-            )
-        model = off_policy_class(config.algo).load(run_dir / "model.zip", device=config.device)
-        shown = ", ".join(f"{k}={v}" for k, v in sorted(config.reward_options.items()))
-        label = f"learned: {config.reward}" + (f" ({shown})" if shown else "")
-        label += f" seed {config.seed}"
-        if label in policies:
-            raise UsageError(f"--policy-runs names two runs labelled {label!r}.")
-
-        def act(obs: np.ndarray, model=model) -> np.ndarray:
-            return model.predict(obs[None], deterministic=True)[0][0]
-
-        policies[label] = act
-    return policies
 
 
 def reward_variants(
@@ -129,29 +83,16 @@ def audit_metaworld(
         policy_runs: finished runs of the task whose final policies join the references
             (:func:`learned_policies`).
     """
-    from tqdm import tqdm
-
-    from seqreward.envs.metaworld import policy_episode
-    from seqreward.training.metaworld import demonstration, sequence_reward_fn
+    from seqreward.envs.metaworld import reference_episodes
+    from seqreward.training.metaworld import demonstration, learned_policies, sequence_reward_fn
 
     variants = reward_variants(methods, options or {})
-    if not seeds:
-        raise ValueError("seeds must name at least one placement seed.")
-    policies = {policy_name(): {}, **{policy_name(k): {"hold_after": k} for k in holds}}
-    policies[policy_name(random_actions=True)] = {"random_actions": True}
-    for label, act in learned_policies(policy_runs, config.task).items():
-        policies[label] = {"act": act}
+    found = reference_episodes(
+        config.task, seeds, holds, learned_policies(policy_runs, config.task), progress
+    )
+    episodes = {name: frames for name, (frames, _) in found.items()}
+    success = {name: steps for name, (_, steps) in found.items()}
     demo = demonstration(config)
-    episodes, success = {}, {}
-    bar = tqdm(total=len(policies) * len(seeds), desc="episodes", disable=not progress)
-    for name, kwargs in policies.items():
-        found = []
-        for seed in seeds:
-            found.append(policy_episode(config.task, seed, **kwargs))
-            bar.update()
-        episodes[name] = np.stack([frames for frames, _ in found])
-        success[name] = np.array([steps for _, steps in found], dtype=float)
-    bar.close()
     rewards = {}
     for label, (method, chosen) in variants.items():
         settings = dataclasses.replace(

@@ -67,6 +67,7 @@ __all__ = [
     "positive_transform",
     "progress_bonus",
     "sequence_reward",
+    "temperature_name",
 ]
 
 TRANSFORMS = ("exp", "linear", "none")
@@ -191,7 +192,42 @@ METHODS: dict[str, RewardMethod] = {
     )
 }
 
-_COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None, "context": 1}
+_COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None, "context": 1, "cost_scale": None}
+
+#: ``gamma="auto"``, ``tau="auto"``, ``eps="auto"``: these multiples of the demo's cost scale
+#: (:func:`seqreward.distance.demo_cost_scale`), the factors the diagnosis found to rank the
+#: true episode first without a flag across the shipped envs' demos (docs/diagnosis.md).
+AUTO_FACTORS = {"gamma": 1.0, "tau": 1.0, "eps": 1.0}
+
+
+def temperature_name(method: str) -> str:
+    """The option that sets a method's temperature: soft-DTW's ``gamma`` (``sdtw``,
+    ``sdtw+``), TemporalOT's entropic ``eps``, otherwise the exp transform's ``tau`` (ORCA's
+    similarity temperature too)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; valid methods are {', '.join(METHODS)}.")
+    if "gamma" in METHODS[method].params:
+        return "gamma"
+    return "eps" if "eps" in METHODS[method].params else "tau"
+
+
+def _resolve_auto(method: str, options: dict[str, Any]) -> None:
+    """Replace ``"auto"`` temperatures, in place, by their factor x ``cost_scale``."""
+    auto = [k for k in AUTO_FACTORS if isinstance(options.get(k), str) and options[k] == "auto"]
+    if not auto:
+        return
+    scale = options["cost_scale"]
+    if scale is None:
+        raise ValueError(
+            f"{auto[0]}='auto' needs cost_scale, the demo's cost between "
+            "neighbouring frames: pass cost_scale=seqreward.distance.demo_cost_scale(demo, "
+            "distance) (SequenceReward passes it for you)."
+        )
+    check_positive(scale, "cost_scale")
+    for key in auto:
+        options[key] = AUTO_FACTORS[key] * float(scale)
+
+
 _BONUS = {"bonus": "forward", "bonus_normalize": False, "bonus_gate": False}
 
 
@@ -208,6 +244,7 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
             f"its options are {', '.join(sorted(defaults))}."
         )
     resolved = {**defaults, **options}
+    _resolve_auto(method, resolved)
     check_choice(resolved["transform"], "transform", TRANSFORMS)
     check_positive(resolved["tau"], "tau")
     resolved["context"] = _count(resolved["context"], "context", "frames to average the cost over")
@@ -354,6 +391,9 @@ def sequence_reward(cost: np.ndarray, method: str, **options: Any) -> np.ndarray
             max_cost: the linear transform's scale (required for ``"linear"``);
             context: frames each cost is averaged over (1; TemporalOT 3), see
             :func:`seqreward.distance.context_cost`;
+            cost_scale: the demo's cost scale (:func:`seqreward.distance.demo_cost_scale`),
+            which ``"auto"`` temperatures (``gamma``, ``tau``, ``eps``) multiply by
+            :data:`AUTO_FACTORS`;
             gamma: soft-DTW temperature (``sdtw``, ``sdtw+``; 5);
             open_end (DTW methods): align with a prefix of the demonstration, the path ending
             at any demo frame (False), :func:`seqreward.matching.open_end_soft_dtw`; for

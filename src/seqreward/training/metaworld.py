@@ -16,6 +16,7 @@ not ResNet50 features of renders, and the learner is CrossQ (or SAC), not DrQ-v2
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -243,26 +244,116 @@ def demonstration(config: MetaWorldConfig) -> np.ndarray:
     return learner_frame(states[indices])
 
 
-def sequence_reward_fn(config: MetaWorldConfig, demo: np.ndarray, reward: str | None = None):
-    """The run's :class:`~seqreward.integration.SequenceReward` over (B, T, 9) positions, for
-    ``reward`` (default: the run's; its pretraining reward is the other one used)."""
-    from seqreward.distance import euclidean_distance
-    from seqreward.integration import SequenceReward
+def reward_options(config: MetaWorldConfig, reward: str) -> dict[str, Any]:
+    """The :func:`seqreward.sequence_reward` options of ``reward`` in a run of ``config``:
+    the config's ``reward_options`` (for its own reward), its transform (methods without a
+    release to follow) and its temperature (those and ORCA's similarity)."""
     from seqreward.rewards import METHODS
 
-    reward = reward or config.reward
     options = dict(config.reward_options) if reward == config.reward else {}
     if not METHODS[reward].release:
         options.setdefault("transform", config.transform)
     if reward == "orca" or not METHODS[reward].release:
         options.setdefault("tau", config.tau_reward)
+    return options
+
+
+def sequence_reward_fn(config: MetaWorldConfig, demo: np.ndarray, reward: str | None = None):
+    """The run's :class:`~seqreward.integration.SequenceReward` over (B, T, 9) positions, for
+    ``reward`` (default: the run's; its pretraining reward is the other one used)."""
+    from seqreward.distance import euclidean_distance
+    from seqreward.integration import SequenceReward
+
+    reward = reward or config.reward
     return SequenceReward(
         demo,
         euclidean_distance,
         reward,
         first_episode_scale=config.first_episode_scale,
-        **options,
+        **reward_options(config, reward),
     )
+
+
+def diagnosis_setup(
+    config: MetaWorldConfig,
+    seeds: Sequence[int] = (1, 2, 3, 4, 5),
+    policy_runs: Sequence[str | Path] = (),
+    progress: bool = False,
+):
+    """What ``seqreward diagnose metaworld`` scores (:class:`~seqreward.diagnosis.EnvDiagnosis`).
+
+    References, one episode per placement seed: the scripted expert (true); the expert holding
+    still after 10 and 20 agent steps and a hand that never moves (failing, they stop); random
+    actions (failing); trained runs' final policies (neutral: shown, not ranked); and two
+    probes made of the expert's own episodes, for the flags: reversed, and stalled three
+    quarters of the way. Rewards: the state distance and options of a run of ``config``.
+    """
+    from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
+    from seqreward.diagnosis.references import progress_curves, time_warp
+    from seqreward.distance import euclidean_distance
+    from seqreward.envs.metaworld import EXPERT, policy_name, reference_episodes
+    from seqreward.rewards import METHODS
+
+    learned = learned_policies(policy_runs, config.task)
+    found = reference_episodes(config.task, seeds, (0, 10, 20), learned, progress)
+    refs = []
+    for name, (frames, _) in found.items():
+        if name == EXPERT:
+            refs.append(Reference(name, frames, "true"))
+        elif name in learned:
+            refs.append(Reference(name, frames, "neutral"))
+        elif name == policy_name(random_actions=True):
+            refs.append(Reference(name, frames, "fails"))
+        else:
+            refs.append(Reference(name, frames, "fails", "stops"))
+    expert = found[EXPERT][0]
+    stall, _, _ = progress_curves(expert.shape[1], expert.shape[1])["stalls before the end"]
+    stalled = np.stack([time_warp(episode, stall) for episode in expert])
+    refs.append(Reference("expert, reversed", expert[:, ::-1], "probe", "reversed"))
+    refs.append(Reference("expert, stalls before the end", stalled, "probe", "stalls"))
+    options = {m: reward_options(config, m) for m in METHODS}
+    return EnvDiagnosis(
+        demo=demonstration(config),
+        distance=euclidean_distance,
+        references=refs,
+        options=options,
+        variants=[RewardVariant(m, options[m]) for m in METHODS],
+    )
+
+
+def learned_policies(
+    run_dirs: Sequence[str | Path], task: str
+) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
+    """Label -> the deterministic final policy of each finished Meta-World run of ``task``
+    (its ``model.zip``), as (40,) observation -> (4,) action. Labels: ``learned: <reward>
+    seed <s>`` (with the run's reward options when it has any)."""
+    from seqreward.training.common import off_policy_class
+    from seqreward.training.run import resume_config
+
+    policies = {}
+    for run_dir in map(Path, run_dirs):
+        config = resume_config("metaworld", run_dir)  # no config.json: a UsageError
+        if config.task != task:
+            raise UsageError(
+                f"--policy-runs: {run_dir} is a {config.task} run; the audit is of {task}."
+            )
+        if not (run_dir / "model.zip").is_file():
+            raise UsageError(
+                f"--policy-runs: {run_dir} has no model.zip (unfinished, or its files did not "
+                "travel with its records); resume it or train it again."
+            )
+        model = off_policy_class(config.algo).load(run_dir / "model.zip", device=config.device)
+        shown = ", ".join(f"{k}={v}" for k, v in sorted(config.reward_options.items()))
+        label = f"learned: {config.reward}" + (f" ({shown})" if shown else "")
+        label += f" seed {config.seed}"
+        if label in policies:
+            raise UsageError(f"--policy-runs names two runs labelled {label!r}.")
+
+        def act(obs: np.ndarray, model=model) -> np.ndarray:
+            return model.predict(obs[None], deterministic=True)[0][0]
+
+        policies[label] = act
+    return policies
 
 
 class MetaWorldRun(Run):
@@ -423,6 +514,7 @@ def _register() -> None:
             curve_title="Learning curves",
             demo_config=MetaWorldDemoConfig,
             write_demo=write_demo,
+            diagnosis=diagnosis_setup,
             metric="episodes successful at some step; success steps per episode (ORCA's metric)",
             scores={
                 "final_success": ("success", "episodes with a success at some step (final)"),

@@ -1,0 +1,235 @@
+"""``seqreward diagnose``: which reward for this demonstration, before any training.
+
+Two forms::
+
+    seqreward diagnose --demo DEMO.npy --episode-length T [--distance euclidean] --out D
+    seqreward diagnose ENV --task T [--policy-runs RUN ...] --out D
+
+The first needs nothing but an (M, D) array: the references are the demonstration replayed,
+stopped, reversed, stalled (:mod:`seqreward.diagnosis.references`). The second asks the env's
+registry entry for its own reference episodes (Meta-World: the scripted expert, stopped
+experts, random actions, trained policies).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+from seqreward.diagnosis.core import FACTORS
+from seqreward.errors import UsageError
+
+DISTANCES = ("euclidean", "squared-euclidean", "cosine")
+
+
+@dataclass
+class DemoDiagnosisConfig:
+    """A demo-only diagnosis.
+
+    Attributes:
+        demo: path of the demonstration: an ``.npy`` array of (M, D) frames (or (M, ...) for a
+            distance that takes them), M >= 2.
+        episode_length: the learner's steps per episode, T.
+        distance: ``euclidean``, ``squared-euclidean`` or ``cosine`` between frames.
+        methods: the rewards to diagnose (default: every method).
+        factors: temperatures, as multiples of the demo's cost scale.
+        discount: the learner's discount of the returns.
+        seed: draws the misaligned references.
+    """
+
+    demo: str
+    episode_length: int
+    distance: Literal["euclidean", "squared-euclidean", "cosine"] = "euclidean"
+    methods: list[str] | None = None
+    factors: list[float] = field(default_factory=lambda: list(FACTORS))
+    discount: float = 0.99
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        _check_common(self.methods, self.factors, self.discount)
+        if self.episode_length < 4:
+            raise UsageError(
+                f"episode_length must be >= 4 learner steps, got {self.episode_length}."
+            )
+
+
+def _check_common(methods: list[str] | None, factors: list[float], discount: float) -> None:
+    from seqreward.rewards import METHODS
+
+    for method in methods or []:
+        if method not in METHODS:
+            raise UsageError(f"unknown method {method!r}; valid methods are {', '.join(METHODS)}.")
+    if not factors or any(not f > 0 for f in factors):
+        raise UsageError(f"factors must be positive multiples of the cost scale, got {factors}.")
+    if not 0 < discount <= 1:
+        raise UsageError(f"discount must be in (0, 1], got {discount}.")
+
+
+def _distance(name: str):
+    from seqreward.distance import cosine_distance, euclidean_distance, squared_euclidean_distance
+
+    return {
+        "euclidean": euclidean_distance,
+        "squared-euclidean": squared_euclidean_distance,
+        "cosine": cosine_distance,
+    }[name]
+
+
+def load_demo_array(path: str | Path):
+    """An (M, ...) demonstration from an ``.npy`` file, checked: finite, M >= 2."""
+    import numpy as np
+
+    path = Path(path)
+    if not path.is_file():
+        raise UsageError(f"--demo: no file {path}; give an .npy array of (M, D) frames.")
+    try:
+        demo = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as error:
+        raise UsageError(f"--demo: {path} is not a .npy array ({error}).") from None
+    if demo.ndim < 2 or len(demo) < 2:
+        raise UsageError(
+            f"--demo: {path} holds shape {demo.shape}; a demo is (M, D) frames with M >= 2."
+        )
+    bad = np.nonzero(~np.isfinite(demo.reshape(len(demo), -1)).all(axis=1))[0]
+    if bad.size:
+        raise UsageError(
+            f"--demo: {path} has non-finite values in frame(s) {bad[:10].tolist()}; fix or "
+            "drop those frames."
+        )
+    return demo
+
+
+def _finish(diagnosis, args: argparse.Namespace, title: str) -> int:
+    from seqreward.diagnosis.output import format_table, write_diagnosis
+
+    print(title)
+    print(format_table(diagnosis))
+    if args.out:
+        paths = write_diagnosis(diagnosis, args.out, title=title)
+        print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _cmd_diagnose(args: argparse.Namespace) -> int:
+    from seqreward.config_cli import config_from_args
+    from seqreward.diagnosis.core import diagnose
+
+    config = config_from_args(DemoDiagnosisConfig, args)
+    demo = load_demo_array(config.demo)
+    try:
+        diagnosis = diagnose(
+            demo,
+            _distance(config.distance),
+            episode_length=config.episode_length,
+            methods=config.methods,
+            factors=config.factors,
+            discount=config.discount,
+            seed=config.seed,
+            progress=not args.no_progress,
+        )
+    except ValueError as error:
+        raise UsageError(str(error)) from error
+    title = (
+        f"{config.demo}: {len(demo)} frames, episodes of {config.episode_length} steps, "
+        f"{config.distance} distance, discount {config.discount}"
+    )
+    return _finish(diagnosis, args, title)
+
+
+def _cmd_diagnose_env(args: argparse.Namespace) -> int:
+    from seqreward.config_cli import config_from_args
+    from seqreward.diagnosis.core import diagnose, temperature_grid
+    from seqreward.distance import demo_cost_scale
+    from seqreward.registry import get_env
+    from seqreward.rewards import METHODS
+
+    spec = get_env(args.env)
+    _check_common(args.methods, args.factors, args.discount)
+    seeds = args.seeds
+    config = config_from_args(spec.config_class, args, fixed={"reward": next(iter(METHODS))})
+    setup = spec.diagnosis(config, seeds, args.policy_runs, not args.no_progress)
+    methods = args.methods or list(METHODS)
+    scale = demo_cost_scale(setup.demo, setup.distance)
+    variants = [v for v in setup.variants if v.method in methods]
+    variants += temperature_grid(methods, scale, args.factors, setup.options)
+    diagnosis = diagnose(
+        setup.demo,
+        setup.distance,
+        setup.references,
+        variants=variants,
+        discount=args.discount,
+        progress=not args.no_progress,
+    )
+    task = getattr(config, spec.task_field)
+    title = (
+        f"{args.env} {task}: {len(setup.demo)} demo frames, {len(seeds)} episode(s) per "
+        f"reference; the env's own rewards, then temperatures x the demo's cost scale"
+    )
+    return _finish(diagnosis, args, title)
+
+
+def add_diagnose_command(sub) -> None:
+    """``diagnose`` (demo only) and ``diagnose ENV`` for each env with a diagnosis hook."""
+    from seqreward.config_cli import add_config_arguments
+    from seqreward.registry import env_names, get_env
+
+    description = (
+        "Which reward, at which temperature, for a demonstration: score reference episodes "
+        "(the demo replayed, stopped, reversed, stalled; or an env's policies) with every "
+        "method x temperature, rank the one that does the task, flag pays-stopping, "
+        "order-blind, pays-stalling and vanishing-return, and recommend a reward. No training."
+    )
+    p = sub.add_parser(
+        "diagnose", help="which reward for this demo? (before training)", description=description
+    )
+    add_config_arguments(p, DemoDiagnosisConfig, group_title="demo-only diagnosis")
+    _output_flags(p)
+    p.set_defaults(func=_cmd_diagnose)
+    envs = [name for name in env_names() if get_env(name).diagnosis is not None]
+    if not envs:
+        return
+    env_sub = p.add_subparsers(dest="env", required=False, metavar="ENV")
+    for name in envs:
+        spec = get_env(name)
+        q = env_sub.add_parser(
+            name,
+            help=f"{name}'s own reference episodes",
+            description=f"{description} References: {name}'s "
+            "(:func:`diagnosis` of its registry entry).",
+        )
+        title = f"{spec.config_class.__name__} fields (the task and its demo)"
+        add_config_arguments(q, spec.config_class, exclude=("reward",), group_title=title)
+        q.add_argument(
+            "--seeds",
+            type=int,
+            nargs="+",
+            default=[1, 2, 3, 4, 5],
+            help="placement seeds, one episode of every reference policy each (1 2 3 4 5)",
+        )
+        q.add_argument(
+            "--policy-runs",
+            nargs="+",
+            default=[],
+            metavar="RUN_DIR",
+            help="finished runs whose final policies join the references",
+        )
+        q.add_argument("--methods", nargs="+", default=None, help="rewards (default: all)")
+        q.add_argument(
+            "--factors",
+            type=float,
+            nargs="+",
+            default=list(FACTORS),
+            help="temperatures as multiples of the demo's cost scale",
+        )
+        q.add_argument("--discount", type=float, default=0.99)
+        _output_flags(q)
+        q.set_defaults(func=_cmd_diagnose_env)
+
+
+def _output_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out", default=None, help="also write OUT/diagnosis.csv, summary.csv and diagnosis.png"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")

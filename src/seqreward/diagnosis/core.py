@@ -1,0 +1,301 @@
+"""Which reward, at which temperature, for this demonstration? Answered before any training.
+
+A sequence reward trains a policy only if its optimum is the task: the episode that does the
+task must be paid more than the episodes a learner produces on its way there. ``diagnose``
+scores labelled reference episodes (:class:`~seqreward.diagnosis.references.Reference`: from
+the demonstration alone, or from an env's policies) with every method x temperature and reads
+off, per reward:
+
+* the true reference's **rank** among the true and failing references (by discounted return)
+  and its **margin** over the best failing one, as a share of their spread (+1: the true one
+  first by the whole spread, < 0: something failing is paid more);
+* **flags**, each a way a reward is known to go wrong:
+
+  - ``pays-stopping``: an episode that stops part of the way and holds is paid more than the
+    true one (the learner's optimum is to stop);
+  - ``order-blind``: the reversed episode's undiscounted return is within
+    :data:`ORDER_BLIND_SHARE` of the spread of the true one's (the paper's Prop. 2: OT cannot
+    tell the order);
+  - ``pays-stalling``: an episode that stalls on a frame ties or beats the true one (Prop. 3:
+    DTW pays stalling);
+  - ``vanishing-return``: the true episode's, or every partly-done episode's, return is below
+    the releases' first-episode scaling guard (1e-5): the reward is effectively zero short of
+    near-perfect imitation, and no scaling lifts it into a range a learner can follow (ORCA's
+    coverage product over many frames at a low temperature).
+
+The **recommendation** is the reward with the true reference first by the widest margin and
+no flag. Temperatures are multiples of the demo's own cost scale
+(:func:`seqreward.rewards.demo_cost_scale`), so the same factors mean the same thing for costs
+in cells, metres or feature units.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from seqreward.diagnosis.references import Reference, demo_references
+from seqreward.distance import demo_cost_scale
+from seqreward.rewards import METHODS, sequence_reward
+from seqreward.rewards.sequence import AUTO_FACTORS, temperature_name
+
+__all__ = [
+    "FACTORS",
+    "FLAGS",
+    "ORDER_BLIND_SHARE",
+    "Diagnosis",
+    "EnvDiagnosis",
+    "RewardVariant",
+    "diagnose",
+    "temperature_grid",
+]
+
+Distance = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+#: Temperatures swept, as multiples of the demo's cost scale.
+FACTORS = (0.1, 0.3, 1.0, 3.0, 10.0)
+FLAGS = ("pays-stopping", "order-blind", "pays-stalling", "vanishing-return")
+ORDER_BLIND_SHARE = 0.05
+VANISHING = 1e-5  # the releases' guard in 10 / (|first episode's return| + 1e-5)
+
+
+@dataclass(frozen=True)
+class RewardVariant:
+    """One reward to diagnose: a method and its ``sequence_reward`` options.
+
+    Attributes:
+        method: a :data:`seqreward.METHODS` name.
+        options: its options (the temperature among them).
+        factor: the temperature as a multiple of the demo's cost scale (None: given absolutely).
+    """
+
+    method: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+    factor: float | None = None
+
+    @property
+    def temperature(self) -> str:
+        """``name=value`` of the method's temperature, or ``"default"``."""
+        name = temperature_name(self.method)
+        value = self.options.get(name)
+        return f"{name}={value:.3g}" if isinstance(value, float | int) else "default"
+
+    @property
+    def label(self) -> str:
+        return f"{self.method} ({self.temperature})"
+
+
+def temperature_grid(
+    methods: Iterable[str],
+    cost_scale: float,
+    factors: Sequence[float] = FACTORS,
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+) -> list[RewardVariant]:
+    """Every method at every factor x ``cost_scale`` of its temperature
+    (:func:`seqreward.rewards.sequence.temperature_name`: ``gamma`` for soft-DTW, ``eps`` for
+    TemporalOT, the exp transform's ``tau`` otherwise; soft-DTW's ``tau`` at its auto value).
+
+    Args:
+        options: per method, options applied to all of its variants (e.g. a transform).
+    """
+    if not cost_scale > 0:
+        raise ValueError(f"cost_scale must be > 0, got {cost_scale!r}.")
+    variants = []
+    for method in methods:
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r}; valid methods are {', '.join(METHODS)}.")
+        name = temperature_name(method)
+        base = dict((options or {}).get(method, {}))
+        if name != "tau":
+            base.setdefault("tau", AUTO_FACTORS["tau"] * cost_scale)
+        for factor in factors:
+            chosen = {**base, name: float(factor) * cost_scale}
+            variants.append(RewardVariant(method, chosen, float(factor)))
+    return variants
+
+
+@dataclass
+class EnvDiagnosis:
+    """What an env hands the diagnosis (its :class:`~seqreward.registry.EnvSpec`'s
+    ``diagnosis`` hook).
+
+    Attributes:
+        demo: (M, ...) demonstration frames in the distance's space.
+        distance: the env's distance.
+        references: the env's labelled episodes (one ``true``).
+        options: per method, the options of the env's reward besides the temperature (its
+            transform, context, ...), applied to every grid variant.
+        variants: the env's configured rewards (e.g. the temperatures its runs train with),
+            diagnosed beside the grid.
+    """
+
+    demo: np.ndarray
+    distance: Distance
+    references: list[Reference]
+    options: dict[str, dict[str, Any]]
+    variants: list[RewardVariant]
+
+
+@dataclass
+class Diagnosis:
+    """What :func:`diagnose` found.
+
+    Attributes:
+        rows: one per variant x reference: ``method``, ``temperature``, ``factor``,
+            ``reference``, ``role``, ``return`` (mean discounted), ``undiscounted``, ``rank``
+            (among true and failing references; empty for neutral ones), ``flags`` (the
+            variant's, ``;``-separated).
+        summary: one per variant: ``method``, ``temperature``, ``factor``, ``true_return``,
+            ``rank``, ``ranked`` (how many references were ranked), ``best_other``,
+            ``margin``, ``flags``, ``recommended``.
+        recommendation: the recommended summary row, or None when no variant ranks the true
+            reference first without a flag.
+        cost_scale: the demo's cost scale the factors multiply.
+    """
+
+    rows: list[dict[str, Any]]
+    summary: list[dict[str, Any]]
+    recommendation: dict[str, Any] | None
+    cost_scale: float
+
+
+def _returns(rewards: np.ndarray, discount: float) -> tuple[np.ndarray, np.ndarray]:
+    """(S, T) rewards -> mean discounted and mean undiscounted return over the S episodes."""
+    weights = discount ** np.arange(rewards.shape[1])
+    return rewards @ weights, rewards.sum(axis=1)
+
+
+def _flags(
+    refs: Sequence[Reference], returns: np.ndarray, totals: np.ndarray, true: int
+) -> list[str]:
+    ranked = [i for i, r in enumerate(refs) if r.role in ("true", "fails")]
+    spread = float(np.ptp(totals[ranked])) if len(ranked) > 1 else 0.0
+    tol = 1e-6 * max(1.0, abs(float(returns[true])))  # ties up to rounding
+    by_kind = {k: [i for i, r in enumerate(refs) if r.kind == k] for k in ("stops", "reversed")}
+    stalls = [i for i, r in enumerate(refs) if r.kind == "stalls"]
+    flags = []
+    if any(returns[i] > returns[true] + tol for i in by_kind["stops"]):
+        flags.append("pays-stopping")
+    if any(
+        abs(totals[i] - totals[true]) <= ORDER_BLIND_SHARE * spread for i in by_kind["reversed"]
+    ):
+        flags.append("order-blind")
+    if any(returns[i] >= returns[true] - tol for i in stalls):
+        flags.append("pays-stalling")
+    partial = [abs(totals[i]) for i in by_kind["stops"]]
+    if abs(totals[true]) < VANISHING or (partial and max(partial) < VANISHING):
+        flags.append("vanishing-return")
+    return flags
+
+
+def diagnose(
+    demo: np.ndarray,
+    distance: Distance,
+    references: Sequence[Reference] | None = None,
+    *,
+    episode_length: int | None = None,
+    methods: Sequence[str] | None = None,
+    factors: Sequence[float] = FACTORS,
+    variants: Sequence[RewardVariant] | None = None,
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+    discount: float = 0.99,
+    seed: int = 0,
+    progress: bool = False,
+) -> Diagnosis:
+    """Score reference episodes with every reward and recommend one.
+
+    Args:
+        demo: (M, ...) demonstration frames, in the space ``distance`` compares.
+        distance: ``(learner (B, T, ...), demo (M, ...)) -> cost (B, T, M)``.
+        references: labelled episodes (exactly one with role ``"true"``); default: the
+            demo-only references of :func:`~seqreward.diagnosis.references.demo_references`
+            at ``episode_length``.
+        episode_length: the learner's episode length T (needed without ``references``).
+        methods: methods of the default temperature grid (default: every method).
+        factors: temperatures of the grid, multiples of the demo's cost scale.
+        variants: explicit rewards to diagnose instead of the grid (e.g. a trained run's).
+        options: per-method options of every grid variant (e.g. ``{"ot": {"transform":
+            "linear", "max_cost": 6}}``).
+        discount: the learner's discount of the returns.
+        seed: draws the misaligned reference.
+
+    Returns:
+        A :class:`Diagnosis`.
+    """
+    from tqdm import tqdm
+
+    demo = np.asarray(demo)
+    if not 0.0 < discount <= 1.0:
+        raise ValueError(f"discount must be in (0, 1], got {discount!r}.")
+    if references is None:
+        if episode_length is None:
+            raise ValueError(
+                "give references or episode_length (the learner's steps per episode), so the "
+                "demo can be replayed at the learner's length."
+            )
+        references = demo_references(demo, episode_length, seed=seed)
+    refs = list(references)
+    trues = [i for i, r in enumerate(refs) if r.role == "true"]
+    if len(trues) != 1:
+        raise ValueError(
+            f"references must hold exactly one with role 'true' (the episode that does the "
+            f"task), got {len(trues)}: {[refs[i].name for i in trues]}."
+        )
+    true = trues[0]
+    scale = demo_cost_scale(demo, distance)
+    if variants is None:
+        variants = temperature_grid(methods or list(METHODS), scale, factors, options)
+    costs = [np.asarray(distance(np.asarray(r.frames), demo), dtype=np.float64) for r in refs]
+    rows: list[dict[str, Any]] = []
+    summary: list[dict[str, Any]] = []
+    for variant in tqdm(variants, desc="rewards", disable=not progress):
+        returns = np.empty(len(refs))
+        totals = np.empty(len(refs))
+        for i, cost in enumerate(costs):
+            rewards = sequence_reward(cost, variant.method, **variant.options)
+            discounted, undiscounted = _returns(np.atleast_2d(rewards), discount)
+            returns[i], totals[i] = discounted.mean(), undiscounted.mean()
+        ranked = [i for i, r in enumerate(refs) if r.role in ("true", "fails")]
+        order = {i: 1 + sum(returns[j] > returns[i] for j in ranked) for i in ranked}
+        others = [i for i in ranked if i != true]
+        best = max(others, key=lambda i: returns[i]) if others else None
+        spread = float(np.ptp(returns[ranked])) if len(ranked) > 1 else 0.0
+        margin = (returns[true] - returns[best]) / spread if best is not None and spread else 0.0
+        flags = _flags(refs, returns, totals, true)
+        common = {
+            "method": variant.method,
+            "temperature": variant.temperature,
+            "factor": "" if variant.factor is None else variant.factor,
+        }
+        for i, ref in enumerate(refs):
+            rows.append(
+                {
+                    **common,
+                    "reference": ref.name,
+                    "role": ref.role,
+                    "return": float(returns[i]),
+                    "undiscounted": float(totals[i]),
+                    "rank": order.get(i, ""),
+                    "flags": ";".join(flags),
+                }
+            )
+        summary.append(
+            {
+                **common,
+                "true_return": float(returns[true]),
+                "rank": order[true],
+                "ranked": len(ranked),
+                "best_other": "" if best is None else refs[best].name,
+                "margin": float(margin),
+                "flags": ";".join(flags),
+                "recommended": False,
+            }
+        )
+    fine = [s for s in summary if s["rank"] == 1 and not s["flags"]]
+    recommendation = max(fine, key=lambda s: s["margin"]) if fine else None
+    if recommendation is not None:
+        recommendation["recommended"] = True
+    return Diagnosis(rows, summary, recommendation, scale)

@@ -1,0 +1,131 @@
+"""A diagnosis on screen and on disk: the ranked table, ``diagnosis.csv``, ``summary.csv`` and
+the heatmap ``diagnosis.png``."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+
+from seqreward.diagnosis.core import Diagnosis
+from seqreward.io import save_figure, write_csv
+
+__all__ = ["format_table", "plot_diagnosis", "write_diagnosis"]
+
+ROW_FIELDS = [
+    "method",
+    "temperature",
+    "factor",
+    "reference",
+    "role",
+    "return",
+    "undiscounted",
+    "rank",
+    "flags",
+]
+SUMMARY_FIELDS = [
+    "method",
+    "temperature",
+    "factor",
+    "true_return",
+    "rank",
+    "ranked",
+    "best_other",
+    "margin",
+    "flags",
+    "recommended",
+]
+
+
+def format_table(diagnosis: Diagnosis) -> str:
+    """The rewards from the best to the worst (unflagged first, then by the true reference's
+    rank and margin), one line each, and the recommendation."""
+    order = sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
+    header = ["method", "temperature", "x scale", "rank", "margin", "best other", "flags"]
+    lines = [
+        [
+            s["method"],
+            s["temperature"],
+            "" if s["factor"] == "" else f"{s['factor']:g}",
+            f"{s['rank']} of {s['ranked']}",
+            f"{s['margin']:+.2f}",
+            s["best_other"],
+            s["flags"].replace(";", ", ") or "-",
+        ]
+        for s in order
+    ]
+    widths = [max(len(h), *(len(row[k]) for row in lines)) for k, h in enumerate(header)]
+    text = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
+    text += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in lines]
+    best = diagnosis.recommendation
+    if best is None:
+        text.append(
+            "recommendation: none - no reward ranks the true episode first without a flag; "
+            "read the flags above before training any of them."
+        )
+    else:
+        text.append(
+            f"recommendation: {best['method']} at {best['temperature']} (the true episode first "
+            f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
+            f"{diagnosis.cost_scale:.3g}"
+        )
+    return "\n".join(text)
+
+
+def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Path:
+    """Rewards x references: each reward's returns scaled to [0, 1] over the references (its
+    lowest to its highest), the rank in each ranked cell, the true column outlined and each
+    reward's flags beside its name."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = [f"{s['method']} ({s['temperature']})" for s in diagnosis.summary]
+    refs = list(dict.fromkeys(r["reference"] for r in diagnosis.rows))
+    true = next(r["reference"] for r in diagnosis.rows if r["role"] == "true")
+    refs = [true, *(r for r in refs if r != true)]
+    scaled = np.zeros((len(labels), len(refs)))
+    ranks = [[""] * len(refs) for _ in labels]
+    n_refs = len(refs)
+    for i, summary in enumerate(diagnosis.summary):
+        mine = diagnosis.rows[i * n_refs : (i + 1) * n_refs]
+        by_ref = {r["reference"]: r for r in mine}
+        values = np.array([by_ref[name]["return"] for name in refs])
+        span = np.ptp(values)
+        scaled[i] = (values - values.min()) / span if span > 0 else 1.0
+        ranks[i] = [str(by_ref[name]["rank"]) for name in refs]
+        if summary["flags"]:
+            labels[i] += "  [" + summary["flags"].replace(";", ", ") + "]"
+        if summary["recommended"]:
+            labels[i] = "* " + labels[i]
+    fig, ax = plt.subplots(figsize=(0.9 * n_refs + 5.0, 0.3 * len(labels) + 1.8))
+    ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+    for i, j in itertools.product(range(len(labels)), range(n_refs)):
+        color = "black" if scaled[i, j] > 0.6 else "white"
+        ax.text(j, i, ranks[i][j], ha="center", va="center", fontsize=7, color=color)
+    ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, len(labels), fill=False, lw=2, ec="red"))
+    ax.set_xticks(range(n_refs), refs, rotation=30, ha="right", fontsize=7)
+    ax.set_yticks(range(len(labels)), labels, fontsize=7)
+    ax.set_title(
+        title or "return per reference, scaled per reward (number: rank; *: recommended)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    save_figure(out, fig, dpi=110)
+    plt.close(fig)
+    return Path(out)
+
+
+def write_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> list[Path]:
+    """``diagnosis.csv`` (every reward x reference), ``summary.csv`` (every reward) and
+    ``diagnosis.png`` into ``out``, each written atomically; returns their paths."""
+    out = Path(out)
+    write_csv(out / "diagnosis.csv", diagnosis.rows, ROW_FIELDS)
+    write_csv(out / "summary.csv", diagnosis.summary, SUMMARY_FIELDS)
+    return [
+        out / "diagnosis.csv",
+        out / "summary.csv",
+        plot_diagnosis(diagnosis, out / "diagnosis.png", title),
+    ]

@@ -1,0 +1,198 @@
+"""The diagnosis: references made from a demo, flags that are the paper's propositions, auto
+temperatures, the command, and Meta-World's env mode against the committed audit."""
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seqreward import diagnose, sequence_reward
+from seqreward.diagnosis import Reference, RewardVariant, demo_references, time_warp
+from seqreward.distance import demo_cost_scale, euclidean_distance
+from seqreward.rewards.sequence import AUTO_FACTORS
+
+REPO = Path(__file__).resolve().parent.parent
+
+# A demo written by hand, not from any env: a point jumping 3 cells at a time along a line
+# (the setting of the paper's Props. 2 and 3: the demo moves several cells per step).
+LINE = np.array([[0], [3], [6], [9], [12]])
+
+
+def manhattan(learner: np.ndarray, demo: np.ndarray) -> np.ndarray:
+    return np.abs(np.asarray(learner, float)[..., :, None, :] - demo[None, :, :]).sum(-1)
+
+
+def _summary(diagnosis, method):
+    (row,) = [s for s in diagnosis.summary if s["method"] == method]
+    return row
+
+
+def test_demo_cost_scale_is_the_median_moving_step():
+    demo = np.array([[0.0], [1.0], [1.0], [3.0], [7.0]])  # steps 1, 0 (repeat), 2, 4
+    assert demo_cost_scale(demo, euclidean_distance) == 2.0  # median of 1, 2, 4
+    with pytest.raises(ValueError, match="never moves"):
+        demo_cost_scale(np.zeros((4, 2)), euclidean_distance)
+
+
+def test_time_warp_interpolates_floats_and_picks_frames_for_integers():
+    demo = np.array([[0.0, 0.0], [2.0, 4.0], [4.0, 0.0]])
+    np.testing.assert_allclose(
+        time_warp(demo, np.array([0.0, 0.25, 0.5, 0.875, 1.0])),
+        [[0, 0], [1, 2], [2, 4], [3.5, 1], [4, 0]],
+    )
+    cells = time_warp(LINE, np.array([0.0, 0.3, 0.6, 1.0]))  # positions 0, 1.2, 2.4, 4
+    assert cells.dtype == LINE.dtype
+    np.testing.assert_array_equal(cells[:, 0], [0, 3, 6, 12])
+
+
+def test_demo_references_follow_their_progress_curves():
+    demo = np.linspace(0.0, 1.0, 11)[:, None]  # frame j sits at j / 10
+    refs = {r.name: r for r in demo_references(demo, 21)}
+    true = refs["true"].frames[0, :, 0]
+    np.testing.assert_allclose(true, np.linspace(0, 1, 21))
+    np.testing.assert_allclose(refs["reversed"].frames[0, :, 0], true[::-1])
+    np.testing.assert_allclose(refs["stops at 50%"].frames[0, :, 0], np.minimum(true, 0.5))
+    np.testing.assert_allclose(refs["never moves"].frames[0, :, 0], 0.0)
+    stall = refs["stalls before the end"].frames[0, :, 0]
+    assert stall[-2] == 0.75 and stall[-1] == 0.875
+    assert refs["true"].role == "true" and refs["twice the pace, then held"].role == "neutral"
+    assert {r.kind for r in refs.values()} == {"", "stops", "reversed", "stalls"}
+    with pytest.raises(ValueError, match="M >= 2"):
+        demo_references(demo[:1], 21)
+
+
+def test_ot_is_flagged_order_blind_and_dtw_pays_stalling_on_a_hand_written_demo():
+    diagnosis = diagnose(
+        LINE,
+        manhattan,
+        episode_length=20,
+        methods=["ot", "dtw", "sdtw+"],
+        factors=[1.0],
+    )
+    assert diagnosis.cost_scale == 3.0
+    ot, dtw, sdtw_plus = (_summary(diagnosis, m) for m in ("ot", "dtw", "sdtw+"))
+    assert "order-blind" in ot["flags"] and "order-blind" not in dtw["flags"]
+    assert "pays-stalling" in dtw["flags"] and "pays-stalling" not in sdtw_plus["flags"]
+    # the independent truths behind the flags: Prop. 2, OT's undiscounted return of the
+    # reversed episode equals the true one's; Prop. 3, DTW pays the stalled episode exactly as
+    # much (every frame on a demo cell: cost 0, reward 1 per step)
+    refs = {r.name: r.frames for r in demo_references(LINE, 20)}
+    tau = 3.0
+    total = {
+        name: sequence_reward(manhattan(refs[name], LINE), "ot", tau=tau).sum()
+        for name in ("true", "reversed")
+    }
+    assert math.isclose(total["true"], total["reversed"], rel_tol=1e-9)
+    stalled = sequence_reward(manhattan(refs["stalls before the end"], LINE), "dtw", tau=tau)
+    np.testing.assert_allclose(stalled, 1.0)
+    # SDTW+ ranks the true episode first and is recommended (Prop. 1's progress bonus)
+    assert sdtw_plus["rank"] == 1 and not sdtw_plus["flags"]
+    assert diagnosis.recommendation["method"] == "sdtw+"
+
+
+def test_orca_return_vanishes_at_a_low_temperature_on_a_long_demo():
+    demo = np.linspace(0.0, 1.0, 60)[:, None] * np.array([[1.0, 0.5]])
+    diagnosis = diagnose(
+        demo, euclidean_distance, episode_length=60, methods=["orca"], factors=[0.3, 100.0]
+    )
+    low, high = diagnosis.summary
+    # at 0.3 x the scale every stopped episode's coverage product is below the 1e-5 guard
+    stopped = [
+        r["undiscounted"]
+        for r in diagnosis.rows
+        if r["factor"] == 0.3 and r["reference"].startswith("stops")
+    ]
+    assert max(stopped) < 1e-5 and "vanishing-return" in low["flags"]
+    assert "vanishing-return" not in high["flags"]
+
+
+def test_references_need_exactly_one_true_episode():
+    frames = np.zeros((1, 6, 1))
+    with pytest.raises(ValueError, match="exactly one with role 'true'"):
+        diagnose(LINE, manhattan, [Reference("a", frames, "fails")], factors=[1.0])
+    with pytest.raises(ValueError, match="role must be one of"):
+        Reference("a", frames, "best")
+
+
+def test_auto_temperatures_are_factors_of_the_cost_scale():
+    cost = np.random.default_rng(0).random((12, 5))
+    scale = 0.37
+    for name, method in (("gamma", "sdtw+"), ("tau", "orca"), ("eps", "temporal-ot")):
+        auto = sequence_reward(cost, method, **{name: "auto"}, cost_scale=scale)
+        given = sequence_reward(cost, method, **{name: AUTO_FACTORS[name] * scale})
+        np.testing.assert_array_equal(auto, given)
+    with pytest.raises(ValueError, match="gamma='auto' needs cost_scale"):
+        sequence_reward(cost, "sdtw+", gamma="auto")
+
+
+def test_explicit_variants_are_diagnosed_as_given():
+    variant = RewardVariant("dtw", {"transform": "linear", "max_cost": 12.0})
+    (row,) = diagnose(LINE, manhattan, episode_length=20, variants=[variant]).summary
+    assert row["temperature"] == "default" and row["factor"] == ""
+
+
+def test_diagnose_command_writes_its_tables_and_refuses_a_nan_demo(tmp_path, capsys):
+    from seqreward.cli import main
+
+    demo = np.stack([np.linspace(0, 1, 15), np.linspace(0, 1, 15) ** 2], axis=1)
+    np.save(tmp_path / "demo.npy", demo)
+    out = tmp_path / "diag"
+    code = main(
+        [
+            "diagnose",
+            "--demo",
+            str(tmp_path / "demo.npy"),
+            "--episode-length",
+            "30",
+            "--methods",
+            "ot",
+            "sdtw+",
+            "--factors",
+            "1",
+            "3",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    printed = capsys.readouterr().out
+    assert code == 0 and "recommendation:" in printed
+    with open(out / "diagnosis.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {"method", "temperature", "reference", "return", "rank", "flags"} <= set(rows[0])
+    assert len(rows) == 2 * 2 * len(demo_references(demo, 30))
+    assert {r["flags"] for r in rows if r["method"] == "ot"} == {"order-blind"}
+    assert (out / "diagnosis.png").stat().st_size > 10_000
+    demo[4, 1] = np.nan
+    np.save(tmp_path / "bad.npy", demo)
+    code = main(["diagnose", "--demo", str(tmp_path / "bad.npy"), "--episode-length", "30"])
+    err = capsys.readouterr().err
+    assert code == 2 and "non-finite values in frame(s) [4]" in err
+
+
+def test_metaworld_diagnosis_reproduces_the_committed_audit_ranks():
+    """``diagnose metaworld`` on the audit's references and rewards gives the ranks of the
+    committed ``docs/metaworld/audit-button-press/audit_summary.csv`` (written by the audit
+    command, ``docs/tables.yaml``)."""
+    from seqreward.training.metaworld import MetaWorldConfig, diagnosis_setup
+
+    config = MetaWorldConfig(task="button-press", reward="ot", misalign="medium")
+    setup = diagnosis_setup(config, seeds=(1, 2, 3, 4, 5))
+    audit = {
+        "sdtw+ (gamma=5)": ("sdtw+", {"gamma": 5.0}),
+        "sdtw+ (gamma=0.1)": ("sdtw+", {"gamma": 0.1}),
+        "ot": ("ot", {}),
+        "dtw": ("dtw", {}),
+        "temporal-ot": ("temporal-ot", {}),
+        "orca (tau=0.3)": ("orca", {"tau": 0.3}),
+    }
+    variants = [RewardVariant(m, {**setup.options[m], **opts}) for m, opts in audit.values()]
+    diagnosis = diagnose(setup.demo, setup.distance, setup.references, variants=variants)
+    path = REPO / "docs/metaworld/audit-button-press/audit_summary.csv"
+    with open(path, newline="") as f:
+        committed = {r["reward"]: r for r in csv.DictReader(f)}
+    for label, summary in zip(audit, diagnosis.summary, strict=True):
+        assert f"{summary['rank']} of {summary['ranked']}" == committed[label]["expert rank"]
+        assert f"{summary['margin']:+.2f}" == committed[label]["expert margin"], label
