@@ -6,8 +6,10 @@ shows at a glance what a number means (a hand that presses the button against on
 half way).
 
     seqreward.experiments.media.policy_grid(
-        "results/metaworld-cpu", "docs/metaworld/rollouts.gif",
+        sweep_dir, "rollouts.gif",
         tasks=["button-press", "door-close"], methods=["sdtw+", "orca"], seed=1)
+
+``sweep_dir`` is the directory ``seqreward sweep`` wrote, ``rollouts.gif`` the grid to write.
 """
 
 from __future__ import annotations
