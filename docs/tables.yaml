@@ -6,7 +6,7 @@
 # `--check` only compares and exits 1 when a CSV or a table is stale.
 #
 # One entry per derived CSV (path relative to the repository root):
-#   rows:  a row builder of seqreward.experiments.results_tables.BUILDERS (the functions'
+#   rows:  a row builder of results_tables.BUILDERS (scripts/results_tables/; the functions'
 #          docstrings say their arguments; paths are relative to the repository root)
 #   ...    its arguments: the sweep or records it reads, scores, labels, published numbers.
 # A new experiment's table is a new entry here (and a marker in a page), no code change:

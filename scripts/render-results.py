@@ -14,7 +14,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from seqreward.experiments.results_tables import (
+from seqreward.io import write_text
+
+# The table builders are this repository's, beside this script (scripts/results_tables/), not
+# part of the installed package; on the path also when this file is loaded by path (the tests).
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from results_tables import (
     load_tables,
     pages,
     render_tables,
@@ -22,7 +27,6 @@ from seqreward.experiments.results_tables import (
     stale_tables,
     write_derived,
 )
-from seqreward.io import write_text
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLES = ROOT / "docs" / "tables.yaml"

@@ -7,12 +7,19 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-from seqreward.experiments.results_tables import (
+from seqreward.io import write_csv
+
+ROOT = Path(__file__).resolve().parent.parent
+# The table builders render this repository's pages and are not installed: they live beside
+# scripts/render-results.py, in scripts/results_tables/.
+sys.path.insert(0, str(ROOT / "scripts"))
+from results_tables import (  # noqa: E402
     csv_text,
     derive,
     load_tables,
@@ -23,8 +30,8 @@ from seqreward.experiments.results_tables import (
     stale_tables,
     write_derived,
 )
-from seqreward.experiments.table_claims import claim_rows
-from seqreward.experiments.table_rows import (
+from results_tables.claims import claim_rows  # noqa: E402
+from results_tables.rows import (  # noqa: E402
     budget_rows,
     encoder_rows,
     fidelity_rows,
@@ -41,9 +48,6 @@ from seqreward.experiments.table_rows import (
     task_rows,
     tuning_rows,
 )
-from seqreward.io import write_csv
-
-ROOT = Path(__file__).resolve().parent.parent
 
 PER_TASK = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
 AGGREGATE = (

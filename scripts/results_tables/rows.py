@@ -1,11 +1,11 @@
-"""Row builders for results tables: generic summaries of sweeps and run records.
+"""Row builders of the repository's results tables: summaries of sweeps and run records.
 
 Every builder takes the directories it reads (a sweep written by ``seqreward sweep`` and
 ``seqreward report``, a folder of run records, a folder of encoder evaluations) and the labels,
 scores and reference numbers it prints as arguments, and returns the rows of one CSV (a list of
 dicts, ``column -> cell``, cells already formatted), or no rows while its records do not exist
-yet. :data:`seqreward.experiments.results_tables.BUILDERS` names them for a declarative table
-file; claims checked on a sweep are in :mod:`seqreward.experiments.table_claims`.
+yet. :data:`results_tables.BUILDERS` names them for the table file (docs/tables.yaml);
+claims checked on a sweep are in :mod:`results_tables.claims`.
 
 A sweep directory holds the report's ``per_task.csv`` (one row per score x task x method: the
 seed mean with its 95% bootstrap CI), ``aggregate.csv`` (per score x method: the IQM over tasks x

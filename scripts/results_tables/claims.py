@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from seqreward.experiments.table_rows import Row, Sweep, p_better, read_csv_rows, read_sweep
+from .rows import Row, Sweep, p_better, read_csv_rows, read_sweep
 
 
 @dataclass

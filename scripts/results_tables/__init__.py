@@ -1,4 +1,12 @@
-"""Results tables generated from the CSV files they summarise, never typed by hand.
+"""The repository's results tables, rendered from the CSV files they summarise, never by hand.
+
+Not part of the installed package: what renders the repository's own pages (README.md and
+docs/*.md, from docs/tables.yaml, by scripts/render-results.py) lives beside them, in
+``scripts/results_tables/`` (this module: the Markdown markers and the table file;
+:mod:`results_tables.rows`: the row builders and the file conventions of the records they
+read; :mod:`results_tables.claims`: published claims checked on a sweep). It reads what the
+installed ``seqreward`` writes (sweeps, reports, run records) and uses its statistics. Import it
+with ``scripts/`` on ``sys.path`` (the script puts it there; so do the tests).
 
 A table in a Markdown file sits between two marker lines::
 
@@ -38,8 +46,10 @@ from typing import Any
 
 import yaml
 
-from seqreward.experiments.table_claims import claim_rows
-from seqreward.experiments.table_rows import (
+from seqreward.io import write_text
+
+from .claims import claim_rows
+from .rows import (
     Row,
     budget_rows,
     encoder_rows,
@@ -57,7 +67,6 @@ from seqreward.experiments.table_rows import (
     task_rows,
     tuning_rows,
 )
-from seqreward.io import write_text
 
 MARKER = re.compile(
     r"^<!-- results-table: (?P<path>\S+)(?: columns=(?P<columns>\S+))? -->\n"
