@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -966,9 +967,28 @@ def _summary_sweep(path: Path, scores: dict[tuple[str, str], list[tuple[float, f
     return path
 
 
+def _assert_bootstrap_interval(cell: str, statistic, matrices) -> None:
+    """A budget_rows cell ``"<point> [<low>, <high>]"``: its 95% CI is a stratified bootstrap of
+    ``statistic`` over ``matrices`` ((seeds, tasks) each, seeds redrawn within each task, each
+    matrix independently): both bounds within the report test's window of an independent
+    bootstrap, widened by the cell's rounding to two decimals."""
+    from test_report import assert_within_window, stratified_quantiles
+
+    match = re.fullmatch(r"-?\d+\.\d\d \[(-?\d+\.\d\d), (-?\d+\.\d\d)\]", cell)
+    assert match, cell
+    window = stratified_quantiles(statistic, matrices)
+    assert_within_window(float(match[1]), float(match[2]), window, slack=0.005 + 1e-9)
+
+
 def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(tmp_path):
+    """Points by hand; intervals against an independent stratified bootstrap. Two mutations of
+    budget_rows that keep every point and fail here: the IQM bootstrapped without the strata
+    (a method's (seeds, tasks) matrix passed as ``x.reshape(-1, 1)``: runs redrawn across
+    tasks), and P(sdtw+ > method) printed with the IQM's interval."""
     import numpy as np
     import scipy.stats
+
+    from test_report import stacked_iqm, stacked_probability_of_improvement
 
     sdtw = {"t1": [(1.0, 0.0), (0.6, 0.2), (0.8, 0.0)], "t2": [(0.4, 0.0), (0.9, 0.4), (0.5, 0.0)]}
     ot = {"t1": [(0.7, 0.0), (0.6, 0.0), (0.2, 0.1)], "t2": [(0.3, 0.0), (0.9, 0.0), (0.1, 0.0)]}
@@ -998,7 +1018,7 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         tasks=["t1", "t2"],
         scores={"final_success": "success", "final_standing_success": "standing"},
         methods=["none", "sdtw+", "ot"],
-        reps=200,
+        reps=1000,
     )
     assert [(r["steps"], r["method"], r["seeds per task"]) for r in rows] == [
         ("100k", "none", "3"),
@@ -1015,9 +1035,14 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         for k, column in enumerate(("success", "standing")):
             iqm = scipy.stats.trim_mean(matrix(cells, k).ravel(), 0.25)
             assert row[column].startswith(f"{iqm:.2f} ["), (row, iqm)
+            _assert_bootstrap_interval(row[column], stacked_iqm, [matrix(cells, k)])
     diff = matrix(sdtw, 0)[:, None, :] - matrix(ot, 0)[None, :, :]
     poi = ((diff > 0) + 0.5 * (diff == 0)).mean()
     assert rows[2]["P(sdtw+ > method)"].startswith(f"{poi:.2f} [")
+    pair = [matrix(sdtw, 0), matrix(ot, 0)]
+    _assert_bootstrap_interval(
+        rows[2]["P(sdtw+ > method)"], stacked_probability_of_improvement, pair
+    )
     assert rows[1]["P(sdtw+ > method)"] == "-"
     assert rows[3]["standing"] == "0.50 [0.50, 0.50]"
     assert rows[4]["success"] == "0.80 (1 seed)" and rows[4]["standing"] == "0.00 (1 seed)"
@@ -1037,9 +1062,13 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
 
 def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
     """A comparison (setting ``crossq``) pooled with a sweep of one reward over a grid: with
-    ``by_setting`` each grid value is its own method, scored on its own runs only."""
+    ``by_setting`` each grid value is its own method, scored on its own runs only, two seeds per
+    task: points by hand, intervals against an independent stratified bootstrap of those runs
+    (P(sdtw+ > method) printed with the IQM's interval fails here, as in the test above)."""
     import numpy as np
     import scipy.stats
+
+    from test_report import stacked_iqm, stacked_probability_of_improvement
 
     def sweep(path: Path, runs: list[tuple[str, str, str, float]]) -> Path:
         rows = [
@@ -1053,23 +1082,44 @@ def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
 
     comparison = sweep(
         tmp_path / "aligned",
-        [("crossq", m, t, v) for m, v in (("sdtw+", 30.0), ("orca", 0.0)) for t in ("a", "b")],
+        [
+            ("crossq", m, t, v)
+            for m, v in (("sdtw+", 30.0), ("orca", 0.0))
+            for t in ("a", "b")
+            for _ in range(2)
+        ],
     )
+    tuned_runs = {"a": [5.0, 15.0], "b": [40.0, 20.0]}  # per task, by seed
     tau = sweep(
         tmp_path / "tau",
-        [("crossq (tau_reward=1.0)", "orca", t, v) for t, v in (("a", 5.0), ("b", 40.0))],
+        [("crossq (tau_reward=1.0)", "orca", t, v) for t in ("a", "b") for v in tuned_runs[t]],
     )
     entry = {"sweep": [comparison, tau], "label": "aligned"}
-    kwargs = {"tasks": ["a", "b"], "scores": {"final_success_steps": "steps"}, "reps": 50}
+    kwargs = {"tasks": ["a", "b"], "scores": {"final_success_steps": "steps"}, "reps": 1000}
     rows = budget_rows([entry], by_setting=True, **kwargs)
-    assert [r["method"] for r in rows] == ["sdtw+", "orca", "orca (tau_reward=1.0)"]
+    assert [(r["method"], r["seeds per task"]) for r in rows] == [
+        ("sdtw+", "2"),
+        ("orca", "2"),
+        ("orca (tau_reward=1.0)", "2"),
+    ]
     (tuned,) = [r for r in rows if r["method"] == "orca (tau_reward=1.0)"]
-    assert tuned["steps"].startswith(f"{scipy.stats.trim_mean([5.0, 40.0], 0.25):.2f}")
-    # SDTW+'s 30 beats 5 and loses to 40 (orca's own 0s do not count here): P = 1/2
-    diff = np.array([[30.0 - 5.0, 30.0 - 40.0]])
-    assert tuned["P(sdtw+ > method)"].startswith(f"{(diff > 0).mean():.2f}")
+    matrix = np.array([tuned_runs["a"], tuned_runs["b"]]).T  # (seeds, tasks)
+    # IQM of 5, 15, 20, 40: the mean of the middle two
+    assert tuned["steps"].startswith(
+        f"{scipy.stats.trim_mean([5.0, 15.0, 20.0, 40.0], 0.25):.2f} ["
+    )
+    _assert_bootstrap_interval(tuned["steps"], stacked_iqm, [matrix])
+    # SDTW+'s 30 beats 5 and 15 on a, 20 but not 40 on b (orca's own 0s do not count here):
+    # P = (1 + 1/2) / 2; redrawing the grid's runs gives 1/2, 3/4 or 1
+    sdtw = np.full((2, 2), 30.0)
+    _assert_bootstrap_interval(
+        tuned["P(sdtw+ > method)"], stacked_probability_of_improvement, [sdtw, matrix]
+    )
+    assert tuned["P(sdtw+ > method)"] == "0.75 [0.50, 1.00]"
     (plain,) = [r for r in rows if r["method"] == "orca"]
-    assert plain["steps"].startswith("0.00") and plain["P(sdtw+ > method)"].startswith("1.00")
+    assert (
+        plain["steps"] == "0.00 [0.00, 0.00]" and plain["P(sdtw+ > method)"] == "1.00 [1.00, 1.00]"
+    )
     # without it the grid's runs join the reward's own: one orca row of both
     assert [r["method"] for r in budget_rows([entry], **kwargs)] == ["sdtw+", "orca"]
 
