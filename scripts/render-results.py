@@ -6,6 +6,9 @@ What is derived from what is declared in docs/tables.yaml; the tables are the
 
 .venv/bin/python scripts/render-results.py           # rewrite the CSVs and tables in place
 .venv/bin/python scripts/render-results.py --check   # exit 1 if a CSV or a table is stale
+.venv/bin/python scripts/render-results.py --check --quick   # the same in a second: the CSVs
+    # whose builder draws its own bootstrap (budget-by-method) are not recomputed; their tables
+    # are still compared with them
 """
 
 from __future__ import annotations
@@ -41,13 +44,20 @@ def main(argv: list[str] | None = None) -> int:
         "--root", default=ROOT, type=Path, help="the paths' root (default: the repository)"
     )
     parser.add_argument("--check", action="store_true", help="compare only; exit 1 when stale")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="with --check: do not recompute the CSVs whose builder bootstraps (seconds each)",
+    )
     args = parser.parse_args(argv)
+    if args.quick and not args.check:
+        parser.error("--quick only goes with --check")
     spec = load_tables(args.tables)
     root = args.root.resolve()
     files = [root / f for f in args.files] if args.files else pages(spec["pages"], root)
     status = 0
     if args.check:
-        for name in stale_derived(spec["tables"], root):
+        for name in stale_derived(spec["tables"], root, quick=args.quick):
             print(f"{name} is stale against its records; run scripts/render-results.py")
             status = 1
     else:

@@ -941,9 +941,58 @@ def test_the_script_writes_and_checks_csvs_and_tables(tmp_path, capsys):
     assert "pages/runs.md: the table from tables/runs.csv is stale" in capsys.readouterr().out
 
 
+def test_a_quick_check_leaves_out_only_the_csvs_that_bootstrap(tmp_path, capsys):
+    """--check --quick recomputes every derived CSV but those of builders that draw their own
+    bootstrap (budget-by-method), and still compares every page's tables with their CSVs."""
+    script = _render_script()
+    tables = _table_tree(tmp_path)
+    spec = yaml.safe_load(tables.read_text())
+    spec["tables"]["tables/budget.csv"] = {
+        "rows": "budget-by-method",
+        "sweeps": [{"sweep": "sweep", "label": "1k"}],
+        "tasks": ["t"],
+        "scores": {"final_success": "success"},
+        "reps": 20,
+    }
+    tables.write_text(yaml.safe_dump(spec))
+    page = "<!-- results-table: tables/budget.csv columns=method -->\n<!-- /results-table -->\n"
+    _write(tmp_path / "pages" / "budget.md", page)
+    argv = ["--root", str(tmp_path), "--tables", str(tables)]
+    _record(tmp_path, 0.5)
+    _summary_sweep(tmp_path / "sweep", {("ot", "t"): [(0.5, 0.0), (1.0, 0.0)]})
+    assert script.main(argv) == 0 and (tmp_path / "tables/budget.csv").is_file()
+    assert script.main([*argv, "--check", "--quick"]) == 0
+    capsys.readouterr()
+    _record(tmp_path, 0.75)  # both CSVs stale against their records
+    _summary_sweep(tmp_path / "sweep", {("ot", "t"): [(0.0, 0.0), (0.25, 0.0)]})
+    assert script.main([*argv, "--check", "--quick"]) == 1
+    assert capsys.readouterr().out.splitlines() == [
+        "tables/runs.csv is stale against its records; run scripts/render-results.py"
+    ]
+    assert script.main([*argv, "--check"]) == 1
+    assert "tables/budget.csv is stale against its records" in capsys.readouterr().out
+    assert script.main(argv) == 0
+    (tmp_path / "tables/budget.csv").write_text("method\nsdtw+\n")  # a table stale by hand
+    assert script.main([*argv, "--check", "--quick"]) == 1
+    assert "pages/budget.md: the table from tables/budget.csv is stale" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        script.main([*argv, "--quick"])  # --quick only checks
+
+
+def test_the_repository_tables_are_rendered_from_their_csvs(capsys):
+    """docs/tables.yaml's derived CSVs and every marked table of its pages unchanged, in about a
+    second (the script's --check --quick: each CSV whose builder reads a report recomputed from
+    its records, each page's tables against their CSVs); the bootstrapped ones in the slow test
+    below."""
+    status = _render_script().main(["--check", "--quick"])
+    assert status == 0, capsys.readouterr().out  # names what is stale and the command to fix it
+
+
+@pytest.mark.slow
 def test_the_repository_tables_are_what_their_records_give(capsys):
     """docs/tables.yaml renders the committed CSVs and every marked table unchanged (the
-    script's --check: each derived CSV recomputed from its records, each page's tables)."""
+    script's --check: each derived CSV recomputed from its records, each page's tables),
+    the budget-by-method CSVs' bootstraps included (about 15 s)."""
     status = _render_script().main(["--check"])
     assert status == 0, capsys.readouterr().out  # names what is stale and the command to fix it
 

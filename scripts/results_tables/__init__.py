@@ -79,10 +79,13 @@ MARKER = re.compile(
 @dataclass(frozen=True)
 class Builder:
     """A row builder and the names of its arguments that are paths (``paths``, resolved
-    against the root the table file's paths are relative to, also inside lists of mappings)."""
+    against the root the table file's paths are relative to, also inside lists of mappings);
+    ``bootstraps``: it draws its own bootstrap intervals (seconds per table, where the others
+    read what a report computed), so a quick check leaves its CSVs out."""
 
     build: Callable[..., list[Row]]
     paths: frozenset[str] = frozenset()
+    bootstraps: bool = False
 
 
 #: The row builders a table file can name (its ``rows:``): name -> builder (see each
@@ -92,7 +95,7 @@ BUILDERS: dict[str, Builder] = {
     "tasks-by-method": Builder(task_rows, frozenset({"sweep"})),
     "scores-by-task": Builder(score_rows, frozenset({"sweep"})),
     "seed-budget": Builder(seed_budget_rows, frozenset({"sweep"})),
-    "budget-by-method": Builder(budget_rows, frozenset({"sweep"})),
+    "budget-by-method": Builder(budget_rows, frozenset({"sweep"}), bootstraps=True),
     "sweep-cells": Builder(sweep_cell_rows, frozenset({"sweep"})),
     "tuning-choice": Builder(tuning_rows, frozenset({"sweep"})),
     "policy-audit": Builder(policy_audit_rows, frozenset({"audit"})),
@@ -206,9 +209,14 @@ def derive(entry: Mapping[str, Any], root: str | Path) -> list[Row]:
     return builder.build(**_resolve(args, builder.paths, Path(root)))
 
 
-def _derived(tables: Mapping[str, Mapping[str, Any]], root: Path) -> Iterator[tuple[str, str]]:
-    """(name, CSV text) of each derived CSV whose records give rows but differs on disk."""
+def _derived(
+    tables: Mapping[str, Mapping[str, Any]], root: Path, quick: bool = False
+) -> Iterator[tuple[str, str]]:
+    """(name, CSV text) of each derived CSV whose records give rows but differs on disk;
+    ``quick``: those of builders that bootstrap are not derived."""
     for name, entry in tables.items():
+        if quick and BUILDERS[entry["rows"]].bootstraps:
+            continue
         rows = derive(entry, root)
         path = root / name
         if rows and (not path.is_file() or path.read_bytes().decode() != csv_text(rows)):
@@ -226,10 +234,13 @@ def write_derived(tables: Mapping[str, Mapping[str, Any]], root: str | Path) -> 
     return changed
 
 
-def stale_derived(tables: Mapping[str, Mapping[str, Any]], root: str | Path) -> list[str]:
+def stale_derived(
+    tables: Mapping[str, Mapping[str, Any]], root: str | Path, quick: bool = False
+) -> list[str]:
     """The derived CSVs of ``tables`` (a table file's ``tables``) under ``root`` that differ from
-    what their records give today (or are missing while their records exist)."""
-    return [name for name, _ in _derived(tables, Path(root))]
+    what their records give today (or are missing while their records exist); ``quick``: only
+    among those whose builder does not bootstrap (:attr:`Builder.bootstraps`)."""
+    return [name for name, _ in _derived(tables, Path(root), quick)]
 
 
 def pages(patterns: list[str], root: str | Path) -> list[Path]:
