@@ -979,6 +979,23 @@ def test_a_quick_check_leaves_out_only_the_csvs_that_bootstrap(tmp_path, capsys)
         script.main([*argv, "--quick"])  # --quick only checks
 
 
+def test_the_installed_package_names_no_table_builder_and_no_path_of_this_repository():
+    """What renders this repository's pages lives in scripts/, not in the package a user
+    installs: no source or data file of src/seqreward names the builders or a path under the
+    repository's results/ or docs/ (docstrings included; the policy_grid example that named
+    results/metaworld-cpu and docs/metaworld/rollouts.gif fails here)."""
+    package = ROOT / "src" / "seqreward"
+    pattern = re.compile(r"table_rows|table_claims|results_tables|(?<![\w.-])(results|docs)/")
+    found = [
+        f"{path.relative_to(ROOT)}:{number}: {line.strip()}"
+        for path in sorted(package.rglob("*"))
+        if path.suffix in {".py", ".yaml", ".yml", ".md", ".txt", ".json"}
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert found == []
+
+
 def test_the_repository_tables_are_rendered_from_their_csvs(capsys):
     """docs/tables.yaml's derived CSVs and every marked table of its pages unchanged, in about a
     second (the script's --check --quick: each CSV whose builder reads a report recomputed from
