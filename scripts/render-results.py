@@ -6,9 +6,9 @@ What is derived from what is declared in docs/tables.yaml; the tables are the
 
 .venv/bin/python scripts/render-results.py           # rewrite the CSVs and tables in place
 .venv/bin/python scripts/render-results.py --check   # exit 1 if a CSV or a table is stale
-.venv/bin/python scripts/render-results.py --check --quick   # the same in a second: the CSVs
-    # whose builder draws its own bootstrap (budget-by-method) are not recomputed; their tables
-    # are still compared with them
+.venv/bin/python scripts/render-results.py --check --quick   # the same in about a second,
+    # but the CSVs whose builder draws its own bootstrap (budget-by-method) are not recomputed
+    # from their records (their pages' tables are still compared with them)
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from seqreward.io import write_text
 
 # The table builders are this repository's, beside this script (scripts/results_tables/), not
 # part of the installed package; on the path also when this file is loaded by path (the tests).
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+if str(Path(__file__).resolve().parent) not in sys.path:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
 from results_tables import (
     load_tables,
     pages,
