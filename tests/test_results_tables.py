@@ -1130,7 +1130,7 @@ def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
     """A comparison (setting ``crossq``) pooled with a sweep of one reward over a grid: with
     ``by_setting`` each grid value is its own method, scored on its own runs only, two seeds per
     task: points by hand, intervals against an independent stratified bootstrap of those runs
-    (P(sdtw+ > method) printed with the IQM's interval fails here, as in the test above)."""
+    (both mutations of the test above fail here too)."""
     import numpy as np
     import scipy.stats
 
