@@ -7,12 +7,20 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-from seqreward.experiments.results_tables import (
+from seqreward.io import write_csv
+
+ROOT = Path(__file__).resolve().parent.parent
+# The table builders render this repository's pages and are not installed: they live beside
+# scripts/render-results.py, in scripts/results_tables/.
+sys.path.insert(0, str(ROOT / "scripts"))
+from results_tables import (  # noqa: E402
     csv_text,
     derive,
     load_tables,
@@ -23,8 +31,8 @@ from seqreward.experiments.results_tables import (
     stale_tables,
     write_derived,
 )
-from seqreward.experiments.table_claims import claim_rows
-from seqreward.experiments.table_rows import (
+from results_tables.claims import claim_rows  # noqa: E402
+from results_tables.rows import (  # noqa: E402
     budget_rows,
     encoder_rows,
     fidelity_rows,
@@ -41,9 +49,6 @@ from seqreward.experiments.table_rows import (
     task_rows,
     tuning_rows,
 )
-from seqreward.io import write_csv
-
-ROOT = Path(__file__).resolve().parent.parent
 
 PER_TASK = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
 AGGREGATE = (
@@ -936,9 +941,75 @@ def test_the_script_writes_and_checks_csvs_and_tables(tmp_path, capsys):
     assert "pages/runs.md: the table from tables/runs.csv is stale" in capsys.readouterr().out
 
 
+def test_a_quick_check_leaves_out_only_the_csvs_that_bootstrap(tmp_path, capsys):
+    """--check --quick recomputes every derived CSV but those of builders that draw their own
+    bootstrap (budget-by-method), and still compares every page's tables with their CSVs."""
+    script = _render_script()
+    tables = _table_tree(tmp_path)
+    spec = yaml.safe_load(tables.read_text())
+    spec["tables"]["tables/budget.csv"] = {
+        "rows": "budget-by-method",
+        "sweeps": [{"sweep": "sweep", "label": "1k"}],
+        "tasks": ["t"],
+        "scores": {"final_success": "success"},
+        "reps": 20,
+    }
+    tables.write_text(yaml.safe_dump(spec))
+    page = "<!-- results-table: tables/budget.csv columns=method -->\n<!-- /results-table -->\n"
+    _write(tmp_path / "pages" / "budget.md", page)
+    argv = ["--root", str(tmp_path), "--tables", str(tables)]
+    _record(tmp_path, 0.5)
+    _summary_sweep(tmp_path / "sweep", {("ot", "t"): [(0.5, 0.0), (1.0, 0.0)]})
+    assert script.main(argv) == 0 and (tmp_path / "tables/budget.csv").is_file()
+    assert script.main([*argv, "--check", "--quick"]) == 0
+    capsys.readouterr()
+    _record(tmp_path, 0.75)  # both CSVs stale against their records
+    _summary_sweep(tmp_path / "sweep", {("ot", "t"): [(0.0, 0.0), (0.25, 0.0)]})
+    assert script.main([*argv, "--check", "--quick"]) == 1
+    assert capsys.readouterr().out.splitlines() == [
+        "tables/runs.csv is stale against its records; run scripts/render-results.py"
+    ]
+    assert script.main([*argv, "--check"]) == 1
+    assert "tables/budget.csv is stale against its records" in capsys.readouterr().out
+    assert script.main(argv) == 0
+    (tmp_path / "tables/budget.csv").write_text("method\nsdtw+\n")  # a table stale by hand
+    assert script.main([*argv, "--check", "--quick"]) == 1
+    assert "pages/budget.md: the table from tables/budget.csv is stale" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        script.main([*argv, "--quick"])  # --quick only checks
+
+
+def test_the_installed_package_names_no_table_builder_and_no_path_of_this_repository():
+    """What renders this repository's pages lives in scripts/, not in the package a user
+    installs: no source or data file of src/seqreward names the builders or a path under the
+    repository's results/ or docs/ (docstrings included; the policy_grid example that named
+    results/metaworld-cpu and docs/metaworld/rollouts.gif fails here)."""
+    package = ROOT / "src" / "seqreward"
+    pattern = re.compile(r"table_rows|table_claims|results_tables|(?<![\w.-])(results|docs)/")
+    found = [
+        f"{path.relative_to(ROOT)}:{number}: {line.strip()}"
+        for path in sorted(package.rglob("*"))
+        if path.suffix in {".py", ".yaml", ".yml", ".md", ".txt", ".json"}
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if pattern.search(line)
+    ]
+    assert found == []
+
+
+def test_the_repository_tables_are_rendered_from_their_csvs(capsys):
+    """docs/tables.yaml's derived CSVs and every marked table of its pages unchanged, in about a
+    second (the script's --check --quick: each CSV whose builder reads a report recomputed from
+    its records, each page's tables against their CSVs); the bootstrapped ones in the slow test
+    below."""
+    status = _render_script().main(["--check", "--quick"])
+    assert status == 0, capsys.readouterr().out  # names what is stale and the command to fix it
+
+
+@pytest.mark.slow
 def test_the_repository_tables_are_what_their_records_give(capsys):
     """docs/tables.yaml renders the committed CSVs and every marked table unchanged (the
-    script's --check: each derived CSV recomputed from its records, each page's tables)."""
+    script's --check: each derived CSV recomputed from its records, each page's tables),
+    the budget-by-method CSVs' bootstraps included (about 15 s)."""
     status = _render_script().main(["--check"])
     assert status == 0, capsys.readouterr().out  # names what is stale and the command to fix it
 
@@ -962,9 +1033,28 @@ def _summary_sweep(path: Path, scores: dict[tuple[str, str], list[tuple[float, f
     return path
 
 
+def _assert_bootstrap_interval(cell: str, statistic, matrices) -> None:
+    """A budget_rows cell ``"<point> [<low>, <high>]"``: its 95% CI is a stratified bootstrap of
+    ``statistic`` over ``matrices`` ((seeds, tasks) each, seeds redrawn within each task, each
+    matrix independently): both bounds within the report test's window of an independent
+    bootstrap, widened by the cell's rounding to two decimals."""
+    from test_report import assert_within_window, stratified_quantiles
+
+    match = re.fullmatch(r"-?\d+\.\d\d \[(-?\d+\.\d\d), (-?\d+\.\d\d)\]", cell)
+    assert match, cell
+    window = stratified_quantiles(statistic, matrices)
+    assert_within_window(float(match[1]), float(match[2]), window, slack=0.005 + 1e-9)
+
+
 def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(tmp_path):
+    """Points by hand; intervals against an independent stratified bootstrap. Two mutations of
+    budget_rows that keep every point and fail here: the IQM bootstrapped without the strata
+    (a method's (seeds, tasks) matrix passed as ``x.reshape(-1, 1)``: runs redrawn across
+    tasks), and P(sdtw+ > method) printed with the IQM's interval."""
     import numpy as np
     import scipy.stats
+
+    from test_report import stacked_iqm, stacked_probability_of_improvement
 
     sdtw = {"t1": [(1.0, 0.0), (0.6, 0.2), (0.8, 0.0)], "t2": [(0.4, 0.0), (0.9, 0.4), (0.5, 0.0)]}
     ot = {"t1": [(0.7, 0.0), (0.6, 0.0), (0.2, 0.1)], "t2": [(0.3, 0.0), (0.9, 0.0), (0.1, 0.0)]}
@@ -994,7 +1084,7 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         tasks=["t1", "t2"],
         scores={"final_success": "success", "final_standing_success": "standing"},
         methods=["none", "sdtw+", "ot"],
-        reps=200,
+        reps=1000,
     )
     assert [(r["steps"], r["method"], r["seeds per task"]) for r in rows] == [
         ("100k", "none", "3"),
@@ -1011,9 +1101,14 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         for k, column in enumerate(("success", "standing")):
             iqm = scipy.stats.trim_mean(matrix(cells, k).ravel(), 0.25)
             assert row[column].startswith(f"{iqm:.2f} ["), (row, iqm)
+            _assert_bootstrap_interval(row[column], stacked_iqm, [matrix(cells, k)])
     diff = matrix(sdtw, 0)[:, None, :] - matrix(ot, 0)[None, :, :]
     poi = ((diff > 0) + 0.5 * (diff == 0)).mean()
     assert rows[2]["P(sdtw+ > method)"].startswith(f"{poi:.2f} [")
+    pair = [matrix(sdtw, 0), matrix(ot, 0)]
+    _assert_bootstrap_interval(
+        rows[2]["P(sdtw+ > method)"], stacked_probability_of_improvement, pair
+    )
     assert rows[1]["P(sdtw+ > method)"] == "-"
     assert rows[3]["standing"] == "0.50 [0.50, 0.50]"
     assert rows[4]["success"] == "0.80 (1 seed)" and rows[4]["standing"] == "0.00 (1 seed)"
@@ -1033,9 +1128,13 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
 
 def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
     """A comparison (setting ``crossq``) pooled with a sweep of one reward over a grid: with
-    ``by_setting`` each grid value is its own method, scored on its own runs only."""
+    ``by_setting`` each grid value is its own method, scored on its own runs only, two seeds per
+    task: points by hand, intervals against an independent stratified bootstrap of those runs
+    (both mutations of the test above fail here too)."""
     import numpy as np
     import scipy.stats
+
+    from test_report import stacked_iqm, stacked_probability_of_improvement
 
     def sweep(path: Path, runs: list[tuple[str, str, str, float]]) -> Path:
         rows = [
@@ -1049,23 +1148,44 @@ def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):
 
     comparison = sweep(
         tmp_path / "aligned",
-        [("crossq", m, t, v) for m, v in (("sdtw+", 30.0), ("orca", 0.0)) for t in ("a", "b")],
+        [
+            ("crossq", m, t, v)
+            for m, v in (("sdtw+", 30.0), ("orca", 0.0))
+            for t in ("a", "b")
+            for _ in range(2)
+        ],
     )
+    tuned_runs = {"a": [5.0, 15.0], "b": [40.0, 20.0]}  # per task, by seed
     tau = sweep(
         tmp_path / "tau",
-        [("crossq (tau_reward=1.0)", "orca", t, v) for t, v in (("a", 5.0), ("b", 40.0))],
+        [("crossq (tau_reward=1.0)", "orca", t, v) for t in ("a", "b") for v in tuned_runs[t]],
     )
     entry = {"sweep": [comparison, tau], "label": "aligned"}
-    kwargs = {"tasks": ["a", "b"], "scores": {"final_success_steps": "steps"}, "reps": 50}
+    kwargs = {"tasks": ["a", "b"], "scores": {"final_success_steps": "steps"}, "reps": 1000}
     rows = budget_rows([entry], by_setting=True, **kwargs)
-    assert [r["method"] for r in rows] == ["sdtw+", "orca", "orca (tau_reward=1.0)"]
+    assert [(r["method"], r["seeds per task"]) for r in rows] == [
+        ("sdtw+", "2"),
+        ("orca", "2"),
+        ("orca (tau_reward=1.0)", "2"),
+    ]
     (tuned,) = [r for r in rows if r["method"] == "orca (tau_reward=1.0)"]
-    assert tuned["steps"].startswith(f"{scipy.stats.trim_mean([5.0, 40.0], 0.25):.2f}")
-    # SDTW+'s 30 beats 5 and loses to 40 (orca's own 0s do not count here): P = 1/2
-    diff = np.array([[30.0 - 5.0, 30.0 - 40.0]])
-    assert tuned["P(sdtw+ > method)"].startswith(f"{(diff > 0).mean():.2f}")
+    matrix = np.array([tuned_runs["a"], tuned_runs["b"]]).T  # (seeds, tasks)
+    # IQM of 5, 15, 20, 40: the mean of the middle two
+    assert tuned["steps"].startswith(
+        f"{scipy.stats.trim_mean([5.0, 15.0, 20.0, 40.0], 0.25):.2f} ["
+    )
+    _assert_bootstrap_interval(tuned["steps"], stacked_iqm, [matrix])
+    # SDTW+'s 30 beats 5 and 15 on a, 20 but not 40 on b (orca's own 0s do not count here):
+    # P = (1 + 1/2) / 2; redrawing the grid's runs gives 1/2, 3/4 or 1
+    sdtw = np.full((2, 2), 30.0)
+    _assert_bootstrap_interval(
+        tuned["P(sdtw+ > method)"], stacked_probability_of_improvement, [sdtw, matrix]
+    )
+    assert tuned["P(sdtw+ > method)"] == "0.75 [0.50, 1.00]"
     (plain,) = [r for r in rows if r["method"] == "orca"]
-    assert plain["steps"].startswith("0.00") and plain["P(sdtw+ > method)"].startswith("1.00")
+    assert (
+        plain["steps"] == "0.00 [0.00, 0.00]" and plain["P(sdtw+ > method)"] == "1.00 [1.00, 1.00]"
+    )
     # without it the grid's runs join the reward's own: one orca row of both
     assert [r["method"] for r in budget_rows([entry], **kwargs)] == ["sdtw+", "orca"]
 
