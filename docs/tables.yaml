@@ -396,6 +396,12 @@ tables:
         door-close: {orca: 31.70, temporal-ot: 7.13}
         window-open: {orca: 15.53, temporal-ot: 4.60}
         door-lock: {orca: 7.27, temporal-ot: 0.00}
+        door-open: {orca: 22.47, temporal-ot: 1.13}
+        lever-pull: {orca: 12.43, temporal-ot: 3.23}
+        hand-insert: {orca: 2.67, temporal-ot: 0.00}
+        push: {orca: 0.50, temporal-ot: 0.33}
+        basketball: {orca: 3.17, temporal-ot: 0.37}
+        stick-push: {orca: 12.43, temporal-ot: 9.77}
     # their means over all ten tasks (ORCA: from scratch; no SDTW+ column anywhere)
     paper:
       label: authors, mean over 10 tasks, 1M steps

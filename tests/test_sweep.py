@@ -137,6 +137,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-tuning.yaml": 12,
         "metaworld-tuning-tot.yaml": 3,
         "metaworld-tuning-sdtw.yaml": 3,
+        "metaworld-tuning-nearest.yaml": 3,
         "metaworld-pilot.yaml": 4,
         "metaworld-cpu.yaml": 150,
         "metaworld-aligned.yaml": 30,
@@ -154,6 +155,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     # demo, seed and budget; only the tuned field (and the reward) tells two runs apart
     tuning = load_sweep(REPO / "experiments" / "metaworld-tuning.yaml").runs(tmp_path)
     tuning += load_sweep(REPO / "experiments" / "metaworld-tuning-tot.yaml").runs(tmp_path)
+    nearest = load_sweep(REPO / "experiments" / "metaworld-tuning-nearest.yaml").runs(tmp_path)
     gamma = load_sweep(REPO / "experiments" / "metaworld-tuning-sdtw.yaml").runs(tmp_path)
     tuned: dict[str, set] = {}
     common = []
@@ -165,6 +167,14 @@ def test_shipped_experiment_files_are_valid(tmp_path):
     assert all(config == common[0] for config in common)
     assert set(tuned) == set(load_sweep(REPO / "experiments" / "metaworld-cpu.yaml").rewards)
     assert all(len(values) == 3 for values in tuned.values())
+    # the nearest-frame baseline's tuning: the same setting, the exp transform's three values
+    for run in nearest:
+        config = dataclasses.asdict(run.config)
+        assert config.pop("reward") == "nearest"
+        config.pop("tau_reward")
+        config.pop("reward_options")
+        assert config == common[0]
+    assert {run.config.tau_reward for run in nearest} == {0.03, 0.1, 0.3}
     for run in gamma:  # SDTW+'s own temperature, on the same setting
         config = dataclasses.asdict(run.config)
         assert set(config.pop("reward_options")) == {"gamma"}

@@ -284,12 +284,11 @@ def diagnosis_setup(
 
     References, one episode per placement seed: the scripted expert (true); the expert holding
     still after 10 and 20 agent steps and a hand that never moves (failing, they stop); random
-    actions (failing); trained runs' final policies (neutral: shown, not ranked); and two
-    probes made of the expert's own episodes, for the flags: reversed, and stalled three
-    quarters of the way. Rewards: the state distance and options of a run of ``config``.
+    actions (failing); trained runs' final policies (neutral: shown, not ranked); and the
+    expert's own episodes reversed, a probe for the order-blind flag. Rewards: the state
+    distance and options of a run of ``config``.
     """
     from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
-    from seqreward.diagnosis.references import progress_curves, time_warp
     from seqreward.distance import euclidean_distance
     from seqreward.envs.metaworld import EXPERT, policy_name, reference_episodes
     from seqreward.rewards import METHODS
@@ -306,11 +305,10 @@ def diagnosis_setup(
             refs.append(Reference(name, frames, "fails"))
         else:
             refs.append(Reference(name, frames, "fails", "stops"))
+    # the expert's own episodes reversed, a probe for order-blindness; no stalled probe: the
+    # expert succeeds early and holds, so stalling three quarters of the way is the task done
     expert = found[EXPERT][0]
-    stall, _, _ = progress_curves(expert.shape[1], expert.shape[1])["stalls before the end"]
-    stalled = np.stack([time_warp(episode, stall) for episode in expert])
     refs.append(Reference("expert, reversed", expert[:, ::-1], "probe", "reversed"))
-    refs.append(Reference("expert, stalls before the end", stalled, "probe", "stalls"))
     options = {m: reward_options(config, m) for m in METHODS}
     return EnvDiagnosis(
         demo=demonstration(config),

@@ -16,6 +16,7 @@ A run directory holds everything needed to read, reproduce and plot the run::
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -391,6 +392,90 @@ def load_summary(run_dir: str | Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
+def _shortest_path(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]]:
+    """The cells after each move of a shortest path from ``start`` to ``goal`` (goal included,
+    start not), moves tried in :data:`~seqreward.envs.gridnav.ACTIONS` order."""
+    from collections import deque
+
+    from seqreward.envs.gridnav import ACTIONS, N_COLS, N_ROWS, free_cells
+
+    free = free_cells()
+    came: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        cell = queue.popleft()
+        if cell == goal:
+            break
+        for dr, dc in ACTIONS[:4]:
+            nxt = (cell[0] + dr, cell[1] + dc)
+            inside = 0 <= nxt[0] < N_ROWS and 0 <= nxt[1] < N_COLS
+            if inside and free[nxt] and nxt not in came:
+                came[nxt] = cell
+                queue.append(nxt)
+    path = [goal]
+    while came[path[-1]] != start and path[-1] != start:
+        path.append(came[path[-1]])
+    return [] if goal == start else path[::-1]
+
+
+def _through(cells, start) -> list[tuple[int, int]]:
+    path, here = [], start
+    for cell in cells:
+        path += _shortest_path(here, tuple(cell))
+        here = tuple(cell)
+    return path
+
+
+def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool = False):
+    """What ``seqreward diagnose nav`` scores (:class:`~seqreward.diagnosis.EnvDiagnosis`):
+    episodes a learner can walk (one move per step from the start cell, the cell after each
+    step as its frame), ``episode_length`` steps each. True: shortest paths through the demo's
+    cells in order, then staying. Failing: the same path stopped after 25/50/75% of its moves
+    or never leaving the start (kind ``stops``); the demo's cells in reverse order
+    (``reversed``); the paper's Prop. 3 adversary, which reaches the second-to-last demo cell,
+    stays, and makes one move towards the last at the final step (``stalls``); the last cell
+    reached with the earlier ones skipped. ``seeds`` and ``policy_runs`` are not used (the
+    grid has no placements; learned policies are not scored here)."""
+    from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
+    from seqreward.envs.gridnav import START
+    from seqreward.rewards import METHODS
+
+    reward = sequence_reward_fn(config)
+    demo = [tuple(int(v) for v in cell) for cell in reward.demo]
+    steps = config.episode_length
+
+    def episode(path: list[tuple[int, int]], name: str, role: str, kind: str = "") -> Reference:
+        cells = (path + [path[-1] if path else START] * steps)[:steps]
+        return Reference(name, np.array(cells, dtype=np.intp)[None], role, kind)
+
+    true = _through(demo, START)
+    refs = [episode(true, "true", "true")]
+    for share in (0.25, 0.5, 0.75):
+        refs.append(
+            episode(true[: round(share * len(true))], f"stops at {share:.0%}", "fails", "stops")
+        )
+    refs.append(episode([], "never moves", "fails", "stops"))
+    refs.append(episode(_through(demo[::-1], START), "reversed", "fails", "reversed"))
+    if len(demo) >= 2:
+        before = _through(demo[:-1], START)
+        last_move = _shortest_path(demo[-2], demo[-1])[:1]
+        stall = (before + [before[-1]] * steps)[: steps - 1] + last_move
+        refs.append(episode(stall, "stalls before the end", "fails", "stalls"))
+        refs.append(episode(_through(demo[-1:], START), "skips to the last cell", "fails"))
+    options = {}
+    for method in METHODS:
+        settings = dataclasses.replace(config, reward=method, reward_options={})
+        options[method] = dict(sequence_reward_fn(settings).options)
+    own = dict(reward.options)
+    return EnvDiagnosis(
+        demo=np.asarray(reward.demo),
+        distance=reward.distance,
+        references=refs,
+        options=options,
+        variants=[RewardVariant(m, own if m == config.reward else options[m]) for m in METHODS],
+    )
+
+
 def _register() -> None:
     from seqreward.envs.gridnav import parse_demo
     from seqreward.registry import EnvSpec, register
@@ -407,6 +492,7 @@ def _register() -> None:
             check_task=parse_demo,
             curve_title="Learning curves (Fig. 6)",
             report_parts=nav_report_parts,
+            diagnosis=diagnosis_setup,
             metric="ordered success: the demo's cells visited in order",
             presets={"paper": PAPER_SETTINGS},
         )
