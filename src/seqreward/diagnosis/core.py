@@ -249,15 +249,24 @@ def diagnose(
     if variants is None:
         variants = temperature_grid(methods or list(METHODS), scale, factors, options)
     costs = [np.asarray(distance(np.asarray(r.frames), demo), dtype=np.float64) for r in refs]
+    # one batched call per reward for all references of the same length (they usually are)
+    lengths = {c.shape[1] for c in costs}
+    batches = {t: [i for i, c in enumerate(costs) if c.shape[1] == t] for t in lengths}
+    stacked = {t: np.concatenate([costs[i] for i in members]) for t, members in batches.items()}
     rows: list[dict[str, Any]] = []
     summary: list[dict[str, Any]] = []
     for variant in tqdm(variants, desc="rewards", disable=not progress):
         returns = np.empty(len(refs))
         totals = np.empty(len(refs))
-        for i, cost in enumerate(costs):
-            rewards = sequence_reward(cost, variant.method, **variant.options)
-            discounted, undiscounted = _returns(np.atleast_2d(rewards), discount)
-            returns[i], totals[i] = discounted.mean(), undiscounted.mean()
+        for t, members in batches.items():
+            rewards = sequence_reward(stacked[t], variant.method, **variant.options)
+            discounted, undiscounted = _returns(rewards, discount)
+            start = 0
+            for i in members:
+                n = len(costs[i])
+                returns[i] = discounted[start : start + n].mean()
+                totals[i] = undiscounted[start : start + n].mean()
+                start += n
         ranked = [i for i, r in enumerate(refs) if r.role in ("true", "fails")]
         order = {i: 1 + sum(returns[j] > returns[i] for j in ranked) for i in ranked}
         others = [i for i in ranked if i != true]
