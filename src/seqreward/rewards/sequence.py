@@ -195,13 +195,10 @@ METHODS: dict[str, RewardMethod] = {
 _COMMON = {"transform": "exp", "tau": 1.0, "max_cost": None, "context": 1, "cost_scale": None}
 
 #: ``gamma="auto"``, ``tau="auto"``, ``eps="auto"``: these multiples of the demo's cost scale
-#: (:func:`seqreward.distance.demo_cost_scale`), read off the temperatures that trained, as
-#: multiples of their demos' scales: soft-DTW's gamma 1.25-2.5x on 2D-Navigation (the paper's
-#: 5) and 4.5-13x on Meta-World's aligned demos (0.1), so 3; the exp transform's tau and
-#: TemporalOT's eps 3.6-5.7x and 0.36-0.57x on Meta-World (0.1 and 0.01), so 5 and 0.5
-#: (docs/diagnosis.md). ORCA's coverage product needs a temperature that also grows with the
-#: number of demo frames: ``tau="auto"`` is a start there, and the diagnosis's
-#: ``vanishing-return`` flag says when it is too low.
+#: (:func:`seqreward.distance.demo_cost_scale`), read off the temperatures that trained on the
+#: shipped envs, as multiples of their demos' scales. ORCA's coverage
+#: product needs a temperature that also grows with the number of demo frames: ``tau="auto"``
+#: is a start there, and the diagnosis's ``vanishing-return`` flag says when it is too low.
 AUTO_FACTORS = {"gamma": 3.0, "tau": 5.0, "eps": 0.5}
 
 
