@@ -2,6 +2,7 @@
 the success metric, and a run through the registry."""
 
 import csv
+import itertools
 import json
 
 import numpy as np
@@ -421,3 +422,68 @@ def test_audit_metaworld_orca_pays_the_expert_and_never_a_still_hand(tmp_path, c
     ):
         assert main([*argv[:6], *bad, "--no-progress"]) == 2
         assert message in capsys.readouterr().err
+
+
+# ORCA's "medium" indices as REFERENCE-FACTS.md lists them (read from the release), typed anew
+FACTS_MEDIUM = {
+    "button-press": [*range(15), 31, 43, 44],
+    "door-close": [*range(15), 31, 43, 44],
+    "window-open": [*range(5), *range(26, 38), 49, 50, 51],
+    "door-lock": [*range(20), 28, 29, 30, 61, 62],
+}
+
+
+def test_every_tasks_medium_indices_are_the_releases_and_fit_its_episode():
+    """Mutation tried: door-close's 31 -> 30 in MEDIUM_INDICES (fails here, and passed the
+    file before); the four listed tasks exactly, every task strictly increasing below its
+    episode length, starting with a normal-speed stretch of consecutive frames."""
+    for task, indices in FACTS_MEDIUM.items():
+        assert mw.demo_indices(task, 63, "medium") == indices, task
+    for task in mw.TASKS:
+        length = mw.agent_steps(task)
+        indices = mw.demo_indices(task, length, "medium")
+        assert all(0 <= i < length for i in indices) and 17 <= len(indices) <= 25, task
+        assert all(np.diff(indices) > 0), task
+        stretch = next(k for k in range(1, len(indices)) if indices[k] != indices[k - 1] + 1)
+        assert stretch >= 5 and max(np.diff(indices)) >= 5, task  # normal speed, then skips
+    with pytest.raises(Exception, match="ORCA's indices need more"):
+        mw.demo_indices("door-lock", 62, "medium")
+
+
+def _sections(indices, bounds):
+    """Split a fast/slow demo's indices into its five sections (by the frames they hold)."""
+    return [[i for i in indices if lo <= i < hi] for lo, hi in itertools.pairwise(bounds)]
+
+
+@pytest.mark.parametrize("sections", [1, 3, 5])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_fast_and_slow_warp_exactly_the_drawn_sections_by_orcas_factors(sections, seed):
+    """A 63-frame demo successful from frame 40 is cut at 47 (7 = 10% successful frames in a
+    row) and split at 0, 9, 19, 28, 38, 47 (hand-computed). fast: each warped section is
+    every k-th frame of it from its first, k in {2, 4, 6, 8, 10}, the others whole; slow:
+    every frame of a warped section repeated 1-5 extra times (2-6 copies), the others once;
+    exactly ``sections`` sections warped. Mutations tried: fast's factors [2, 4, 6, 8, 10] ->
+    [2, 3, 4, 6, 8]; slow's extra copies rng.integers(1, 6) -> rng.integers(0, 6); the cut
+    one frame later (end = start + run + 1): each fails here."""
+    success = np.zeros(63, dtype=bool)
+    success[40:] = True
+    bounds = [0, 9, 19, 28, 38, 47]
+    fast = mw.demo_indices("push", 63, "fast", sections=sections, seed=seed, success=success)
+    slow = mw.demo_indices("push", 63, "slow", sections=sections, seed=seed, success=success)
+    warped_fast = warped_slow = 0
+    for k, (part_f, part_s) in enumerate(
+        zip(_sections(fast, bounds), _sections(slow, bounds), strict=True)
+    ):
+        whole = list(range(bounds[k], bounds[k + 1]))
+        if part_f != whole:
+            assert any(part_f == whole[::step] for step in (2, 4, 6, 8, 10)), (k, part_f)
+            warped_fast += 1
+        counts = [part_s.count(i) for i in whole]
+        assert sorted(set(part_s)) == whole and part_s == sorted(part_s)
+        if counts != [1] * len(whole):
+            assert all(2 <= c <= 6 for c in counts), (k, counts)
+            warped_slow += 1
+    assert fast == sorted(fast) and slow == sorted(slow)
+    assert max(fast) < 47 and max(slow) == 46
+    assert warped_slow == sections
+    assert warped_fast == sections  # no drawn factor leaves a 9-10 frame section whole
