@@ -487,3 +487,54 @@ def test_fast_and_slow_warp_exactly_the_drawn_sections_by_orcas_factors(sections
     assert max(fast) < 47 and max(slow) == 46
     assert warped_slow == sections
     assert warped_fast == sections  # no drawn factor leaves a 9-10 frame section whole
+
+
+# Simulator steps to the scripted policy's first success (seeds 0, 1) under MuJoCo 4.1.0 with
+# this project's patch, measured once. REFERENCE-FACTS.md: under MuJoCo 3.3.0 all ten succeed
+# within 55-91 steps; here seven do, and window-open (seed 0), basketball (seed 1) and door-lock
+# come later (docs/RESULTS.md: 57-118 on seed 0, MuJoCo 3.7's weld-constraint Coriolis term).
+FIRST_SUCCESS = {
+    "button-press": (61, 65),
+    "door-close": (58, 74),
+    "door-open": (72, 84),
+    "window-open": (92, 84),
+    "lever-pull": (74, 89),
+    "hand-insert": (61, 60),
+    "push": (64, 68),
+    "basketball": (89, 102),
+    "stick-push": (72, 69),
+    "door-lock": (119, 118),
+}
+LATER_THAN_MUJOCO_3 = {"window-open", "basketball", "door-lock"}
+
+
+@pytest.mark.parametrize("task", list(mw.TASKS))
+def test_the_mujoco_4_patch_on_each_task_welds_zeroes_and_succeeds_on_time(task):
+    """The patch on all ten tasks: every weld row metaworld's (anchor 0, pose 0, quaternion
+    (-1, 0, 0, 0), torque scale 5, MuJoCo 4's 12th value 0) after a reset; the thermos' own
+    slide dofs (stick-push) at rest after each reset; the scripted policy's first success
+    within 3 simulator steps of the measured one on two seeds, and (but for the three tasks
+    noted above) within the facts' 55-91. Mutations tried: torque scale 5 -> 1 in the patch's
+    weld row; the 12th value set to 1; the thermos' velocity zeroed at its qpos address, as
+    metaworld's own qvel[16:18] (stick-push's first success moves from 72 to 31): each fails."""
+    import mujoco
+
+    env = mw.MetaWorldSequenceEnv(task, seed=0)
+    expected = np.zeros(env.env.model.eq_data.shape[1])
+    expected[6], expected[10] = -1.0, 5.0
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        model, data = env.env.model, env.env.data
+        welds = [i for i in range(model.neq) if model.eq_type[i] == mujoco.mjtEq.mjEQ_WELD]
+        assert welds and all(np.array_equal(model.eq_data[i], expected) for i in welds)
+        if task == "stick-push":
+            for name in ("obj_slidex", "obj_slidey"):
+                assert data.qvel[model.jnt_dofadr[mujoco.mj_name2id(model, 3, name)]] == 0.0
+        env.step(np.ones(4))  # the next reset starts from a moved hand
+    env.close()
+    for seed, expected_step in enumerate(FIRST_SUCCESS[task]):
+        success = mw.scripted_rollout(task, seed=seed, render_size=None)["success"]
+        first = int(np.argmax(success)) + 1 if success.any() else None
+        assert first is not None and abs(first - expected_step) <= 3, (task, seed, first)
+        if task not in LATER_THAN_MUJOCO_3:
+            assert 55 <= first <= 91
