@@ -538,3 +538,85 @@ def test_the_mujoco_4_patch_on_each_task_welds_zeroes_and_succeeds_on_time(task)
         assert first is not None and abs(first - expected_step) <= 3, (task, seed, first)
         if task not in LATER_THAN_MUJOCO_3:
             assert 55 <= first <= 91
+
+
+def _hand_scripted_episode(task, seed, delay=0):
+    """The scripted policy on metaworld's raw v3 env, written out: placements from the env's
+    own RNG seeded ``seed``, each action (from the float32 state, as a learner observes it)
+    held for 2 simulator steps, 125 of them in all (the 63rd agent step runs one), success
+    read after each agent step's last simulator step; the first ``delay`` agent steps the
+    zero action (the hand waits)."""
+    import metaworld  # noqa: F401
+    from metaworld import policies
+    from metaworld.env_dict import ALL_V3_ENVIRONMENTS_GOAL_OBSERVABLE as ENVS
+
+    mw.apply_mujoco_fixes()
+    env = ENVS[f"{task}-v3-goal-observable"](seed=seed)
+    env._freeze_rand_vec, env.seeded_rand_vec, env.max_path_length = False, True, 10_000
+    env.seed(seed)
+    state, _ = env.reset()
+    policy = policies.ENV_POLICY_MAP[f"{task}-v3"]()
+    frames, success, sim = [], [], 0
+    while sim < 125:
+        action = np.clip(policy.get_action(state.astype(np.float32).astype(np.float64)), -1, 1)
+        if len(frames) < delay:
+            action = np.zeros(4)
+        for _ in range(min(2, 125 - sim)):
+            state, _, _, _, info = env.step(action)
+            sim += 1
+        frames.append(np.concatenate([state[0:3], state[4:7], state[11:14]]))
+        success.append(bool(info["success"]))
+    env.close()
+    return np.array(frames), np.array(success)
+
+
+class DelayedScriptedModel(ScriptedModel):
+    """The scripted policy after ``delays[k]`` agent steps of the zero action in episode k
+    (the time step is the observation's last entry)."""
+
+    def __init__(self, task, delays):
+        super().__init__(task)
+        self.delays = delays
+
+    def predict(self, obs, deterministic=True):
+        actions, _ = super().predict(obs, deterministic)
+        for k, o in enumerate(obs):
+            if round(float(o[-1]) * 63) < self.delays[k]:
+                actions[k] = 0.0
+        return actions, None
+
+
+def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
+    """evaluate() against the scripted policy played by hand on metaworld's own env at the
+    documented evaluation placements (seeds 10,000 + k), delayed by 33, 0 and 40 agent steps
+    (successful at the last step only, from step 29 on, never): the same success steps, rates
+    and sequence return. Mutations tried: the evaluation placements EVAL_SEED + k -> + k + 1;
+    last_success read at step -2; "success" as the mean success step share; an action repeat
+    of 1; object 1's frame slice [4:7] -> [3:6]: each fails here. (The success flag read after
+    the first of a step's two simulator steps is not caught: button-press' flag turns on at an
+    odd simulator step on these placements.)"""
+    from seqreward.training.metaworld import (
+        MetaWorldConfig,
+        MetaWorldRun,
+        demonstration,
+        sequence_reward_fn,
+    )
+
+    delays = [33, 0, 40]
+    config = MetaWorldConfig(task="button-press", reward="orca", eval_episodes=3, steps=1008)
+    run = MetaWorldRun(config, tmp_path)
+    run.setup()
+    row = run.evaluate(DelayedScriptedModel("button-press", delays), 7)
+    hand = [_hand_scripted_episode("button-press", 10_000 + k, d) for k, d in enumerate(delays)]
+    frames = np.stack([f for f, _ in hand])
+    success = np.stack([s for _, s in hand])
+    assert frames.shape == (3, 63, 9)
+    assert success.sum(axis=1).tolist()[::2] == [1, 0] and success[0, -1]  # as meant
+    reward = sequence_reward_fn(config, demonstration(config))
+    assert row == {
+        "step": 7,
+        "success": float(success.any(axis=1).mean()),
+        "success_steps": float(success.sum(axis=1).mean()),
+        "last_success": float(success[:, -1].mean()),
+        "sequence_return": pytest.approx(float(reward(frames).sum(axis=1).mean()), rel=1e-6),
+    }
