@@ -620,3 +620,44 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
         "last_success": float(success[:, -1].mean()),
         "sequence_return": pytest.approx(float(reward(frames).sum(axis=1).mean()), rel=1e-6),
     }
+
+
+@pytest.mark.slow
+def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_model(tmp_path):
+    """Two evaluations (252, 504) with learning in between: the summary's final, best and
+    last-3 scores are those of metrics.csv's rows, and the last row is what the saved
+    model.zip scores when played again on the evaluation placements (with the run's fixed
+    reward scale from its checkpoint). Mutations tried: model.zip saved at the first
+    checkpoint (252) instead of the end; evaluate()'s predict(deterministic=False): each fails
+    here. score_summary's final = values[0] passes here (both evaluations score 0 success at
+    this budget; the toy env's test_train_toy_from_the_cli_writes_the_one_run_schema fails)."""
+    import pickle
+
+    from stable_baselines3 import SAC
+
+    from seqreward.cli import main
+    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
+
+    out = tmp_path / "run"
+    argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
+    argv += ["--learning-starts", "126", "--eval-every", "252", "--eval-episodes", "2"]
+    argv += ["--n-envs", "2", "--gradient-steps", "8", "--batch-size", "32"]
+    argv += ["--net-arch", "32", "32", "--algo", "sac"]  # SAC: no JAX compilation (~1 min)
+    assert main([*argv, "--out", str(out), "--no-progress"]) == 0
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [r["step"] for r in rows] == ["252", "504"]
+    assert rows[0]["sequence_return"] != rows[1]["sequence_return"]  # the policy changed
+    summary = json.loads((out / "summary.json").read_text())
+    for name in ("success", "success_steps", "last_success"):
+        values = [float(r[name]) for r in rows]
+        assert summary[f"final_{name}"] == values[-1]
+        assert summary[f"best_{name}"] == max(values)
+        assert summary[f"last3_{name}"] == pytest.approx(sum(values) / 2)
+    record = json.loads((out / "config.json").read_text())
+    config = MetaWorldConfig(**record["config"])
+    replay = MetaWorldRun(config, tmp_path / "replay")
+    replay.setup()
+    state = pickle.loads((out / "checkpoint" / "state.pkl").read_bytes())
+    replay.reward_fn.episode_scale = state["episode_scale"]
+    row = replay.evaluate(SAC.load(out / "model.zip", device="cpu"), 504)
+    assert {k: str(v) for k, v in row.items()} == {k: rows[-1][k] for k in row}
