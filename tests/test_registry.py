@@ -112,17 +112,37 @@ def test_a_sweep_grid_crosses_config_values_into_their_own_runs(tmp_path):
 def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_last_one(
     tmp_path,
 ):
+    import torch
+
     from toy_env import ToyConfig, ToyRun
 
     out = tmp_path / "run"
     ToyRun(ToyConfig(steps=128), out, progress=False).run()
     first = list(csv.DictReader((out / "metrics.csv").open()))
     (out / "checkpoint").rename(out / ".checkpoint.old")  # as a kill mid-swap leaves it
+    torch.manual_seed(99)  # the RNG of a new process, not the one the first run left
     summary = ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)
     rows = list(csv.DictReader((out / "metrics.csv").open()))
     assert summary["steps"] == 256 and [int(r["step"]) for r in rows] == [64, 128, 192, 256]
     assert rows[:2] == first  # the first two evaluations kept, not trained again
     assert not (out / ".checkpoint.old").exists()
+    # the two after the resume, and the final weights, are an uninterrupted 256-step run's
+    # (mutations tried: the old checkpoint's torch RNG state not restored; its weights
+    # replaced by a fresh model's: each fails here, and passed before)
+    ToyRun(ToyConfig(steps=256), tmp_path / "whole", progress=False).run()
+    whole = list(csv.DictReader((tmp_path / "whole" / "metrics.csv").open()))
+
+    def scores(table):
+        return [
+            {k: v for k, v in r.items() if k not in ("wall_seconds", "steps_per_second")}
+            for r in table
+        ]
+
+    assert scores(rows) == scores(whole)
+    from stable_baselines3 import PPO
+
+    weights = [PPO.load(run / "model.zip").policy.state_dict() for run in (out, tmp_path / "whole")]
+    assert all(torch.equal(weights[0][k], weights[1][k]) for k in weights[1])
 
 
 def test_a_resumed_run_removes_the_half_written_files_of_the_killed_one(tmp_path):
