@@ -23,6 +23,7 @@ from seqreward.training.run import Run
 TASKS = {"walk": np.linspace(0.25, 1.0, 4)[:, None], "back": np.linspace(-0.25, -1.0, 4)[:, None]}
 TASKS["broken"] = TASKS["walk"]  # its runs raise in setup (the sweep-failure test)
 TASKS["crash-once"] = TASKS["walk"]  # its process dies after its first checkpoint, once
+TASKS["fail-once"] = TASKS["walk"]  # its run raises after its first checkpoint, once
 
 
 class LineEnv(gym.Env):
@@ -120,6 +121,10 @@ class ToyRun(Run):
         if self.config.task == "crash-once" and not marker.exists():
             marker.write_text(str(model.num_timesteps))
             os._exit(1)  # a worker that dies (out of memory, a lost node) right after a checkpoint
+        marker = self.out / "failed-once"
+        if self.config.task == "fail-once" and not marker.exists():
+            marker.write_text(str(model.num_timesteps))
+            raise RuntimeError("the fail-once task's run fails after its first checkpoint")
 
     def algorithm(self):
         from stable_baselines3 import PPO

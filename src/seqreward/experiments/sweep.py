@@ -229,7 +229,7 @@ class Sweep:
         for task in self.tasks:
             if kind.check_task is not None:
                 kind.check_task(task)  # a task naming no demo fails before anything starts
-        runs = []
+        runs, labels = [], []
         names = list(self.grid)
         points = list(itertools.product(*(self.grid[n] for n in names)))
         combos = itertools.product(self.seeds, self.tasks, self.rewards, self.algos, points)
@@ -247,15 +247,25 @@ class Sweep:
                 fields[kind.algo_field] = algo
             config = config_class(**fields)
             path = run_path(out, self.env, task, reward, algo, seed)
+            label = "-".join(f"{n}={v}" for n, v in zip(names, point, strict=True))
             if names:
-                label = "-".join(f"{n}={v}" for n, v in zip(names, point, strict=True))
                 path = path.with_name(f"{path.name}-{slug(label)}")
             runs.append(RunSpec(self.env, task, reward, algo, seed, config, path))
-        paths = [run.path for run in runs]
-        if len(set(paths)) < len(paths):
-            raise ValueError(
-                "two tasks share a run directory name "
-                f"({', '.join(sorted({slug(t) for t in self.tasks}))}); rename one of them."
+            labels.append(label)
+        seen: dict[Path, RunSpec] = {}
+        for run, label in zip(runs, labels, strict=True):
+            other = seen.setdefault(run.path, run)
+            if other is run:
+                continue
+            if other.task != run.task:
+                raise ValueError(
+                    f"two tasks share a run directory name ({other.task!r} and {run.task!r}, "
+                    f"both {slug(run.task)}); rename one of them."
+                )
+            raise ValueError(  # the same task: two grid points with one slug
+                f"two grid points share a run directory name ({run.path.name}): "
+                f"{labels[runs.index(other)]} and {label}; drop a repeated value or make the "
+                "values differ in more than punctuation."
             )
         return runs
 
