@@ -605,3 +605,39 @@ def test_each_env_names_the_shared_scores_in_its_own_report(tmp_path):
     assert "success: episodes with a success at some step (final)" in metaworld
     assert "ordered success" not in metaworld
     assert score_table()["final_success"][1] == "ordered success (final evaluation)"
+
+
+def test_curve_band_is_the_bootstrap_over_seeds_exactly_enumerated():
+    """The band against the exact bootstrap distribution. Two seeds: a resample is (a, a),
+    (a, b) or (b, b) with probabilities 1/4, 1/2, 1/4, so the 95% band is [min, max] of the
+    two interpolated curves at every step. Four seeds: all 4^4 equally likely resamples
+    enumerated; at each step low and high are the 2.5% and 97.5% quantiles of their means
+    (within 1% of probability), and a 50% band lies inside. Mutations tried: percentiles of
+    the seeds' values instead of the resampled means; the tail 1 - confidence (not halved);
+    resampling with the seed index drawn from len - 1: each fails here."""
+    a = (np.array([100, 200, 300]), np.array([0.0, 0.5, 1.0]))
+    b = (np.array([150, 300, 450]), np.array([0.2, 0.1, 0.4]))
+    steps, _, low, high = curve_band([a, b], reps=2000, seed=3)
+    both = np.stack([np.interp(steps, *a), np.interp(steps, *b)])
+    np.testing.assert_allclose(low, both.min(axis=0))
+    np.testing.assert_allclose(high, both.max(axis=0))
+
+    rng = np.random.default_rng(5)
+    curves = [(np.array([0, 10, 20]), rng.random(3)) for _ in range(4)]
+    steps, _, low, high = curve_band(curves, reps=20_000, seed=1)
+    values = np.stack([v for _, v in curves])  # (4, 3): the steps are shared
+    every = np.array(list(itertools.product(range(4), repeat=4)))  # (256, 4)
+    exact = values[every].mean(axis=1)  # (256, 3): each resample's mean at each step
+    for k in range(3):
+        below, at_most = (
+            (exact[:, k] < low[k] - 1e-12).mean(),
+            (exact[:, k] <= low[k] + 1e-12).mean(),
+        )
+        assert below <= 0.035 and at_most >= 0.015, (k, below, at_most)
+        above, at_least = (
+            (exact[:, k] > high[k] + 1e-12).mean(),
+            (exact[:, k] >= high[k] - 1e-12).mean(),
+        )
+        assert above <= 0.035 and at_least >= 0.015, (k, above, at_least)
+    _, _, low50, high50 = curve_band(curves, reps=20_000, confidence=0.5, seed=1)
+    assert np.all(low < low50) and np.all(high50 < high)
