@@ -1,5 +1,6 @@
 """Smoke tests of the console script (subprocesses), and its one-line errors (in-process)."""
 
+import csv
 import json
 import os
 import subprocess
@@ -268,3 +269,35 @@ def test_nav_first_episode_scale_fixes_the_factor_and_is_recorded(tmp_path):
     assert saved["env"] == "nav" and saved["config"]["first_episode_scale"] == 10.0
     with pytest.raises(ValueError, match="first_episode_scale"):
         NavConfig(first_episode_scale=0.0)
+
+
+def test_inspects_rewards_are_each_methods_reward_on_the_hand_computed_cost(tmp_path, capsys):
+    """rewards.csv against sequence_reward on the Euclidean cost written out by hand, per
+    method and step, with a reward option passed through (tau 0.5). Mutations tried: the
+    state cost squared (no square root); the CSV's columns in reversed method order; the
+    reward options dropped on the way to the methods: each fails here."""
+    import numpy as np
+
+    from seqreward.rewards import METHODS, sequence_reward
+
+    rng = np.random.default_rng(4)
+    demo = rng.random((5, 3))
+    rollout = np.concatenate([demo[:2], demo[:2] + 0.1, demo[3:], rng.random((3, 3))])
+    np.save(tmp_path / "demo.npy", demo)
+    np.save(tmp_path / "rollout.npy", rollout)
+    out = tmp_path / "inspect"
+    args = ["--demo", str(tmp_path / "demo.npy"), "--rollout", str(tmp_path / "rollout.npy")]
+    run_main(capsys, "inspect", *args, "--reward-option", "tau=0.5", "--out", str(out))
+    cost = np.zeros((len(rollout), len(demo)))
+    for t in range(len(rollout)):
+        for j in range(len(demo)):
+            cost[t, j] = sum((rollout[t, k] - demo[j, k]) ** 2 for k in range(3)) ** 0.5
+    with (out / "rewards.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [int(r["step"]) for r in rows] == list(range(len(rollout)))
+    assert set(rows[0]) == {"step", *METHODS}
+    for method in METHODS:
+        expected = sequence_reward(cost, method, tau=0.5)
+        got = np.array([float(r[method]) for r in rows])
+        np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-9, err_msg=method)
+    assert len({tuple(np.round(sequence_reward(cost, m, tau=0.5), 6)) for m in METHODS}) == 7
