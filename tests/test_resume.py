@@ -22,6 +22,11 @@ HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
 HUMANOID += ["--gradient-steps", "4", "--eval-every", "480", "--eval-episodes", "1"]
 HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
 NAV = ["--steps", "1280", "--eval-every", "128", "--checkpoint-every", "128", "--no-progress"]
+# Meta-World: 2 envs x 63 steps = 126 a rollout, a checkpoint after each, 4 rollouts
+METAWORLD = ["--task", "button-press", "--reward", "orca", "--n-envs", "2", "--steps", "504"]
+METAWORLD += ["--learning-starts", "126", "--gradient-steps", "4", "--batch-size", "32"]
+METAWORLD += ["--net-arch", "32", "32", "--eval-every", "252", "--eval-episodes", "1"]
+METAWORLD += ["--checkpoint-every", "126", "--no-progress"]
 
 
 def start(env, out, args, cwd):
@@ -43,10 +48,10 @@ def checkpoint_steps(run: Path) -> int:
         return 0
 
 
-def kill_after(process, run: Path, step: int, seed: int) -> int:
+def kill_after(process, run: Path, step: int) -> int:
     """SIGKILL ``process`` as soon as its checkpoint has reached ``step`` (``step`` is drawn at
     random by the caller; the process is frozen by SIGSTOP first, wherever it then is)."""
-    deadline = time.time() + 600
+    deadline = time.time() + 1200  # a loaded 2-core machine runs a checkpoint in minutes
     while checkpoint_steps(run) < step and process.poll() is None and time.time() < deadline:
         time.sleep(0.05)
     assert process.poll() is None, process.stderr.read().decode()[-2000:]
@@ -80,6 +85,11 @@ def assert_same_buffer(a: Path, b: Path) -> None:
 
 
 def policy_arrays(run: Path, algo: str) -> list[np.ndarray]:
+    if algo == "ddpg":
+        from stable_baselines3 import TD3
+
+        model = TD3.load(run / "model.zip", device="cpu")  # actor, critics and both targets
+        return [t.detach().numpy() for t in model.policy.state_dict().values()]
     if algo == "crossq":
         import jax
         from sbx import CrossQ
@@ -97,8 +107,9 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     reference = start(env, whole, args, tmp_path)
     process = start(env, killed, args, tmp_path)
-    killed_at = kill_after(process, killed, kill_step, seed=kill_step)
-    assert killed_at >= kill_step
+    killed_at = kill_after(process, killed, kill_step)
+    steps = int(args[args.index("--steps") + 1])
+    assert kill_step <= killed_at < steps  # killed with training left, not only the summary
     finish(reference)
     finish(start(env, killed, ["--resume", str(killed), "--no-progress"], tmp_path))
     assert metrics(killed) == metrics(whole)  # every evaluation once, with the same numbers
@@ -128,3 +139,43 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, alg
 def test_a_killed_nav_run_resumes_to_the_uninterrupted_result(tmp_path):
     kill_step = random.Random("nav").choice([256, 384, 512])
     compare("nav", NAV, "ppo", tmp_path, kill_step, buffer=False)
+
+
+@pytest.mark.slow
+def test_a_killed_metaworld_crossq_run_resumes_to_the_uninterrupted_result(tmp_path):
+    """CrossQ on button-press killed after its checkpoint at 126 or 252 (of 504): the resumed
+    run's evaluations, files, replay buffer and weights (actor, critics, batch-norm statistics)
+    are the uninterrupted run's, bit for bit. Mutations tried: the RNG state not restored on
+    resume (``_set_rng_state`` a no-op); the reward's first-episode scale not restored: each
+    fails here."""
+    pytest.importorskip("sbx")
+    kill_step = random.Random("metaworld-crossq").choice([126, 252])
+    args = [*METAWORLD, "--algo", "crossq", "--crossq-critic-width", "32"]
+    compare("metaworld", args, "crossq", tmp_path, kill_step, buffer=True)
+
+
+@pytest.mark.slow
+def test_a_killed_metaworld_ddpg_run_resumes_past_the_reward_switch_to_the_uninterrupted_result(
+    tmp_path,
+):
+    """ORCA's learner (DDPG, 3-step returns, LayerNorm trunk) with TemporalOT for 252 steps,
+    then ORCA with 6 critic-only updates: killed after the checkpoint at 252 (the switch) or
+    378 (after the restarted warm-up, before the critic-only updates), resumed to 504. The
+    same evaluations, files, 3-step buffer (actions: the exploration noise of every step,
+    after the resume too), weights of the actor, critics and both targets, the noise's std
+    and the critic-only updates left. Mutations tried: the critic-only count not saved (the
+    resume starts with 0 left); the exploration schedule's phases not restarted at the switch
+    on resume; the action-noise std not set on resume: each fails here."""
+    from stable_baselines3 import TD3
+
+    kill_step = random.Random("metaworld-ddpg").choice([252, 378])
+    args = [*METAWORLD, "--algo", "ddpg", "--trunk-width", "16", "--n-step-returns", "3"]
+    args += ["--pretrain-reward", "temporal-ot", "--pretrain-steps", "252"]
+    args += ["--switch-critic-updates", "6"]
+    compare("metaworld", args, "ddpg", tmp_path, kill_step, buffer=True)
+    models = [TD3.load(tmp_path / run / "model.zip", device="cpu") for run in ("whole", "killed")]
+    assert [m.critic_only_updates for m in models] == [2, 2]  # 6 asked, 4 done by step 504
+    for a, b in zip(models[0].action_noise.noises, models[1].action_noise.noises, strict=True):
+        np.testing.assert_array_equal(a._sigma, b._sigma)
+    stored = pickle.loads((tmp_path / "killed" / "checkpoint" / "replay_buffer.pkl").read_bytes())
+    assert (stored.n_steps, stored.gamma) == (3, 0.99)
