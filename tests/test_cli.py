@@ -301,3 +301,45 @@ def test_inspects_rewards_are_each_methods_reward_on_the_hand_computed_cost(tmp_
         got = np.array([float(r[method]) for r in rows])
         np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-9, err_msg=method)
     assert len({tuple(np.round(sequence_reward(cost, m, tau=0.5), 6)) for m in METHODS}) == 7
+
+
+def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monkeypatch):
+    """Every reward the run computed (its rollouts' episodes and its evaluations) against the
+    unscaled reward of the same frames times 10 / (|first training episode's return| + 1e-5),
+    and that factor saved in the checkpoint for resumes. Mutation tried: NavRun.setup building
+    its reward without first_episode_scale (the config still records 10): fails here, where
+    test_nav_first_episode_scale_fixes_the_factor_and_is_recorded passes."""
+    import pickle
+    from dataclasses import replace
+
+    import numpy as np
+
+    from seqreward.training import nav
+    from seqreward.training.nav import NavConfig, train_nav
+
+    calls = []
+    original = nav.sequence_reward_fn
+
+    def recorded(config):
+        reward = original(config)
+
+        class Recorded(type(reward)):
+            def __call__(self, frames, open_end=False):
+                out = super().__call__(frames, open_end)
+                calls.append((np.array(frames), np.array(out)))
+                return out
+
+        reward.__class__ = Recorded
+        return reward
+
+    monkeypatch.setattr(nav, "sequence_reward_fn", recorded)
+    config = NavConfig(reward="orca", steps=64, n_envs=8, eval_every=64, first_episode_scale=10.0)
+    train_nav(config, tmp_path / "run", progress=False)
+    plain = original(replace(config, first_episode_scale=None))
+    assert len(calls) >= 2  # the training rollout's episodes, then the evaluation's
+    factor = 10.0 / (abs(plain(calls[0][0])[0].sum()) + 1e-5)
+    assert factor != pytest.approx(1.0)
+    for frames, rewards in calls:
+        np.testing.assert_allclose(rewards, factor * plain(frames), rtol=1e-9)
+    state = pickle.loads((tmp_path / "run" / "checkpoint" / "state.pkl").read_bytes())
+    assert state["episode_scale"] == pytest.approx(factor, rel=1e-12)
