@@ -550,9 +550,11 @@ def test_frame_key_of_the_wrong_kind_is_refused_with_the_fix():
     np.testing.assert_array_equal(reward_fn.received[0], [[1001, 1], [1001, 2], [1001, 3]])
 
 
-def test_sac_learns_on_pendulum_with_the_observation_as_the_frame():
-    """A plain gymnasium env, no wrapper: SAC trains on env reward + the sequence reward of the
-    observations, and every stored transition carries its own episode's reward at its step."""
+def test_sac_trains_on_pendulum_with_the_observation_as_the_frame():
+    """A plain gymnasium env, no wrapper: SAC trains (its updates run; 300 steps teach a
+    pendulum nothing, so no learning is claimed) on env reward + the sequence reward of the
+    observations, and every stored transition carries its own episode's reward at its step.
+    Mutation tried: the episode's rewards written one step late into the buffer: fails."""
     angles = np.linspace(np.pi, 0, 20)  # swing up to upright
     demo = np.stack([np.cos(angles), np.sin(angles), np.zeros(20)], axis=1)
     reward_fn = SequenceReward(demo, euclidean_distance, "sdtw+")

@@ -3,19 +3,8 @@ budget (a killed run resumed: tests/test_resume.py)."""
 
 import csv
 import json
-import os
-import subprocess
-import sys
 
 import pytest
-
-
-def train(*args, **kwargs):
-    env = {**os.environ, "MUJOCO_GL": "egl"}
-    command = [sys.executable, "-m", "seqreward.cli", "train", "humanoid", *args]
-    return subprocess.Popen(
-        command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kwargs
-    )
 
 
 def replay_buffer(run):
@@ -176,3 +165,49 @@ def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
     assert float(rows[0]["return"]) > 0
     with pytest.raises(ValueError, match="first_episode_scale"):
         HumanoidConfig(reward="none", first_episode_scale=10.0)
+
+
+def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_reward(tmp_path):
+    """The replay buffer's rewards against an independent recomputation: each stored next
+    observation put back into a MuJoCo humanoid (qpos[2:] is the observation's first 22
+    entries; x, y do not move geoms relative to the torso), its 18 geom positions relative to
+    the torso, each env's episodes' SDTW+ reward on them (sequence_reward_fn of the run's
+    config) plus the stability reward of the stored action. Mutations tried: the episode
+    rewards written one step late in the buffer (the ledger's positions shifted by one); the
+    sequence reward computed on the geoms before each step (the reset frame first): each
+    fails here, where tests/test_resume.py's sign-and-mean check passed."""
+    import mujoco
+    import numpy as np
+
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.training.humanoid import HumanoidConfig, sequence_reward_fn, train_humanoid
+
+    config = HumanoidConfig(
+        task="left-arm-up",
+        steps=240,
+        n_envs=2,
+        episode_length=60,
+        learning_starts=120,
+        gradient_steps=2,
+        eval_every=240,
+        eval_episodes=1,
+        eval_varied_episodes=0,
+        checkpoint_every=240,
+    )
+    train_humanoid(config, tmp_path / "run", progress=False)
+    buffer = replay_buffer(tmp_path / "run")
+    assert buffer.full and buffer.labelled.all() and buffer.rewards.shape == (120, 2)
+    env = HumanoidSequenceEnv()
+    model, data = env.unwrapped.model, mujoco.MjData(env.unwrapped.model)
+    geoms = np.zeros((120, 2, 18, 3))
+    for t in range(120):
+        for k in range(2):
+            data.qpos[:] = 0.0
+            data.qpos[2:] = buffer.next_observations[t, k, :22]
+            mujoco.mj_kinematics(model, data)
+            geoms[t, k] = data.geom_xpos - data.geom_xpos[1]
+    episodes = geoms.transpose(1, 0, 2, 3).reshape(2, 2, 60, 18, 3)  # (env, episode, step)
+    reward = sequence_reward_fn(config)
+    sequence = np.stack([reward(episodes[:, e]) for e in range(2)], axis=1)  # (env, ep, T)
+    expected = sequence.reshape(2, 120).T + stability_rewards(buffer)
+    np.testing.assert_allclose(buffer.rewards, expected, rtol=1e-5, atol=1e-5)
