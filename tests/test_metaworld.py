@@ -11,28 +11,6 @@ import pytest
 from seqreward.envs import metaworld as mw  # metaworld is installed by scripts/ensure-venv.sh
 
 
-@pytest.mark.parametrize("task", list(mw.TASKS))
-def test_every_scripted_policy_succeeds_under_this_mujoco(task):
-    rollout = mw.scripted_rollout(task, seed=1, render_size=None)
-    sim_steps = mw.TASKS[task][0]
-    assert rollout["states"].shape == (sim_steps, 39)
-    assert rollout["success"].any(), f"{task}: the scripted policy never succeeds"
-
-
-def test_the_weld_row_is_metaworlds_at_this_mujocos_width():
-    import mujoco
-
-    env = mw.MetaWorldSequenceEnv("button-press", seed=0)
-    env.reset(seed=0)
-    model = env.env.model
-    welds = [i for i in range(model.neq) if model.eq_type[i] == mujoco.mjtEq.mjEQ_WELD]
-    assert welds
-    expected = np.zeros(model.eq_data.shape[1])  # anchor 0, pose 0, quat (-1, 0, 0, 0), scale 5
-    expected[6], expected[10] = -1.0, 5.0
-    for i in welds:
-        np.testing.assert_array_equal(model.eq_data[i], expected)
-
-
 def test_episodes_follow_orcas_setting():
     env = mw.MetaWorldSequenceEnv("lever-pull", seed=0)
     obs, info = env.reset(seed=7)
@@ -94,35 +72,6 @@ class ScriptedModel:
     def predict(self, obs, deterministic=True):
         actions = [np.clip(self.policy.get_action(o[:39].astype(np.float64)), -1, 1) for o in obs]
         return np.stack(actions), None
-
-
-def test_evaluation_counts_successful_steps_as_orca_does(tmp_path):
-    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
-
-    config = MetaWorldConfig(task="button-press", reward="orca", eval_episodes=2, steps=1008)
-    run = MetaWorldRun(config, tmp_path)
-    run.setup()
-    row = run.evaluate(ScriptedModel("button-press"), 0)
-    episodes = run.episodes(ScriptedModel("button-press"), 2)  # the same placements again
-    counts = episodes["success"].sum(axis=1)
-    assert counts.min() > 0  # the scripted policy succeeds in both evaluation episodes
-    assert row["success_steps"] == counts.mean() and row["success"] == 1.0
-    assert row["last_success"] == episodes["success"][:, -1].mean()
-    assert len(run.demo) == 18  # ORCA's medium misalignment of button-press
-
-
-def test_train_metaworld_from_the_cli(tmp_path, capsys):
-    from seqreward.cli import main
-
-    out = tmp_path / "run"
-    argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
-    argv += ["--learning-starts", "504", "--eval-episodes", "1", "--out", str(out), "--no-progress"]
-    assert main(argv) == 0
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["env"] == "metaworld" and summary["steps"] == 504
-    assert summary["final_success_steps"] <= 63 and "last3_last_success" in summary
-    assert (out / "policy.gif").is_file()
-    assert "orca on button-press (crossq)" in capsys.readouterr().out
 
 
 def _pretrain_config(**overrides):
@@ -533,7 +482,9 @@ def test_the_mujoco_4_patch_on_each_task_welds_zeroes_and_succeeds_on_time(task)
         env.step(np.ones(4))  # the next reset starts from a moved hand
     env.close()
     for seed, expected_step in enumerate(FIRST_SUCCESS[task]):
-        success = mw.scripted_rollout(task, seed=seed, render_size=None)["success"]
+        rollout = mw.scripted_rollout(task, seed=seed, render_size=None)
+        assert rollout["states"].shape == (mw.TASKS[task][0], 39)
+        success = rollout["success"]
         first = int(np.argmax(success)) + 1 if success.any() else None
         assert first is not None and abs(first - expected_step) <= 3, (task, seed, first)
         if task not in LATER_THAN_MUJOCO_3:
@@ -606,6 +557,7 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
     config = MetaWorldConfig(task="button-press", reward="orca", eval_episodes=3, steps=1008)
     run = MetaWorldRun(config, tmp_path)
     run.setup()
+    assert len(run.demo) == 18  # ORCA's medium misalignment of button-press
     row = run.evaluate(DelayedScriptedModel("button-press", delays), 7)
     hand = [_hand_scripted_episode("button-press", 10_000 + k, d) for k, d in enumerate(delays)]
     frames = np.stack([f for f, _ in hand])
@@ -623,7 +575,7 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_model(tmp_path):
+def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_model(tmp_path, capsys):
     """Two evaluations (252, 504) with learning in between: the summary's final, best and
     last-3 scores are those of metrics.csv's rows, and the last row is what the saved
     model.zip scores when played again on the evaluation placements (with the run's fixed
@@ -644,10 +596,13 @@ def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_mode
     argv += ["--n-envs", "2", "--gradient-steps", "8", "--batch-size", "32"]
     argv += ["--net-arch", "32", "32", "--algo", "sac"]  # SAC: no JAX compilation (~1 min)
     assert main([*argv, "--out", str(out), "--no-progress"]) == 0
+    assert "orca on button-press (sac)" in capsys.readouterr().out
+    assert (out / "policy.gif").is_file()
     rows = list(csv.DictReader((out / "metrics.csv").open()))
     assert [r["step"] for r in rows] == ["252", "504"]
     assert rows[0]["sequence_return"] != rows[1]["sequence_return"]  # the policy changed
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["env"] == "metaworld" and summary["steps"] == 504
     for name in ("success", "success_steps", "last_success"):
         values = [float(r[name]) for r in rows]
         assert summary[f"final_{name}"] == values[-1]
