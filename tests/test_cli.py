@@ -300,7 +300,9 @@ def test_inspects_rewards_are_each_methods_reward_on_the_hand_computed_cost(tmp_
         expected = sequence_reward(cost, method, tau=0.5)
         got = np.array([float(r[method]) for r in rows])
         np.testing.assert_allclose(got, expected, rtol=1e-6, atol=1e-9, err_msg=method)
-    assert len({tuple(np.round(sequence_reward(cost, m, tau=0.5), 6)) for m in METHODS}) == 7
+    assert len({tuple(np.round(sequence_reward(cost, m, tau=0.5), 6)) for m in METHODS}) == len(
+        METHODS
+    )
 
 
 def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monkeypatch):

@@ -145,9 +145,8 @@ def test_a_killed_nav_run_resumes_to_the_uninterrupted_result(tmp_path):
 def test_a_killed_metaworld_crossq_run_resumes_to_the_uninterrupted_result(tmp_path):
     """CrossQ on button-press killed after its checkpoint at 126 or 252 (of 504): the resumed
     run's evaluations, files, replay buffer and weights (actor, critics, batch-norm statistics)
-    are the uninterrupted run's, bit for bit. Mutations tried: the RNG state not restored on
-    resume (``_set_rng_state`` a no-op); the reward's first-episode scale not restored: each
-    fails here."""
+    are the uninterrupted run's, bit for bit. Mutation tried: SBX's JAX key not restored on
+    resume (``_set_rng_state`` leaves ``model.key`` as loading reseeded it): fails here."""
     pytest.importorskip("sbx")
     kill_step = random.Random("metaworld-crossq").choice([126, 252])
     args = [*METAWORLD, "--algo", "crossq", "--crossq-critic-width", "32"]
@@ -163,9 +162,8 @@ def test_a_killed_metaworld_ddpg_run_resumes_past_the_reward_switch_to_the_unint
     378 (after the restarted warm-up, before the critic-only updates), resumed to 504. The
     same evaluations, files, 3-step buffer (actions: the exploration noise of every step,
     after the resume too), weights of the actor, critics and both targets, the noise's std
-    and the critic-only updates left. Mutations tried: the critic-only count not saved (the
-    resume starts with 0 left); the exploration schedule's phases not restarted at the switch
-    on resume; the action-noise std not set on resume: each fails here."""
+    and the critic-only updates left. Mutation tried: the critic-only count left out of the
+    saved model (``_excluded_save_params``; the resume starts with none left): fails here."""
     from stable_baselines3 import TD3
 
     kill_step = random.Random("metaworld-ddpg").choice([252, 378])
