@@ -80,6 +80,36 @@ def stability_rewards(buffer):
     return np.exp(-((height - SPAWN_HEIGHT) ** 2)) - 0.1 * np.sum(ctrl**2, axis=-1)
 
 
+def recomputed_rewards(buffer, config):
+    """Every stored transition's reward recomputed without the run's code path: each stored
+    next observation put back into a MuJoCo humanoid (qpos[2:] is the observation's first 22
+    entries; x, y do not move geoms relative to the torso), its 18 geom positions relative to
+    the torso, each env's episodes' sequence reward on them (``sequence_reward_fn(config)``;
+    a full buffer, oldest first) plus the stability reward: (buffer_size, n_envs)."""
+    import mujoco
+    import numpy as np
+
+    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.training.humanoid import sequence_reward_fn
+
+    assert buffer.full and buffer.pos == 0 and config.first_episode_scale is None
+    rows, envs = buffer.rewards.shape
+    length = config.episode_length
+    model = HumanoidSequenceEnv().unwrapped.model
+    data = mujoco.MjData(model)
+    geoms = np.zeros((rows, envs, 18, 3))
+    for t in range(rows):
+        for k in range(envs):
+            data.qpos[:] = 0.0
+            data.qpos[2:] = buffer.next_observations[t, k, :22]
+            mujoco.mj_kinematics(model, data)
+            geoms[t, k] = data.geom_xpos - data.geom_xpos[1]
+    episodes = geoms.transpose(1, 0, 2, 3).reshape(envs, rows // length, length, 18, 3)
+    reward = sequence_reward_fn(config)
+    sequence = np.stack([reward(episodes[:, e]) for e in range(rows // length)], axis=1)
+    return sequence.reshape(envs, rows).T + stability_rewards(buffer)
+
+
 @pytest.mark.parametrize(("reward", "uncertainty"), [("sdtw+", "distance"), ("roboclip", "none")])
 def test_training_from_pixels(tmp_path, reward, uncertainty):
     import math
@@ -176,11 +206,9 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
     rewards written one step late in the buffer (the ledger's positions shifted by one); the
     sequence reward computed on the geoms before each step (the reset frame first): each
     fails here, where tests/test_resume.py's sign-and-mean check passed."""
-    import mujoco
     import numpy as np
 
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
-    from seqreward.training.humanoid import HumanoidConfig, sequence_reward_fn, train_humanoid
+    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
 
     config = HumanoidConfig(
         task="left-arm-up",
@@ -197,17 +225,5 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
     train_humanoid(config, tmp_path / "run", progress=False)
     buffer = replay_buffer(tmp_path / "run")
     assert buffer.full and buffer.labelled.all() and buffer.rewards.shape == (120, 2)
-    env = HumanoidSequenceEnv()
-    model, data = env.unwrapped.model, mujoco.MjData(env.unwrapped.model)
-    geoms = np.zeros((120, 2, 18, 3))
-    for t in range(120):
-        for k in range(2):
-            data.qpos[:] = 0.0
-            data.qpos[2:] = buffer.next_observations[t, k, :22]
-            mujoco.mj_kinematics(model, data)
-            geoms[t, k] = data.geom_xpos - data.geom_xpos[1]
-    episodes = geoms.transpose(1, 0, 2, 3).reshape(2, 2, 60, 18, 3)  # (env, episode, step)
-    reward = sequence_reward_fn(config)
-    sequence = np.stack([reward(episodes[:, e]) for e in range(2)], axis=1)  # (env, ep, T)
-    expected = sequence.reshape(2, 120).T + stability_rewards(buffer)
+    expected = recomputed_rewards(buffer, config)
     np.testing.assert_allclose(buffer.rewards, expected, rtol=1e-5, atol=1e-5)
