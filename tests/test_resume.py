@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from test_humanoid_training import stability_rewards
+from test_humanoid_training import recomputed_rewards
 
 WALL = ("wall_seconds", "steps_per_second")
 HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
@@ -127,12 +127,18 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, alg
         pytest.importorskip("sbx")
     kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
-    # every stored reward is the env's stability reward, recomputed from the stored next
-    # observation and action, plus the non-negative SDTW+ reward of its episode's end
+    # every stored reward recomputed from the stored next observations: the env's stability
+    # reward plus the SDTW+ reward of its episode's geoms (mutation tried: the episode rewards
+    # written one step late into the buffer fails here; the sign-and-mean check it replaces
+    # passed)
+    from seqreward.training.humanoid import resume_config
+
     stored = pickle.loads((tmp_path / "whole" / "checkpoint" / "replay_buffer.pkl").read_bytes())
     assert stored.full and stored.labelled.all()
-    sequence = stored.rewards - stability_rewards(stored)
-    assert sequence.min() > -1e-5 and sequence.mean() > 0.01
+    expected = recomputed_rewards(stored, resume_config(tmp_path / "whole"))
+    # within 1e-4 of rewards near 1 (one of 960 differed by 3e-5 in a CrossQ run; the late
+    # mutation moves them by up to 0.08)
+    np.testing.assert_allclose(stored.rewards, expected, rtol=0, atol=1e-4)
 
 
 @pytest.mark.slow
