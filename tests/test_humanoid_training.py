@@ -128,11 +128,12 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
         learning_starts=40,
         gradient_steps=2,
         eval_every=80,
-        eval_episodes=2,
+        eval_episodes=1,  # the evaluation's episode is the one write_video replays (seed 10,000)
         checkpoint_every=80,
     )
     summary = train_humanoid(config, tmp_path / reward, progress=False)
     assert summary["steps"] == 80 and summary["reward_seconds"] > 0
+    assert summary["reward_seconds"] <= summary["wall_seconds"]
     run = tmp_path / reward
     with np.load(run / "rollout_frames.npz") as data:  # as the default encoder reads frames
         frames = data["frames"]
@@ -152,6 +153,15 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
         assert (np.abs(sequence[last]) > 1e-3).all() and (np.abs(sequence[last]) <= 1.0).all()
     rows = list(csv.DictReader((tmp_path / reward / "metrics.csv").open()))
     assert math.isfinite(float(rows[-1]["sequence_return"]))
+    # sdtw+: the evaluation's return is the visual reward of its episode's frames, replayed
+    # (mutations tried: the evaluation's frames reversed in time; its placement seed + 1: each
+    # fails here, where the isfinite check passed)
+    if reward == "sdtw+":
+        from seqreward.training.humanoid import load_encoder, sequence_reward_fn
+
+        visual = sequence_reward_fn(config, load_encoder(config))
+        expected = float(visual(frames[None]).sum())
+        assert float(rows[-1]["sequence_return"]) == pytest.approx(expected, rel=1e-5)
     assert (
         json.loads((tmp_path / reward / "config.json").read_text())["config"]["distance"]
         == "visual"
