@@ -93,7 +93,6 @@ def visited_in_order(positions: np.ndarray, demo: np.ndarray) -> float:
 
 
 class ToyRun(Run):
-    env = "toy"
     metric_fields = ("step", "success", "sequence_return")
 
     def setup(self) -> None:

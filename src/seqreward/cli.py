@@ -801,6 +801,17 @@ POT_BACKENDS_OFF = (
 )
 
 
+def _check_env_argument(argv: list[str]) -> None:
+    """``train ENV`` / ``demo ENV`` with an ENV no module registered: a UsageError saying why
+    (argparse would list the choices only, silent on envs of one's own)."""
+    if len(argv) < 2 or argv[0] not in ("train", "demo") or argv[1].startswith("-"):
+        return
+    from seqreward.registry import env_names, unknown_env_message
+
+    if argv[1] not in env_names():
+        raise UsageError(unknown_env_message(argv[1]))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a command; ``argv`` None: the process's own arguments (``seqreward ...``).
 
@@ -812,11 +823,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv is None:
         for key in POT_BACKENDS_OFF:
             os.environ.setdefault(key, "1")
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if getattr(args, "frames", 2) < 2:
-        parser.error("--frames must be >= 2")
     try:
+        parser = build_parser()  # imports the env modules (SEQREWARD_ENV_MODULES included)
+        _check_env_argument(sys.argv[1:] if argv is None else list(argv))
+        args = parser.parse_args(argv)
+        if getattr(args, "frames", 2) < 2:
+            parser.error("--frames must be >= 2")
         return int(args.func(args))
     except UsageError as error:  # invalid input: one clear line; anything else: a traceback
         print(f"seqreward: error: {error}", file=sys.stderr)

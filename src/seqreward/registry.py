@@ -170,16 +170,71 @@ _REGISTRY: dict[str, EnvSpec] = {}
 _loaded_builtins = False
 
 
+def check_contract(spec: EnvSpec) -> None:
+    """Raise a TypeError naming what ``spec``'s config or run class lacks: the
+    :class:`~seqreward.training.run.RunConfig` fields and ``rollout_steps``, the
+    :class:`~seqreward.training.run.Run` hooks, ``metric_fields`` with ``step`` and
+    ``success``, ``summary_scores`` among them, and ``Run.env`` (set here from ``spec.name``
+    when the class leaves it out)."""
+    from seqreward.training.run import CONFIG_FIELDS, REQUIRED_HOOKS, Run
+
+    where = f"env {spec.name!r}"
+    config, run = spec.config_class, spec.run_class
+    missing = sorted(set(CONFIG_FIELDS) - {f.name for f in dataclasses.fields(config)})
+    if missing:
+        raise TypeError(
+            f"{where}: {config.__name__} lacks the field(s) {', '.join(missing)} every run "
+            "reads; subclass seqreward.training.run.RunConfig or add them."
+        )
+    rollout = getattr(config, "rollout_steps", None)
+    if not isinstance(rollout, property) or getattr(rollout.fget, "__qualname__", "").startswith(
+        "RunConfig."
+    ):
+        raise TypeError(
+            f"{where}: {config.__name__} needs a rollout_steps property (env steps of one "
+            "rollout of whole episodes, e.g. n_envs * episode_length)."
+        )
+    if not (isinstance(run, type) and issubclass(run, Run)):
+        raise TypeError(f"{where}: run_class must subclass seqreward.training.run.Run.")
+    lacking = [h for h in REQUIRED_HOOKS if h in getattr(run, "__abstractmethods__", ())]
+    if lacking:
+        raise TypeError(
+            f"{where}: {run.__name__} does not define {', '.join(lacking)} (every Run "
+            "defines setup, make_venv, new_model, algorithm and evaluate; see "
+            "seqreward.training.run.Run)."
+        )
+    fields = getattr(run, "metric_fields", None)
+    if fields is None or not {"step", "success"} <= set(fields):
+        raise TypeError(
+            f"{where}: {run.__name__}.metric_fields must list the metrics.csv columns, "
+            f"'step' and 'success' among them; got {fields!r}."
+        )
+    if unlisted := [s for s in run.summary_scores if s not in fields]:
+        raise TypeError(
+            f"{where}: {run.__name__}.summary_scores {unlisted} are not in metric_fields."
+        )
+    named = run.__dict__.get("env")
+    if named is None:
+        run.env = spec.name
+    elif named != spec.name:
+        raise TypeError(
+            f"{where}: {run.__name__}.env is {named!r}; leave it out, register sets it."
+        )
+
+
 def register(spec: EnvSpec, *, replace: bool = False) -> EnvSpec:
     """Add ``spec`` to the registry (``replace``: overwrite an env of the same name). Returns it.
 
-    Registering the same spec again (a module imported twice) is a no-op."""
+    Registering the same spec again (a module imported twice) is a no-op. The spec's config and
+    run class are checked first (:func:`check_contract`): what they lack is named here, not
+    inside a run."""
     old = _REGISTRY.get(spec.name)
     if old is not None and not replace and old.module != spec.module:
         raise ValueError(
             f"env {spec.name!r} is already registered by {old.module}; pick another name or "
             "pass replace=True."
         )
+    check_contract(spec)
     _REGISTRY[spec.name] = spec
     return spec
 
@@ -189,6 +244,10 @@ def unregister(name: str) -> None:
     _REGISTRY.pop(name, None)
 
 
+# Modules of SEQREWARD_ENV_MODULES that failed to import: {module: the import error's text}.
+_BROKEN: dict[str, str] = {}
+
+
 def _load_builtins() -> None:
     global _loaded_builtins
     if _loaded_builtins:
@@ -196,16 +255,14 @@ def _load_builtins() -> None:
     _loaded_builtins = True
     import os
 
-    extra = [m for m in os.environ.get(ENV_MODULES_VARIABLE, "").split(",") if m.strip()]
-    for module in (*BUILTIN_MODULES, *extra):
+    extra = [m.strip() for m in os.environ.get(ENV_MODULES_VARIABLE, "").split(",") if m.strip()]
+    for module in BUILTIN_MODULES:
+        importlib.import_module(module)
+    for module in extra:  # a broken one is named when its env is asked for (env_error)
         try:
-            importlib.import_module(module.strip())
+            importlib.import_module(module)
         except ImportError as error:
-            if module in BUILTIN_MODULES:
-                raise
-            raise UsageError(
-                f"{ENV_MODULES_VARIABLE} names {module!r}, which cannot be imported ({error})."
-            ) from error
+            _BROKEN[module] = f"{type(error).__name__}: {error}"
     from importlib.metadata import entry_points
 
     for point in entry_points(group=ENTRY_POINT_GROUP):
@@ -216,6 +273,35 @@ def _load_builtins() -> None:
 
             message = f"seqreward env plugin {point.name!r} failed to load: {error}"
             warnings.warn(message, stacklevel=2)
+
+
+def _import_fix(module: str) -> str:
+    top = module.split(".")[0]
+    return (
+        f"put the folder that holds {top} (its .py file or package) on PYTHONPATH, e.g. "
+        f"`PYTHONPATH=. {ENV_MODULES_VARIABLE}={module} seqreward ...` from that folder, or "
+        "pip install the package that provides it"
+    )
+
+
+def unknown_env_message(name: str) -> str:
+    """Why env ``name`` is not registered, and the fix: a module of
+    ``SEQREWARD_ENV_MODULES`` that failed to import (named with its import error), else the
+    registered envs and how a new one registers."""
+    _load_builtins()
+    if _BROKEN:
+        broken = "; ".join(f"{m!r} ({error})" for m, error in _BROKEN.items())
+        first = next(iter(_BROKEN))
+        return (
+            f"env {name!r} is not registered: {ENV_MODULES_VARIABLE} names {broken}, which "
+            f"cannot be imported; {_import_fix(first)}."
+        )
+    return (
+        f"unknown env {name!r}; registered envs are {', '.join(_REGISTRY)}. An env of your own "
+        f"registers in its module (seqreward.registry.register); name the module in "
+        f"{ENV_MODULES_VARIABLE} (e.g. `PYTHONPATH=. {ENV_MODULES_VARIABLE}=my_env seqreward "
+        f"train {name}`) or import it before calling seqreward."
+    )
 
 
 def env_names() -> list[str]:
@@ -229,33 +315,38 @@ def env_names() -> list[str]:
 
 def get_env(name: str, module: str | None = None) -> EnvSpec:
     """The spec of env ``name``; ``module`` (a run directory's ``env_module``) is imported
-    first when the env is not registered yet. Raises UsageError naming the known envs."""
+    first when the env is not registered yet.
+
+    Raises:
+        UsageError: one line naming the env, the module that cannot be imported with its import
+            error and the fix, or (no such module) the registered envs and how to add one.
+    """
     if name not in _REGISTRY:
         _load_builtins()
-    if name not in _REGISTRY and module:
+    if name not in _REGISTRY and module and module not in ("__main__", "__mp_main__"):
         try:
             importlib.import_module(module)
         except ImportError as error:
             raise UsageError(
                 f"env {name!r} is registered by module {module!r}, which cannot be imported "
-                f"({error}); install it or put it on PYTHONPATH."
+                f"({type(error).__name__}: {error}); {_import_fix(module)}."
             ) from error
+        if name not in _REGISTRY:
+            raise UsageError(
+                f"module {module!r} was imported but registers no env {name!r}; registered "
+                f"envs are {', '.join(_REGISTRY)}."
+            )
     if name not in _REGISTRY:
-        raise UsageError(
-            f"unknown env {name!r}; registered envs are {', '.join(_REGISTRY)} (a new env "
-            "registers itself with seqreward.registry.register)."
-        )
+        raise UsageError(unknown_env_message(name))
     return _REGISTRY[name]
 
 
 def find_env_for_config(record: dict[str, Any]) -> EnvSpec | None:
-    """The env of a run's ``config.json`` record: its ``env`` (and ``env_module``), or, for
-    records that predate the field, the first env whose task field the config has."""
-    if "env" in record:
-        try:
-            return get_env(record["env"], record.get("env_module"))
-        except UsageError:
-            return None
+    """The env of a run's ``config.json`` record: its ``env`` (and ``env_module``; a
+    UsageError names the module when it cannot be imported), or, for records that predate the
+    field, the first env whose task field the config has (None: no env has it)."""
+    if "env" in record:  # an env that cannot be found is an error naming the module
+        return get_env(record["env"], record.get("env_module"))
     _load_builtins()
     config = record.get("config", {})
 
@@ -270,6 +361,18 @@ def find_env_for_config(record: dict[str, Any]) -> EnvSpec | None:
 
 
 def envs_by_frame_shape(shape: Sequence[int]) -> list[EnvSpec]:
-    """Registered envs whose learner frames have ``shape`` (for ``seqreward inspect``)."""
+    """Registered envs whose learner frames have ``shape`` (for ``seqreward inspect``).
+
+    Raises:
+        UsageError: a module of ``SEQREWARD_ENV_MODULES`` cannot be imported (its env could be
+            the one that compares such frames), naming it, its import error and the fix.
+    """
     _load_builtins()
+    if _BROKEN:
+        module, error = next(iter(_BROKEN.items()))
+        raise UsageError(
+            f"{ENV_MODULES_VARIABLE} names {module!r}, which cannot be imported ({error}), so "
+            f"the env that compares frames of shape {tuple(shape)} may be missing; "
+            f"{_import_fix(module)}."
+        )
     return [s for s in _REGISTRY.values() if s.frame_shape == tuple(shape)]

@@ -196,7 +196,7 @@ def _walk_runs(root: Path) -> tuple[list[Path], list[Path]]:
 def _read_run(path: Path) -> dict[str, Any] | None:
     files = read_run(path)
     record, config, summary = files.record, files.config, files.summary
-    kind = find_env_for_config(record)  # an env that is not registered here is skipped
+    kind = find_env_for_config(record)  # an env whose module is not importable: UsageError
     if kind is None or summary is None:
         return None
     env, task = kind.name, config[kind.task_field]

@@ -67,7 +67,13 @@ class SequenceReward:
             first call: the first of the batch), and every reward, that episode's included, is
             multiplied by it from then on; ``scale`` applies on top. Stateful: a resumed run
             must restore :attr:`episode_scale`.
+        demo_name: what the demonstration is called in error messages (e.g. its file).
         **options: passed to :func:`seqreward.sequence_reward`.
+
+    Raises:
+        UsageError: on construction, for a demo that is empty, not (M, ...) frames, holds NaN
+            or inf (naming the frames), or that ``distance`` cannot compare with itself (its
+            frames are not of the rank the distance reads); and for an unknown method or option.
     """
 
     def __init__(
@@ -79,9 +85,10 @@ class SequenceReward:
         featurize: Callable[[np.ndarray], np.ndarray] | None = None,
         step_weight: Callable[[np.ndarray], np.ndarray] | None = None,
         first_episode_scale: float | None = None,
+        demo_name: str = "demo",
         **options: Any,
     ) -> None:
-        self.demo = np.asarray(demo)
+        self.demo = check_demo(demo, distance, demo_name)
         self.distance = distance
         self.method = method
         self.scale = float(scale)
@@ -132,6 +139,56 @@ class SequenceReward:
                 self.episode_scale = self.first_episode_scale / (first + FIRST_EPISODE_EPS)
             rewards = rewards * self.episode_scale
         return self.scale * rewards
+
+
+def _listed(indices: np.ndarray, limit: int = 8) -> str:
+    shown = ", ".join(str(int(i)) for i in indices[:limit])
+    return shown + (f" and {len(indices) - limit} more" if len(indices) > limit else "")
+
+
+def check_demo(demo: Any, distance: Distance, name: str = "demo") -> np.ndarray:
+    """``demo`` as an array of (M, ...) frames that ``distance`` compares, or a UsageError in
+    the demo's own shapes: empty, a rank below 2, a non-numeric dtype, NaN or inf frames (their
+    indices), or a distance that cannot compare the demo's first frame with the demo
+    (``distance(demo[None, :1], demo)`` must give finite (1, 1, M) costs)."""
+    array = np.asarray(demo)
+    if array.dtype == object or not (
+        np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
+    ):
+        raise UsageError(f"{name} must be an array of numbers, got dtype {array.dtype}.")
+    if array.ndim < 2:
+        raise UsageError(
+            f"{name} has shape {array.shape}; a demonstration is (M, ...) frames, one row per "
+            f"frame (M frames of D values: (M, D); one value per frame: {name}[:, None])."
+        )
+    if len(array) == 0:
+        raise UsageError(
+            f"{name} has no frames (shape {array.shape}); a demonstration needs at least one."
+        )
+    finite = np.isfinite(array.reshape(len(array), -1)).all(axis=1)
+    if not finite.all():
+        bad = np.flatnonzero(~finite)
+        raise UsageError(
+            f"{name} has NaN or inf in {len(bad)} of its {len(array)} frames (frame(s) "
+            f"{_listed(bad)}); fix or drop those frames before making the reward."
+        )
+    what = getattr(distance, "__name__", type(distance).__name__)
+    try:
+        cost = np.asarray(distance(array[None, :1], array))
+    except (ValueError, TypeError, IndexError) as error:
+        raise UsageError(
+            f"{what} cannot compare {name}'s frames of shape {array.shape[1:]} ({error}); give "
+            "the demo in the space the distance reads (its frame shape)."
+        ) from error
+    if cost.shape != (1, 1, len(array)):
+        raise UsageError(
+            f"{what} turned a learner batch (1, 1, {', '.join(map(str, array.shape[1:]))}) and "
+            f"{name} {array.shape} into costs of shape {cost.shape}, not (1, 1, {len(array)}): "
+            f"its frames are not of the rank it reads."
+        )
+    if not np.isfinite(cost).all():
+        raise UsageError(f"{what} gives non-finite costs between {name}'s own frames.")
+    return array
 
 
 class EpisodeRewardLedger:
@@ -283,6 +340,7 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         self.frame_key = frame_key
         self.truncation = truncation
         self._frames: list[list[Any]] = [[] for _ in range(venv.num_envs)]
+        self._frame_checked = False
 
     def reset(self) -> np.ndarray:
         self._frames = [[] for _ in range(self.num_envs)]
@@ -294,6 +352,8 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         ledger = self.ledger
         for i, info in enumerate(infos):
             self._frames[i].append(self._frame(i, obs, bool(dones[i]), info))
+            if not self._frame_checked:
+                self._check_first_frame(self._frames[i][-1])
             ledger.step_ids[i] = ledger.running[i]
             ledger.step_index[i] = len(self._frames[i]) - 1
             info["episode_id"] = int(ledger.step_ids[i])
@@ -318,6 +378,33 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                     self._frames[i] = []
             ledger.seconds += time.perf_counter() - start
         return obs, rewards, dones, infos
+
+    def _check_first_frame(self, frame: Any) -> None:
+        """The first learner frame against the demo's frames (a :class:`SequenceReward`'s):
+        a shape that cannot match is an error now, not at the first episode's end."""
+        self._frame_checked = True
+        reward = self.reward_fn
+        if not isinstance(reward, SequenceReward):
+            return
+        key = self.frame_key
+        source = (
+            "the observation (frame_key=None)"
+            if key is None
+            else f"info[{key!r}]"
+            if isinstance(key, str)
+            else "frame_key(obs, info)"
+        )
+        shape = np.shape(frame)
+        seen = f"the learner's frame, {source}, has shape {shape}"
+        if reward.featurize is not None:
+            shape = np.shape(reward.featurize(np.asarray(frame)[None, None]))[2:]
+            seen += f" ({shape} after featurize)"
+        if shape != reward.demo.shape[1:]:
+            raise UsageError(
+                f"{seen}, but the demo's frames have shape {reward.demo.shape[1:]} (demo "
+                f"{reward.demo.shape}); record the demo as the same frames, or pass a frame_key "
+                "that computes them from (obs, info)."
+            )
 
     def _frame(self, env: int, obs: Any, done: bool, info: dict[str, Any]) -> np.ndarray:
         """The learner frame of env ``env``'s step: the state after it (see ``frame_key``)."""

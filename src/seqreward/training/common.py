@@ -61,11 +61,25 @@ def versions() -> dict[str, str | None]:
     }
 
 
+def config_module(config_class: type) -> str:
+    """The module that defines ``config_class``, by the name it is imported with: a script run
+    as ``python my_env.py`` defines it in ``__main__``, recorded as ``my_env`` (the name a later
+    ``seqreward report`` imports, with the script's folder on ``PYTHONPATH``)."""
+    module = config_class.__module__
+    if module in ("__main__", "__mp_main__"):
+        path = getattr(sys.modules.get(module), "__file__", None)
+        if path:
+            from pathlib import Path
+
+            return Path(path).stem
+    return module
+
+
 def run_record(env: str, config: Any) -> dict[str, Any]:
     """The content of a run's ``config.json``.
 
     Args:
-        env: the environment id (``nav``, ``humanoid``: a key of the report's env table).
+        env: the registered env's name.
         config: the run's resolved config dataclass.
 
     Returns:
@@ -74,7 +88,7 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
     """
     return {
         "env": env,
-        "env_module": type(config).__module__,
+        "env_module": config_module(type(config)),
         "config": dataclasses.asdict(config),
         "argv": sys.argv,
         "versions": versions(),

@@ -306,7 +306,6 @@ def _make_env(config: HumanoidConfig, render: Any = None, **options: Any):
 class HumanoidRun(Run):
     """One humanoid run, resumable (:class:`~seqreward.training.run.Run`)."""
 
-    env = "humanoid"
     metric_fields = METRIC_FIELDS
     summary_scores = SUMMARY_SCORES
 

@@ -357,7 +357,6 @@ def learned_policies(
 class MetaWorldRun(Run):
     """One Meta-World run, resumable (:class:`~seqreward.training.run.Run`)."""
 
-    env = "metaworld"
     metric_fields = METRIC_FIELDS
     summary_scores = SUMMARY_SCORES
 

@@ -218,7 +218,6 @@ def entropy_weight(config: NavConfig, step: int) -> float:
 class NavRun(Run):
     """One 2D-Navigation run (PPO or DQN), resumable (:class:`~seqreward.training.run.Run`)."""
 
-    env = "nav"
     metric_fields = METRIC_FIELDS
 
     def setup(self) -> None:

@@ -24,11 +24,13 @@ subclasses :class:`Run` with what differs: its vector env, its model, its evalua
 
 from __future__ import annotations
 
+import abc
 import csv
 import json
 import pickle
 import random
 import shutil
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -108,13 +110,96 @@ def _pinned_budget(total: int):
     return PinnedBudget()
 
 
-class Run:
-    """One training run, resumable. ``run()`` trains to ``config.steps`` and writes the outputs.
+REQUIRED_HOOKS = ("setup", "make_venv", "new_model", "algorithm", "evaluate")
+# The config fields every run reads (``RunConfig`` has them); an env adds its task field.
+CONFIG_FIELDS = ("reward", "seed", "steps", "eval_every", "checkpoint_every", "threads")
 
-    Subclasses set :attr:`env` and :attr:`metric_fields` and implement :meth:`setup`,
-    :meth:`make_venv`, :meth:`new_model`, :meth:`algorithm` and :meth:`evaluate`; they may add
-    :meth:`callbacks`, :meth:`summary_extra` and :meth:`write_media`. The config needs
-    ``seed``, ``steps``, ``eval_every``, ``checkpoint_every`` and ``threads``, and a
+
+@dataclass
+class RunConfig:
+    """The fields every run's config needs; an env's config subclasses it (or has them itself)
+    and adds its task field and its own settings. ``__post_init__`` is where a config checks
+    itself (raise :class:`~seqreward.errors.UsageError` or ValueError naming the field).
+
+    Attributes:
+        reward: a :data:`seqreward.METHODS` name.
+        seed: the RNG seed of the run.
+        steps: environment steps to train (rounded up to whole rollouts).
+        eval_every: environment steps between evaluations.
+        checkpoint_every: environment steps between checkpoints (``--resume`` starts there).
+        threads: torch and numba threads of the run.
+    """
+
+    reward: str = "sdtw+"
+    seed: int = 0
+    steps: int = 10_000
+    eval_every: int = 2_000
+    checkpoint_every: int = 10_000
+    threads: int = 1
+
+    @property
+    def rollout_steps(self) -> int:
+        """Environment steps of one rollout (whole episodes of every env): a subclass defines
+        it, e.g. ``n_envs * episode_length``."""
+        raise NotImplementedError(f"{type(self).__name__} must define rollout_steps")
+
+
+def check_metrics_row(run_class: type, row: Any) -> None:
+    """Raise a TypeError naming ``run_class.evaluate`` when its row lacks ``step`` or
+    ``success``, or has a key that is not in ``metric_fields``."""
+    where = f"{run_class.__name__}.evaluate"
+    if not isinstance(row, dict):
+        raise TypeError(f"{where} must return a dict (a metrics row), got {type(row).__name__}.")
+    missing = [k for k in ("step", "success") if k not in row]
+    if missing:
+        raise TypeError(
+            f"{where} returned a row without {' and '.join(repr(k) for k in missing)}; a row "
+            "holds the step it was given and the env's success (a float the report analyses)."
+        )
+    extra = sorted(set(row) - set(run_class.metric_fields))
+    if extra:
+        raise TypeError(
+            f"{where} returned {', '.join(map(repr, extra))}, not in {run_class.__name__}"
+            f".metric_fields {tuple(run_class.metric_fields)}; add them there (metrics.csv's "
+            "columns)."
+        )
+
+
+class Run(abc.ABC):
+    """One training run, resumable: ``run()`` trains to ``config.steps`` and writes the run
+    directory. The one place that says what an env's subclass defines.
+
+    Class attributes:
+        env: the env's name; :func:`~seqreward.registry.register` sets it from the
+            :class:`~seqreward.registry.EnvSpec` (give the name once, there).
+        metric_fields: the columns of ``metrics.csv``, the keys :meth:`evaluate` may return;
+            they include ``step`` and ``success``.
+        summary_scores: the ``metrics.csv`` columns ``summary.json`` summarises as
+            ``final_<s>``, ``best_<s>`` and ``last3_<s>`` (default ``("success",)``).
+
+    Hooks a subclass must define (abstract: :func:`~seqreward.registry.register` refuses a
+    run class that lacks one, naming it):
+
+    * :meth:`setup`: build what the env needs, at least ``self.reward_fn`` (a
+      :class:`~seqreward.integration.SequenceReward`); called once per process, before
+      :meth:`make_venv`, on a new run and on a resumed one.
+    * :meth:`make_venv`: the training VecEnv wrapped in an
+      :class:`~seqreward.integration.EpisodeRewardVecEnv` around ``self.reward_fn``: it records
+      the frames and scores each finished episode; the run reads its ``ledger``.
+    * :meth:`new_model`: a fresh SB3 / SBX model on that venv, seeded with ``config.seed``,
+      with the sequence buffer (``SequenceReplayBuffer`` or ``SequenceRolloutBuffer``) on
+      ``venv.ledger``, ``tensorboard_log=self.out / "tb"``.
+    * :meth:`algorithm`: the model's class, to load checkpoints with (``SAC``, ``PPO``, ...).
+    * :meth:`evaluate`: one evaluation of the current policy, a metrics row: a dict with
+      ``step`` (the given step) and ``success`` (a float, the env's own success measure that
+      the report analyses), plus any other ``metric_fields``; no wall-clock columns.
+
+    Optional hooks: :meth:`load_kwargs`, :meth:`callbacks`, :meth:`summary_extra`,
+    :meth:`write_media`, :meth:`replay_capacity`, and a reward switch (:meth:`switch_step`,
+    :meth:`final_reward_fn`, :meth:`restart_steps`).
+
+    The config needs the fields of :class:`RunConfig` (``reward``, ``seed``, ``steps``,
+    ``eval_every``, ``checkpoint_every``, ``threads``), the env's task field and a
     ``rollout_steps`` property (env steps of one rollout of whole episodes); ``late_evals``
     and ``device`` are optional.
     """
@@ -141,29 +226,29 @@ class Run:
 
         return get_env(self.env).task_of(self.config)
 
+    @abc.abstractmethod
     def setup(self) -> None:
         """Build what the run needs before its env: at least ``self.reward_fn``."""
-        raise NotImplementedError
 
-    def make_venv(self):
+    @abc.abstractmethod
+    def make_venv(self) -> Any:
         """The training VecEnv: an :class:`~seqreward.integration.EpisodeRewardVecEnv`."""
-        raise NotImplementedError
 
-    def new_model(self, venv):
+    @abc.abstractmethod
+    def new_model(self, venv: Any) -> Any:
         """A fresh SB3 / SBX model on ``venv``, seeded with ``config.seed``."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def algorithm(self) -> type:
         """The model class (for loading checkpoints)."""
-        raise NotImplementedError
+
+    @abc.abstractmethod
+    def evaluate(self, model: Any, step: int) -> dict[str, Any]:
+        """One evaluation: a metrics row (``step``, ``success``, ...; no wall-clock columns)."""
 
     def load_kwargs(self, venv) -> dict[str, Any]:
         """Further ``algorithm().load`` arguments (e.g. a rollout buffer's ledger)."""
         return {}
-
-    def evaluate(self, model, step: int) -> dict[str, Any]:
-        """One evaluation: a metrics row (``step``, ``success``, ...; no wall-clock columns)."""
-        raise NotImplementedError
 
     def callbacks(self) -> list:
         """SB3 callbacks for every ``learn`` call."""
@@ -173,7 +258,7 @@ class Run:
         """Env-specific summary entries."""
         return {}
 
-    def write_media(self, model) -> None:
+    def write_media(self, model) -> None:  # noqa: B027 - optional: no media by default
         """Videos and figures of the final policy."""
 
     def switch_step(self) -> int | None:
@@ -269,6 +354,7 @@ class Run:
     # -- the run --------------------------------------------------------------------------------
 
     def _record(self, row: dict[str, Any]) -> dict[str, Any]:
+        check_metrics_row(type(self), row)
         wall = self.elapsed_before + time.perf_counter() - self.started
         row["wall_seconds"] = round(wall, 2)
         row["steps_per_second"] = round(row["step"] / wall, 1) if wall > 0 else 0.0
@@ -302,6 +388,14 @@ class Run:
             write_json(self.out / "config.json", run_record(self.env, c))
         self.started = time.perf_counter()
         rollout = c.rollout_steps
+        rounded = -(-c.steps // rollout) * rollout
+        if rounded != c.steps:  # learn() collects whole rollouts: say what the run will train
+            print(
+                f"seqreward: note: steps={c.steps} is not a whole number of rollouts "
+                f"({rollout} env steps each, every env's episode); the run trains {rounded} "
+                f"steps (a budget of {rounded} says so exactly).",
+                file=sys.stderr,
+            )
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
         schedule = evaluation_schedule(c.steps, c.eval_every, getattr(c, "late_evals", 0))
 
