@@ -1,0 +1,302 @@
+"""A newcomer's first hour: the example env runs end to end, errors name the real cause, inputs
+are checked where they enter, the methods listing says every option."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from seqreward import registry
+from seqreward.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+MISSING = "no_such_env_module_xyz"
+
+
+def _one_line_error(capsys) -> str:
+    err = capsys.readouterr().err
+    assert err.startswith("seqreward: error: ") and err.count("\n") == 1, err
+    assert "Traceback" not in err
+    return err
+
+
+def _env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != registry.ENV_MODULES_VARIABLE}
+    return {**env, "MUJOCO_GL": "egl", **extra}
+
+
+# -- the example ----------------------------------------------------------------------------
+
+
+def test_the_example_env_trains_sweeps_and_reports_and_the_cli_finds_it_again(tmp_path):
+    """examples/custom_env.py from nothing to a report (small settings); its run directories
+    name their module, so `seqreward report` finds the env with the folder on PYTHONPATH and
+    names the module and the fix without it."""
+    out = tmp_path / "pm"
+    src = str(ROOT / "src")
+    argv = ["--out", str(out), "--steps", "100", "--reps", "50", "--rewards", "sdtw+", "ot"]
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "custom_env.py"), *argv],
+        env=_env(PYTHONPATH=src),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    runs = sorted(p.parent.relative_to(out).as_posix() for p in out.rglob("summary.json"))
+    assert runs == [
+        f"runs/{task}/{reward}/sac-seed0" for task in ("arc", "line") for reward in ("ot", "sdtw+")
+    ]
+    record = json.loads((out / "runs/arc/ot/sac-seed0/config.json").read_text())
+    assert record["env"] == "pointmass" and record["env_module"] == "custom_env"
+    summary = json.loads((out / "runs/arc/ot/sac-seed0/summary.json").read_text())
+    assert summary["steps"] == 100 and 0 <= summary["final_success"] <= 1
+    assert "## sac (pointmass)" in (out / "report.md").read_text()
+
+    report = [sys.executable, "-m", "seqreward.cli", "report", str(out), "--reps", "20"]
+    found = subprocess.run(
+        [*report, "--out", str(tmp_path / "again")],
+        env=_env(PYTHONPATH=f"{src}:{ROOT / 'examples'}"),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert found.returncode == 0, found.stderr[-3000:]
+    assert (tmp_path / "again" / "report.md").is_file()
+    lost = subprocess.run(
+        report, env=_env(PYTHONPATH=src), capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert lost.returncode == 2 and lost.stderr.count("\n") == 1, lost.stderr
+    assert "env 'pointmass' is registered by module 'custom_env'" in lost.stderr
+    assert "No module named 'custom_env'" in lost.stderr and "PYTHONPATH" in lost.stderr
+
+
+# -- errors that name the real cause --------------------------------------------------------
+
+
+@pytest.fixture
+def broken_env_modules(monkeypatch):
+    """SEQREWARD_ENV_MODULES naming a module that does not exist, read afresh."""
+    monkeypatch.setenv(registry.ENV_MODULES_VARIABLE, MISSING)
+    monkeypatch.setattr(registry, "_loaded_builtins", False)
+    monkeypatch.setattr(registry, "_BROKEN", {})
+
+
+def _assert_names_the_broken_module(err: str) -> None:
+    assert f"SEQREWARD_ENV_MODULES names '{MISSING}'" in err
+    assert f"ModuleNotFoundError: No module named '{MISSING}'" in err
+    assert "PYTHONPATH" in err
+
+
+def test_train_with_an_unimportable_env_module_names_env_module_error_and_fix(
+    broken_env_modules, capsys
+):
+    assert main(["train", "pointmass", "--steps", "10"]) == 2
+    err = _one_line_error(capsys)
+    assert "env 'pointmass' is not registered" in err
+    _assert_names_the_broken_module(err)
+
+
+def test_sweep_with_an_unimportable_env_module_names_it(broken_env_modules, tmp_path, capsys):
+    (tmp_path / "s.yaml").write_text(
+        "env: pointmass\ntasks: [line]\nrewards: [ot]\nseeds: [0]\nsteps: 10\n"
+    )
+    assert main(["sweep", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out")]) == 2
+    err = _one_line_error(capsys)
+    assert "env 'pointmass' is not registered" in err
+    _assert_names_the_broken_module(err)
+
+
+def test_inspect_with_an_unimportable_env_module_names_it(broken_env_modules, tmp_path, capsys):
+    np.save(tmp_path / "s.npy", np.zeros((4, 2)))
+    argv = ["inspect", "--demo", str(tmp_path / "s.npy"), "--rollout", str(tmp_path / "s.npy")]
+    assert main([*argv, "--out", str(tmp_path / "i")]) == 2
+    _assert_names_the_broken_module(_one_line_error(capsys))
+
+
+def test_report_of_runs_whose_env_module_is_gone_names_it_not_no_runs(tmp_path, capsys):
+    run = tmp_path / "sweep" / "runs" / "a" / "ot" / "seed0"
+    run.mkdir(parents=True)
+    record = {"env": "ghost", "env_module": MISSING, "config": {"task": "a", "reward": "ot"}}
+    (run / "config.json").write_text(json.dumps(record))
+    (run / "summary.json").write_text(json.dumps({"task": "a", "final_success": 1.0}))
+    assert main(["report", str(tmp_path / "sweep")]) == 2
+    err = _one_line_error(capsys)
+    assert f"env 'ghost' is registered by module '{MISSING}', which cannot be imported" in err
+    assert f"No module named '{MISSING}'" in err and "PYTHONPATH" in err
+    assert "no finished runs" not in err
+
+
+def test_an_unknown_env_points_to_seqreward_env_modules(capsys):
+    assert main(["train", "pointmass"]) == 2
+    err = _one_line_error(capsys)
+    assert "unknown env 'pointmass'" in err and "SEQREWARD_ENV_MODULES" in err
+    assert "nav" in err  # the registered envs are listed
+
+
+# -- contracts checked at registration ------------------------------------------------------
+
+
+def _spec(config_class, run_class):
+    return registry.EnvSpec(
+        name="contract-probe", summary="", config_class=config_class, run_class=run_class
+    )
+
+
+@dataclass
+class _Complete:
+    task: str = "a"
+    algo: str = "sac"
+    reward: str = "ot"
+    seed: int = 0
+    steps: int = 10
+    eval_every: int = 5
+    checkpoint_every: int = 5
+    threads: int = 1
+
+    @property
+    def rollout_steps(self) -> int:
+        return 5
+
+
+def test_register_names_the_run_hook_and_config_field_that_is_missing():
+    from seqreward.training.run import Run
+
+    class NoEvaluate(Run):
+        metric_fields = ("step", "success")
+
+        def setup(self): ...
+        def make_venv(self): ...
+        def new_model(self, venv): ...
+        def algorithm(self): ...
+
+    with pytest.raises(TypeError, match=r"NoEvaluate does not define evaluate \("):
+        registry.register(_spec(_Complete, NoEvaluate))
+
+    class Complete(NoEvaluate):
+        def evaluate(self, model, step):
+            return {"step": step, "success": 0.0}
+
+    @dataclass
+    class NoThreads:
+        task: str = "a"
+        algo: str = "sac"
+        reward: str = "ot"
+        seed: int = 0
+        steps: int = 10
+        eval_every: int = 5
+        checkpoint_every: int = 5
+
+    with pytest.raises(TypeError, match=r"NoThreads lacks the field\(s\) threads every run reads"):
+        registry.register(_spec(NoThreads, Complete))
+
+    @dataclass
+    class NoRollout(NoThreads):
+        threads: int = 1
+
+    with pytest.raises(TypeError, match="NoRollout needs a rollout_steps property"):
+        registry.register(_spec(NoRollout, Complete))
+
+    class NoSuccess(Complete):
+        metric_fields = ("step", "return")
+
+    with pytest.raises(TypeError, match="'step' and 'success' among them"):
+        registry.register(_spec(_Complete, NoSuccess))
+    try:
+        spec = registry.register(_spec(_Complete, Complete))
+        assert Complete.env == "contract-probe"  # the name, given once in the spec
+    finally:
+        registry.unregister("contract-probe")
+    assert spec.run_class is Complete
+
+
+def test_an_evaluate_row_without_success_is_named_with_its_hook():
+    from seqreward.training.run import check_metrics_row
+
+    class Probe:
+        metric_fields = ("step", "success", "distance")
+
+    check_metrics_row(Probe, {"step": 1, "success": 0.5, "distance": 2.0})
+    with pytest.raises(TypeError, match=r"Probe.evaluate returned a row without 'success'"):
+        check_metrics_row(Probe, {"step": 1})
+    with pytest.raises(TypeError, match=r"returned 'speed', not in Probe.metric_fields"):
+        check_metrics_row(Probe, {"step": 1, "success": 0.0, "speed": 1.0})
+
+
+# -- inputs checked where they enter --------------------------------------------------------
+
+
+def test_a_demo_with_nan_frames_is_refused_when_the_reward_is_made_naming_them():
+    from seqreward.distance import euclidean_distance
+    from seqreward.errors import UsageError
+    from seqreward.integration import SequenceReward
+
+    demo = np.zeros((6, 2))
+    demo[2, 0] = np.nan
+    demo[4, 1] = np.inf
+    with pytest.raises(UsageError, match=r"demo.npy has NaN or inf in 2 of its 6 frames \(frame"):
+        SequenceReward(demo, euclidean_distance, "sdtw+", demo_name="demo.npy")
+    with pytest.raises(UsageError, match=r"frame\(s\) 2, 4\)"):
+        SequenceReward(demo, euclidean_distance, "sdtw+")
+    with pytest.raises(UsageError, match=r"demo has no frames \(shape \(0, 2\)\)"):
+        SequenceReward(np.zeros((0, 2)), euclidean_distance)
+    with pytest.raises(UsageError, match=r"demo has shape \(5,\).*demo\[:, None\]"):
+        SequenceReward(np.zeros(5), euclidean_distance)
+
+
+def test_a_demo_of_the_wrong_frame_rank_for_its_distance_is_refused_in_its_own_shapes():
+    from seqreward.distance import pose_distance
+    from seqreward.errors import UsageError
+    from seqreward.integration import SequenceReward
+
+    with pytest.raises(UsageError, match=r"pose_distance cannot compare demo's frames of shape"):
+        SequenceReward(np.zeros((4, 3)), pose_distance)
+    SequenceReward(np.zeros((4, 18, 3)), pose_distance)  # its (G, 3) frames are fine
+
+
+def test_the_first_learner_frame_is_compared_with_the_demo_at_the_first_step():
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from seqreward.distance import euclidean_distance
+    from seqreward.errors import UsageError
+    from seqreward.integration import EpisodeRewardVecEnv, SequenceReward
+
+    reward = SequenceReward(np.zeros((5, 2)), euclidean_distance)  # 2-d demo frames
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda: gym.make("Pendulum-v1")]), reward, frame_key=None
+    )
+    venv.reset()
+    with pytest.raises(UsageError) as caught:
+        venv.step(np.zeros((1, 1)))  # the first of Pendulum's 200 steps
+    message = str(caught.value)
+    assert "the learner's frame, the observation (frame_key=None), has shape (3,)" in message
+    assert "the demo's frames have shape (2,) (demo (5, 2))" in message
+    matched = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda: gym.make("Pendulum-v1")]),
+        SequenceReward(np.zeros((5, 3)), euclidean_distance),
+        frame_key=None,
+    )
+    matched.reset()
+    matched.step(np.zeros((1, 1)))  # (3,) frames against (3,) demo frames
+
+
+def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(tmp_path, capsys):
+    from toy_env import ToyConfig
+
+    spec = registry.get_env("toy")
+    config = ToyConfig(task="walk", steps=40, eval_every=64, checkpoint_every=64)
+    assert config.rollout_steps == 16  # 2 envs x 8 steps: 40 rounds up to 48
+    summary = spec.train(config, tmp_path / "run", progress=False)
+    err = capsys.readouterr().err
+    assert "steps=40 is not a whole number of rollouts (16 env steps each" in err
+    assert "the run trains 48 steps" in err
+    assert summary["steps"] == 48
