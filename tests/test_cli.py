@@ -45,9 +45,11 @@ def test_methods_lists_every_method():
     out = run_cli("methods").stdout
     for name in ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca", "nearest"):
         assert name in out
-    (sdtw_plus,) = [line for line in out.splitlines() if line.startswith("sdtw+ ")]
+    lines = out.splitlines()
+    start = lines.index("sdtw+: soft-DTW + progress bonus (paper)")
+    block = lines[start + 1 : start + 10]
     for option in ("gamma=5.0", "bonus=forward", "bonus_normalize=False", "bonus_gate=False"):
-        assert option in sdtw_plus
+        assert any(line.split()[0] == option for line in block), block
 
 
 def test_bad_arguments_fail_with_a_message():

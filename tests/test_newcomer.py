@@ -300,3 +300,54 @@ def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(tmp_path, 
     assert "steps=40 is not a whole number of rollouts (16 env steps each" in err
     assert "the run trains 48 steps" in err
     assert summary["steps"] == 48
+
+
+# -- the methods listing --------------------------------------------------------------------
+
+
+def _listed_options(out: str) -> dict[str, dict[str, tuple[str, str]]]:
+    """``{method: {option: (default text, meaning)}}`` from `seqreward methods`' output."""
+    listed: dict[str, dict[str, tuple[str, str]]] = {}
+    for line in out.splitlines():
+        if not line.startswith(" "):
+            current = listed.setdefault(line.split(":")[0], {})
+        else:
+            pair, _, meaning = line.strip().partition(" ")
+            key, _, default = pair.partition("=")
+            current[key] = (default, meaning.strip())
+    return listed
+
+
+def test_methods_lists_each_option_with_its_true_default_and_a_meaning(capsys):
+    """Every listed option is accepted at its listed default and gives the rewards of leaving
+    it out (the default is the real one); sdtw+ lists tau and transform; an option it does not
+    list is refused."""
+    import seqreward
+    from seqreward import METHODS
+
+    assert main(["methods"]) == 0
+    listed = _listed_options(capsys.readouterr().out)
+    assert list(listed) == list(METHODS)
+    assert {"tau", "transform", "context", "max_cost", "gamma"} <= set(listed["sdtw+"])
+    assert set(listed["ot"]) >= {"reg", "tau", "transform"}
+    cost = np.abs(np.linspace(0, 3, 7)[:, None] - np.linspace(0, 3, 4)[None, :])
+    for method, options in listed.items():
+        plain = seqreward.sequence_reward(cost, method)
+        for option, (default, meaning) in options.items():
+            assert meaning and meaning != "(undocumented)", (method, option)
+            value = METHODS[method].options[option]
+            assert default == str(value)
+            np.testing.assert_array_equal(
+                seqreward.sequence_reward(cost, method, **{option: value}), plain
+            )
+        with pytest.raises(ValueError, match="does not take option"):
+            seqreward.sequence_reward(cost, method, not_an_option=1)
+
+
+def test_methods_help_says_what_it_lists(capsys):
+    with pytest.raises(SystemExit):
+        main(["methods", "--help"])
+    text = capsys.readouterr().out
+    assert "each option it accepts, its default" in text and "sequence_reward" in text
+    assert main(["methods", "sdtw+"]) == 0
+    assert capsys.readouterr().out.startswith("sdtw+: soft-DTW + progress bonus")

@@ -413,10 +413,27 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_methods(args: argparse.Namespace) -> int:
     from seqreward import METHODS
 
-    for name, method in METHODS.items():
-        options = ", ".join(f"{k}={v}" for k, v in method.own_options.items()) or "-"
-        print(f"{name:<13}{method.summary:<50}{options}")
+    unknown = [m for m in args.names if m not in METHODS]
+    if unknown:
+        raise UsageError(f"unknown method {unknown[0]!r}; methods are {', '.join(METHODS)}.")
+    print(describe_methods(args.names or list(METHODS)))
     return 0
+
+
+def describe_methods(names: Sequence[str]) -> str:
+    """Each method of :data:`seqreward.METHODS` with every option it accepts, its default and
+    one line of meaning, read from the registry itself (so the listing cannot drift)."""
+    from seqreward import METHODS
+
+    lines = []
+    for name in names:
+        method = METHODS[name]
+        release = f" [defaults: {method.release}]" if method.release else ""
+        lines.append(f"{name}: {method.summary}{release}")
+        for option, default in method.options.items():
+            text = f"{option}={default}"
+            lines.append(f"    {text:<24}{method.option_doc(option) or '(undocumented)'}")
+    return "\n".join(lines)
 
 
 def render_options(p: argparse.ArgumentParser) -> None:
@@ -784,7 +801,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_sweep_commands(sub)
 
-    p = sub.add_parser("methods", help="list the reward methods and their options")
+    p = sub.add_parser(
+        "methods",
+        help="list the reward methods, every option each accepts, its default and meaning",
+        description="Every reward method with each option it accepts, its default and what it "
+        "does. Options go to seqreward.sequence_reward(cost, METHOD, **options), "
+        "SequenceReward(demo, distance, METHOD, **options), `inspect --reward-option KEY=VALUE` "
+        "and a run config's reward_options.",
+    )
+    p.add_argument("names", nargs="*", metavar="METHOD", help="methods to show (default: all)")
     p.set_defaults(func=_cmd_methods)
 
     _add_visual_commands(sub)

@@ -90,6 +90,8 @@ class RewardMethod:
         release: the public code release whose defaults the method follows (empty for the
             paper's own methods). Run configs apply their reward ``transform`` only to methods
             without one, so these keep their release's reward.
+        param_docs: one line of meaning per entry of ``params`` (``seqreward methods`` lists
+            them; the common and bonus options' lines are in :data:`OPTION_DOCS`).
     """
 
     name: str
@@ -98,12 +100,23 @@ class RewardMethod:
     progress_bonus: bool = False
     summary: str = ""
     release: str = ""
+    param_docs: dict[str, str] = field(default_factory=dict)
 
     @property
     def own_options(self) -> dict[str, Any]:
         """The options and defaults this method takes beyond the common ones (transform, tau,
         max_cost, context): its ``params``, and the bonus options of the "+" methods."""
         return {**(_BONUS if self.progress_bonus else {}), **self.params}
+
+    @property
+    def options(self) -> dict[str, Any]:
+        """Every option the method accepts, with its default: the common ones (with this
+        method's own defaults over them), then its own. What :func:`sequence_reward` checks."""
+        return {**_COMMON, **self.own_options}
+
+    def option_doc(self, name: str) -> str:
+        """One line on what option ``name`` does ("" when undocumented)."""
+        return self.param_docs.get(name) or OPTION_DOCS.get(name, "")
 
 
 def _ot(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
@@ -144,24 +157,51 @@ def _orca(cost: np.ndarray, opts: dict[str, Any]) -> np.ndarray:
     return ordered_coverage(similarity, monotone=opts["monotone"])
 
 
+_OPEN_END = (
+    "align with a prefix of the demo (the path may end at any demo frame): for episodes a time "
+    "limit cut short"
+)
+_GAMMA = "soft-DTW temperature: larger spreads the alignment over more paths (0: DTW)"
+
 METHODS: dict[str, RewardMethod] = {
     m.name: m
     for m in (
-        RewardMethod("ot", _ot, {"reg": 0.0}, summary="optimal transport (exact EMD)"),
-        RewardMethod("dtw", _dtw, {"open_end": False}, summary="dynamic time warping"),
+        RewardMethod(
+            "ot",
+            _ot,
+            {"reg": 0.0},
+            summary="optimal transport (exact EMD)",
+            param_docs={"reg": "entropic regularisation of the plan (0: exact EMD)"},
+        ),
+        RewardMethod(
+            "dtw",
+            _dtw,
+            {"open_end": False},
+            summary="dynamic time warping",
+            param_docs={"open_end": _OPEN_END},
+        ),
         RewardMethod(
             "sdtw",
             _soft_dtw,
             {"gamma": 5.0, "open_end": False},
             summary="soft-DTW expected alignment",
+            param_docs={"gamma": _GAMMA, "open_end": _OPEN_END},
         ),
-        RewardMethod("dtw+", _dtw, {"open_end": False}, True, summary="DTW + progress bonus"),
+        RewardMethod(
+            "dtw+",
+            _dtw,
+            {"open_end": False},
+            True,
+            summary="DTW + progress bonus",
+            param_docs={"open_end": _OPEN_END},
+        ),
         RewardMethod(
             "sdtw+",
             _soft_dtw,
             {"gamma": 5.0, "open_end": False},
             True,
             summary="soft-DTW + progress bonus (paper)",
+            param_docs={"gamma": _GAMMA, "open_end": _OPEN_END},
         ),
         RewardMethod(
             "temporal-ot",
@@ -176,6 +216,13 @@ METHODS: dict[str, RewardMethod] = {
             },
             summary="entropic OT in a band (Fu et al., NeurIPS 2024)",
             release="fuyw/TemporalOT",
+            param_docs={
+                "width": "half-width of the band the plan may use (demo frames for band=release)",
+                "eps": "entropic regularisation of the Sinkhorn plan",
+                "max_iter": "Sinkhorn iterations (a fixed budget, no convergence test)",
+                "band": "release: around an even diagonal, width in demo frames; time: around "
+                "the time-normalised diagonal, width in frames of the longer sequence",
+            },
         ),
         RewardMethod(
             "orca",
@@ -183,6 +230,10 @@ METHODS: dict[str, RewardMethod] = {
             {"monotone": False},
             summary="ordered coverage (Huey et al., ICML 2025)",
             release="portal-cornell/orca",
+            param_docs={
+                "monotone": "running maximum in the last coverage column too: a reward that "
+                "never decreases",
+            },
         ),
         RewardMethod(
             "nearest",
@@ -231,6 +282,19 @@ def _resolve_auto(method: str, options: dict[str, Any]) -> None:
 
 
 _BONUS = {"bonus": "forward", "bonus_normalize": False, "bonus_gate": False}
+#: One line of meaning for each common option and each "+" bonus option.
+OPTION_DOCS: dict[str, str] = {
+    "transform": "exp: exp(-c / tau) of the coupling-weighted cost c; linear: (max_cost - c) "
+    "/ max_cost; none: -c under the unnormalised plan (orca: of each cell's cost)",
+    "tau": "temperature of the exp transform (larger: flatter rewards)",
+    "max_cost": "the linear transform's scale, the largest cost a step can have (required "
+    "for transform=linear)",
+    "context": "frames each cost is averaged over (forward-shifted, both sequences; 1: none)",
+    "bonus": "forward: progress is a later demo frame than any matched before (the paper); "
+    "any-change: a different frame than the previous step's",
+    "bonus_normalize": "divide the reward with its bonus by M, the demo's frame count",
+    "bonus_gate": "scale the bonus by r[t] / max r[s <= t]: it fades as the match worsens",
+}
 
 
 def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[str, Any]]:
@@ -238,7 +302,7 @@ def _resolve(method: str, options: dict[str, Any]) -> tuple[RewardMethod, dict[s
     if spec is None:
         valid = ", ".join(repr(m) for m in METHODS)
         raise ValueError(f"unknown method {method!r}; valid methods are {valid}.")
-    defaults = {**_COMMON, **spec.own_options}
+    defaults = spec.options
     unknown = sorted(set(options) - set(defaults))
     if unknown:
         raise ValueError(
