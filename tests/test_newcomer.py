@@ -351,3 +351,41 @@ def test_methods_help_says_what_it_lists(capsys):
     assert "each option it accepts, its default" in text and "sequence_reward" in text
     assert main(["methods", "sdtw+"]) == 0
     assert capsys.readouterr().out.startswith("sdtw+: soft-DTW + progress bonus")
+
+
+# -- Meta-World beside seqreward ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "imports",
+    [
+        "import seqreward.envs.metaworld; import metaworld",
+        "import metaworld, seqreward.envs.metaworld",
+    ],
+    ids=["seqreward-first", "metaworld-first"],
+)
+def test_metaworld_builds_its_own_envs_in_a_process_that_imported_seqreward_envs_metaworld(
+    imports,
+):
+    """metaworld 3.1.1 alone raises its weld-row broadcast error under MuJoCo 4; importing
+    seqreward.envs.metaworld (before or after metaworld) leaves gym.make working."""
+    pytest.importorskip("metaworld")
+    code = (
+        f"{imports}\nimport gymnasium as gym\n"
+        "env = gym.make('Meta-World/MT1', env_name='button-press-v3')\n"
+        "obs, _ = env.reset(seed=0)\nprint(obs.shape)\n"
+    )
+    env = _env(PYTHONPATH=str(ROOT / "src"))
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "(39,)"
+    alone = subprocess.run(
+        [sys.executable, "-c", code.replace("seqreward.envs.metaworld", "sys")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert "could not broadcast" in alone.stderr  # what the fix is for: metaworld alone fails

@@ -13,16 +13,21 @@ objects' positions, the observation slices ``[0:3]`` (hand xyz), ``[4:7]`` (obje
 
 MuJoCo 4 compatibility: metaworld 3.1.1 builds no env under MuJoCo 4 (``reset_mocap_welds``
 writes an 11-value weld row where MuJoCo 4 has 12) and its stick tasks zero the wrong velocity
-entries at reset. :func:`apply_mujoco_fixes` (called before any env is built) writes the weld row
-at the running MuJoCo's width (the new 12th value, "recompute the relative pose", stays 0) and
-zeroes the thermos' own slide dofs. The scripted policies then succeed as under MuJoCo 3.3.0
+entries at reset. :func:`apply_mujoco_fixes` (applied as soon as ``metaworld`` is imported in a
+process that imported this module, or at this module's import when it already was, so that
+``gym.make("Meta-World/MT1", ...)`` works beside it) writes the weld row at the running
+MuJoCo's width (the new 12th value, "recompute the relative pose", stays 0) and zeroes the
+thermos' own slide dofs. The scripted policies then succeed as under MuJoCo 3.3.0
 (tested); trajectories differ from 3.3.0 by MuJoCo's own physics changes (3.7.0 added a
 Coriolis term to weld constraints), so numbers are comparable in kind, not bit for bit.
 """
 
 from __future__ import annotations
 
+import importlib.abc
+import importlib.util
 import os
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,6 +149,45 @@ def apply_mujoco_fixes() -> None:
     SawyerStickPushEnvV3._set_obj_xyz = set_thermos_xy
     SawyerStickPullEnvV3._set_obj_xyz = set_thermos_xy
     _FIXED = True
+
+
+class _FixesAfterImport(importlib.abc.MetaPathFinder):
+    """Finds ``metaworld`` with the other finders and applies :func:`apply_mujoco_fixes` right
+    after the package has run its ``__init__`` (then leaves ``sys.meta_path``)."""
+
+    def find_spec(self, name: str, path: Any = None, target: Any = None) -> Any:
+        if name != "metaworld":
+            return None
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is not None and spec.loader is not None:
+            spec.loader = _FixingLoader(spec.loader)
+        return spec
+
+
+class _FixingLoader(importlib.abc.Loader):
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+
+    def create_module(self, spec: Any) -> Any:
+        return self.inner.create_module(spec)
+
+    def exec_module(self, module: Any) -> None:
+        self.inner.exec_module(module)
+        apply_mujoco_fixes()
+
+
+def _fix_metaworld_when_imported() -> None:
+    """:func:`apply_mujoco_fixes` now if ``metaworld`` is imported already, else the moment it
+    is (importing metaworld costs seconds: a process that never uses it does not pay them)."""
+    if "metaworld" in sys.modules:
+        apply_mujoco_fixes()
+    elif not any(isinstance(f, _FixesAfterImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _FixesAfterImport())
+
+
+_fix_metaworld_when_imported()
 
 
 def _make_task_env(task: str, seed: int):
