@@ -389,3 +389,42 @@ def test_metaworld_builds_its_own_envs_in_a_process_that_imported_seqreward_envs
         timeout=300,
     )
     assert "could not broadcast" in alone.stderr  # what the fix is for: metaworld alone fails
+
+
+# -- one run-directory layout ---------------------------------------------------------------
+
+
+def test_train_and_sweep_put_a_run_at_the_same_place_below_their_roots(tmp_path, capsys):
+    import toy_env  # noqa: F401 - registers the toy env
+
+    argv = ["train", "toy", "--task", "back", "--steps", "16", "--eval-every", "16"]
+    assert main([*argv, "--reward", "ot", "--no-progress"]) == 0  # from tmp_path (conftest)
+    trained = sorted(p.parent for p in Path("runs").rglob("summary.json"))
+    assert trained == [Path("runs/toy/back/ot/seed0")]
+    (tmp_path / "s.yaml").write_text(
+        "env: toy\ntasks: [back]\nrewards: [ot]\nseeds: [0]\nsteps: 16\neval_every: 16\n"
+    )
+    assert main(["sweep", "s.yaml", "--out", "sw", "--dry-run"]) == 0
+    assert "sw/runs/back/ot/seed0" in capsys.readouterr().out
+
+
+# -- the README's Stable-Baselines3 snippet -------------------------------------------------
+
+
+def test_the_readme_sb3_snippet_runs_and_prints_the_sequence_return(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Training with Stable-Baselines3") :]
+    start = section.index("```python\n") + len("```python\n")
+    code = section[start : section.index("\n```", start)]
+    assert "torch.set_num_threads(1)" in code
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        env=_env(PYTHONPATH=str(ROOT / "src")),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    # 2,000 steps over 4 envs are 500 steps each: two whole 200-step episodes per env
+    assert done.stdout.startswith("8 episodes, mean sequence return "), done.stdout

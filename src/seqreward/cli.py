@@ -201,10 +201,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     else:
         preset = spec.presets.get(args.preset) if args.preset else None
         config = config_from_args(spec.config_class, args, defaults=preset)
-        task, algo = spec.task_of(config), spec.algo_of(config)
-        from seqreward.experiments.sweep import slug
+        from seqreward.experiments.sweep import run_name
 
-        out = args.out or f"runs/{spec.name}/{slug(task)}/{config.reward}/{algo}-seed{config.seed}"
+        task, algo = spec.task_of(config), spec.algo_of(config)
+        name = run_name(spec.name, task, config.reward, algo, config.seed)
+        out = args.out or str(Path("runs") / spec.name / name)  # a sweep's layout, root runs/ENV
     summary = spec.train(config, out, resume=bool(args.resume), progress=not args.no_progress)
     print(
         f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "
@@ -478,7 +479,9 @@ def _add_env_commands(sub) -> None:
                 default=None,
                 help="start from a named group of settings; flags given explicitly still win",
             )
-        p.add_argument("--out", default=None, help="run directory (default runs/ENV/TASK/...)")
+        p.add_argument(
+            "--out", default=None, help="run directory (default runs/ENV/TASK/REWARD/ALGO-seedK)"
+        )
         p.add_argument(
             "--resume", default=None, metavar="RUN_DIR", help="continue RUN_DIR to --steps"
         )

@@ -420,11 +420,18 @@ def slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]+", "_", text).strip("_.") or "task"
 
 
+def run_name(env: str, task: str, reward: str, algo: str, seed: int) -> Path:
+    """A run's directory below its root, the same for ``train`` and ``sweep``:
+    ``<task>/<reward>/<algo>-seed<k>``, or ``.../seed<k>`` for an env whose algorithm is not a
+    config field (nav) when the run uses its default algorithm."""
+    spec = get_env(env)
+    plain = spec.algo_field is None and algo == spec.algos[0]
+    return Path(slug(task)) / reward / (f"seed{seed}" if plain else f"{algo}-seed{seed}")
+
+
 def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed: int) -> Path:
-    """``out/runs/<task>/<reward>/<algo>-seed<k>``, or ``.../seed<k>`` for an env whose config
-    does not name its algorithm (nav)."""
-    name = f"seed{seed}" if get_env(env).algo_field is None else f"{algo}-seed{seed}"
-    return Path(out) / "runs" / slug(task) / reward / name
+    """``out/runs/`` + :func:`run_name`: where a sweep puts a run."""
+    return Path(out) / "runs" / run_name(env, task, reward, algo, seed)
 
 
 # -- status of a run directory ---------------------------------------------------------------

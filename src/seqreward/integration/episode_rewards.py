@@ -305,6 +305,10 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
             that terminated: right when the time limit is the task's length (the demo should be
             finished by then). ``"open-end"``: a prefix of the demonstration, ending wherever
             the episode's best alignment ends: for time limits that can cut the task short.
+
+    Attributes:
+        sequence_returns: the sequence return (sum of its rewards) of every finished episode,
+            in the order they finished: a quick look at whether the learner follows the demo.
     """
 
     def __init__(
@@ -341,6 +345,7 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         self.truncation = truncation
         self._frames: list[list[Any]] = [[] for _ in range(venv.num_envs)]
         self._frame_checked = False
+        self.sequence_returns: list[float] = []  # each finished episode's, in finishing order
 
     def reset(self) -> np.ndarray:
         self._frames = [[] for _ in range(self.num_envs)]
@@ -375,6 +380,7 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                     ledger.start_episode(i)
                     infos[i]["sequence_rewards"] = r
                     infos[i]["sequence_return"] = float(r.sum())
+                    self.sequence_returns.append(float(r.sum()))
                     self._frames[i] = []
             ledger.seconds += time.perf_counter() - start
         return obs, rewards, dones, infos
