@@ -428,3 +428,40 @@ def test_the_readme_sb3_snippet_runs_and_prints_the_sequence_return(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     # 2,000 steps over 4 envs are 500 steps each: two whole 200-step episodes per env
     assert done.stdout.startswith("8 episodes, mean sequence return "), done.stdout
+
+
+# -- inspect's figure -----------------------------------------------------------------------
+
+
+def test_inspect_gives_each_method_its_own_reward_axis_and_draws_2d_states(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from seqreward import sequence_reward
+    from seqreward.experiments.inspect import inspect_figure, state_cost
+
+    demo = np.stack([np.linspace(0, 1, 5), np.zeros(5)], axis=1)
+    rollout = np.stack([np.linspace(0, 1.2, 12), 0.1 * np.ones(12)], axis=1)
+    cost = state_cost(rollout, demo)
+    rewards = {m: sequence_reward(cost, m) for m in ("ot", "sdtw+")}
+    assert rewards["sdtw+"].max() > 4 * rewards["ot"].max()  # one shared axis would flatten ot
+    fig = inspect_figure(demo, rollout, cost, rewards)
+    axes = {ax.get_label(): ax for ax in fig.axes}
+    for m, values in rewards.items():
+        ax = axes[f"rewards:{m}"]
+        np.testing.assert_allclose(ax.lines[0].get_ydata(), values)
+        low, high = ax.get_ylim()
+        assert low <= values.min() and values.max() <= high
+        assert high - low < 2 * (values.max() - values.min()) + 1e-6  # scaled to its own range
+    assert (
+        not axes["rewards:ot"].get_shared_y_axes().joined(axes["rewards:ot"], axes["rewards:sdtw+"])
+    )
+    drawn = [np.column_stack(line.get_data()) for line in axes["states"].lines]
+    np.testing.assert_allclose(drawn[0], demo)
+    np.testing.assert_allclose(drawn[1], rollout)
+    plt.close(fig)
+    wide = inspect_figure(np.zeros((5, 4)), np.ones((6, 4)), np.ones((6, 5)), rewards={})
+    assert "states" not in {ax.get_label() for ax in wide.axes}  # 4-D states: no picture
+    plt.close(wide)

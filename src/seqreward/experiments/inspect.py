@@ -2,9 +2,10 @@
 
 Given a demonstration and one rollout, as state sequences (``.npy``, frames along the first
 axis) or videos (MP4/GIF, a ``.npz`` with ``frames``, or a uint8 ``.npy`` of (T, H, W, 3)
-images), writes one figure with the frame strips (videos), the cost matrix, every method's
-row-normalised coupling and every method's per-step rewards (the paper's Figs. 1, 13, 14), and a
-CSV of the rewards. Videos are compared with the visual distance (the visual encoder).
+images), writes one figure with the frame strips (videos) or the states drawn in their plane or
+space (2-D or 3-D states), the cost matrix, every method's row-normalised coupling and, below
+it, its per-step rewards on its own axis (the paper's Figs. 1, 13, 14), and a CSV of the
+rewards. Videos are compared with the visual distance (the visual encoder).
 """
 
 from __future__ import annotations
@@ -165,19 +166,65 @@ def inspect_rewards(
     out = Path(out)
     rows = [{"step": t, **{m: float(rewards[m][t]) for m in methods}} for t in range(len(cost))]
     write_csv(out / "rewards.csv", rows, ["step", *methods])
+    fig = inspect_figure(demo, rollout, cost, rewards, options)
+    save_figure(out / "inspect.png", fig, dpi=110)
+    plt.close(fig)
+    return rewards
 
+
+def _state_points(sequence: np.ndarray) -> np.ndarray | None:
+    """(T, 2) or (T, 3) states drawn as points, or None (videos, other dimensions)."""
+    if is_video(sequence) or sequence.ndim != 2 or sequence.shape[1] not in (2, 3):
+        return None
+    return np.asarray(sequence, dtype=np.float64)
+
+
+def inspect_figure(
+    demo: np.ndarray,
+    rollout: np.ndarray,
+    cost: np.ndarray,
+    rewards: dict[str, np.ndarray],
+    options: dict[str, Any] | None = None,
+) -> Any:
+    """The figure of :func:`inspect_rewards`: frame strips (videos) or the demo's and rollout's
+    states in their plane or space (2-D or 3-D states), the cost, each method's row-normalised
+    coupling and, below it, its per-step rewards on its own axis (the methods' scales differ by
+    orders of magnitude). Axes carry labels ``"states"``, ``"cost"``, ``"coupling:<m>"`` and
+    ``"rewards:<m>"``."""
+    import matplotlib.pyplot as plt
+
+    options = options or {}
+    methods = list(rewards)
     n = len(methods) + 1
     strips = [(name, x) for name, x in (("demo", demo), ("rollout", rollout)) if is_video(x)]
-    fig = plt.figure(figsize=(max(2.4 * n, 8.0), 6.5 + 1.0 * len(strips)))
-    grid = fig.add_gridspec(2 + len(strips), n, height_ratios=[0.45] * len(strips) + [1.3, 1])
+    points = [(name, _state_points(x)) for name, x in (("demo", demo), ("rollout", rollout))]
+    states = not strips and all(p is not None for _, p in points)
+    dims = points[0][1].shape[1] if states else 0
+    if states and points[1][1].shape[1] != dims:
+        states = False
+    top_rows = len(strips) + (1 if states else 0)
+    ratios = [0.45] * len(strips) + [1.2] * (1 if states else 0) + [1.3, 1]
+    fig = plt.figure(figsize=(max(2.4 * n, 8.0), 6.5 + 1.0 * len(strips) + 3.0 * states))
+    grid = fig.add_gridspec(2 + top_rows, n, height_ratios=ratios)
     for row, (name, video) in enumerate(strips):
         shown = video[np.linspace(0, len(video) - 1, min(len(video), 12)).astype(int)]
-        ax = fig.add_subplot(grid[row, :])
+        ax = fig.add_subplot(grid[row, :], label=f"strip:{name}")
         ax.imshow(np.concatenate(list(shown), axis=1))
         ax.set_axis_off()
         ax.set_title(f"{name} ({len(video)} frames, {len(shown)} shown)", fontsize=9)
-    top = len(strips)
-    ax = fig.add_subplot(grid[top, 0])
+    if states:
+        kwargs = {"projection": "3d"} if dims == 3 else {}
+        ax = fig.add_subplot(grid[len(strips), :], label="states", **kwargs)
+        for (name, xy), style in zip(points, ("o-", ".-"), strict=True):
+            ax.plot(*xy.T, style, label=f"{name} ({len(xy)} frames)", markersize=4)
+            ax.text(*xy[0], " 0", fontsize=7)
+            ax.text(*xy[-1], f" {len(xy) - 1}", fontsize=7)
+        if dims == 2:
+            ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=8)
+        ax.set_title(f"states ({dims}-D), frames in order (first and last numbered)", fontsize=9)
+    top = top_rows
+    ax = fig.add_subplot(grid[top, 0], label="cost")
     image = ax.imshow(cost, aspect="auto", cmap="magma")
     fig.colorbar(image, ax=ax, fraction=0.05)
     ax.set_title("cost", fontsize=9)
@@ -185,19 +232,26 @@ def inspect_rewards(
     ax.set_ylabel("learner step")
     for k, m in enumerate(methods, start=1):
         plan = coupling(cost, m, **options)
-        ax = fig.add_subplot(grid[top, k])
+        ax = fig.add_subplot(grid[top, k], label=f"coupling:{m}")
         ax.imshow(plan / plan.sum(axis=1, keepdims=True), aspect="auto", cmap="viridis")
         ax.set_title(m, fontsize=9)
         ax.set_xlabel("demo frame")
         ax.set_yticks([])
-    ax = fig.add_subplot(grid[top + 1, :])
-    for k, m in enumerate(methods):
-        ax.plot(rewards[m], label=f"{m} (return {rewards[m].sum():.2f})", color=f"C{k}")
-    ax.set_xlabel("learner step")
-    ax.set_ylabel("reward")
-    ax.legend(fontsize=8, ncol=min(4, len(methods)))
+        ax = fig.add_subplot(grid[top + 1, k], label=f"rewards:{m}")
+        ax.plot(rewards[m], color=f"C{k - 1}")
+        ax.set_title(f"return {rewards[m].sum():.3g}", fontsize=8)
+        ax.set_xlabel("learner step")
+        ax.tick_params(labelsize=7)
+    ax = fig.add_subplot(grid[top + 1, 0], label="note")
+    ax.set_axis_off()
+    ax.text(
+        0.0,
+        0.5,
+        "per-step rewards:\neach method on its\nown y-axis (scales\n"
+        "differ by orders\nof magnitude)",
+        fontsize=8,
+        va="center",
+    )
     fig.suptitle("Row-normalised couplings and per-step rewards", fontsize=10)
     fig.tight_layout()
-    save_figure(out / "inspect.png", fig, dpi=110)
-    plt.close(fig)
-    return rewards
+    return fig
