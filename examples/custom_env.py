@@ -30,7 +30,7 @@ import numpy as np
 from seqreward.distance import euclidean_distance
 from seqreward.errors import UsageError
 from seqreward.integration import EpisodeRewardVecEnv, SequenceReplayBuffer, SequenceReward
-from seqreward.registry import EnvSpec, register
+from seqreward.registry import EnvSpec, ReportSpec, register
 from seqreward.training.run import Run, RunConfig
 
 # -- 1. the environment ---------------------------------------------------------------------
@@ -218,7 +218,7 @@ register(
         algos=("sac", "crossq"),
         algo_field="algo",
         check_task=check_task,
-        metric="demo positions reached in order",
+        report=ReportSpec(metric="demo positions reached in order"),
     )
 )
 

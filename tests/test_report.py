@@ -188,7 +188,7 @@ def test_tables_match_hand_computations(tmp_path):
 
     md = (tmp_path / "report.md").read_text()
     assert "| left-arm-up | ot | 4 |" in md and "Compute" in md
-    for name in ("fig7_sac.png", "curves_sac.png"):
+    for name in ("aggregate_sac.png", "curves_sac.png"):
         assert (tmp_path / "report_figures" / name).stat().st_size > 5_000
         assert f"report_figures/{name}" in md
 
@@ -235,7 +235,7 @@ def test_standing_aware_and_last_three_scores_match_hand_computations(tmp_path):
     md = (tmp_path / "report.md").read_text()
     assert "| task | method | seeds | success | success, last 3 | standing |" in md
     figures = tmp_path / "report_figures"
-    for name in ("fig7_sac_final_standing_success.png", "curves_sac_standing_success.png"):
+    for name in ("aggregate_sac_final_standing_success.png", "curves_sac_standing_success.png"):
         assert (figures / name).stat().st_size > 5_000 and f"report_figures/{name}" in md
     assert not (figures / "curves_sac_varied_success.png").exists()
 
@@ -280,7 +280,7 @@ def test_report_from_a_fresh_clone_of_the_committed_records(tmp_path):
     ).stdout.split()
     names = {Path(t).name for t in tracked}
     assert {"sweep.json", "config.json", "summary.json", "metrics.csv", "report.md"} <= names
-    assert {"per_task.csv", "aggregate.csv", "summary.csv", "fig7_crossq.png"} <= names
+    assert {"per_task.csv", "aggregate.csv", "summary.csv", "aggregate_crossq.png"} <= names
     for name in ("model.zip", "state.pkl", "replay_buffer.pkl", "events.out.tfevents.1"):
         assert name not in names
     assert not names & {"policy.gif", "rollout.gif", "rollout_geom_xpos.npy", "report.html"}
@@ -516,8 +516,8 @@ def test_html_report_renders_in_headless_chromium(tmp_path):
     assert 'src="report_figures' not in page and "file://" not in page  # self-contained
     n_png, n_gif = page.count("data:image/png;base64,"), page.count("data:image/gif;base64,")
     figures = sorted(p.name for p in (tmp_path / "report_figures").glob("*.png"))
-    # Fig. 7 for the final and the last-3 success (from metrics.csv), the success curves
-    assert figures == ["curves_sac.png", "fig7_sac.png", "fig7_sac_last3_success.png"]
+    # the aggregate figure for the final and the last-3 success (from metrics.csv), the curves
+    assert figures == ["aggregate_sac.png", "aggregate_sac_last3_success.png", "curves_sac.png"]
     assert n_png == len(figures) and n_gif == 6  # one rollout per (task, method)
     probe = tmp_path / "probe" / "report.html"  # a copy elsewhere: nothing relative to load
     short = Path(tempfile.mkdtemp(prefix="chr-"))  # in the session's own temp dir
@@ -604,7 +604,14 @@ def test_each_env_names_the_shared_scores_in_its_own_report(tmp_path):
     assert "success: ordered success (final evaluation)" in humanoid
     assert "success: episodes with a success at some step (final)" in metaworld
     assert "ordered success" not in metaworld
-    assert score_table()["final_success"][1] == "ordered success (final evaluation)"
+    # the floor is the humanoid's: a column and a legend there, neither for Meta-World
+    assert "| floor | steps |" in humanoid and "Floor: the still-standing floor." in humanoid
+    assert "floor" not in metaworld.lower()
+    assert "floor" not in (tmp_path / "mw" / "per_task.csv").read_text().splitlines()[0]
+    assert "floor" in (tmp_path / "humanoid" / "per_task.csv").read_text().splitlines()[0]
+    # no env's words for the shared scores: the generic ones
+    assert score_table()["final_success"][1] == "success (final evaluation)"
+    assert score_table("humanoid")["final_success"][1] == "ordered success (final evaluation)"
 
 
 def test_curve_band_is_the_bootstrap_over_seeds_exactly_enumerated():

@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.registry import EnvSpec, register
+from seqreward.registry import EnvSpec, ReportSpec, register
 from seqreward.training.run import Run
 
 TASKS = {"walk": np.linspace(0.25, 1.0, 4)[:, None], "back": np.linspace(-0.25, -1.0, 4)[:, None]}
@@ -175,6 +175,6 @@ register(
         algos=("ppo",),
         algo_field=None,
         check_task=lambda task: ToyConfig(task=task),
-        metric="demo positions reached in order",
+        report=ReportSpec(metric="demo positions reached in order"),
     )
 )

@@ -231,8 +231,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from seqreward.registry import get_env
 
     spec = get_env(args.env)
-    config = config_from_args(spec.demo_config, args)
-    out = spec.write_demo(config, args.out)
+    config = config_from_args(spec.demo.config, args)
+    out = spec.demo.write(config, args.out)
     written = sorted(p.name for p in Path(out).iterdir())
     print(f"wrote {out}/ ({', '.join(written)})")
     return 0
@@ -487,9 +487,9 @@ def _add_env_commands(sub) -> None:
         )
         p.add_argument("--no-progress", action="store_true", help="no progress bar")
         p.set_defaults(func=_cmd_train, preset=None)
-        if spec.demo_config is not None:
+        if spec.demo is not None:
             p = demo_sub.add_parser(name, help=f"a demonstration for {name}")
-            add_config_arguments(p, spec.demo_config)
+            add_config_arguments(p, spec.demo.config)
             p.add_argument("--out", required=True, help="output directory")
             p.set_defaults(func=_cmd_demo)
 

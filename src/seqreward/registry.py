@@ -1,16 +1,16 @@
 """The environment registry: one :class:`EnvSpec` per environment, registered once.
 
 Everything generic goes through it: ``seqreward train ENV`` and ``seqreward demo ENV``, sweeps
-(``env:`` of a sweep file), ``seqreward report`` (which env a run directory belongs to, its curve
-title and extra figures) and ``seqreward inspect``. An environment is one module that defines
-its config dataclass and its :class:`~seqreward.training.run.Run` subclass and calls
-:func:`register`::
+(``env:`` of a sweep file), ``seqreward report`` (which env a run directory belongs to, its
+scores' names, curves and extra figures) and ``seqreward inspect``. An environment is one
+module that defines its config dataclass and its :class:`~seqreward.training.run.Run`
+subclass and calls :func:`register` (``examples/custom_env.py`` is a complete one)::
 
     from seqreward.registry import EnvSpec, register
 
     register(EnvSpec(name="toy", summary="...", config_class=ToyConfig, run_class=ToyRun))
 
-The built-in environments (``nav``, ``humanoid``) register when first asked for; a package
+The built-in environments (:data:`BUILTIN_MODULES`) register when first asked for; a package
 registers its own through the ``seqreward.envs`` entry-point group (``name = "pkg.module"``), a
 script by importing its module, and the command line also imports the modules named in
 ``SEQREWARD_ENV_MODULES`` (comma-separated). Run directories record the registering module
@@ -42,36 +42,86 @@ ENV_MODULES_VARIABLE = "SEQREWARD_ENV_MODULES"
 
 
 @dataclass(frozen=True)
-class EnvSpec:
-    """How seqreward trains, sweeps, reports and inspects one environment.
+class ReportSpec:
+    """How ``seqreward report`` presents an env's runs (every part optional).
 
     Attributes:
-        name: the env's id (``seqreward train NAME``, ``env: NAME`` in a sweep file).
+        metric: what the env's ``success`` column measures, in one line.
+        scores: ``{summary.json key: (table column, label)}``: the env's own names for the
+            shared ``final_success`` / ``last3_success`` (applied to its runs only), and
+            further scores the report analyses beside them (e.g. Meta-World's success steps).
+        curves: ``{metrics.csv column: axis label}``: the env's name for the ``success`` curve
+            and further columns drawn as learning curves.
+        curve_title: the learning-curve heading.
+        floor: ``(summary.json key, what it is)`` of a per-task reference score shown beside
+            the scores and on the curves (a score a trivial policy reaches); None: no floor
+            column.
+        parts: extra report blocks of one setting,
+            ``(out_dir, setting, records, tasks, methods) -> blocks`` (nav: the final paths),
+            or its ``"module:function"`` name, imported when a report needs it (an env's
+            training module then imports nothing of the report's).
+    """
+
+    metric: str = "success"
+    scores: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    curves: Mapping[str, str] = field(default_factory=dict)
+    curve_title: str = "Learning curves"
+    floor: tuple[str, str] | None = None
+    parts: Callable[..., list] | str | None = None
+
+
+@dataclass(frozen=True)
+class DemoSpec:
+    """``seqreward demo NAME``: writes a demonstration.
+
+    Attributes:
+        config: the dataclass of the command's options (a flag per field).
+        write: ``(config instance, out_dir) -> written directory``.
+    """
+
+    config: type
+    write: Callable[[Any, Path], Path]
+
+
+@dataclass(frozen=True)
+class InspectSpec:
+    """How ``seqreward inspect`` recognises and compares an env's state frames.
+
+    Attributes:
+        frame_shape: the shape of one learner frame the env's reward compares; a rollout of
+            frames of this shape is the env's.
+        cost: ``(learner (T, ...), demo (M, ...)) -> cost (T, M)``, the env's distance.
+    """
+
+    frame_shape: tuple[int, ...]
+    cost: Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """How seqreward trains, sweeps, reports and inspects one environment: a small core, and
+    the optional parts grouped by the command they serve.
+
+    Attributes:
+        name: the env's id (``seqreward train NAME``, ``env: NAME`` in a sweep file), given
+            once: :func:`register` sets the run class's ``env`` from it.
         summary: one line for ``--help``.
-        config_class: the run's config dataclass; its ``__post_init__`` validates a config
-            (raising :class:`~seqreward.errors.UsageError`); it must have the fields ``reward``,
-            ``seed``, ``steps`` and ``task_field``. Its docstring's ``Attributes:`` section
-            is the CLI help of its fields.
+        config_class: the run's config dataclass, with the fields of
+            :class:`~seqreward.training.run.RunConfig`, the task field and a ``rollout_steps``
+            property; its ``__post_init__`` validates a config (raising
+            :class:`~seqreward.errors.UsageError`); its docstring's ``Attributes:`` section is
+            the CLI help of its fields.
         run_class: the :class:`~seqreward.training.run.Run` subclass that trains a config.
         task_field: the config field a task id goes to (``task``; nav: ``demo``).
         algos: the algorithms the env trains with; the first is the default.
         algo_field: the config field the algorithm goes to (None: the env has one algorithm).
         check_task: raises ValueError when a task id names no demonstration (called before a
             sweep starts); None: the config's own validation is the check.
-        curve_title: the report's learning-curve heading.
-        report_parts: extra report blocks of one setting,
-            ``(out_dir, setting, records, tasks, methods) -> blocks`` (nav: the final paths).
-        demo_config: the dataclass of ``seqreward demo NAME``'s options (None: no command).
-        write_demo: ``(demo_config instance, out_dir) -> written directory``.
-        metric: what the env's ``success`` column measures, for the report.
-        frame_shape: the shape of one learner frame the env's reward compares (``inspect``
-            recognises a rollout of this env by it); None: not recognisable by shape.
-        inspect_cost: ``(learner (T, ...), demo (M, ...)) -> cost (T, M)`` for ``inspect``.
-        scores: further ``{summary.json key: (table column, label)}`` the report analyses
-            beside its ``final_success`` / ``last3_success`` (e.g. Meta-World's success steps).
-        curves: further ``{metrics.csv column: axis label}`` the report draws.
-        presets: named groups of config values (``seqreward train NAME --preset KEY``; nav:
-            ``paper``, the paper's literal settings).
+        presets: named groups of config values (``seqreward train NAME --preset KEY``).
+        report: how ``seqreward report`` presents the runs (:class:`ReportSpec`).
+        demo: ``seqreward demo NAME`` (:class:`DemoSpec`; None: no such command).
+        inspect: ``seqreward inspect``'s frame shape and distance (:class:`InspectSpec`; None:
+            rollouts of the env are compared with the Euclidean distance).
         diagnosis: ``(config, seeds, policy_runs, progress) ->``
             :class:`~seqreward.diagnosis.EnvDiagnosis`: the env's reference episodes for
             ``seqreward diagnose NAME`` (None: the env has none; the demo-only diagnosis
@@ -86,16 +136,10 @@ class EnvSpec:
     algos: tuple[str, ...] = ("sac",)
     algo_field: str | None = "algo"
     check_task: Callable[[str], Any] | None = None
-    curve_title: str = "Learning curves"
-    report_parts: Callable[..., list] | None = None
-    demo_config: type | None = None
-    write_demo: Callable[[Any, Path], Path] | None = None
-    metric: str = "success"
-    frame_shape: tuple[int, ...] | None = None
-    inspect_cost: Callable[..., Any] | None = None
-    scores: Mapping[str, tuple[str, str]] = field(default_factory=dict)
-    curves: Mapping[str, str] = field(default_factory=dict)
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    report: ReportSpec = field(default_factory=ReportSpec)
+    demo: DemoSpec | None = None
+    inspect: InspectSpec | None = None
     diagnosis: Callable[..., Any] | None = None
 
     def __post_init__(self) -> None:
@@ -375,4 +419,4 @@ def envs_by_frame_shape(shape: Sequence[int]) -> list[EnvSpec]:
             f"the env that compares frames of shape {tuple(shape)} may be missing; "
             f"{_import_fix(module)}."
         )
-    return [s for s in _REGISTRY.values() if s.frame_shape == tuple(shape)]
+    return [s for s in _REGISTRY.values() if s.inspect and s.inspect.frame_shape == tuple(shape)]

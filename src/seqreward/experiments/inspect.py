@@ -102,9 +102,9 @@ def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
         raise UsageError(
             f"rollout frames {rollout.shape[1:]} and demo frames {demo.shape[1:]} differ in shape."
         )
-    for spec in envs_by_frame_shape(rollout.shape[1:]):
-        if spec.inspect_cost is not None:
-            return spec.inspect_cost(rollout, demo)
+    specs = envs_by_frame_shape(rollout.shape[1:])
+    if specs:
+        return specs[0].inspect.cost(rollout, demo)
     a = rollout.reshape(len(rollout), -1)
     b = demo.reshape(len(demo), -1)
     return np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1)

@@ -1,20 +1,20 @@
 """Reports over run directories: ``seqreward report DIR``.
 
-Finds every run under DIR (a directory holding ``summary.json`` and ``config.json``: nav or
-humanoid, from a sweep or not) and writes::
+Finds every run under DIR (a directory holding ``summary.json`` and ``config.json``, of any
+registered env, from a sweep or not) and writes::
 
     DIR/summary.csv          one row per run: task, reward, seed, algo, its scores, compute
     DIR/per_task.csv         per (setting, score, task, method): mean over seeds, 95% bootstrap
-                             CI, the still-standing floor
+                             CI (and the env's floor, when it declares one)
     DIR/aggregate.csv        per (setting, score, method): IQM over tasks x seeds and
                              P(reference > method), with rliable's stratified-bootstrap 95% CIs
     DIR/report.md            the tables and figures (figures in DIR/report_figures/)
     DIR/report.html          the same, self-contained: figures and policy.gif rollouts embedded
 
-The scores (:data:`SCORES`): the paper's final ordered success (the headline), the mean of the
-last three evaluations, the standing ordered success (the paper's score counted only for
-episodes that end with the torso above 1.1) and the same from varied initial states; learning
-curves are drawn for ordered and standing ordered success (:data:`CURVES`).
+The scores: every run's final success and the mean of its last three evaluations
+(:data:`SCORES`), and those the env declares (``EnvSpec.report.scores``, which also names the
+shared two in the env's own words); learning curves of ``success`` and the env's other curves
+(``EnvSpec.report.curves``). The statistics are :mod:`seqreward.evaluation.statistics`'.
 
 A *setting* is an algorithm plus whatever config fields differ between runs of that algorithm
 (``crossq (crossq_critic_width=1024)``); seeds are pooled within a setting only. With one seed
@@ -37,9 +37,13 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.evaluation.statistics import (
+from seqreward.evaluation.statistics import (  # noqa: F401 - re-exported for older callers
+    _rliable_intervals,
     bootstrap_mean_ci,
+    curve_band,
+    improvement_estimates,
     interquartile_mean,
+    iqm_estimates,
     probability_of_improvement,
 )
 from seqreward.experiments.plots import plot_intervals, plot_success_bands
@@ -51,58 +55,42 @@ from seqreward.training.run import read_metrics, read_run
 FIGURES = "report_figures"
 # Config fields that identify a run within a setting rather than define the setting.
 RUN_FIELDS = ("demo", "task", "reward", "seed", "steps", "algo", "threads")
-# The per-run scores a report analyses: summary.json key -> (table column, label). The first is
-# the paper's
-# headline (Figs. 7-8). ``last3_*`` is the mean of the last three evaluations; ``standing_*``
-# counts the paper's score only for episodes that end with the torso above 1.1; ``varied_*``
-# comes from the episodes with varied initial states. A run without a score (nav, older runs)
-# has NaN there, and a score no run has is left out of the report.
+# The scores every run has: summary.json key -> (table column, label); an env names them in its
+# own words and adds its own (EnvSpec.report.scores). A run without a score has NaN there, and a
+# score no run has is left out of the report.
 SCORES = {
-    "final_success": ("success", "ordered success (final evaluation)"),
-    "last3_success": ("success, last 3", "ordered success (mean of the last 3 evaluations)"),
-    "final_standing_success": ("standing", "standing ordered success (final evaluation)"),
-    "last3_standing_success": (
-        "standing, last 3",
-        "standing ordered success (mean of the last 3 evaluations)",
-    ),
-    "final_varied_success": ("varied", "ordered success from varied starts (final evaluation)"),
-    "final_varied_standing_success": (
-        "varied standing",
-        "standing ordered success from varied starts (final evaluation)",
-    ),
+    "final_success": ("success", "success (final evaluation)"),
+    "last3_success": ("success, last 3", "success (mean of the last 3 evaluations)"),
 }
-# metrics.csv columns drawn as learning curves (Fig. 8): column -> y-axis label.
-CURVES = {
-    "success": "ordered success",
-    "standing_success": "standing ordered success",
-    "varied_success": "ordered success, varied starts",
-}
+# metrics.csv columns every run has, drawn as learning curves: column -> y-axis label.
+CURVES = {"success": "success"}
 
 
 def score_table(env: str | None = None) -> dict[str, tuple[str, str]]:
-    """:data:`SCORES` and the scores every registered env adds (``EnvSpec.scores``); an env's
-    own names for the shared scores (Meta-World's "success" is not an ordered success) apply
-    to that ``env`` only."""
+    """:data:`SCORES` and the scores every registered env adds (``EnvSpec.report.scores``); an
+    env's own names for the shared scores apply to that ``env`` only."""
     from seqreward.registry import env_names
 
     table = dict(SCORES)
     for name in env_names():
-        table.update((k, v) for k, v in get_env(name).scores.items() if k not in SCORES)
+        extra = get_env(name).report.scores
+        table.update((k, v) for k, v in extra.items() if k not in SCORES)
     if env is not None:
-        table.update(get_env(env).scores)
+        table.update(get_env(env).report.scores)
     return table
 
 
 def curve_table(env: str | None = None) -> dict[str, str]:
-    """:data:`CURVES` and the curves every registered env adds (``EnvSpec.curves``); an env's
-    own names for the shared curves apply to that ``env`` only."""
+    """:data:`CURVES` and the curves every registered env adds (``EnvSpec.report.curves``); an
+    env's own names for the shared curves apply to that ``env`` only."""
     from seqreward.registry import env_names
 
     table = dict(CURVES)
     for name in env_names():
-        table.update((k, v) for k, v in get_env(name).curves.items() if k not in CURVES)
+        extra = get_env(name).report.curves
+        table.update((k, v) for k, v in extra.items() if k not in CURVES)
     if env is not None:
-        table.update(get_env(env).curves)
+        table.update(get_env(env).report.curves)
     return table
 
 
@@ -116,7 +104,7 @@ SUMMARY_FIELDS = [
     "steps",
     "final_success",
     "best_success",
-    *(k for k in SCORES if k != "final_success"),
+    "last3_success",
     "wall_seconds",
     "steps_per_second",
     "reward_share",
@@ -130,13 +118,14 @@ class RunRecord:
 
     Attributes:
         path: the run directory.
-        env: ``nav`` or ``humanoid``.
+        env: the registered env's name.
         setting: the algorithm plus the config fields that tell it from other runs of that
             algorithm under the same report directory (see :func:`discover_runs`).
-        task: the nav demo or the humanoid task.
+        task: the run's task (the value of its env's task field).
         config: the run's resolved config (``config.json``'s ``config``).
-        floor: the still-standing floor of a humanoid task (NaN when unknown).
-        scores: ``{SCORES key: value}``, NaN where the run has no such score.
+        floor: the run's value of its env's floor score (``EnvSpec.report.floor``; NaN
+            without one).
+        scores: ``{score_table() key: value}``, NaN where the run has no such score.
     """
 
     path: Path
@@ -168,12 +157,14 @@ class RunRecord:
 
 
 def summary_fields(records: Sequence[RunRecord]) -> list[str]:
-    """``summary.csv``'s columns: :data:`SUMMARY_FIELDS`, then the env scores
-    (``EnvSpec.scores``) some of ``records`` have."""
+    """``summary.csv``'s columns: :data:`SUMMARY_FIELDS`, then the scores the records' envs
+    declare (``EnvSpec.report.scores``) and any other score some of ``records`` have."""
+    declared = {k for env in {r.env for r in records} for k in get_env(env).report.scores}
     extra = [
         k
         for k in score_table()
-        if k not in SUMMARY_FIELDS and any(np.isfinite(r.scores.get(k, np.nan)) for r in records)
+        if k not in SUMMARY_FIELDS
+        and (k in declared or any(np.isfinite(r.scores.get(k, np.nan)) for r in records))
     ]
     return [*SUMMARY_FIELDS[:-4], *extra, *SUMMARY_FIELDS[-4:]]
 
@@ -221,7 +212,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "wall_seconds": wall,
         "steps_per_second": float(summary.get("steps_per_second", steps / wall)),
         "reward_share": float(summary.get("reward_share", np.nan)),
-        "floor": float(summary.get("still_standing_floor", np.nan)),
+        "floor": float(summary.get(kind.report.floor[0], np.nan)) if kind.report.floor else np.nan,
         "config": config,
         "scores": _scores(summary, path),
     }
@@ -229,7 +220,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
 
 def _scores(summary: Mapping[str, Any], path: Path) -> dict[str, float]:
     """The run's :data:`SCORES` from its summary; a ``last3_*`` score the summary predates is
-    taken from ``metrics.csv`` (nav runs, humanoid runs written before it existed)."""
+    taken from ``metrics.csv`` (runs written before the summary held it)."""
     from seqreward.evaluation.ordered import tail_mean
 
     scores = {k: float(summary[k]) if k in summary else np.nan for k in score_table()}
@@ -359,40 +350,6 @@ def expected_runs(root: Path) -> list[Path]:
         return []
 
 
-# -- statistics (pure functions) -------------------------------------------------------------
-
-
-def curve_band(
-    curves: Sequence[tuple[np.ndarray, np.ndarray]],
-    reps: int = 2000,
-    confidence: float = 0.95,
-    seed: int = 0,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Mean learning curve over seeds and its pointwise bootstrap CI.
-
-    Args:
-        curves: one ``(steps (S_i,), success (S_i,))`` per seed; evaluated at the union of
-            their steps up to the shortest run's last step (linear interpolation between).
-
-    Returns:
-        ``(steps (S,), mean (S,), low (S,), high (S,))``; low/high NaN for a single seed.
-    """
-    end = min(float(steps[-1]) for steps, _ in curves)
-    grid = np.unique(np.concatenate([np.asarray(s, float) for s, _ in curves]))
-    grid = grid[grid <= end]
-    values = np.stack([np.interp(grid, s, v) for s, v in curves])  # (n, S)
-    mean = values.mean(axis=0)
-    if len(curves) < 2:
-        nan = np.full_like(mean, np.nan)
-        return grid, mean, nan, nan.copy()
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(curves), (reps, len(curves)))
-    means = values[idx].mean(axis=1)  # (reps, S)
-    tail = 100 * (1 - confidence) / 2
-    low, high = np.percentile(means, [tail, 100 - tail], axis=0)
-    return grid, mean, low, high
-
-
 def score_matrices(
     records: Sequence[RunRecord], methods: Sequence[str], score: str = "final_success"
 ) -> tuple[dict[str, np.ndarray], list[str], str]:
@@ -428,80 +385,6 @@ def score_matrices(
         ]
         matrices[m] = np.array(columns, dtype=float).T
     return matrices, tasks, "; ".join(notes)
-
-
-def _rliable_intervals(
-    score_dict: Mapping[str, Any], func: Any, reps: int, seed: int
-) -> dict[str, tuple[float, float, float]]:
-    from rliable import library
-
-    # rliable's StratifiedBootstrap draws its run indices from numpy's global RNG (it ignores
-    # random_state): seed that too, and put it back, so that a report is reproducible.
-    global_state = np.random.get_state()  # noqa: NPY002 (the global RNG rliable draws from)
-    np.random.seed(seed)  # noqa: NPY002
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)  # arch: random_state -> generator
-            points, intervals = library.get_interval_estimates(
-                score_dict, func, reps=reps, random_state=np.random.RandomState(seed)
-            )
-    finally:
-        np.random.set_state(global_state)  # noqa: NPY002
-    return {
-        k: (float(points[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
-        for k in score_dict
-    }
-
-
-def iqm_estimates(
-    matrices: Mapping[str, np.ndarray], reps: int = 2000, seed: int = 0
-) -> dict[str, tuple[float, float, float]]:
-    """IQM over runs x tasks per method with rliable's stratified-bootstrap 95% CI.
-
-    Args:
-        matrices: ``{method: (runs, tasks)}`` final scores.
-
-    Returns:
-        ``{method: (iqm, low, high)}``; low/high NaN when a method has one run per task (the
-        bootstrap then has nothing to resample).
-    """
-    estimates = _rliable_intervals(
-        dict(matrices), lambda x: np.array([interquartile_mean(x)]), reps, seed
-    )
-    return {m: _undefined_if_single(matrices[m], est) for m, est in estimates.items()}
-
-
-def improvement_estimates(
-    matrices: Mapping[str, np.ndarray], reference: str, reps: int = 2000, seed: int = 0
-) -> dict[str, tuple[float, float, float]]:
-    """P(``reference`` > method) per other method, averaged over tasks, with rliable's CI.
-
-    Args:
-        matrices: ``{method: (runs, tasks)}``; the reference's and each method's have the same
-            tasks, runs may differ.
-
-    Returns:
-        ``{method: (probability, low, high)}``; low/high NaN when both have one run per task.
-    """
-    if reference not in matrices:
-        raise UsageError(
-            f"reference method {reference!r} has no runs here; choose one of {', '.join(matrices)}."
-        )
-    pairs = {m: [matrices[reference], x] for m, x in matrices.items() if m != reference}
-    if not pairs:
-        return {}
-    estimates = _rliable_intervals(
-        pairs, lambda x, y: np.array([probability_of_improvement(x, y)]), reps, seed
-    )
-    single = matrices[reference].shape[0] < 2
-    return {
-        m: (est if not (single and matrices[m].shape[0] < 2) else (est[0], np.nan, np.nan))
-        for m, est in estimates.items()
-    }
-
-
-def _undefined_if_single(matrix: np.ndarray, est: tuple[float, float, float]):
-    return est if matrix.shape[0] >= 2 else (est[0], float("nan"), float("nan"))
 
 
 # -- the report ------------------------------------------------------------------------------
@@ -543,11 +426,13 @@ def _per_task_part(
     """Mean of each score per (task, method) with its bootstrap CI over seeds (labels:
     ``env``'s names)."""
     labels = score_table(env)
+    floor_spec = get_env(env).report.floor if env is not None else None
     rows, csv_rows = [], []
     for (task, method), group in cells.items():
         steps = sorted({r.steps for r in group})
         steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
         floor = next((r.floor for r in group if np.isfinite(r.floor)), np.nan)
+        floor_cell = {"floor": _csv(floor)} if floor_spec else {}
         row = [task, method, len(group)]
         for score in scores:
             values = [r.scores[score] for r in group if np.isfinite(r.scores[score])]
@@ -568,21 +453,23 @@ def _per_task_part(
                     "mean": round(mean, 4),
                     "ci_low": _csv(low),
                     "ci_high": _csv(high),
-                    "floor": _csv(floor),
+                    **floor_cell,
                     "steps": steps_text,
                 }
             )
-        rows.append([*row, _fmt(floor), steps_text])
+        rows.append([*row, *([_fmt(floor)] if floor_spec else []), steps_text])
     legend = "; ".join(f"{labels[s][0]}: {labels[s][1]}" for s in scores)
+    floor_text = f" Floor: {floor_spec[1]}." if floor_spec else ""
+    floor_column = ["floor"] if floor_spec else []
     blocks = [
-        ("h3", "Per task and method (Fig. 7, per task)"),
+        ("h3", "Per task and method"),
         (
             "p",
             "Mean over seeds with a 95% percentile bootstrap CI over seeds "
-            f"({reps} resamples). Columns: {legend}. Floor: the still-standing floor.",
+            f"({reps} resamples). Columns: {legend}.{floor_text}",
         ),
         _table(
-            ["task", "method", "seeds", *(labels[s][0] for s in scores), "floor", "steps"],
+            ["task", "method", "seeds", *(labels[s][0] for s in scores), *floor_column, "steps"],
             rows,
         ),
     ]
@@ -601,7 +488,7 @@ def _aggregate_part(
     env: str | None = None,
 ) -> tuple[list[Block], list[dict[str, Any]]]:
     """Per score: IQM per method and P(reference > method), rliable's stratified-bootstrap
-    CIs (Fig. 7); one table over the scores, one figure per score (labels: ``env``'s)."""
+    CIs; one table over the scores, one figure per score (labels: ``env``'s)."""
     labels = score_table(env)
     why = "1 seed per task"
     rows, csv_rows, texts, figures = [], [], [], []
@@ -655,7 +542,7 @@ def _aggregate_part(
         figures.append(
             plot_intervals(
                 panels,
-                out / FIGURES / f"fig7_{slug(setting)}{suffix}.png",
+                out / FIGURES / f"aggregate_{slug(setting)}{suffix}.png",
                 title=f"{setting}: {len(kept)} task(s), 95% stratified-bootstrap CIs",
                 reference={poi_title: 0.5},
                 colors=_method_colors(methods),
@@ -672,7 +559,7 @@ def _aggregate_part(
     poi_title = f"P({reference} > method)"
     header = ["score", "method", "seeds/task", "IQM", "95% CI", poi_title, "95% CI"]
     blocks = [
-        ("h3", "Aggregate: IQM and probability of improvement (Fig. 7)"),
+        ("h3", "Aggregate: IQM and probability of improvement"),
         ("p", text),
         _table(header, rows),
         *(("figure", (figure, "IQM and probability of improvement")) for figure in figures),
@@ -690,8 +577,9 @@ def _curves_part(
     seed: int,
     column: str = "success",
 ) -> list[Block]:
-    """Mean learning curve of one ``metrics.csv`` column (:data:`CURVES`) and its CI band per
-    (task, method), one panel per task, the still-standing floor on each (Fig. 8)."""
+    """Mean learning curve of one ``metrics.csv`` column (:func:`curve_table`) and its CI band
+    per (task, method), one panel per task, the env's floor (when it declares one) on each."""
+    floor_spec = get_env(env).report.floor
     panels: dict[str, dict[str, Any]] = {}
     floors: dict[str, float] = {}
     for (task, method), group in cells.items():
@@ -700,7 +588,7 @@ def _curves_part(
             columns = read_metrics(r.path) if (r.path / "metrics.csv").is_file() else {}
             if columns.get("step") and columns.get(column):
                 series.append((np.array(columns["step"]), np.array(columns[column])))
-            if np.isfinite(r.floor):
+            if floor_spec and np.isfinite(r.floor):
                 floors[task] = r.floor
         if series:
             panels.setdefault(task, {})[method] = curve_band(series, reps=reps, seed=seed)
@@ -711,7 +599,7 @@ def _curves_part(
     name = curve_table(env)[column]
     caption = f"Mean {name} over seeds ({band})."
     if floors:
-        caption += " Dashed: the still-standing floor."
+        caption += f" Dashed: {floor_spec[1]}."
     suffix = "" if column == "success" else f"_{column}"
     figure = plot_success_bands(
         panels,
@@ -721,7 +609,7 @@ def _curves_part(
         colors=_method_colors(methods),
         ylabel=name,
     )
-    title = get_env(env).curve_title
+    title = get_env(env).report.curve_title
     return [
         ("h3", title + ("" if column == "success" else f": {name}")),
         ("p", caption),
@@ -775,7 +663,12 @@ def _analyse_setting(
     blocks += aggregate
     for column in curve_table():
         blocks += _curves_part(out, setting, env, cells, methods, reps, seed, column)
-    parts = get_env(env).report_parts
+    parts = get_env(env).report.parts
+    if isinstance(parts, str):  # "module:function", imported when a report needs it
+        import importlib
+
+        module, _, name = parts.partition(":")
+        parts = getattr(importlib.import_module(module), name)
     if parts is not None:
         blocks += parts(out, setting, records, tasks, methods)
     blocks += _gifs_part(cells, gif_budget)
@@ -905,7 +798,8 @@ def write_report(
         task_rows += t_rows
         aggregate_rows += a_rows
     if task_rows:
-        written["per_task.csv"] = write_csv(out / "per_task.csv", task_rows, list(task_rows[0]))
+        names = list(dict.fromkeys(k for row in task_rows for k in row))
+        written["per_task.csv"] = write_csv(out / "per_task.csv", task_rows, names)
     if aggregate_rows:
         names = list(dict.fromkeys(k for row in aggregate_rows for k in row))
         written["aggregate.csv"] = write_csv(out / "aggregate.csv", aggregate_rows, names)

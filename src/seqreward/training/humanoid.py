@@ -530,7 +530,7 @@ def resume_config(run_dir: str | Path, steps: int | None = None) -> HumanoidConf
 def _register() -> None:
     from seqreward.distance import pose_distance
     from seqreward.envs.demos import HumanoidDemoConfig, write_demo_from_config
-    from seqreward.registry import EnvSpec, register
+    from seqreward.registry import DemoSpec, EnvSpec, InspectSpec, ReportSpec, register
 
     register(
         EnvSpec(
@@ -542,22 +542,52 @@ def _register() -> None:
             algos=ALGOS,
             algo_field="algo",
             check_task=load_demo_geoms,
-            curve_title="Learning curves (Fig. 8)",
-            demo_config=HumanoidDemoConfig,
-            write_demo=write_demo_from_config,
-            metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
-            frame_shape=(18, 3),  # geom positions
-            scores={
-                "final_standing_fraction": (
-                    "steps standing",
-                    "fraction of evaluation steps with the torso above 1.1 (final evaluation)",
-                ),
-                "final_ends_standing": (
-                    "ends standing",
-                    "evaluation episodes that end with the torso above 1.1 (final evaluation)",
-                ),
-            },
-            inspect_cost=pose_distance,
+            demo=DemoSpec(HumanoidDemoConfig, write_demo_from_config),
+            inspect=InspectSpec(frame_shape=(18, 3), cost=pose_distance),  # geom positions
+            report=ReportSpec(
+                metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
+                # the standing-aware scores count the ordered success only for episodes that
+                # end with the torso above STANDING_HEIGHT; the varied ones come from episodes
+                # with varied initial states
+                scores={
+                    "final_success": ("success", "ordered success (final evaluation)"),
+                    "last3_success": (
+                        "success, last 3",
+                        "ordered success (mean of the last 3 evaluations)",
+                    ),
+                    "final_standing_success": (
+                        "standing",
+                        "standing ordered success (final evaluation)",
+                    ),
+                    "last3_standing_success": (
+                        "standing, last 3",
+                        "standing ordered success (mean of the last 3 evaluations)",
+                    ),
+                    "final_varied_success": (
+                        "varied",
+                        "ordered success from varied starts (final evaluation)",
+                    ),
+                    "final_varied_standing_success": (
+                        "varied standing",
+                        "standing ordered success from varied starts (final evaluation)",
+                    ),
+                    "final_standing_fraction": (
+                        "steps standing",
+                        "fraction of evaluation steps with the torso above 1.1 (final evaluation)",
+                    ),
+                    "final_ends_standing": (
+                        "ends standing",
+                        "evaluation episodes that end with the torso above 1.1 (final evaluation)",
+                    ),
+                },
+                curves={
+                    "success": "ordered success",
+                    "standing_success": "standing ordered success",
+                    "varied_success": "ordered success, varied starts",
+                },
+                curve_title="Learning curves (Fig. 8)",
+                floor=("still_standing_floor", "the still-standing floor"),
+            ),
         )
     )
 

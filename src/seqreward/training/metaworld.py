@@ -496,7 +496,7 @@ def train_metaworld(
 
 def _register() -> None:
     from seqreward.envs.metaworld import MetaWorldDemoConfig, check_task, write_demo
-    from seqreward.registry import EnvSpec, register
+    from seqreward.registry import DemoSpec, EnvSpec, ReportSpec, register
 
     register(
         EnvSpec(
@@ -508,28 +508,32 @@ def _register() -> None:
             algos=ALGOS,
             algo_field="algo",
             check_task=check_task,
-            curve_title="Learning curves",
-            demo_config=MetaWorldDemoConfig,
-            write_demo=write_demo,
+            demo=DemoSpec(MetaWorldDemoConfig, write_demo),
             diagnosis=diagnosis_setup,
-            metric="episodes successful at some step; success steps per episode (ORCA's metric)",
-            scores={
-                "final_success": ("success", "episodes with a success at some step (final)"),
-                "last3_success": (
-                    "success, last 3",
-                    "episodes with a success at some step (mean of the last 3 evaluations)",
-                ),
-                "final_success_steps": ("success steps", "success steps per episode (final)"),
-                "last3_success_steps": (
-                    "success steps, last 3",
-                    "success steps per episode (mean of the last 3 evaluations)",
-                ),
-                "final_last_success": ("at the end", "episodes successful at their last step"),
-            },
-            curves={
-                "success": "episodes with a success at some step",
-                "success_steps": "success steps per episode",
-            },
+            report=ReportSpec(
+                metric="episodes successful at some step; success steps per episode (ORCA's "
+                "metric)",
+                scores={
+                    "final_success": ("success", "episodes with a success at some step (final)"),
+                    "last3_success": (
+                        "success, last 3",
+                        "episodes with a success at some step (mean of the last 3 evaluations)",
+                    ),
+                    "final_success_steps": ("success steps", "success steps per episode (final)"),
+                    "last3_success_steps": (
+                        "success steps, last 3",
+                        "success steps per episode (mean of the last 3 evaluations)",
+                    ),
+                    "final_last_success": (
+                        "at the end",
+                        "episodes successful at their last step",
+                    ),
+                },
+                curves={
+                    "success": "episodes with a success at some step",
+                    "success_steps": "success steps per episode",
+                },
+            ),
         )
     )
 

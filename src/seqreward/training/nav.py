@@ -477,7 +477,7 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
 
 def _register() -> None:
     from seqreward.envs.gridnav import parse_demo
-    from seqreward.registry import EnvSpec, register
+    from seqreward.registry import EnvSpec, ReportSpec, register
 
     register(
         EnvSpec(
@@ -489,37 +489,23 @@ def _register() -> None:
             algos=("ppo",),  # a sweep trains PPO; DQN is the config's ``algo`` option
             algo_field=None,
             check_task=parse_demo,
-            curve_title="Learning curves (Fig. 6)",
-            report_parts=nav_report_parts,
             diagnosis=diagnosis_setup,
-            metric="ordered success: the demo's cells visited in order",
             presets={"paper": PAPER_SETTINGS},
+            report=ReportSpec(
+                metric="ordered success: the demo's cells visited in order",
+                scores={
+                    "final_success": ("success", "ordered success (final evaluation)"),
+                    "last3_success": (
+                        "success, last 3",
+                        "ordered success (mean of the last 3 evaluations)",
+                    ),
+                },
+                curves={"success": "ordered success"},
+                curve_title="Learning curves (Fig. 6)",
+                parts="seqreward.experiments.nav_report:nav_report_parts",
+            ),
         )
     )
-
-
-def nav_report_parts(out, setting, records, tasks, methods) -> list:
-    """The report's nav part: the final path of every (demo, method) for one seed (Fig. 12)."""
-    from seqreward.experiments.plots import plot_nav_trajectories
-    from seqreward.experiments.report import FIGURES
-    from seqreward.experiments.sweep import slug
-
-    seeds = sorted({r.seed for r in records})
-    shown = 9 if 9 in seeds else seeds[0]
-    summaries = {}
-    for r in (r for r in records if r.seed == shown):
-        summary = json.loads((r.path / "summary.json").read_text())
-        if "final_cells" in summary:
-            summaries[(r.task, r.reward)] = summary
-    if not summaries:
-        return []
-    figure = plot_nav_trajectories(
-        summaries, tasks, methods, Path(out) / FIGURES / f"trajectories_{slug(setting)}.png"
-    )
-    return [
-        ("h3", f"Final trajectories, seed {shown} (Fig. 12)"),
-        ("figure", (figure, "final trajectories")),
-    ]
 
 
 _register()
