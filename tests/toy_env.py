@@ -1,5 +1,7 @@
-"""A third environment in one module, registered with no change anywhere else: the proof that
-``seqreward train``, ``sweep`` and ``report`` go through the env registry.
+"""The fault-injection env of the registry, sweep and resume tests, registered from this module
+alone: runs that fail in setup (``broken``) or whose process dies after a checkpoint
+(``crash-once``), beside plain ones (``walk``, ``back``). ``examples/custom_env.py`` is the
+documented example of an env of one's own.
 
 A point on a line starts at 0 and moves by -0.25, 0 or +0.25 a step; the demonstration walks it
 to 1 in four steps. The learner frame is the position (the observation's first entry), compared

@@ -101,13 +101,14 @@ class GridNavEnv(gym.Env):
     Action: ``Discrete(5)``. The environment's own reward is 0: the task is defined by a
     demonstration, and the sequence reward is computed from ``info["cell"]`` at episode end.
 
-    Observations (``observation=``), measured with PPO at the paper's settings (README):
+    Observations (``observation=``):
 
     * ``"onehot"`` (default): float32 (15 + episode_length + 1,), a one-hot of the cell (row-major
-      over the 3x5 grid) then a one-hot of the time step 0..episode_length. With it SDTW+ follows
-      the variable-pace demo on every seed we ran; ``coords`` and ``release`` do not.
-    * ``"coords"``: float32 ``[row / 2, col / 4, t / episode_length]`` (this project's first
-      encoding).
+      over the 3x5 grid) then a one-hot of the time step 0..episode_length: the cell and the
+      time are each one input, so a small policy can act on either (docs/RESULTS.md compares
+      the three).
+    * ``"coords"``: float32 ``[row / 2, col / 4, t / episode_length]``, position and time as
+      scaled numbers.
     * ``"release"``: float32 ``[row, col]`` with no time step, *one step late* (``step`` returns
       the cell before the move, ``reset`` the start), as the authors' release observes. Only the
       observation lags: the learner frames in ``info["cell"]`` are always the cell after the move.

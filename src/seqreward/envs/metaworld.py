@@ -6,9 +6,9 @@ with the normalised time step appended (40-d); object and goal placements are dr
 episode. The demonstration is one rollout of Meta-World's scripted policy, every other frame
 kept (63 / 88 frames); ORCA's "medium" misaligned demos are hand-picked frame indices of it.
 
-The learner frame (what the sequence reward compares, ``info["frame"]``) is this project's
-*state* distance, not the release's ResNet50 features of rendered images: the hand and the
-objects' positions, the observation slices ``[0:3]`` (hand xyz), ``[4:7]`` (object 1 xyz) and
+The learner frame (what the sequence reward compares, ``info["frame"]``) is part of the
+*state*, not the release's ResNet50 features of rendered images: the hand and the objects'
+positions, the observation slices ``[0:3]`` (hand xyz), ``[4:7]`` (object 1 xyz) and
 ``[11:14]`` (object 2 xyz, zeros for one-object tasks): (9,) float64.
 
 MuJoCo 4 compatibility: metaworld 3.1.1 builds no env under MuJoCo 4 (``reset_mocap_welds``

@@ -29,7 +29,7 @@ ORCA's reward is the last column ``covered[t, M-1]`` of the ordered coverage of 
 similarities ``transform(-cost)`` (already in [0, 1]).
 
 ``temporal-ot`` and ``orca`` follow their authors' public releases by default
-(:attr:`RewardMethod.release`); the variants this package shipped before are options:
+(:attr:`RewardMethod.release`); two variants are options:
 ``orca`` with ``monotone=True`` (the running maximum in the last column too, a reward that never
 decreases) and ``temporal-ot`` with ``band="time", transform="exp", max_iter=2000, context=1``.
 """

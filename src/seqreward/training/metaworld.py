@@ -9,7 +9,7 @@ every evaluation and for every run) and records ORCA's metric and two success ra
     last_success    episodes successful at their last step (fraction)
     sequence_return the sequence reward's episode return, mean
 
-This is this project's variant of the release's setting (named wherever results appear): the
+The setting differs from the release's in two ways: the
 reward compares hand and object positions (:func:`seqreward.envs.metaworld.learner_frame`),
 not ResNet50 features of renders, and the learner is CrossQ (or SAC), not DrQ-v2's DDPG.
 """
@@ -89,7 +89,7 @@ class MetaWorldConfig:
             --pretrain-reward temporal-ot`` at half the budget each. At the switch the policy
             and critics are kept, the replay buffer is emptied, the new reward's first episode
             fixes its own scale, and ``learning_starts`` steps of random actions restart
-            exploration (the release also runs 6,000 critic-only updates there; not here).
+            exploration (the release's critic-only updates at the switch are not made).
         pretrain_steps: agent steps with ``pretrain_reward`` (a multiple of ``n_envs`` x the
             episode length).
         threads: torch and numba threads.
