@@ -204,7 +204,7 @@ BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative 
     (["train", "nav", "--set", "ent_coef=abc"], "ent_coef expects a float, got 'abc'"),
     (["train", "humanoid", "--batch-size", "x"], "batch_size expects an int"),
     (["train", "humanoid", "--resume", "nav-run"], "is a nav run"),
-    (["audit", "nav", "--alphas", "x"], "--alphas expects comma-separated floats"),
+    (["audit", "nav", "--alphas", "x"], "--alphas expects a comma-separated list of floats"),
     (["report", "missing"], "does not exist"),
     (["report", "empty"], "no finished runs"),
     (["inspect", "--demo", "states.npy", "--rollout", "missing.npy"], "does not exist"),

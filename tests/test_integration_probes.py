@@ -2,12 +2,14 @@
 tells bad input (one line) from bugs (a traceback)."""
 
 import json
+import shutil
 
 import numpy as np
 import pytest
 from gymnasium import spaces
 
 from seqreward import cli
+from seqreward.errors import UsageError
 from seqreward.experiments.report import discover_runs
 from seqreward.integration import EpisodeRewardLedger, SequenceReplayBuffer
 from seqreward.training.common import run_record
@@ -54,6 +56,10 @@ def test_report_reads_the_env_from_config_json(tmp_path):
     (other / "config.json").write_text(json.dumps({**record, "env": "robot-arm"}))
     old = tmp_path / "old-humanoid-run"  # records from before the field: guessed as before
     fake_run(old, HumanoidConfig(), 0.7)
+    # a run of an env no module here registers is named, not skipped in silence
+    with pytest.raises(UsageError, match="registers no env 'robot-arm'"):
+        discover_runs(tmp_path)
+    shutil.rmtree(other)
     records, _ = discover_runs(tmp_path)
     assert sorted((r.path.name, r.env) for r in records) == [
         ("nav-run", "nav"),

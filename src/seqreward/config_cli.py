@@ -197,6 +197,16 @@ def parse_value(text: str, hint: Any, *, name: str = "value") -> Any:
         raise UsageError(f"{name} expects {_describe(hint)}, got {text!r}") from None
 
 
+def parse_pairs(pairs: Iterable[str], *, name: str) -> dict[str, Any]:
+    """``KEY=VALUE`` texts (a repeatable flag such as ``--reward-option``) as one dict, each
+    value read as :func:`parse_value` reads a ``dict[str, Any]`` value (an int, float,
+    true/false, a bracketed list, else the text); a UsageError names ``name``."""
+    values: dict[str, Any] = {}
+    for pair in pairs:
+        values.update(parse_value(pair, dict[str, Any], name=name))
+    return values
+
+
 def _format(value: Any, top: bool = True) -> str:
     """``value`` as the text :func:`parse_value` reads back (the defaults shown in the help)."""
     if value is None:

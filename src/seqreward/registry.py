@@ -126,6 +126,9 @@ class EnvSpec:
             :class:`~seqreward.diagnosis.EnvDiagnosis`: the env's reference episodes for
             ``seqreward diagnose NAME`` (None: the env has none; the demo-only diagnosis
             still works on its demo).
+        commands: the env's own subcommands: ``add(groups)``, or its ``"module:function"``
+            name, called with a :class:`seqreward.cli.CommandGroups` while the command line is
+            built (nav: ``main`` and ``audit nav``).
     """
 
     name: str
@@ -141,6 +144,7 @@ class EnvSpec:
     demo: DemoSpec | None = None
     inspect: InspectSpec | None = None
     diagnosis: Callable[..., Any] | None = None
+    commands: Callable[[Any], None] | str | None = None
 
     def __post_init__(self) -> None:
         if not dataclasses.is_dataclass(self.config_class):

@@ -544,6 +544,7 @@ def _register() -> None:
             check_task=load_demo_geoms,
             demo=DemoSpec(HumanoidDemoConfig, write_demo_from_config),
             inspect=InspectSpec(frame_shape=(18, 3), cost=pose_distance),  # geom positions
+            commands="seqreward.experiments.humanoid_commands:add_commands",
             report=ReportSpec(
                 metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
                 # the standing-aware scores count the ordered success only for episodes that

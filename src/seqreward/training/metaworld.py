@@ -510,6 +510,7 @@ def _register() -> None:
             check_task=check_task,
             demo=DemoSpec(MetaWorldDemoConfig, write_demo),
             diagnosis=diagnosis_setup,
+            commands="seqreward.experiments.metaworld_commands:add_commands",
             report=ReportSpec(
                 metric="episodes successful at some step; success steps per episode (ORCA's "
                 "metric)",

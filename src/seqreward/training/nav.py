@@ -491,6 +491,7 @@ def _register() -> None:
             check_task=parse_demo,
             diagnosis=diagnosis_setup,
             presets={"paper": PAPER_SETTINGS},
+            commands="seqreward.experiments.nav_commands:add_commands",
             report=ReportSpec(
                 metric="ordered success: the demo's cells visited in order",
                 scores={
