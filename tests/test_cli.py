@@ -42,12 +42,14 @@ def test_showcase_writes_its_results_and_ranks_order(tmp_path, capsys):
 
 
 def test_methods_lists_every_method():
+    from seqreward import METHODS
+
     out = run_cli("methods").stdout
     for name in ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca", "nearest"):
         assert name in out
     lines = out.splitlines()
     start = lines.index("sdtw+: soft-DTW + progress bonus (paper)")
-    block = lines[start + 1 : start + 10]
+    block = lines[start + 1 : start + 1 + len(METHODS["sdtw+"].options)]
     for option in ("gamma=5.0", "bonus=forward", "bonus_normalize=False", "bonus_gate=False"):
         assert any(line.split()[0] == option for line in block), block
 

@@ -354,11 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 # POT registers a backend, at its import, for every array library it finds; JAX alone costs
 # seconds in each process. seqreward hands POT numpy arrays only.
-POT_BACKENDS_OFF = (
-    "POT_BACKEND_DISABLE_JAX",
-    "POT_BACKEND_DISABLE_TENSORFLOW",
-    "POT_BACKEND_DISABLE_CUPY",
-)
+POT_BACKENDS_OFF = tuple(f"POT_BACKEND_DISABLE_{lib}" for lib in ("JAX", "TENSORFLOW", "CUPY"))
 
 
 def _check_env_argument(argv: list[str]) -> None:

@@ -161,7 +161,10 @@ _OPEN_END = (
     "align with a prefix of the demo (the path may end at any demo frame): for episodes a time "
     "limit cut short"
 )
-_GAMMA = "soft-DTW temperature: larger spreads the alignment over more paths (0: DTW)"
+_GAMMA = (
+    "soft-DTW temperature: larger spreads the alignment over more paths (0: DTW; auto: "
+    "cost_scale x AUTO_FACTORS['gamma'])"
+)
 
 METHODS: dict[str, RewardMethod] = {
     m.name: m
@@ -218,7 +221,8 @@ METHODS: dict[str, RewardMethod] = {
             release="fuyw/TemporalOT",
             param_docs={
                 "width": "half-width of the band the plan may use (demo frames for band=release)",
-                "eps": "entropic regularisation of the Sinkhorn plan",
+                "eps": "entropic regularisation of the Sinkhorn plan (auto: cost_scale x "
+                "AUTO_FACTORS['eps'])",
                 "max_iter": "Sinkhorn iterations (a fixed budget, no convergence test)",
                 "band": "release: around an even diagonal, width in demo frames; time: around "
                 "the time-normalised diagonal, width in frames of the longer sequence",
@@ -286,7 +290,10 @@ _BONUS = {"bonus": "forward", "bonus_normalize": False, "bonus_gate": False}
 OPTION_DOCS: dict[str, str] = {
     "transform": "exp: exp(-c / tau) of the coupling-weighted cost c; linear: (max_cost - c) "
     "/ max_cost; none: -c under the unnormalised plan (orca: of each cell's cost)",
-    "tau": "temperature of the exp transform (larger: flatter rewards)",
+    "tau": "temperature of the exp transform (larger: flatter rewards; auto: cost_scale x "
+    "AUTO_FACTORS['tau'])",
+    "cost_scale": "the demo's cost between neighbouring frames "
+    "(seqreward.distance.demo_cost_scale), which auto temperatures multiply",
     "max_cost": "the linear transform's scale, the largest cost a step can have (required "
     "for transform=linear)",
     "context": "frames each cost is averaged over (forward-shifted, both sequences; 1: none)",
