@@ -132,7 +132,9 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path, capsys, monkeypatch)
         str(out),
     )
     lines = (out / "rewards.csv").read_text().splitlines()
-    assert lines[0] == "step,ot,dtw,sdtw,dtw+,sdtw+,temporal-ot,orca" and len(lines) == 13
+    from seqreward import METHODS
+
+    assert lines[0] == ",".join(["step", *METHODS]) and len(lines) == 13  # nearest included
     assert (out / "inspect.png").stat().st_size > 10_000
     monkeypatch.chdir(tmp_path)
     bad = run_main(capsys, "inspect", "--demo", "demo.gif", "--rollout", "x.npy", check=False)
