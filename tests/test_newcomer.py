@@ -298,7 +298,7 @@ def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(tmp_path, 
     summary = spec.train(config, tmp_path / "run", progress=False)
     err = capsys.readouterr().err
     assert "steps=40 is not a whole number of rollouts (16 env steps each" in err
-    assert "the run trains 48 steps" in err
+    assert "the run trains 48 steps (whole-rollout budgets near it: 32 and 48)" in err
     assert summary["steps"] == 48
 
 

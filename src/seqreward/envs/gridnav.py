@@ -105,8 +105,7 @@ class GridNavEnv(gym.Env):
 
     * ``"onehot"`` (default): float32 (15 + episode_length + 1,), a one-hot of the cell (row-major
       over the 3x5 grid) then a one-hot of the time step 0..episode_length: the cell and the
-      time are each one input, so a small policy can act on either (docs/RESULTS.md compares
-      the three).
+      time are each one input, so a small policy can act on either.
     * ``"coords"``: float32 ``[row / 2, col / 4, t / episode_length]``, position and time as
       scaled numbers.
     * ``"release"``: float32 ``[row, col]`` with no time step, *one step late* (``step`` returns

@@ -393,7 +393,8 @@ class Run(abc.ABC):
             print(
                 f"seqreward: note: steps={c.steps} is not a whole number of rollouts "
                 f"({rollout} env steps each, every env's episode); the run trains {rounded} "
-                f"steps (a budget of {rounded} says so exactly).",
+                f"steps (whole-rollout budgets near it: "
+                f"{' and '.join(str(b) for b in (rounded - rollout, rounded) if b > 0)}).",
                 file=sys.stderr,
             )
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
