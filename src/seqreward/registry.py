@@ -91,10 +91,14 @@ class InspectSpec:
         frame_shape: the shape of one learner frame the env's reward compares; a rollout of
             frames of this shape is the env's.
         cost: ``(learner (T, ...), demo (M, ...)) -> cost (T, M)``, the env's distance.
+        task_demo: ``(task id, video, render) -> demo`` for ``inspect --demo TASK``: the
+            task's demo as states, or as frames with ``video`` (rendered as ``render`` says);
+            raises ValueError for a task it does not know. None: demos are files only.
     """
 
     frame_shape: tuple[int, ...]
     cost: Callable[..., Any]
+    task_demo: Callable[..., Any] | None = None
 
 
 @dataclass(frozen=True)

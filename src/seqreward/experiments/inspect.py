@@ -70,32 +70,30 @@ def load_states(path: str | Path) -> np.ndarray:
     return sequence
 
 
-def load_demo(demo: str | Path, video: bool, render=None) -> np.ndarray:
-    """A demonstration from a path (:func:`load_sequence`) or a shipped humanoid task id:
-    its frames (``video``; rendered as ``render``, a ``RenderSpec``, says: default the shipped
-    encoder's frames) or its (10, 18, 3) geom positions."""
+def load_demo(demo: str | Path, video: bool, render: Any = None) -> np.ndarray:
+    """A demonstration from a path (:func:`load_sequence`) or a task id of a registered env
+    whose ``InspectSpec.task_demo`` knows it: its states, or its frames (``video``; rendered as
+    ``render``, a ``RenderSpec``, says)."""
     if Path(demo).is_file():
         return load_sequence(demo)
-    from seqreward.envs.demos import load_demo_geoms
+    from seqreward.registry import env_names, get_env
 
-    try:
-        geoms = load_demo_geoms(demo)
-    except ValueError as error:
-        raise UsageError(f"--demo {demo}: not a file, and {error}") from error
-    if not video:
-        return geoms.astype(np.float64)
-    from seqreward.envs.demos import load_demo_frames
-
-    if render is None:
-        from seqreward.visual.encoder import load_spec
-
-        render = load_spec().render_spec()
-    return load_demo_frames(demo, render)
+    errors = []
+    for name in env_names():
+        part = get_env(name).inspect
+        if part is None or part.task_demo is None:
+            continue
+        try:
+            return part.task_demo(str(demo), video, render)
+        except ValueError as error:
+            errors.append(str(error))
+    known = f"; {'; '.join(errors)}" if errors else ""
+    raise UsageError(f"--demo {demo}: not a file, and no env's task{known}")
 
 
 def state_cost(rollout: np.ndarray, demo: np.ndarray) -> np.ndarray:
-    """(T, M) cost: the distance of the registered env whose frames have this shape (the
-    humanoid's arm distance for (., 18, 3) geoms), else the Euclidean distance."""
+    """(T, M) cost: the distance of the registered env whose frames have this shape (its
+    ``InspectSpec``), else the Euclidean distance."""
     from seqreward.registry import envs_by_frame_shape
 
     if rollout.shape[1:] != demo.shape[1:]:

@@ -478,6 +478,22 @@ class HumanoidRun(Run):
         atomic_write(self.out / "rollout_geom_xpos.npy", lambda tmp: np.save(tmp, np.stack(geoms)))
 
 
+def inspect_demo(task: str, video: bool, render: Any = None) -> np.ndarray:
+    """``seqreward inspect --demo TASK``: a shipped task's (10, 18, 3) geom positions, or its
+    frames (``video``) rendered as ``render`` (a ``RenderSpec``; default the shipped encoder's).
+    Raises ValueError for a task with no shipped demo."""
+    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+
+    geoms = load_demo_geoms(task)
+    if not video:
+        return geoms.astype(np.float64)
+    if render is None:
+        from seqreward.visual.encoder import load_spec
+
+        render = load_spec().render_spec()
+    return load_demo_frames(task, render)
+
+
 def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
     """Ordered success of a humanoid that holds its initial pose, upright, for a whole episode:
     the score no policy needs to learn anything for (the first demo frames are near that pose)."""
@@ -543,7 +559,9 @@ def _register() -> None:
             algo_field="algo",
             check_task=load_demo_geoms,
             demo=DemoSpec(HumanoidDemoConfig, write_demo_from_config),
-            inspect=InspectSpec(frame_shape=(18, 3), cost=pose_distance),  # geom positions
+            inspect=InspectSpec(  # geom positions
+                frame_shape=(18, 3), cost=pose_distance, task_demo=inspect_demo
+            ),
             commands="seqreward.experiments.humanoid_commands:add_commands",
             report=ReportSpec(
                 metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
