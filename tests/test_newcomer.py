@@ -465,3 +465,23 @@ def test_inspect_gives_each_method_its_own_reward_axis_and_draws_2d_states(tmp_p
     wide = inspect_figure(np.zeros((5, 4)), np.ones((6, 4)), np.ones((6, 5)), rewards={})
     assert "states" not in {ax.get_label() for ax in wide.axes}  # 4-D states: no picture
     plt.close(wide)
+
+
+# -- the house's boundaries -----------------------------------------------------------------
+
+
+def test_training_imports_nothing_from_experiments_and_the_report_names_no_env():
+    import re
+
+    from seqreward.registry import BUILTIN_MODULES, env_names
+
+    package = ROOT / "src" / "seqreward"
+    upward = re.compile(r"^\s*(from|import) seqreward\.experiments\b", re.M)
+    assert [
+        p.name for p in (package / "training").glob("*.py") if upward.search(p.read_text())
+    ] == []
+    report = (package / "experiments" / "report.py").read_text().lower()
+    names = [n for n in env_names() if registry.get_env(n).module in BUILTIN_MODULES]
+    for word in (*names, "humanoid", "torso", "standing", "fig. ", "fig7", "meta-world"):
+        assert word not in report, word
+    assert len((package / "cli.py").read_text().splitlines()) <= 400
