@@ -1,8 +1,8 @@
 # The nearest-frame baseline's tuning, the same budget and rule as every other reward's
 # (experiments/metaworld-tuning.yaml): the exp transform's temperature on one task and seed,
-# ORCA's misaligned button-press demo, into the same folder. The best value (final success
-# steps, then the last-3 mean) goes into experiments/metaworld-nearest.yaml.
-#   seqreward sweep experiments/metaworld-tuning-nearest.yaml --out results/metaworld-tuning --workers 2
+# ORCA's misaligned button-press demo. The best value (final success steps, then the last-3
+# mean) goes into the nearest-frame comparison's sweep file.
+#   seqreward sweep experiments/metaworld-tuning-nearest.yaml --out results/metaworld-tuning-nearest --workers 2
 description: Meta-World tuning - tau_reward of the nearest-frame reward on button-press (misaligned), seed 0
 env: metaworld
 tasks: [button-press]

@@ -196,3 +196,29 @@ def test_metaworld_diagnosis_reproduces_the_committed_audit_ranks():
     for label, summary in zip(audit, diagnosis.summary, strict=True):
         assert f"{summary['rank']} of {summary['ranked']}" == committed[label]["expert rank"]
         assert f"{summary['margin']:+.2f}" == committed[label]["expert margin"], label
+
+
+def test_sequence_reward_resolves_auto_temperatures_from_its_demo():
+    from seqreward.integration import SequenceReward
+
+    demo = np.array([[0.0, 0.0], [0.0, 2.0], [0.0, 3.0], [0.0, 7.0]])  # steps 2, 1, 4: median 2
+    reward = SequenceReward(demo, euclidean_distance, "sdtw+", gamma="auto", tau="auto")
+    frames = np.random.default_rng(1).random((2, 9, 2)) * 7
+    given = SequenceReward(
+        demo,
+        euclidean_distance,
+        "sdtw+",
+        gamma=AUTO_FACTORS["gamma"] * 2.0,
+        tau=AUTO_FACTORS["tau"] * 2.0,
+    )
+    np.testing.assert_array_equal(reward(frames), given(frames))
+
+
+def test_nearest_is_in_the_audit_and_has_a_colour_of_its_own():
+    from seqreward.experiments.policy_audit import reward_variants
+    from seqreward.experiments.report import _method_colors
+    from seqreward.rewards import METHODS
+
+    assert "nearest" in reward_variants(["nearest", "orca"], {})
+    colours = _method_colors(list(METHODS))
+    assert len(set(colours.values())) == len(METHODS)  # eight methods, eight colours

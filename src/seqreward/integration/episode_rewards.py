@@ -68,7 +68,9 @@ class SequenceReward:
             multiplied by it from then on; ``scale`` applies on top. Stateful: a resumed run
             must restore :attr:`episode_scale`.
         demo_name: what the demonstration is called in error messages (e.g. its file).
-        **options: passed to :func:`seqreward.sequence_reward`.
+        **options: passed to :func:`seqreward.sequence_reward`; a temperature given as
+            ``"auto"`` (``gamma``, ``tau``, ``eps``) is a multiple of this demo's cost scale
+            (:func:`seqreward.distance.demo_cost_scale`, computed here once).
 
     Raises:
         UsageError: on construction, for a demo that is empty, not (M, ...) frames, holds NaN
@@ -101,6 +103,14 @@ class SequenceReward:
             )
         self.first_episode_scale = first_episode_scale
         self.episode_scale: float | None = None
+        auto = [k for k, v in options.items() if isinstance(v, str) and v == "auto"]
+        if auto and options.get("cost_scale") is None:  # gamma="auto" etc.: the demo's scale
+            from seqreward.distance import demo_cost_scale
+
+            try:
+                options["cost_scale"] = demo_cost_scale(self.demo, distance)
+            except ValueError as error:
+                raise UsageError(f"{', '.join(auto)}='auto': {error}") from error
         self.options = options
         try:  # fail fast on the method and its options: the user's input
             sequence_reward(np.zeros((2, len(self.demo))), method, **options)
