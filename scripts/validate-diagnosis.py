@@ -5,7 +5,7 @@ Two stages, kept apart so that the diagnosis provably sees no training record:
 1. ``scores`` (MuJoCo episodes; a few minutes): for every cell (env, task, reward, temperature)
    of the committed sweep files in ``experiments/``, the diagnosis of exactly that reward, from
    the sweep file's config alone (``seqreward diagnose``'s env mode: Meta-World's reference
-   policies, nav's walkable paths; the humanoid's demo-only references at its episode
+   policies, nav's walkable paths, the humanoid's demo-only references at its episode
    length). Writes ``docs/diagnosis/scores.csv``. It opens nothing under ``results/``
    (``tests/test_validation.py`` proves it).
 2. ``validate`` (seconds): joins the scores with each cell's trained outcome, read from the
@@ -102,16 +102,10 @@ def _label(method: str, options: str) -> str:
 
 
 def _setup(env: str, config):
-    """The env's diagnosis inputs for a config: (demo, distance, references, variant)."""
-    from seqreward.diagnosis import RewardVariant, demo_references
+    """The env's diagnosis inputs for a config (its registry entry's ``diagnosis`` hook):
+    (demo, distance, references, the config's own reward)."""
     from seqreward.registry import get_env
 
-    if env == "humanoid":
-        from seqreward.training.humanoid import sequence_reward_fn
-
-        reward = sequence_reward_fn(config)
-        refs = demo_references(reward.demo, config.episode_length)
-        return reward.demo, reward.distance, refs, RewardVariant(reward.method, reward.options)
     setup = get_env(env).diagnosis(config, (1, 2, 3, 4, 5), (), False)
     (variant,) = [v for v in setup.variants if v.method == config.reward]
     return setup.demo, setup.distance, setup.references, variant
@@ -133,7 +127,7 @@ def scores(sweeps=tuple(SWEEPS)) -> list[dict]:
             env = cells[members[0][0]][0].env
             shared = None
             for (task_, method, options), config in members:
-                if shared is None or env == "humanoid":
+                if shared is None:
                     demo, distance, refs, variant = _setup(env, config)
                     shared = (demo, distance, refs)
                 else:

@@ -163,8 +163,9 @@ def _cmd_diagnose_env(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
     )
     task = getattr(config, spec.task_field)
+    episodes = len(setup.references[0].frames)
     title = (
-        f"{args.env} {task}: {len(setup.demo)} demo frames, {len(seeds)} episode(s) per "
+        f"{args.env} {task}: {len(setup.demo)} demo frames, {episodes} episode(s) per "
         f"reference; the env's own rewards, then temperatures x the demo's cost scale"
     )
     return _finish(diagnosis, args, title)

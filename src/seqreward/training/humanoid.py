@@ -543,6 +543,36 @@ def resume_config(run_dir: str | Path, steps: int | None = None) -> HumanoidConf
     return resume("humanoid", run_dir, steps)
 
 
+def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: bool = False):
+    """What ``seqreward diagnose humanoid`` scores (:class:`~seqreward.diagnosis.EnvDiagnosis`):
+    the demo-only references (:func:`~seqreward.diagnosis.demo_references`: the demo's geom
+    poses replayed at the learner's ``episode_length``, stopped, reversed, stalled, ...) under
+    the run's state distance and reward options. ``seeds`` draws the misaligned references
+    (its first entry); trained policies are not scored here. Visual runs are diagnosed on the
+    state distance their reward stands in for."""
+    import dataclasses
+
+    from seqreward.diagnosis import EnvDiagnosis, RewardVariant, demo_references
+    from seqreward.rewards import METHODS
+
+    state = dataclasses.replace(config, distance="state")
+    if state.reward not in METHODS:
+        state = dataclasses.replace(state, reward="sdtw+")
+    reward = sequence_reward_fn(state)
+    options = {}
+    for method in METHODS:
+        settings = dataclasses.replace(state, reward=method, reward_options={})
+        options[method] = dict(sequence_reward_fn(settings).options)
+    own = dict(reward.options)
+    return EnvDiagnosis(
+        demo=reward.demo,
+        distance=reward.distance,
+        references=demo_references(reward.demo, config.episode_length, seed=next(iter(seeds), 0)),
+        options=options,
+        variants=[RewardVariant(m, own if m == state.reward else options[m]) for m in METHODS],
+    )
+
+
 def _register() -> None:
     from seqreward.distance import pose_distance
     from seqreward.envs.demos import HumanoidDemoConfig, write_demo_from_config
@@ -563,6 +593,7 @@ def _register() -> None:
                 frame_shape=(18, 3), cost=pose_distance, task_demo=inspect_demo
             ),
             commands="seqreward.experiments.humanoid_commands:add_commands",
+            diagnosis=diagnosis_setup,
             report=ReportSpec(
                 metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
                 # the standing-aware scores count the ordered success only for episodes that
