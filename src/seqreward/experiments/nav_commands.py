@@ -143,7 +143,8 @@ def add_commands(groups) -> None:
     p = groups.top.add_parser(
         "main",
         help="the README's main job: the paper's Figure 6 (both demos x its seven rewards)",
-        description="Train PPO on both 2D-navigation demos with each of the paper's seven rewards; resumable.",
+        description="Train PPO on both 2D-navigation demos with each of the paper's seven "
+        "rewards; resumable.",
     )
     p.add_argument("--out", default="runs/figure6", help="output directory")
     p.add_argument("--seeds", default="9", help="comma-separated seeds (paper: 9)")
