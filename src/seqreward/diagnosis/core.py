@@ -139,6 +139,23 @@ class EnvDiagnosis:
     variants: list[RewardVariant]
 
 
+def config_rewards(
+    config: Any, reward_fn: Callable[[Any], Any]
+) -> tuple[dict[str, dict[str, Any]], list[RewardVariant]]:
+    """Per method, the options a run of ``config`` with that method rewards with (``reward_fn``:
+    config -> its :class:`~seqreward.integration.SequenceReward`; the config's own
+    ``reward_options`` only for its own reward), and one variant each: an env hook's
+    ``options`` and ``variants``."""
+    import dataclasses
+
+    options = {}
+    for method in METHODS:
+        settings = dataclasses.replace(config, reward=method, reward_options={})
+        options[method] = dict(reward_fn(settings).options)
+    options[config.reward] = dict(reward_fn(config).options)
+    return options, [RewardVariant(m, options[m]) for m in METHODS]
+
+
 @dataclass
 class Diagnosis:
     """What :func:`diagnose` found.

@@ -552,24 +552,21 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
     state distance their reward stands in for."""
     import dataclasses
 
-    from seqreward.diagnosis import EnvDiagnosis, RewardVariant, demo_references
+    from seqreward.diagnosis import EnvDiagnosis, demo_references
+    from seqreward.diagnosis.core import config_rewards
     from seqreward.rewards import METHODS
 
     state = dataclasses.replace(config, distance="state")
     if state.reward not in METHODS:
         state = dataclasses.replace(state, reward="sdtw+")
     reward = sequence_reward_fn(state)
-    options = {}
-    for method in METHODS:
-        settings = dataclasses.replace(state, reward=method, reward_options={})
-        options[method] = dict(sequence_reward_fn(settings).options)
-    own = dict(reward.options)
+    options, variants = config_rewards(state, sequence_reward_fn)
     return EnvDiagnosis(
         demo=reward.demo,
         distance=reward.distance,
         references=demo_references(reward.demo, config.episode_length, seed=next(iter(seeds), 0)),
         options=options,
-        variants=[RewardVariant(m, own if m == state.reward else options[m]) for m in METHODS],
+        variants=variants,
     )
 
 

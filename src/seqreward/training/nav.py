@@ -16,7 +16,6 @@ A run directory holds everything needed to read, reproduce and plot the run::
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -435,9 +434,9 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
     stays, and makes one move towards the last at the final step (``stalls``); the last cell
     reached with the earlier ones skipped. ``seeds`` and ``policy_runs`` are not used (the
     grid has no placements; learned policies are not scored here)."""
-    from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
+    from seqreward.diagnosis import EnvDiagnosis, Reference
+    from seqreward.diagnosis.core import config_rewards
     from seqreward.envs.gridnav import START
-    from seqreward.rewards import METHODS
 
     reward = sequence_reward_fn(config)
     demo = [tuple(int(v) for v in cell) for cell in reward.demo]
@@ -461,17 +460,13 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
         stall = (before + [before[-1]] * steps)[: steps - 1] + last_move
         refs.append(episode(stall, "stalls before the end", "fails", "stalls"))
         refs.append(episode(_through(demo[-1:], START), "skips to the last cell", "fails"))
-    options = {}
-    for method in METHODS:
-        settings = dataclasses.replace(config, reward=method, reward_options={})
-        options[method] = dict(sequence_reward_fn(settings).options)
-    own = dict(reward.options)
+    options, variants = config_rewards(config, sequence_reward_fn)
     return EnvDiagnosis(
         demo=np.asarray(reward.demo),
         distance=reward.distance,
         references=refs,
         options=options,
-        variants=[RewardVariant(m, own if m == config.reward else options[m]) for m in METHODS],
+        variants=variants,
     )
 
 
