@@ -42,7 +42,10 @@ def source_commit() -> str | None:
 
 
 def versions() -> dict[str, str | None]:
-    """Versions of the packages a run's numbers depend on, and seqreward's commit."""
+    """Versions of the packages a run's numbers depend on, and seqreward's commit; the
+    optional ones (MuJoCo, Meta-World, SBX and JAX) as None where not installed."""
+    from importlib.metadata import PackageNotFoundError, version
+
     import gymnasium
     import numpy
     import stable_baselines3
@@ -50,7 +53,7 @@ def versions() -> dict[str, str | None]:
 
     import seqreward
 
-    return {
+    found: dict[str, str | None] = {
         "seqreward": seqreward.__version__,
         "seqreward_commit": source_commit(),
         "stable_baselines3": stable_baselines3.__version__,
@@ -59,6 +62,12 @@ def versions() -> dict[str, str | None]:
         "numpy": numpy.__version__,
         "python": sys.version.split()[0],
     }
+    for package in ("mujoco", "metaworld", "sbx-rl", "jax", "jaxlib"):
+        try:
+            found[package.replace("-", "_")] = version(package)
+        except PackageNotFoundError:
+            found[package.replace("-", "_")] = None
+    return found
 
 
 def config_module(config_class: type) -> str:
