@@ -381,6 +381,25 @@ def test_cluster_bootstrap_resamples_whole_groups():
         bootstrap_mean_ci([0.2, 0.4], groups=[1])
 
 
+def test_a_run_faster_than_the_clock_is_read_and_an_old_record_gets_its_speed(tmp_path):
+    """A run whose wall time rounds to 0 s (a toy env on an idle machine) is read; its speed is
+    its own recorded one. Before the fix, the fallback ``steps / wall`` was evaluated even when
+    the summary had the speed, and the report died on a ZeroDivisionError."""
+    fast = tmp_path / "runs" / "left-arm-out" / "ot" / "sac-seed0"
+    fake_run(fast, HumanoidConfig(task="left-arm-out", reward="ot", seed=0, steps=4000), 0.5)
+    old = tmp_path / "runs" / "left-arm-out" / "ot" / "sac-seed1"
+    fake_run(old, HumanoidConfig(task="left-arm-out", reward="ot", seed=1, steps=4000), 0.5)
+    for path, wall, speed in ((fast, 0.0, 1e4), (old, 8.0, None)):
+        summary = json.loads((path / "summary.json").read_text())
+        summary["wall_seconds"] = wall
+        summary.pop("steps_per_second")
+        if speed is not None:
+            summary["steps_per_second"] = speed
+        (path / "summary.json").write_text(json.dumps(summary))
+    runs = sorted(discover_runs(tmp_path)[0], key=lambda r: r.seed)
+    assert [r.steps_per_second for r in runs] == [1e4, 4000 / 8.0]
+
+
 def test_curve_band_interpolates_onto_shared_steps():
     a = (np.array([100, 200, 300]), np.array([0.0, 0.5, 1.0]))
     b = (np.array([150, 300, 450]), np.array([0.0, 1.0, 1.0]))

@@ -105,12 +105,14 @@ def policy_arrays(run: Path, algo: str) -> list[np.ndarray]:
 
 def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int, buffer: bool):
     whole, killed = tmp_path / "whole", tmp_path / "killed"
-    reference = start(env, whole, args, tmp_path)
+    # one after the other, not side by side: the later processes find the uninterrupted one's
+    # compiled CrossQ steps in JAX's persistent cache (tests/hygiene.py) instead of compiling
+    # them again on the same two cores
+    finish(start(env, whole, args, tmp_path))
     process = start(env, killed, args, tmp_path)
     killed_at = kill_after(process, killed, kill_step)
     steps = int(args[args.index("--steps") + 1])
     assert kill_step <= killed_at < steps  # killed with training left, not only the summary
-    finish(reference)
     finish(start(env, killed, ["--resume", str(killed), "--no-progress"], tmp_path))
     assert metrics(killed) == metrics(whole)  # every evaluation once, with the same numbers
     assert files(killed) == files(whole)  # the same artefacts (model, media, summary, ...)
@@ -121,10 +123,12 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["sac", "crossq"])
-def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, algo):
-    if algo == "crossq":
-        pytest.importorskip("sbx")
+def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path):
+    """SAC on the humanoid, with its episode rewards relabelled into the buffer. CrossQ's own
+    resume state (batch-norm statistics, JAX key) goes through the same off-policy run as
+    Meta-World's and is held to the uninterrupted run there (the CrossQ test below); the
+    humanoid's CrossQ variant of this test was dropped for the suite's time (issue 39)."""
+    algo = "sac"
     kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
     # every stored reward recomputed from the stored next observations: the env's stability

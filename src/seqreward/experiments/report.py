@@ -199,6 +199,9 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         best = max(read_metrics(path).get("success", [np.nan]))
     wall = float(summary.get("wall_seconds", np.nan))
     steps = int(summary.get("steps", config.get("steps", 0)))
+    speed = summary.get("steps_per_second")
+    if speed is None:  # a record that predates the field; its wall time rounded to 0 s: nan
+        speed = steps / wall if wall > 0 else np.nan
     return {
         "path": path,
         "env": env,
@@ -210,7 +213,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "final_success": float(summary["final_success"]),
         "best_success": float(best if best is not None else np.nan),
         "wall_seconds": wall,
-        "steps_per_second": float(summary.get("steps_per_second", steps / wall)),
+        "steps_per_second": float(speed),
         "reward_share": float(summary.get("reward_share", np.nan)),
         "floor": float(summary.get(kind.report.floor[0], np.nan)) if kind.report.floor else np.nan,
         "config": config,
