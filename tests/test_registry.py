@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 from pathlib import Path
+from unittest.mock import ANY
 
 import pytest
 
@@ -107,6 +108,29 @@ def test_a_sweep_grid_crosses_config_values_into_their_own_runs(tmp_path):
     ]:
         with pytest.raises(ValueError, match=message):
             sweep_from_mapping({**data, "steps": 64, **bad})
+
+
+def test_a_checkpoint_is_not_resumed_under_other_package_versions(tmp_path, monkeypatch):
+    """A checkpoint trained under one MuJoCo (or numpy, torch, ...) is not continued under
+    another: the error names the package, both versions, and the pip pin that restores it.
+    seqreward's own commit may differ; SEQREWARD_ALLOW_VERSION_CHANGE=1 resumes anyway."""
+    from seqreward.errors import UsageError
+    from seqreward.training.common import versions
+    from toy_env import ToyConfig, ToyRun
+
+    out = tmp_path / "run"
+    ToyRun(ToyConfig(steps=128), out, progress=False).run()
+    record = json.loads((out / "config.json").read_text())
+    assert record["versions"] == {**versions(), "seqreward_commit": ANY}
+    record["versions"]["seqreward_commit"] = "0" * 40  # another commit of ours: resumes
+    record["versions"]["numpy"] = "1.26.0"
+    (out / "config.json").write_text(json.dumps(record))
+    (out / "summary.json").unlink()
+    with pytest.raises(UsageError, match=r"numpy 1\.26\.0 \(now .*pip install numpy==1\.26\.0"):
+        ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)
+    assert not (out / "summary.json").exists()  # refused before any training
+    monkeypatch.setenv("SEQREWARD_ALLOW_VERSION_CHANGE", "1")
+    assert ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)["steps"] == 256
 
 
 def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_last_one(

@@ -27,6 +27,7 @@ from __future__ import annotations
 import abc
 import csv
 import json
+import os
 import pickle
 import random
 import shutil
@@ -41,7 +42,7 @@ import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.io import remove_partial_writes, write_csv, write_json
-from seqreward.training.common import configure_threads, run_record
+from seqreward.training.common import configure_threads, run_record, versions
 
 
 def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
@@ -379,6 +380,7 @@ class Run(abc.ABC):
         if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
             old.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
         if resume and self.checkpoint_dir.is_dir():
+            check_resume_versions(self.out)
             model = self.load_checkpoint(venv)
             self._reseed(model, venv)
         else:
@@ -556,6 +558,42 @@ def read_run(path: str | Path) -> RunFiles:
     metrics_path = path / "metrics.csv"
     metrics = read_csv_rows(metrics_path) if metrics_path.is_file() else []
     return RunFiles(path, record, summary, metrics)
+
+
+#: Set to 1 to resume a checkpoint under other package versions than the run started with.
+ALLOW_VERSION_CHANGE = "SEQREWARD_ALLOW_VERSION_CHANGE"
+
+
+def check_resume_versions(run_dir: str | Path) -> None:
+    """Refuse to resume ``run_dir`` under other versions of the packages its numbers depend on
+    than its ``config.json`` records (seqreward's own commit aside: code changes are ours to
+    judge). A resumed run is meant to equal an uninterrupted one; trained half under one
+    MuJoCo and half under another it equals neither (MuJoCo 4.2.0 moves Meta-World's contacts).
+    Packages a record predates are not compared. ``SEQREWARD_ALLOW_VERSION_CHANGE=1`` resumes
+    anyway.
+
+    Raises:
+        UsageError: naming each package that differs, both versions, and the ways out.
+    """
+    path = Path(run_dir) / "config.json"
+    if not path.is_file() or os.environ.get(ALLOW_VERSION_CHANGE) == "1":
+        return
+    recorded = json.loads(path.read_text()).get("versions") or {}
+    now = versions()
+    changed = {
+        name: (was, now[name])
+        for name, was in recorded.items()
+        if name not in ("seqreward", "seqreward_commit") and name in now and now[name] != was
+    }
+    if changed:
+        listed = ", ".join(f"{n} {a} (now {b})" for n, (a, b) in sorted(changed.items()))
+        pins = " ".join(f"{n.replace('_', '-')}=={a}" for n, (a, _) in sorted(changed.items()) if a)
+        raise UsageError(
+            f"cannot resume {run_dir}: its checkpoint was trained with {listed}; a resumed run "
+            f"would mix both and equal no uninterrupted one. Install the recorded versions "
+            f"(pip install {pins}), or delete {run_dir} to train it again, or set "
+            f"{ALLOW_VERSION_CHANGE}=1 to resume anyway."
+        )
 
 
 def resume_config(spec_name: str, run_dir: str | Path, steps: int | None = None) -> Any:
