@@ -2,7 +2,8 @@
 # (experiments/metaworld-tuning.yaml): the exp transform's temperature on one task and seed,
 # ORCA's misaligned button-press demo. The best value (final success steps, then the last-3
 # mean) goes into the nearest-frame comparison's sweep file.
-#   seqreward sweep experiments/metaworld-tuning-nearest.yaml --out results/metaworld-tuning-nearest --workers 2
+#   seqreward sweep experiments/metaworld-tuning-nearest.yaml --out results/metaworld-tuning/nearest --workers 2
+# (into the tuning folder, beside the other rewards': docs/metaworld/tuning.csv reads them all)
 description: Meta-World tuning - tau_reward of the nearest-frame reward on button-press (misaligned), seed 0
 env: metaworld
 tasks: [button-press]

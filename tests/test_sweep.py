@@ -138,6 +138,8 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-tuning-tot.yaml": 3,
         "metaworld-tuning-sdtw.yaml": 3,
         "metaworld-tuning-nearest.yaml": 3,
+        "metaworld-nearest.yaml": 12,
+        "metaworld-aligned-nearest.yaml": 6,
         "metaworld-pilot.yaml": 4,
         "metaworld-cpu.yaml": 150,
         "metaworld-aligned.yaml": 30,
@@ -175,6 +177,19 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         config.pop("reward_options")
         assert config == common[0]
     assert {run.config.tau_reward for run in nearest} == {0.03, 0.1, 0.3}
+    # the nearest-frame comparison runs are the comparisons' OT runs with the reward swapped
+    # (OT: the same untuned default tau_reward), misaligned and aligned
+    for name, of in (
+        ("metaworld-nearest", "metaworld-cpu"),
+        ("metaworld-aligned-nearest", "metaworld-aligned"),
+    ):
+        ot = {
+            (r.task, r.seed): dataclasses.asdict(r.config)
+            for r in load_sweep(REPO / "experiments" / f"{of}.yaml").runs(tmp_path)
+            if r.reward == "ot"
+        }
+        for run in load_sweep(REPO / "experiments" / f"{name}.yaml").runs(tmp_path):
+            assert {**dataclasses.asdict(run.config), "reward": "ot"} == ot[run.task, run.seed]
     for run in gamma:  # SDTW+'s own temperature, on the same setting
         config = dataclasses.asdict(run.config)
         assert set(config.pop("reward_options")) == {"gamma"}
