@@ -14,8 +14,10 @@ Two stages, kept apart so that the diagnosis provably sees no training record:
    correlation between the margin and the outcome, the 2x2 table of predicted-learnable
    against learned, the (sweep, task) groups whose recommended cell is the trained best or
    reaches the best cell's lowest seed), and ``docs/diagnosis/prospective-metaworld.csv``: the
-   Meta-World predictions committed before the six new tasks' runs beside their outcomes,
-   filled in as each task x reward's three seeds land. ``--check`` compares instead of writing.
+   Meta-World predictions committed before the six new tasks' runs beside every seed as it
+   lands and the verdict once a task x reward's three are in, with
+   ``docs/diagnosis/prospective-summary.csv`` (decided, hits, each miss by name). ``--check``
+   compares instead of writing.
 
     python scripts/validate-diagnosis.py scores
     python scripts/validate-diagnosis.py validate [--check]
@@ -281,11 +283,16 @@ def validate(score_rows: list[dict]) -> tuple[list[dict], list[dict]]:
 
 def prospective() -> list[dict]:
     """The committed Meta-World predictions (``predictions-metaworld.csv``, written before the
-    six new tasks' runs) beside each task x reward's outcome, once its three seeds are in."""
+    six new tasks' runs) beside each task x reward's runs: every recorded seed's score as it
+    lands (``per_seed``, ``-`` where not yet), and the outcome, ``learned`` and the verdict once
+    all three are in."""
+    score = SWEEPS["metaworld-cpu"]
     runs_of = {(key[0], key[1]): runs for key, runs in _cells("metaworld-cpu").items()}
     rows = []
     for row in _read(OUT / "predictions-metaworld.csv"):
-        found = _outcome(runs_of[(row["task"], row["reward"])], SWEEPS["metaworld-cpu"])
+        runs = sorted(runs_of[(row["task"], row["reward"])], key=lambda run: run.seed)
+        recorded = [_recorded_score(run, score) for run in runs]
+        found = _outcome(runs, score)
         learned = found.get("learned", "")
         predicted = row["prediction"] == "learns"
         rows.append(
@@ -295,7 +302,8 @@ def prospective() -> list[dict]:
                 "expert_rank": row["expert_rank"],
                 "expert_margin": row["expert_margin"],
                 "prediction": row["prediction"],
-                "seeds": found.get("seeds", 0),
+                "seeds": f"{sum(v is not None for v in recorded)} of {len(runs)}",
+                "per_seed": ", ".join("-" if v is None else f"{v:.1f}" for v in recorded),
                 "outcome": f"{found['outcome']:.3f}" if found else "",
                 "learned": learned,
                 "verdict": ""
@@ -306,6 +314,30 @@ def prospective() -> list[dict]:
             }
         )
     return rows
+
+
+def _recorded_score(run, score: str) -> float | None:
+    path = run.path / "summary.json"
+    return float(json.loads(path.read_text())[score]) if path.is_file() else None
+
+
+def prospective_summary(rows: list[dict]) -> list[dict]:
+    """One row: how many of the committed predictions are decided, right, and which missed."""
+    done = [r for r in rows if r["verdict"]]
+    misses = [
+        f"{r['task']} {r['reward']} (predicted {r['prediction']}, outcome {r['outcome']})"
+        for r in done
+        if r["verdict"] == "miss"
+    ]
+    return [
+        {
+            "predictions": len(rows),
+            "decided": len(done),
+            "hits": len(done) - len(misses),
+            "pending": len(rows) - len(done),
+            "misses": "; ".join(misses) or "none",
+        }
+    ]
 
 
 def _csv_text(rows: list[dict]) -> str:
@@ -333,10 +365,12 @@ def main() -> int:
         print(f"wrote {OUT / 'scores.csv'}")
         return 0
     rows, summary = validate(_read(OUT / "scores.csv"))
+    ahead = prospective()
     outputs = {
         OUT / "validation.csv": _csv_text(rows),
         OUT / "validation_summary.csv": _csv_text(summary),
-        OUT / "prospective-metaworld.csv": _csv_text(prospective()),
+        OUT / "prospective-metaworld.csv": _csv_text(ahead),
+        OUT / "prospective-summary.csv": _csv_text(prospective_summary(ahead)),
     }
     stale = [p for p, text in outputs.items() if not p.is_file() or p.read_text() != text]
     if args.check:
