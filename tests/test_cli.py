@@ -95,7 +95,7 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
 
 def test_audit_shows_the_propositions(tmp_path, capsys):
     out = run_main(capsys, "audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path))
-    out = out.stdout
+    out, diagnosis = out.stdout.split("Diagnosis (the same as `seqreward diagnose nav`):")
     assert "6561 distinct paths" in out
     hard, soft = out.split("Entropy-regularised optimum")
     rows = {line.split()[0]: line.split() for line in hard.splitlines()[2:] if line.strip()}
@@ -106,6 +106,13 @@ def test_audit_shows_the_propositions(tmp_path, capsys):
     assert soft_rows["sdtw+"][1] == "0.00" and soft_rows["sdtw+"][-2] == "1.00"  # alpha 1, 0.01
     for name in ("audit.csv", "soft_optimal.csv", "soft_optimal.png"):
         assert (tmp_path / name).is_file()
+    # then the diagnosis, byte for byte `seqreward diagnose nav`'s (audit is that command plus
+    # the exhaustive detail; mutation tried: the audit's diagnosis at discount 0.9 fails here)
+    assert "recommendation: " in diagnosis
+    alone = run_main(capsys, "diagnose", "nav", "--demo", "constant-pace", "--out", "alone")
+    assert alone.stdout.strip() in diagnosis.replace(str(tmp_path), "alone")
+    for name in ("diagnosis.csv", "summary.csv"):
+        assert (tmp_path / name).read_bytes() == (Path("alone") / name).read_bytes()
 
 
 def test_reward_library_imports_without_torch():

@@ -363,7 +363,12 @@ def test_audit_metaworld_orca_pays_the_expert_and_never_a_still_hand(tmp_path, c
     )
     assert float(orca["scripted expert"]["success"]) > 0 and orca["never moves"]["success"] == "0.0"
     assert (tmp_path / "audit.png").is_file() and (tmp_path / "audit_summary.csv").is_file()
-    assert "orca" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    # then `seqreward diagnose metaworld`'s diagnosis of the same task, seeds and rewards
+    assert "orca" in out and "Diagnosis (the same as `seqreward diagnose metaworld`)" in out
+    diagnosed = list(csv.DictReader((tmp_path / "diagnosis.csv").open()))
+    assert {r["method"] for r in diagnosed} == {"orca", "ot"}
+    assert {r["reference"] for r in diagnosed} >= {"scripted expert", "never moves"}
     for bad, message in (
         (["--option", "gamma=5"], "--option expects METHOD:KEY=VALUE"),
         (["--option", "sdtw+:gamma=5"], "not among the audited methods"),

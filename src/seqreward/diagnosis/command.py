@@ -22,6 +22,13 @@ from seqreward.diagnosis.core import FACTORS
 from seqreward.errors import UsageError
 
 DISTANCES = ("euclidean", "squared-euclidean", "cosine")
+#: ``seqreward audit ENV``: the env's exhaustive detail, then this command's diagnosis.
+AUDIT_HELP = (
+    "diagnose ENV with the env's own detail first (every path of 2D-Navigation and its "
+    "entropy-regularised optimum; Meta-World's reference policies per reward option), then the "
+    "same diagnosis and recommendation as `seqreward diagnose ENV`"
+)
+DIAGNOSIS_HEADING = "\nDiagnosis (the same as `seqreward diagnose {env}`):"
 
 
 @dataclass
@@ -101,17 +108,6 @@ def load_demo_array(path: str | Path):
     return demo
 
 
-def _finish(diagnosis, args: argparse.Namespace, title: str) -> int:
-    from seqreward.diagnosis.output import format_table, write_diagnosis
-
-    print(title)
-    print(format_table(diagnosis))
-    if args.out:
-        paths = write_diagnosis(diagnosis, args.out, title=title)
-        print("wrote " + ", ".join(str(p) for p in paths))
-    return 0
-
-
 def _cmd_diagnose(args: argparse.Namespace) -> int:
     from seqreward.config_cli import config_from_args
     from seqreward.diagnosis.core import diagnose
@@ -135,40 +131,91 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
         f"{config.demo}: {len(demo)} frames, episodes of {config.episode_length} steps, "
         f"{config.distance} distance, discount {config.discount}"
     )
-    return _finish(diagnosis, args, title)
+    print_diagnosis(diagnosis, title, args.out)
+    return 0
 
 
-def _cmd_diagnose_env(args: argparse.Namespace) -> int:
-    from seqreward.config_cli import config_from_args
+def diagnose_env(
+    env: str,
+    config,
+    seeds=(1, 2, 3, 4, 5),
+    policy_runs=(),
+    methods: list[str] | None = None,
+    factors=FACTORS,
+    discount: float = 0.99,
+    progress: bool = False,
+):
+    """``seqreward diagnose ENV``'s work, shared with ``seqreward audit ENV``: the env's
+    reference episodes (its registry entry's ``diagnosis`` hook) scored by the env's own
+    rewards of ``config``, then every method at ``factors`` x the demo's cost scale.
+
+    Returns:
+        ``(diagnosis, title)``: the :class:`~seqreward.diagnosis.Diagnosis` and a one-line
+        description of what was scored.
+    """
     from seqreward.diagnosis.core import diagnose, temperature_grid
     from seqreward.distance import demo_cost_scale
     from seqreward.registry import get_env
     from seqreward.rewards import METHODS
 
-    spec = get_env(args.env)
-    _check_common(args.methods, args.factors, args.discount)
-    seeds = args.seeds
-    config = config_from_args(spec.config_class, args, fixed={"reward": next(iter(METHODS))})
-    setup = spec.diagnosis(config, seeds, args.policy_runs, not args.no_progress)
-    methods = args.methods or list(METHODS)
+    spec = get_env(env)
+    if spec.diagnosis is None:
+        raise UsageError(f"env {env!r} has no diagnosis hook; diagnose its demo with --demo.")
+    _check_common(methods, list(factors), discount)
+    setup = spec.diagnosis(config, seeds, policy_runs, progress)
+    methods = methods or list(METHODS)
     scale = demo_cost_scale(setup.demo, setup.distance)
     variants = [v for v in setup.variants if v.method in methods]
-    variants += temperature_grid(methods, scale, args.factors, setup.options)
+    variants += temperature_grid(methods, scale, factors, setup.options)
     diagnosis = diagnose(
         setup.demo,
         setup.distance,
         setup.references,
         variants=variants,
-        discount=args.discount,
-        progress=not args.no_progress,
+        discount=discount,
+        progress=progress,
     )
     task = getattr(config, spec.task_field)
     episodes = len(setup.references[0].frames)
     title = (
-        f"{args.env} {task}: {len(setup.demo)} demo frames, {episodes} episode(s) per "
+        f"{env} {task}: {len(setup.demo)} demo frames, {episodes} episode(s) per "
         f"reference; the env's own rewards, then temperatures x the demo's cost scale"
     )
-    return _finish(diagnosis, args, title)
+    return diagnosis, title
+
+
+def print_diagnosis(diagnosis, title: str, out: str | None) -> None:
+    """The ranked table and the recommendation; with ``out``, also ``diagnosis.csv``,
+    ``summary.csv`` and ``diagnosis.png`` there."""
+    from seqreward.diagnosis.output import format_table, write_diagnosis
+
+    print(title)
+    print(format_table(diagnosis))
+    if out:
+        paths = write_diagnosis(diagnosis, out, title=title)
+        print("wrote " + ", ".join(str(p) for p in paths))
+
+
+def _cmd_diagnose_env(args: argparse.Namespace) -> int:
+    from seqreward.config_cli import config_from_args
+    from seqreward.registry import get_env
+    from seqreward.rewards import METHODS
+
+    spec = get_env(args.env)
+    _check_common(args.methods, args.factors, args.discount)
+    config = config_from_args(spec.config_class, args, fixed={"reward": next(iter(METHODS))})
+    diagnosis, title = diagnose_env(
+        args.env,
+        config,
+        args.seeds,
+        args.policy_runs,
+        args.methods,
+        args.factors,
+        args.discount,
+        progress=not args.no_progress,
+    )
+    print_diagnosis(diagnosis, title, args.out)
+    return 0
 
 
 def add_diagnose_command(sub) -> None:

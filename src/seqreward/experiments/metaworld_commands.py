@@ -7,6 +7,7 @@ import argparse
 from typing import Any
 
 from seqreward.config_cli import parse_pairs, parse_value
+from seqreward.diagnosis.command import AUDIT_HELP
 from seqreward.errors import UsageError, user_input
 
 
@@ -58,6 +59,19 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
     if args.out:
         paths = write_audit(rows, args.out, title=f"{config.task}, {demo}")
         print("wrote " + ", ".join(str(p) for p in paths))
+    from seqreward.diagnosis.command import DIAGNOSIS_HEADING, diagnose_env, print_diagnosis
+
+    print(DIAGNOSIS_HEADING.format(env="metaworld"))
+    diagnosis, title = diagnose_env(
+        "metaworld",
+        config,
+        seeds,
+        args.policy_runs,
+        methods,
+        discount=args.discount,
+        progress=not args.no_progress,
+    )
+    print_diagnosis(diagnosis, title, args.out)
     return 0
 
 
@@ -65,7 +79,7 @@ def add_commands(groups) -> None:
     """``audit metaworld`` (``groups``: :class:`seqreward.cli.CommandGroups`)."""
     from seqreward.config_cli import add_config_arguments
 
-    audit_sub = groups.group("audit", "what each reward makes optimal", dest="env")
+    audit_sub = groups.group("audit", AUDIT_HELP, dest="env")
     from seqreward.training.metaworld import MetaWorldConfig
 
     p = audit_sub.add_parser(

@@ -8,6 +8,7 @@ import argparse
 from pathlib import Path
 
 from seqreward.config_cli import parse_value
+from seqreward.diagnosis.command import AUDIT_HELP
 from seqreward.errors import UsageError
 
 
@@ -115,6 +116,11 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             f"wrote {args.out}/audit.csv, soft_optimal.csv, soft_optimal_table.csv, "
             "soft_optimal.png"
         )
+    from seqreward.diagnosis.command import DIAGNOSIS_HEADING, diagnose_env, print_diagnosis
+
+    print(DIAGNOSIS_HEADING.format(env="nav"))
+    diagnosis, title = diagnose_env("nav", base, methods=methods, discount=args.discount)
+    print_diagnosis(diagnosis, title, args.out)
     return 0
 
 
@@ -159,7 +165,7 @@ def add_commands(groups) -> None:
     )
     p.set_defaults(func=_cmd_main)
 
-    audit_sub = groups.group("audit", "what each reward makes optimal", dest="env")
+    audit_sub = groups.group("audit", AUDIT_HELP, dest="env")
     p = audit_sub.add_parser("nav", help="every path of 2D-Navigation, every method")
     add_config_arguments(p, NavConfig, exclude=("reward",), group_title="NavConfig fields")
     p.add_argument("--preset", choices=["paper"], default=None, help="the paper's settings")
