@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import itertools
 import json
 import sys
 from collections import defaultdict
@@ -49,6 +50,9 @@ SWEEPS = {  # sweep file -> (its records under results/, the score a cell is jud
     "metaworld-tuning": "final_success_steps",
     "metaworld-tuning-sdtw": "final_success_steps",
     "metaworld-tuning-tot": "final_success_steps",
+    "metaworld-tuning-nearest": "final_success_steps",
+    "metaworld-nearest": "final_success_steps",  # scored before its runs (issue 36)
+    "metaworld-aligned-nearest": "final_success_steps",
     "nav": "final_success",
     "humanoid-cpu": "final_success",
 }
@@ -74,10 +78,20 @@ def _cells(sweep_name: str) -> dict[tuple, list]:
 
     sweep = load_sweep(REPO / "experiments" / f"{sweep_name}.yaml")
     cells: dict[tuple, list] = defaultdict(list)
-    for run in sweep.runs(REPO / "results" / sweep_name):
+    for run in sweep.runs(records_dir(sweep_name)):
         key = (run.task, run.reward, json.dumps(_cell_options(run.config), sort_keys=True))
         cells[key].append(run)
     return cells
+
+
+def records_dir(sweep_name: str) -> Path:
+    """Where a sweep file's runs are recorded: the ``--out`` its header names (a tuning sweep
+    may write into another's folder, e.g. ``results/metaworld-tuning/temporal-ot``)."""
+    words = (REPO / "experiments" / f"{sweep_name}.yaml").read_text().split()
+    named = [b for a, b in itertools.pairwise(words) if a == "--out"]
+    if not named:
+        raise SystemExit(f"experiments/{sweep_name}.yaml names no --out: add it to its header")
+    return REPO / named[0]
 
 
 def _cell_options(config) -> dict:
@@ -205,8 +219,6 @@ def _outcome(runs, score: str) -> dict:
 
 def validate(score_rows: list[dict]) -> tuple[list[dict], list[dict]]:
     """Stage 2: each scored cell beside its trained outcome, and the per-env summaries."""
-    from scipy.stats import spearmanr
-
     runs_of = {}
     for sweep_name in SWEEPS:
         for key, runs in _cells(sweep_name).items():
@@ -241,44 +253,59 @@ def validate(score_rows: list[dict]) -> tuple[list[dict], list[dict]]:
                 "verdict": verdict,
             }
         )
-    summary = []
-    for env in dict.fromkeys(r["env"] for r in rows):
-        mine = [r for r in rows if r["env"] == env]
-        margins = [float(r["margin"]) for r in mine]
-        outcomes = [float(r["outcome"]) for r in mine]
-        rho = spearmanr(margins, outcomes).statistic if len(set(outcomes)) > 1 else float("nan")
-        table = defaultdict(int)
-        for r in mine:
-            table[(r["predicted"], r["learned"])] += 1
-        groups = defaultdict(list)
-        for r in mine:
-            groups[(r["sweep"], r["task"])].append(r)
-        recommended_ok, with_recommendation = 0, 0
-        for members in groups.values():
-            chosen = [r for r in members if r["recommended"] == "yes"]
-            if not chosen:
-                continue
-            with_recommendation += 1
-            best = max(members, key=lambda r: float(r["outcome"]))
-            low = float(best["outcome_range"].split("-")[0])
-            if float(chosen[0]["outcome_range"].split("-")[1]) >= low:
-                recommended_ok += 1
-        summary.append(
-            {
-                "env": env,
-                "cells": len(mine),
-                "hits": sum(r["verdict"] == "hit" for r in mine),
-                "spearman_margin_outcome": f"{rho:.2f}",
-                "predicted_learned": table[("learnable", "yes")],
-                "predicted_not_learned": table[("learnable", "no")],
-                "not_predicted_learned": table[("not learnable", "yes")],
-                "not_predicted_not_learned": table[("not learnable", "no")],
-                "groups": len(groups),
-                "groups_with_recommendation": with_recommendation,
-                "recommended_best_or_overlapping": recommended_ok,
-            }
-        )
+    groups = {
+        env: [r for r in rows if r["env"] == env] for env in dict.fromkeys(r["env"] for r in rows)
+    }
+    new_tasks = [r for r in rows if r["sweep"] == "metaworld-cpu" and r["task"] in _new_tasks()]
+    if new_tasks:  # the prospective check's six tasks alone (their diagnosis, not the audit's)
+        groups["metaworld, six new tasks"] = new_tasks
+    summary = [_summary(label, mine) for label, mine in groups.items()]
     return rows, summary
+
+
+def _new_tasks() -> set[str]:
+    """The six Meta-World tasks whose predictions were committed before their runs."""
+    return {row["task"] for row in _read(OUT / "predictions-metaworld.csv")}
+
+
+def _summary(label: str, mine: list[dict]) -> dict:
+    """One summary row of validated cells: hits, Spearman's rank correlation between the
+    margin and the outcome, the 2x2 table, and the (sweep, task) groups whose recommended
+    cell is the trained best or reaches the best cell's lowest seed."""
+    from scipy.stats import spearmanr
+
+    margins = [float(r["margin"]) for r in mine]
+    outcomes = [float(r["outcome"]) for r in mine]
+    rho = spearmanr(margins, outcomes).statistic if len(set(outcomes)) > 1 else float("nan")
+    table = defaultdict(int)
+    for r in mine:
+        table[(r["predicted"], r["learned"])] += 1
+    groups = defaultdict(list)
+    for r in mine:
+        groups[(r["sweep"], r["task"])].append(r)
+    recommended_ok, with_recommendation = 0, 0
+    for members in groups.values():
+        chosen = [r for r in members if r["recommended"] == "yes"]
+        if not chosen:
+            continue
+        with_recommendation += 1
+        best = max(members, key=lambda r: float(r["outcome"]))
+        low = float(best["outcome_range"].split("-")[0])
+        if float(chosen[0]["outcome_range"].split("-")[1]) >= low:
+            recommended_ok += 1
+    return {
+        "env": label,
+        "cells": len(mine),
+        "hits": sum(r["verdict"] == "hit" for r in mine),
+        "spearman_margin_outcome": f"{rho:.2f}",
+        "predicted_learned": table[("learnable", "yes")],
+        "predicted_not_learned": table[("learnable", "no")],
+        "not_predicted_learned": table[("not learnable", "yes")],
+        "not_predicted_not_learned": table[("not learnable", "no")],
+        "groups": len(groups),
+        "groups_with_recommendation": with_recommendation,
+        "recommended_best_or_overlapping": recommended_ok,
+    }
 
 
 def prospective() -> list[dict]:
@@ -357,11 +384,26 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("stage", choices=["scores", "validate"])
     parser.add_argument("--check", action="store_true", help="compare with the committed CSVs")
+    parser.add_argument(
+        "--sweeps",
+        nargs="+",
+        choices=list(SWEEPS),
+        default=None,
+        help="scores: score only these sweeps' cells, keeping the other rows of scores.csv",
+    )
     args = parser.parse_args()
     from seqreward.io import write_text
 
     if args.stage == "scores":
-        write_text(OUT / "scores.csv", _csv_text(scores()))
+        rows = scores(args.sweeps or tuple(SWEEPS))
+        if args.sweeps:  # merge: the other sweeps' rows as committed, in SWEEPS order
+            kept = [r for r in _read(OUT / "scores.csv") if r["sweep"] not in args.sweeps]
+            order = list(SWEEPS)
+            rows = sorted([*kept, *rows], key=lambda r: order.index(r["sweep"]))
+            for row in rows:
+                row["recommended"] = ""
+            _mark_recommended(rows)
+        write_text(OUT / "scores.csv", _csv_text(rows))
         print(f"wrote {OUT / 'scores.csv'}")
         return 0
     rows, summary = validate(_read(OUT / "scores.csv"))
