@@ -164,6 +164,31 @@ def test_task_rows_pivot_the_report_and_add_published_numbers(tmp_path):
     assert task_rows(tmp_path / "not-reported") == []
 
 
+def test_task_rows_read_a_fresh_report_of_an_env_without_a_floor(tmp_path):
+    """The report writes no floor column for an env that declares none (Meta-World); the
+    comparison table is built from such a report of the committed button-press records, and
+    each cell is the mean of its runs' own summaries. (The committed per_task.csv predates the
+    change and has the column: before the fix, re-reporting results/metaworld-cpu made the
+    table builder fail with KeyError 'floor'.)"""
+    import shutil
+
+    from seqreward.cli import main
+
+    records = ROOT / "results" / "metaworld-cpu"
+    shutil.copytree(records / "runs" / "button-press", tmp_path / "runs" / "button-press")
+    shutil.copy(records / "sweep.json", tmp_path / "sweep.json")
+    assert main(["report", str(tmp_path)]) == 0
+    assert "floor" not in (tmp_path / "per_task.csv").read_text().splitlines()[0]
+    rows = task_rows(tmp_path, score="final_success_steps")
+    (task,) = [r for r in rows if r["task"] == "button-press"]
+    assert "floor" not in task
+    for method in ("orca", "ot"):
+        runs = sorted((tmp_path / "runs" / "button-press" / method).glob("*/summary.json"))
+        scores = [json.loads(p.read_text())["final_success_steps"] for p in runs]
+        assert task[method].startswith(f"{sum(scores) / len(scores):.2f} [")
+        assert task[method].endswith(f"(n={len(scores)})")
+
+
 def test_task_rows_set_published_numbers_per_task_beside_the_means_over_tasks(tmp_path):
     # No standing floor (Meta-World): no floor column. ORCA has both tasks, SDTW+ only one.
     sweep = tmp_path / "s"

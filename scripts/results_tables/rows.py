@@ -92,7 +92,9 @@ def read_sweep(path: str | Path) -> Sweep | None:
     )
     runs = read_csv_rows(path / "summary.csv") if (path / "summary.csv").is_file() else []
     aggregate = read_csv_rows(path / "aggregate.csv") if (path / "aggregate.csv").is_file() else []
-    return Sweep(path, config, runs, read_csv_rows(path / "per_task.csv"), aggregate)
+    # the report writes a floor column only for an env that declares one (Meta-World does not)
+    per_task = [{"floor": "", **row} for row in read_csv_rows(path / "per_task.csv")]
+    return Sweep(path, config, runs, per_task, aggregate)
 
 
 def p_better(row: Row, reference: str) -> str:
