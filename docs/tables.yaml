@@ -423,6 +423,38 @@ tables:
       - sweep: results/metaworld-cpu
         label: 150k
 
+  docs/metaworld/nearest_vs.csv:
+    # Issue 36: is alignment necessary here? The nearest-frame reward (experiments/
+    # metaworld-nearest.yaml, its runs in results/metaworld-cpu/nearest) against every reward
+    # on the four tasks it ran, misaligned demos: IQM over tasks x seeds, P(nearest > method);
+    # a method is listed once it has a run on every task
+    rows: budget-by-method
+    tasks: [button-press, door-close, window-open, door-lock]
+    methods: [nearest, orca, sdtw+, temporal-ot, ot, dtw]
+    reference: nearest
+    label_column: demos
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+    sweeps:
+      - sweep: results/metaworld-cpu
+        label: misaligned
+
+  docs/metaworld/nearest_vs_aligned.csv:
+    # Issue 36: the same on the two aligned tasks (experiments/metaworld-aligned-nearest.yaml,
+    # its runs in results/metaworld-aligned/nearest)
+    rows: budget-by-method
+    tasks: [button-press, door-close]
+    methods: [nearest, orca, sdtw+, temporal-ot, ot, dtw]
+    reference: nearest
+    label_column: demos
+    scores:
+      final_success_steps: IQM success steps
+      final_success: IQM success at any step
+    sweeps:
+      - sweep: results/metaworld-aligned
+        label: aligned
+
   docs/metaworld/aligned.csv:
     # Issue 23: what aligned demos change (experiments/metaworld-aligned.yaml: the scripted demo
     # kept whole, two tasks, otherwise as docs/metaworld/comparison.csv); the authors give only
