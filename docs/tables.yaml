@@ -387,6 +387,9 @@ tables:
     rows: tasks-by-method
     sweep: results/metaworld-cpu
     score: final_success_steps
+    # the comparison's five rewards; the nearest-frame baseline ran on four of its tasks and has
+    # a table of its own (docs/metaworld/nearest_vs.csv)
+    methods: [sdtw+, orca, temporal-ot, ot, dtw]
     mean_label: mean over tasks
     iqm_label: IQM over tasks x seeds
     published:

@@ -187,6 +187,9 @@ def test_task_rows_read_a_fresh_report_of_an_env_without_a_floor(tmp_path):
         scores = [json.loads(p.read_text())["final_success_steps"] for p in runs]
         assert task[method].startswith(f"{sum(scores) / len(scores):.2f} [")
         assert task[method].endswith(f"(n={len(scores)})")
+    # methods= keeps a comparison's own columns (a baseline with fewer tasks stays out)
+    only = task_rows(tmp_path, score="final_success_steps", methods=["ot", "orca"])
+    assert all(set(row) == {"task", "orca", "ot"} for row in only)
 
 
 def test_task_rows_set_published_numbers_per_task_beside_the_means_over_tasks(tmp_path):

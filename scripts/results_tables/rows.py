@@ -163,9 +163,11 @@ def task_rows(
     reference: str = "sdtw+",
     published: Mapping[str, Any] | None = None,
     mean_label: str | None = None,
+    methods: Sequence[str] | None = None,
 ) -> list[Row]:
-    """One row per task of ``sweep``, one column per method (the sweep file's order), then the
-    aggregate rows.
+    """One row per task of ``sweep``, one column per method (the sweep file's order; with
+    ``methods``, only those: e.g. a comparison's own rewards, not a baseline run on some of its
+    tasks in a folder of its own, whose IQM would be over fewer tasks), then the aggregate rows.
 
     A task's cell: the seed mean of ``score`` with its 95% bootstrap CI and the seed count
     (``"0.75 [0.50, 1.00] (n=2)"``, "-" where the method has no such score); its ``floor``: the
@@ -185,7 +187,10 @@ def task_rows(
         return []
     cells = report.cells(score)
     aggregate = report.aggregates(score)
+    shown = methods
     methods = report.in_sweep_order(dict.fromkeys(r["method"] for r in report.per_task))
+    if shown is not None:
+        methods = [m for m in methods if m in shown]
 
     tasks = report.tasks
     published_tasks = published["tasks"] if published else {}
