@@ -123,12 +123,10 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
 
 
 @pytest.mark.slow
-def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path):
-    """SAC on the humanoid, with its episode rewards relabelled into the buffer. CrossQ's own
-    resume state (batch-norm statistics, JAX key) goes through the same off-policy run as
-    Meta-World's and is held to the uninterrupted run there (the CrossQ test below); the
-    humanoid's CrossQ variant of this test was dropped for the suite's time (issue 39)."""
-    algo = "sac"
+@pytest.mark.parametrize("algo", ["sac", "crossq"])
+def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, algo):
+    if algo == "crossq":
+        pytest.importorskip("sbx")
     kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
     # every stored reward recomputed from the stored next observations: the env's stability
