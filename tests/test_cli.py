@@ -95,7 +95,7 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
 
 def test_audit_shows_the_propositions(tmp_path, capsys):
     out = run_main(capsys, "audit", "nav", "--demo", "constant-pace", "--out", str(tmp_path))
-    out, diagnosis = out.stdout.split("Diagnosis (the same as `seqreward diagnose nav`):")
+    out, diagnosis = out.stdout.split("Diagnosis (`seqreward diagnose nav`'s, on this command's")
     assert "6561 distinct paths" in out
     hard, soft = out.split("Entropy-regularised optimum")
     rows = {line.split()[0]: line.split() for line in hard.splitlines()[2:] if line.strip()}
@@ -209,6 +209,7 @@ BAD_INPUT = [  # (argv, what the one-line message must say); paths are relative 
     (["audit", "nav", "--demo", "missing.txt"], "does not exist"),
     (["audit", "nav", "--methods", "no-such-method"], "unknown reward"),
     (["audit", "nav", "--alphas", "1,a"], "--alphas expects a comma-separated list of floats"),
+    (["audit", "nav", "--discount", "1.5"], "discount must be in (0, 1]"),
     (["main", "--seeds", "9,x"], "--seeds expects a comma-separated list of ints"),
     (["train", "nav", "--set", "no_such_field=1"], "no_such_field"),
     (["train", "nav", "--set", "algo=sac"], "algo must be ppo or dqn"),

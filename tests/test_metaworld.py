@@ -365,7 +365,7 @@ def test_audit_metaworld_orca_pays_the_expert_and_never_a_still_hand(tmp_path, c
     assert (tmp_path / "audit.png").is_file() and (tmp_path / "audit_summary.csv").is_file()
     out = capsys.readouterr().out
     # then `seqreward diagnose metaworld`'s diagnosis of the same task, seeds and rewards
-    assert "orca" in out and "Diagnosis (the same as `seqreward diagnose metaworld`)" in out
+    assert "orca" in out and "Diagnosis (`seqreward diagnose metaworld`'s" in out
     diagnosed = list(csv.DictReader((tmp_path / "diagnosis.csv").open()))
     assert {r["method"] for r in diagnosed} == {"orca", "ot"}
     assert {r["reference"] for r in diagnosed} >= {"scripted expert", "never moves"}

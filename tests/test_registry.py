@@ -123,14 +123,23 @@ def test_a_checkpoint_is_not_resumed_under_other_package_versions(tmp_path, monk
     record = json.loads((out / "config.json").read_text())
     assert record["versions"] == {**versions(), "seqreward_commit": ANY}
     record["versions"]["seqreward_commit"] = "0" * 40  # another commit of ours: resumes
+    record["versions"]["jax"] = None  # not installed when it started: not used, not compared
     record["versions"]["numpy"] = "1.26.0"
+    record["versions"]["torch"] = "2.12.0+cpu"
+    record["versions"]["python"] = "3.10.4"
     (out / "config.json").write_text(json.dumps(record))
     (out / "summary.json").unlink()
-    with pytest.raises(UsageError, match=r"numpy 1\.26\.0 \(now .*pip install numpy==1\.26\.0"):
+    with pytest.raises(UsageError) as refused:
         ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)
+    message = str(refused.value)
+    assert "numpy 1.26.0 (now " in message and "torch 2.12.0+cpu (now " in message
+    assert "pip install numpy==1.26.0 torch==2.12.0 and use Python 3.10.4" in message
+    assert "jax" not in message and "seqreward_commit" not in message
     assert not (out / "summary.json").exists()  # refused before any training
     monkeypatch.setenv("SEQREWARD_ALLOW_VERSION_CHANGE", "1")
     assert ToyRun(ToyConfig(steps=256), out, progress=False).run(resume=True)["steps"] == 256
+    (resumed,) = json.loads((out / "config.json").read_text())["resumed_with"]
+    assert resumed == {k: versions()[k] for k in ("numpy", "torch", "python")}
 
 
 def test_a_run_killed_between_the_checkpoint_swaps_two_renames_resumes_from_the_last_one(

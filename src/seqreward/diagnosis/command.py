@@ -28,7 +28,9 @@ AUDIT_HELP = (
     "entropy-regularised optimum; Meta-World's reference policies per reward option), then the "
     "same diagnosis and recommendation as `seqreward diagnose ENV`"
 )
-DIAGNOSIS_HEADING = "\nDiagnosis (the same as `seqreward diagnose {env}`):"
+DIAGNOSIS_HEADING = (
+    "\nDiagnosis (`seqreward diagnose {env}`'s, on this command's task, seeds and rewards):"
+)
 
 
 @dataclass
@@ -55,14 +57,15 @@ class DemoDiagnosisConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        _check_common(self.methods, self.factors, self.discount)
+        check_arguments(self.methods, self.factors, self.discount)
         if self.episode_length < 4:
             raise UsageError(
                 f"episode_length must be >= 4 learner steps, got {self.episode_length}."
             )
 
 
-def _check_common(methods: list[str] | None, factors: list[float], discount: float) -> None:
+def check_arguments(methods: list[str] | None, factors: list[float], discount: float) -> None:
+    """A diagnosis's methods, temperature factors and discount, checked before any work."""
     from seqreward.rewards import METHODS
 
     for method in methods or []:
@@ -161,7 +164,7 @@ def diagnose_env(
     spec = get_env(env)
     if spec.diagnosis is None:
         raise UsageError(f"env {env!r} has no diagnosis hook; diagnose its demo with --demo.")
-    _check_common(methods, list(factors), discount)
+    check_arguments(methods, list(factors), discount)
     setup = spec.diagnosis(config, seeds, policy_runs, progress)
     methods = methods or list(METHODS)
     scale = demo_cost_scale(setup.demo, setup.distance)
@@ -202,7 +205,7 @@ def _cmd_diagnose_env(args: argparse.Namespace) -> int:
     from seqreward.rewards import METHODS
 
     spec = get_env(args.env)
-    _check_common(args.methods, args.factors, args.discount)
+    check_arguments(args.methods, args.factors, args.discount)
     config = config_from_args(spec.config_class, args, fixed={"reward": next(iter(METHODS))})
     diagnosis, title = diagnose_env(
         args.env,

@@ -4,6 +4,7 @@ than stopping early?), added to the command line by the env's registry entry."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from typing import Any
 
 from seqreward.config_cli import parse_pairs, parse_value
@@ -33,6 +34,9 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
         parsed = [parse_pairs([f"{key}={v}"], name="--option")[key] for v in values.split(",")]
         options.setdefault(method, {})[key] = parsed
     methods = args.methods or [m for m in METHODS if m not in ("sdtw", "dtw+")]
+    from seqreward.diagnosis.command import FACTORS, check_arguments
+
+    check_arguments(methods, list(FACTORS), args.discount)
     config = config_from_args(MetaWorldConfig, args, fixed={"reward": methods[0]})
     rows = user_input(
         audit_metaworld,
@@ -64,7 +68,7 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
     print(DIAGNOSIS_HEADING.format(env="metaworld"))
     diagnosis, title = diagnose_env(
         "metaworld",
-        config,
+        replace(config, reward=next(iter(METHODS))),  # as `diagnose metaworld` makes it
         seeds,
         args.policy_runs,
         methods,
@@ -118,6 +122,9 @@ def add_commands(groups) -> None:
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
-        "--out", default=None, help="also write OUT/audit.csv, audit_summary.csv, audit.png"
+        "--out",
+        default=None,
+        help="also write OUT/audit.csv, audit_summary.csv, audit.png and the diagnosis's "
+        "diagnosis.csv, summary.csv, diagnosis.png",
     )
     p.set_defaults(func=_cmd_audit_metaworld)

@@ -5,6 +5,7 @@ entry (``EnvSpec.commands``)."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from seqreward.config_cli import parse_value
@@ -28,12 +29,13 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
     for method in methods:
         if method not in METHODS:
             raise UsageError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
+    from seqreward.diagnosis.command import FACTORS, check_arguments
+
+    check_arguments(methods, list(FACTORS), args.discount)
     preset = PAPER_SETTINGS if args.preset == "paper" else None
     base = config_from_args(NavConfig, args, defaults=preset)
 
     def reward_fn(method: str):
-        from dataclasses import replace
-
         return sequence_reward_fn(replace(base, reward=method))
 
     n_paths, rows = audit(
@@ -119,7 +121,9 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
     from seqreward.diagnosis.command import DIAGNOSIS_HEADING, diagnose_env, print_diagnosis
 
     print(DIAGNOSIS_HEADING.format(env="nav"))
-    diagnosis, title = diagnose_env("nav", base, methods=methods, discount=args.discount)
+    # the config as `diagnose nav` makes it (its reward field fixed to the first method)
+    config = replace(base, reward=next(iter(METHODS)))
+    diagnosis, title = diagnose_env("nav", config, methods=methods, discount=args.discount)
     print_diagnosis(diagnosis, title, args.out)
     return 0
 
@@ -177,6 +181,9 @@ def add_commands(groups) -> None:
         help="temperatures of the entropy-regularised optimum (comma-separated)",
     )
     p.add_argument(
-        "--out", default=None, help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png"
+        "--out",
+        default=None,
+        help="also write OUT/audit.csv, soft_optimal.csv, soft_optimal.png and the diagnosis's "
+        "diagnosis.csv, summary.csv, diagnosis.png",
     )
     p.set_defaults(func=_cmd_audit_nav)

@@ -553,9 +553,13 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
                 "--backend ray needs Ray: pip install 'seqreward[cluster]' (or pip install ray)."
             ) from error
 
+        from seqreward.training.run import ALLOW_VERSION_CHANGE
+
         started = not ray.is_initialized()
-        if started and address:
-            ray.init(address=address, log_to_driver=False)
+        if started and address:  # a cluster's workers get only what the driver passes on
+            passed = {k: os.environ[k] for k in (ALLOW_VERSION_CHANGE,) if k in os.environ}
+            env = {"runtime_env": {"env_vars": passed}} if passed else {}
+            ray.init(address=address, log_to_driver=False, **env)
         elif started:
             num_cpus = int(workers * cpus) if workers else os.cpu_count()
             ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)

@@ -569,31 +569,50 @@ def check_resume_versions(run_dir: str | Path) -> None:
     than its ``config.json`` records (seqreward's own commit aside: code changes are ours to
     judge). A resumed run is meant to equal an uninterrupted one; trained half under one
     MuJoCo and half under another it equals neither (MuJoCo 4.2.0 moves Meta-World's contacts).
-    Packages a record predates are not compared. ``SEQREWARD_ALLOW_VERSION_CHANGE=1`` resumes
-    anyway.
+    Packages a record predates, or that were not installed when the run started (it did not
+    use them), are not compared. With ``SEQREWARD_ALLOW_VERSION_CHANGE=1`` (in the environment
+    of the process that trains: a Ray cluster's workers need it in theirs) the run resumes and
+    ``config.json`` gains a ``resumed_with`` entry naming the versions that differed.
 
     Raises:
         UsageError: naming each package that differs, both versions, and the ways out.
     """
     path = Path(run_dir) / "config.json"
-    if not path.is_file() or os.environ.get(ALLOW_VERSION_CHANGE) == "1":
+    if not path.is_file():
         return
-    recorded = json.loads(path.read_text()).get("versions") or {}
+    record = json.loads(path.read_text())
+    recorded = record.get("versions") or {}
     now = versions()
     changed = {
         name: (was, now[name])
         for name, was in recorded.items()
-        if name not in ("seqreward", "seqreward_commit") and name in now and now[name] != was
+        if name not in ("seqreward", "seqreward_commit")
+        and name in now
+        and was is not None
+        and now[name] != was
     }
-    if changed:
-        listed = ", ".join(f"{n} {a} (now {b})" for n, (a, b) in sorted(changed.items()))
-        pins = " ".join(f"{n.replace('_', '-')}=={a}" for n, (a, _) in sorted(changed.items()) if a)
-        raise UsageError(
-            f"cannot resume {run_dir}: its checkpoint was trained with {listed}; a resumed run "
-            f"would mix both and equal no uninterrupted one. Install the recorded versions "
-            f"(pip install {pins}), or delete {run_dir} to train it again, or set "
-            f"{ALLOW_VERSION_CHANGE}=1 to resume anyway."
-        )
+    if not changed:
+        return
+    listed = ", ".join(
+        f"{n} {a} (now {b or 'not installed'})" for n, (a, b) in sorted(changed.items())
+    )
+    if os.environ.get(ALLOW_VERSION_CHANGE) == "1":
+        record.setdefault("resumed_with", []).append({n: b for n, (_, b) in changed.items()})
+        write_json(path, record)
+        print(f"seqreward: note: resuming {run_dir} with {listed}", file=sys.stderr)
+        return
+    # pip pins for packages (a local build tag such as torch's +cpu is dropped); Python by name
+    pins = [f"{n.replace('_', '-')}=={a.split('+')[0]}" for n, (a, _) in sorted(changed.items())]
+    pins = [pin for pin in pins if not pin.startswith("python==")]
+    ways = [f"pip install {' '.join(pins)}"] if pins else []
+    if "python" in changed:
+        ways.append(f"use Python {changed['python'][0]}")
+    raise UsageError(
+        f"cannot resume {run_dir}: its checkpoint was trained with {listed}; a resumed run "
+        f"would mix both and equal no uninterrupted one. Restore the recorded versions "
+        f"({' and '.join(ways)}), or delete {run_dir} to train it again, or set "
+        f"{ALLOW_VERSION_CHANGE}=1 to resume anyway (recorded in its config.json)."
+    )
 
 
 def resume_config(spec_name: str, run_dir: str | Path, steps: int | None = None) -> Any:
