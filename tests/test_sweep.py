@@ -230,8 +230,8 @@ def test_the_metaworld_sweeps_use_the_tuned_value_of_each_reward(tmp_path):
         for r in csv.DictReader((REPO / "docs" / "metaworld" / "tuning.csv").open())
         if r["chosen"] == "yes"
     }
-    assert set(chosen) == {"sdtw+", "orca", "temporal-ot", "ot", "dtw"}
-    for name in ("pilot", "cpu", "aligned", "orca-tot"):
+    assert set(chosen) == {"sdtw+", "orca", "temporal-ot", "ot", "dtw", "nearest"}
+    for name in ("pilot", "cpu", "aligned", "orca-tot", "nearest", "aligned-nearest"):
         for run in load_sweep(REPO / "experiments" / f"metaworld-{name}.yaml").runs(tmp_path):
             field, value = chosen[run.reward]
             config = dataclasses.asdict(run.config)
