@@ -273,6 +273,22 @@ def test_reference_policies_are_the_expert_its_stopped_copies_and_a_still_hand()
     assert not np.allclose(other[0, 3:6], expert[0, 3:6])  # another seed: another placement
     with pytest.raises(ValueError, match="hold_after must be >= 0"):
         mw.policy_episode("button-press", 3, hold_after=-1)
+    # reference_episodes simulates each scripted, stopped or random episode once per process
+    # (the audit and its diagnosis share them): what it returns is a fresh simulation's
+    found = mw.reference_episodes("button-press", [3, 4], holds=(0, 12))
+    again = mw.reference_episodes("button-press", [3, 4], holds=(12,))
+    held_4, _ = mw.policy_episode("button-press", 4, hold_after=12)
+    np.testing.assert_array_equal(found[mw.policy_name(12)][0], np.stack([held, held_4]))
+    np.testing.assert_array_equal(found[mw.policy_name(0)][0][0], still)
+    np.testing.assert_array_equal(found[mw.policy_name()][0], again[mw.policy_name()][0])
+    random = found[mw.policy_name(random_actions=True)][0][1]
+    np.testing.assert_array_equal(
+        random, mw.policy_episode("button-press", 4, random_actions=True)[0]
+    )
+    assert list(found[mw.policy_name()][1]) == [
+        expert_steps,
+        mw.policy_episode("button-press", 4)[1],
+    ]
 
 
 def test_rank_policies_returns_hand_discounted_sums_in_order():

@@ -24,6 +24,7 @@ Coriolis term to weld constraints), so numbers are comparable in kind, not bit f
 
 from __future__ import annotations
 
+import functools
 import importlib.abc
 import importlib.util
 import os
@@ -397,12 +398,27 @@ def reference_episodes(
     for name, kwargs in policies.items():
         episodes = []
         for seed in seeds:
-            episodes.append(policy_episode(task, seed, **kwargs))
+            if "act" in kwargs:
+                episodes.append(policy_episode(task, seed, **kwargs))
+            else:  # scripted, stopped and random episodes: one simulation per process
+                episodes.append(_scripted_episode(task, seed, **kwargs))
             bar.update()
         frames = np.stack([f for f, _ in episodes])
         found[name] = (frames, np.array([steps for _, steps in episodes], dtype=float))
     bar.close()
     return found
+
+
+@functools.lru_cache(maxsize=512)
+def _scripted_episode(
+    task: str, seed: int, hold_after: int | None = None, random_actions: bool = False
+) -> tuple[np.ndarray, int]:
+    """:func:`policy_episode` of a policy with no learned part, computed once per process
+    (``audit metaworld`` scores the same episodes for its table and for its diagnosis); the
+    frames are read-only, shared by every caller."""
+    frames, steps = policy_episode(task, seed, hold_after, random_actions)
+    frames.setflags(write=False)
+    return frames, steps
 
 
 def scripted_rollout(task: str, seed: int = 0, render_size: int | None = 128) -> dict[str, Any]:
