@@ -426,6 +426,46 @@ tables:
       - sweep: results/metaworld-cpu
         label: 150k
 
+  docs/metaworld/comparison_claims.csv:
+    # Issue 36: ORCA's claims on its misaligned table checked on every task recorded so far
+    # (ten once the sweep is in): the ranking by IQM success steps over tasks x seeds with
+    # P(ORCA > method), then ORCA against TemporalOT per task, the two the authors give per task
+    rows: claims
+    sweep: results/metaworld-cpu
+    score: final_success_steps
+    reference: orca
+    methods: [sdtw+, orca, temporal-ot, ot, dtw]
+    seeds_column: seeds per task
+    claims:
+      - check: highest-iqm
+        claim: ORCA has the highest success (its misaligned table; SDTW+ added here)
+        paper: "means over ten tasks: ORCA 12.25, TemporalOT 2.98, OT 0.83, DTW 0.16"
+      - check: beats
+        method: temporal-ot
+        claim: ORCA beats TemporalOT
+        paper: 12.25 against 2.98
+      - check: beats
+        method: ot
+        claim: ORCA beats OT
+        paper: 12.25 against 0.83
+      - check: beats
+        method: dtw
+        claim: ORCA beats DTW
+        paper: 12.25 against 0.16
+      - check: leads-per-task
+        claim: "{task}: ORCA ahead of every other reward"
+        paper:
+          button-press: ORCA 14.30, TemporalOT 3.20
+          door-close: ORCA 31.70, TemporalOT 7.13
+          window-open: ORCA 15.53, TemporalOT 4.60
+          door-lock: ORCA 7.27, TemporalOT 0.00
+          door-open: ORCA 22.47, TemporalOT 1.13
+          lever-pull: ORCA 12.43, TemporalOT 3.23
+          hand-insert: ORCA 2.67, TemporalOT 0.00
+          push: ORCA 0.50, TemporalOT 0.33
+          basketball: ORCA 3.17, TemporalOT 0.37
+          stick-push: ORCA 12.43, TemporalOT 9.77
+
   docs/metaworld/nearest_vs.csv:
     # Issue 36: is alignment necessary here? The nearest-frame reward (experiments/
     # metaworld-nearest.yaml, its runs in results/metaworld-cpu/nearest) against every reward

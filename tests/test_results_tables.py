@@ -380,6 +380,43 @@ CLAIMS = [
 ]
 
 
+def test_claims_against_another_reference_than_the_reports_are_computed_from_the_runs():
+    """The Meta-World report's P columns are P(SDTW+ > method); ORCA's claims need P(ORCA >
+    method): computed from the runs' summaries on the tasks every reward ran, and equal to a
+    hand count over the committed records (the share of ORCA-method run pairs ORCA wins, ties
+    half, per task, averaged over tasks) and the IQM to scipy's 25% trimmed mean. Before, the
+    claims read the SDTW+ columns as if they were ORCA's."""
+    import csv
+
+    import numpy as np
+    import scipy.stats
+
+    sweep = ROOT / "results" / "metaworld-cpu"
+    methods = ["sdtw+", "orca", "temporal-ot", "ot", "dtw"]
+    claims = [{"check": "beats", "method": m, "claim": m, "paper": "-"} for m in methods[2:]]
+    claims.insert(0, {"check": "highest-iqm", "claim": "top", "paper": "-"})
+    rows = claim_rows(sweep, claims, score="final_success_steps", reference="orca", methods=methods)
+    runs = list(csv.DictReader((sweep / "summary.csv").open()))
+    scores: dict[tuple[str, str], list[float]] = {}
+    for run in sorted(runs, key=lambda r: int(r["seed"])):
+        scores.setdefault((run["task"], run["reward"]), []).append(
+            float(run["final_success_steps"])
+        )
+    tasks = sorted({t for t, _ in scores if all((t, m) in scores for m in methods)})
+    k = min(len(scores[t, m]) for t in tasks for m in methods)
+    orca = np.array([scores[t, "orca"][:k] for t in tasks])
+    top = rows[0]["this sweep"]
+    assert top.startswith(f"ORCA {scipy.stats.trim_mean(orca.ravel(), 0.25):.2f},")
+    for row in rows[1:]:
+        method = row["paper's claim"]
+        other = np.array([scores[t, method][:k] for t in tasks])
+        wins = (orca[:, :, None] > other[:, None, :]) + 0.5 * (
+            orca[:, :, None] == other[:, None, :]
+        )
+        p = wins.mean(axis=(1, 2)).mean()
+        assert f"> {method.upper()}) {p:.2f} [" in row["this sweep"], row
+
+
 def test_claims_are_checked_one_by_one_on_the_sweep(tmp_path):
     curves = {
         ("sdtw+", 9): [0.5, 0.9, 0.9],

@@ -310,12 +310,50 @@ CLAIM_CHECKS: dict[str, Callable[..., None]] = {
 }
 
 
+def _aggregate_against(
+    report: Sweep, score: str, reference: str, methods: Sequence[str]
+) -> dict[str, Row]:
+    """aggregate.csv's rows for another reference than the report's: IQM over tasks x seeds and
+    P(``reference`` > method) with rliable's CIs, from the runs' summaries, on the tasks where
+    every method ran (its first ``k`` seeds each; no CI where ``k`` is 1)."""
+    from seqreward.experiments.report import improvement_estimates, iqm_estimates
+
+    from .rows import score_matrices
+
+    runs = [(r["reward"], r) for r in report.runs if r["reward"] in methods]
+    ran = [
+        t
+        for t in report.tasks
+        if all(any(m == x and r["task"] == t for x, r in runs) for m in methods)
+    ]
+    matrices = score_matrices(runs, ran, [score], methods)[score]
+    if reference not in matrices:
+        return {}
+    iqm = iqm_estimates(matrices)
+    better = improvement_estimates(matrices, reference)
+    one_seed = min(len(matrix) for matrix in matrices.values()) < 2
+    rows = {}
+    for method in matrices:
+        point, low, high = iqm[method]
+        row = {"method": method, "tasks": str(len(ran)), "iqm": str(point)}
+        row.update(
+            {"iqm_low": "" if one_seed else str(low), "iqm_high": "" if one_seed else str(high)}
+        )
+        p, p_low, p_high = better.get(method, (float("nan"),) * 3)
+        row[f"p_{reference}_better"] = "" if method == reference else str(round(p, 4))
+        row["p_low"] = "" if one_seed or method == reference else str(p_low)
+        row["p_high"] = "" if one_seed or method == reference else str(p_high)
+        rows[method] = row
+    return rows
+
+
 def claim_rows(
     sweep: str | Path,
     claims: Sequence[Mapping[str, Any]],
     score: str = "final_success",
     reference: str = "sdtw+",
     seeds_column: str | None = None,
+    methods: Sequence[str] | None = None,
 ) -> list[Row]:
     """Published claims checked one by one on ``sweep``: rows of (paper's claim, paper, this
     sweep, verdict).
@@ -326,15 +364,23 @@ def claim_rows(
     ones by the IQM over tasks x seeds and count as reproduced only when the CI of
     P(``reference`` > method) excludes 0.5; per-task ones by the seed mean. A check whose
     methods did not run adds no row. With ``seeds_column`` every row also gives the fewest seeds
-    of any (task, method). No rows before the report or without ``reference``.
+    of any (task, method). With ``methods``, only those count (a comparison's own rewards, not
+    a baseline run on some of its tasks in a folder of its own). No rows before the report or
+    without ``reference``.
     """
     report = read_sweep(sweep)
     if report is None:
         return []
     aggregate = report.aggregates(score)
+    cells = report.cells(score)
+    if methods is not None:
+        aggregate = {m: row for m, row in aggregate.items() if m in methods}
+        cells = {key: row for key, row in cells.items() if key[1] in methods}
     if reference not in aggregate:
         return []
-    c = _Claims(report, score, reference, report.cells(score), aggregate)
+    if any(f"p_{reference}_better" not in row for row in aggregate.values()):
+        aggregate = _aggregate_against(report, score, reference, list(aggregate))
+    c = _Claims(report, score, reference, cells, aggregate)
     for spec in claims:
         args = dict(spec)
         name = args.pop("check")

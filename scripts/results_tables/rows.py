@@ -284,6 +284,37 @@ def score_rows(sweep: str | Path, scores: Mapping[str, str], digits: int = 2) ->
     return rows
 
 
+def score_matrices(
+    runs: Sequence[tuple[str, Row]],
+    tasks: Sequence[str],
+    scores: Sequence[str],
+    methods: Sequence[str] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """Per score, per method with a run on every one of ``tasks``: the (k, tasks) matrix of its
+    runs' summaries (``runs``: (method, summary.csv row) pairs), the first ``k`` seeds of each
+    task, ``k`` its smallest seed count; methods in ``methods``' order (default: the runs')."""
+    import numpy as np
+
+    found = dict.fromkeys(method for method, _ in runs)
+    listed = [m for m in methods if m in found] if methods is not None else list(found)
+    matrices: dict[str, dict[str, Any]] = {score: {} for score in scores}
+    for method in listed:
+        by_task = {
+            t: sorted(
+                (r for m, r in runs if (m, r["task"]) == (method, t)),
+                key=lambda r: int(r["seed"]),
+            )
+            for t in tasks
+        }
+        k = min(len(v) for v in by_task.values())
+        if k == 0:
+            continue
+        for score in scores:
+            columns = [[float(r[score]) for r in by_task[t][:k]] for t in tasks]
+            matrices[score][method] = np.array(columns).T  # (k, tasks)
+    return matrices
+
+
 def budget_rows(
     sweeps: Sequence[Mapping[str, Any]],
     tasks: Sequence[str],
@@ -332,23 +363,7 @@ def budget_rows(
         if not reports:
             continue
         runs = [(method_of(r), r) for report in reports for r in report.runs if r["task"] in tasks]
-        found = dict.fromkeys(method for method, _ in runs)
-        listed = [m for m in methods if m in found] if methods is not None else list(found)
-        matrices: dict[str, dict[str, np.ndarray]] = {score: {} for score in scores}
-        for method in listed:
-            by_task = {
-                t: sorted(
-                    (r for m, r in runs if (m, r["task"]) == (method, t)),
-                    key=lambda r: int(r["seed"]),
-                )
-                for t in tasks
-            }
-            k = min(len(v) for v in by_task.values())
-            if k == 0:
-                continue
-            for score in scores:
-                columns = [[float(r[score]) for r in by_task[t][:k]] for t in tasks]
-                matrices[score][method] = np.array(columns).T  # (k, tasks)
+        matrices = score_matrices(runs, tasks, list(scores), methods)
         first = next(iter(scores))
         iqm = {score: iqm_estimates(matrices[score], reps=reps) for score in scores}
         better = (
