@@ -61,3 +61,27 @@ def test_the_committed_validation_matches_the_records():
         cwd=REPO,
     )
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_the_prospective_summary_counts_decided_predictions_and_names_each_miss():
+    """Hand-made rows: one hit, one miss, one pending. The summary counts them and names the
+    miss with its prediction and outcome; the sweep files' records folders are their --out."""
+    script = _script()
+    row = {"task": "push", "reward": "orca", "prediction": "learns", "outcome": "0.000"}
+    rows = [
+        {**row, "verdict": "miss"},
+        {**row, "reward": "ot", "prediction": "does not learn", "verdict": "hit"},
+        {**row, "reward": "dtw", "outcome": "", "verdict": ""},
+    ]
+    (summary,) = script.prospective_summary(rows)
+    assert summary == {
+        "predictions": 3,
+        "decided": 2,
+        "hits": 1,
+        "pending": 1,
+        "misses": "push orca (predicted learns, outcome 0.000)",
+    }
+    assert (
+        script.records_dir("metaworld-tuning-tot") == REPO / "results/metaworld-tuning/temporal-ot"
+    )
+    assert script.records_dir("metaworld-cpu") == REPO / "results/metaworld-cpu"
