@@ -205,7 +205,6 @@ def _cmd_diagnose_env(args: argparse.Namespace) -> int:
     from seqreward.rewards import METHODS
 
     spec = get_env(args.env)
-    check_arguments(args.methods, args.factors, args.discount)
     config = config_from_args(spec.config_class, args, fixed={"reward": next(iter(METHODS))})
     diagnosis, title = diagnose_env(
         args.env,

@@ -8,7 +8,14 @@ from dataclasses import replace
 from typing import Any
 
 from seqreward.config_cli import parse_pairs, parse_value
-from seqreward.diagnosis.command import AUDIT_HELP
+from seqreward.diagnosis.command import (
+    AUDIT_HELP,
+    DIAGNOSIS_HEADING,
+    FACTORS,
+    check_arguments,
+    diagnose_env,
+    print_diagnosis,
+)
 from seqreward.errors import UsageError, user_input
 
 
@@ -34,8 +41,6 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
         parsed = [parse_pairs([f"{key}={v}"], name="--option")[key] for v in values.split(",")]
         options.setdefault(method, {})[key] = parsed
     methods = args.methods or [m for m in METHODS if m not in ("sdtw", "dtw+")]
-    from seqreward.diagnosis.command import FACTORS, check_arguments
-
     check_arguments(methods, list(FACTORS), args.discount)
     config = config_from_args(MetaWorldConfig, args, fixed={"reward": methods[0]})
     rows = user_input(
@@ -63,8 +68,6 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
     if args.out:
         paths = write_audit(rows, args.out, title=f"{config.task}, {demo}")
         print("wrote " + ", ".join(str(p) for p in paths))
-    from seqreward.diagnosis.command import DIAGNOSIS_HEADING, diagnose_env, print_diagnosis
-
     print(DIAGNOSIS_HEADING.format(env="metaworld"))
     diagnosis, title = diagnose_env(
         "metaworld",

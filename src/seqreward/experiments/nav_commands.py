@@ -9,7 +9,14 @@ from dataclasses import replace
 from pathlib import Path
 
 from seqreward.config_cli import parse_value
-from seqreward.diagnosis.command import AUDIT_HELP
+from seqreward.diagnosis.command import (
+    AUDIT_HELP,
+    DIAGNOSIS_HEADING,
+    FACTORS,
+    check_arguments,
+    diagnose_env,
+    print_diagnosis,
+)
 from seqreward.errors import UsageError
 
 
@@ -29,8 +36,6 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
     for method in methods:
         if method not in METHODS:
             raise UsageError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
-    from seqreward.diagnosis.command import FACTORS, check_arguments
-
     check_arguments(methods, list(FACTORS), args.discount)
     preset = PAPER_SETTINGS if args.preset == "paper" else None
     base = config_from_args(NavConfig, args, defaults=preset)
@@ -118,8 +123,6 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             f"wrote {args.out}/audit.csv, soft_optimal.csv, soft_optimal_table.csv, "
             "soft_optimal.png"
         )
-    from seqreward.diagnosis.command import DIAGNOSIS_HEADING, diagnose_env, print_diagnosis
-
     print(DIAGNOSIS_HEADING.format(env="nav"))
     # the config as `diagnose nav` makes it (its reward field fixed to the first method)
     config = replace(base, reward=next(iter(METHODS)))
