@@ -413,18 +413,24 @@ tables:
 
   docs/metaworld/orca_vs.csv:
     # Issue 23, ORCA's claim: ORCA above TemporalOT, OT and DTW on misaligned demos, here with
-    # P(ORCA > method) over the four tasks x seeds (rliable's CIs, from the runs' summaries)
+    # P(ORCA > method) over tasks x seeds (rliable's CIs, from the runs' summaries), at 150k
+    # steps: on the first comparison's four tasks, then (issue 36) on all ten
     rows: budget-by-method
-    tasks: [button-press, door-close, window-open, door-lock]
+    tasks: [button-press, door-close, window-open, door-lock, door-open, lever-pull, hand-insert,
+      push, basketball, stick-push]
     methods: [orca, sdtw+, temporal-ot, ot, dtw]
     reference: orca
+    label_column: tasks
     scores:
       final_success_steps: IQM success steps
       final_success: IQM success at any step
       final_last_success: IQM success at the last step
     sweeps:
       - sweep: results/metaworld-cpu
-        label: 150k
+        label: the first four
+        tasks: [button-press, door-close, window-open, door-lock]
+      - sweep: results/metaworld-cpu
+        label: all ten
 
   docs/metaworld/comparison_claims.csv:
     # Issue 36: ORCA's claims on its misaligned table checked on every task recorded so far

@@ -1189,6 +1189,23 @@ def test_budget_rows_pool_sweeps_per_budget_and_match_hand_iqm_and_improvement(t
         label_column="demo",
     )
     assert list(named)[:2] == ["demo", "method"] and named["demo"] == "aligned"
+    # an entry's own tasks: the same sweep on t1 alone, then on both (OT's one seed per task
+    # everywhere); SDTW+ on t1 alone has IQM 0.8 (1.0, 0.6, 0.8), on both 0.7 by hand above
+    one, both = budget_rows(
+        [
+            {"sweep": small, "label": "t1", "tasks": ["t1"]},
+            {"sweep": small, "label": "t1 and t2"},
+        ],
+        tasks=["t1", "t2"],
+        scores={"final_success": "success"},
+        methods=["sdtw+"],
+        reps=50,
+        label_column="tasks",
+    )
+    assert (one["tasks"], both["tasks"]) == ("t1", "t1 and t2")
+    assert one["success"].startswith("0.80 [")
+    both_iqm = scipy.stats.trim_mean(matrix(sdtw, 0).ravel(), 0.25)
+    assert both["success"].startswith(f"{both_iqm:.2f} [")
 
 
 def test_budget_rows_by_setting_give_a_grids_values_rows_of_their_own(tmp_path):

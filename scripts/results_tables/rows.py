@@ -334,7 +334,8 @@ def budget_rows(
 
     ``sweeps``: one mapping per budget, in row order: ``sweep`` (a reported directory, or a
     list of them pooled, e.g. a comparison and its control; unreported ones are left out) and
-    ``label`` (the row's first cell, e.g. ``100k``, in the column named ``label_column``). A
+    ``label`` (the row's first cell, e.g. ``100k``, in the column named ``label_column``), and
+    optionally its own ``tasks`` (the same sweep on four tasks and on ten, say). A
     method is listed where it has a run on every task; per task its first ``k`` seeds count,
     ``k`` its smallest seed count. ``methods``: only these, in this order (default: all, in
     the order the runs list them). ``by_setting``: a run's method is its reward and, where its
@@ -362,8 +363,11 @@ def budget_rows(
         reports = [r for r in map(read_sweep, paths) if r is not None]
         if not reports:
             continue
-        runs = [(method_of(r), r) for report in reports for r in report.runs if r["task"] in tasks]
-        matrices = score_matrices(runs, tasks, list(scores), methods)
+        entry_tasks = entry.get("tasks", tasks)
+        runs = [
+            (method_of(r), r) for report in reports for r in report.runs if r["task"] in entry_tasks
+        ]
+        matrices = score_matrices(runs, entry_tasks, list(scores), methods)
         first = next(iter(scores))
         iqm = {score: iqm_estimates(matrices[score], reps=reps) for score in scores}
         better = (
