@@ -345,6 +345,34 @@ tables:
     rows: policy-returns
     audit: docs/metaworld/audit-learned-window-open
 
+  docs/metaworld/audit_learned_stick_push.csv:
+    # Issue 36: the same on two of the six new tasks, to name the diagnosis's misses: stick-push
+    # (ORCA seed 1 learns it, SDTW+ seed 1 does not)
+    rows: policy-returns
+    audit: docs/metaworld/audit-learned-stick-push
+
+  docs/metaworld/audit_learned_basketball.csv:
+    # and basketball (neither learns it)
+    rows: policy-returns
+    audit: docs/metaworld/audit-learned-basketball
+
+  docs/diagnosis/miss_kinds.csv:
+    # Issues 35 and 36: which kind each miss of the diagnosis on the misaligned comparison is,
+    # read off the learned-policy audits (the missed reward's own seed-1 policy against the
+    # expert, under that reward); tasks without such an audit are left out
+    rows: miss-kinds
+    validation: docs/diagnosis/validation.csv
+    sweep: metaworld-cpu
+    audits:
+      - {task: button-press, audit: docs/metaworld/audit-learned-button-press}
+      - {task: door-close, audit: docs/metaworld/audit-learned-door-close}
+      - {task: window-open, audit: docs/metaworld/audit-learned-window-open}
+      - {task: door-open, audit: docs/metaworld/audit-learned-door-open}
+      - {task: lever-pull, audit: docs/metaworld/audit-learned-lever-pull}
+      - {task: hand-insert, audit: docs/metaworld/audit-learned-hand-insert}
+      - {task: basketball, audit: docs/metaworld/audit-learned-basketball}
+      - {task: stick-push, audit: docs/metaworld/audit-learned-stick-push}
+
   docs/metaworld/audit_aligned_button_press.csv:
     # the same policies (trained on the misaligned demo) scored against the aligned demo
     # (`... --misalign none ... --out docs/metaworld/audit-aligned-T`), before the aligned sweep

@@ -39,6 +39,7 @@ from results_tables.rows import (  # noqa: E402
     inspect_return_rows,
     json_column_rows,
     method_rows,
+    miss_kind_rows,
     policy_audit_rows,
     policy_return_rows,
     record_curve_rows,
@@ -1384,3 +1385,55 @@ def test_policy_return_rows_give_each_policys_rank_and_scaled_return_per_reward(
         {"policy": "never moves", "success steps": "0.0", "orca": "3 (0.00)", "ot": "1 (1.00)"},
     ]
     assert policy_return_rows(tmp_path / "none") == []
+
+
+def test_miss_kinds_name_each_miss_from_the_learned_policy_audit(tmp_path):
+    """Three misses, one of each kind, by hand: under ``ot`` a failing learned policy (DTW's) is
+    paid more than the expert (diagnosis wrong, although OT's own policy is paid less); under
+    ``orca`` its own policy is paid less and only a policy that does the task beats the expert
+    (learner missed);
+    ``temporal-ot`` has no learned policy of its own and nothing failing above the expert (not
+    audited). A hit, another sweep's miss and a task without an audit are left out. Mutations
+    that fail here: the kind read from the reward's own policy alone (ot: learner missed), a
+    successful policy counted as failing (orca: diagnosis wrong)."""
+    header = "sweep,env,task,method,temperature,margin,outcome,verdict\n"
+    miss = '"miss: predicted learnable, not learned"'
+    validation = _write(
+        tmp_path / "validation.csv",
+        header
+        + f"cmp,metaworld,a,ot,tau_reward=0.1,+0.2,0.0,{miss}\n"
+        + f"cmp,metaworld,a,orca,tau_reward=0.3,+0.9,0.0,{miss}\n"
+        + f"cmp,metaworld,a,temporal-ot,eps=0.01,+0.1,0.0,{miss}\n"
+        + "cmp,metaworld,a,dtw,tau_reward=0.1,+0.3,5.0,hit\n"
+        + f"other,metaworld,a,ot,tau_reward=0.1,+0.2,0.0,{miss}\n"
+        + f"cmp,metaworld,no-audit,ot,tau_reward=0.1,+0.2,0.0,{miss}\n",
+    )
+    # reward -> policy -> (mean return, success steps)
+    returns = {
+        "ot": {"scripted expert": (10, 30), "learned: ot seed 1": (4, 0), "learned: dtw seed 1":
+               (12, 0), "learned: orca seed 1": (2, 20), "never moves": (0, 0)},
+        "orca (tau=0.3)": {"scripted expert": (5, 30), "learned: dtw seed 1": (6, 20),
+                           "learned: orca seed 1": (3, 0), "learned: ot seed 1": (1, 0),
+                           "never moves": (0, 0)},
+        "temporal-ot (eps=0.01)": {"scripted expert": (-1, 30), "learned: ot seed 1": (-3, 0),
+                                   "never moves": (-4, 0)},
+    }  # fmt: skip
+    lines = ["reward,policy,episodes,mean_return,std_return,success,rank"]
+    for reward, policies in returns.items():
+        for policy, (value, success) in policies.items():
+            lines.append(f"{reward},{policy},5,{value},0,{success},0")
+    audit = _write(tmp_path / "audit-a" / "audit.csv", "\n".join(lines) + "\n").parent
+    rows = miss_kind_rows(validation, [{"task": "a", "audit": audit}], sweep="cmp")
+    assert [(r["method"], r["kind"].split(":")[0]) for r in rows] == [
+        ("ot", "diagnosis wrong"),
+        ("orca", "learner missed"),
+        ("temporal-ot", "not audited (no learned policy of this reward's in the audit)"),
+    ]
+    ot, orca, _ = rows
+    # scaled to each reward's range: ot 0..12, expert 10/12, its own 4/12, DTW's 12/12
+    assert ot["expert (scaled)"] == "0.83"
+    assert ot["own learned policy (scaled, success steps)"] == "ot seed 1: 0.33, 0.0"
+    assert ot["best-paid failing learned policy (scaled)"] == "dtw seed 1: 1.00"
+    # orca: DTW's policy (20 success steps) is paid most, but it does the task: not failing
+    assert orca["own learned policy (scaled, success steps)"] == "orca seed 1: 0.50, 0.0"
+    assert orca["best-paid failing learned policy (scaled)"] == "orca seed 1: 0.50"

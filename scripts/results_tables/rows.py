@@ -575,6 +575,80 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
     return rows
 
 
+def miss_kind_rows(
+    validation: str | Path, audits: Sequence[Mapping[str, Any]], sweep: str = "metaworld-cpu"
+) -> list[Row]:
+    """Which kind each of the diagnosis's "predicted learnable, not learned" misses is, where
+    an audit with learned policies exists: one row per such miss of ``sweep`` in the
+    validation CSV (``scripts/validate-diagnosis.py validate``) whose task has an audit folder
+    in ``audits`` (``{"task": ..., "audit": folder}`` each: a ``seqreward audit metaworld
+    --policy-runs`` output, scored with the sweep's rewards and temperatures).
+
+    Read under the missed reward, returns scaled to its range over the audit's policies: when
+    a learned policy that fails (0 success steps at the audit's placements) is paid as much as
+    the scripted expert or more, *the diagnosis was wrong*: its references miss a failing
+    policy its reward prefers to the task. Otherwise, when the reward's own learned policy
+    (``learned: <reward> ... seed N``) is paid less than the expert, *the learner missed* an
+    optimum the diagnosis saw. Neither (no failing policy above the expert, none of the
+    reward's own): "not audited", instead of a guess.
+    """
+    from seqreward.experiments.policy_audit import scaled_returns
+
+    folders = {entry["task"]: Path(entry["audit"]) for entry in audits}
+    rows = []
+    for cell in read_csv_rows(Path(validation)):
+        if cell["sweep"] != sweep or cell["verdict"] != "miss: predicted learnable, not learned":
+            continue
+        folder = folders.get(cell["task"])
+        if folder is None or not (folder / "audit.csv").is_file():
+            continue
+        audit = [r for r in read_csv_rows(folder / "audit.csv") if r["reward"].split(" (")[0]
+                 == cell["method"]]  # fmt: skip
+        if not audit:
+            raise ValueError(f"{folder}/audit.csv scores no {cell['method']} reward; re-run it.")
+        scaled = scaled_returns({r["policy"]: float(r["mean_return"]) for r in audit})
+        success = {r["policy"]: float(r["success"]) for r in audit}
+        expert = scaled["scripted expert"]
+        # a learned policy is named by its run's reward and the options it sets: "learned: orca
+        # seed 1", "learned: sdtw+ (gamma=0.1) seed 1"
+        method = cell["method"]
+        own = next(
+            (
+                p
+                for p in scaled
+                if p.startswith((f"learned: {method} seed", f"learned: {method} ("))
+            ),
+            None,
+        )
+        failing = [p for p in scaled if p.startswith("learned: ") and success[p] == 0]
+        best_failing = max(failing, key=scaled.__getitem__, default=None)
+        row = {
+            "task": cell["task"],
+            "method": method,
+            "diagnosis margin": cell["margin"],
+            "outcome": cell["outcome"],
+            "expert (scaled)": f"{expert:.2f}",
+            "own learned policy (scaled, success steps)": (
+                f"{own.removeprefix('learned: ')}: {scaled[own]:.2f}, {success[own]:.1f}"
+                if own
+                else "-"
+            ),
+            "best-paid failing learned policy (scaled)": (
+                f"{best_failing.removeprefix('learned: ')}: {scaled[best_failing]:.2f}"
+                if best_failing
+                else "-"
+            ),
+        }
+        if best_failing is not None and scaled[best_failing] >= expert:
+            row["kind"] = "diagnosis wrong: a failing policy is paid as much as the expert or more"
+        elif own is not None and scaled[own] < expert:
+            row["kind"] = "learner missed: the expert is paid more than the learner's policy"
+        else:
+            row["kind"] = "not audited (no learned policy of this reward's in the audit)"
+        rows.append(row)
+    return rows
+
+
 def _success_at(run: Path, step: int) -> float | None:
     """A run's ordered success at its first evaluation at or past ``step`` (None: none yet)."""
     if not (run / "metrics.csv").is_file():
