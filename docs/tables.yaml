@@ -502,7 +502,7 @@ tables:
 
   docs/metaworld/nearest_vs.csv:
     # Issue 36: is alignment necessary here? The nearest-frame reward (experiments/
-    # metaworld-nearest.yaml, its runs in results/metaworld-cpu/nearest) against every reward
+    # metaworld-nearest.yaml, its runs in results/metaworld-nearest) against every reward
     # on the four tasks it ran, misaligned demos: IQM over tasks x seeds, P(nearest > method);
     # a method is listed once it has a run on every task
     rows: budget-by-method
@@ -514,7 +514,7 @@ tables:
       final_success_steps: IQM success steps
       final_success: IQM success at any step
     sweeps:
-      - sweep: results/metaworld-cpu
+      - sweep: [results/metaworld-cpu, results/metaworld-nearest]
         label: misaligned
 
   docs/metaworld/nearest_vs_aligned.csv:
