@@ -1391,11 +1391,10 @@ def test_miss_kinds_name_each_miss_from_the_learned_policy_audit(tmp_path):
     """Three misses, one of each kind, by hand: under ``ot`` a failing learned policy (DTW's) is
     paid more than the expert (diagnosis wrong, although OT's own policy is paid less); under
     ``orca`` its own policy is paid less and only a policy that does the task beats the expert
-    (learner missed);
-    ``temporal-ot`` has no learned policy of its own and nothing failing above the expert (not
-    audited). A hit, another sweep's miss and a task without an audit are left out. Mutations
-    that fail here: the kind read from the reward's own policy alone (ot: learner missed), a
-    successful policy counted as failing (orca: diagnosis wrong)."""
+    (learner missed); ``temporal-ot`` has no learned policy of its own and nothing failing above
+    the expert (not audited). A hit, another sweep's miss and a task without an audit are left
+    out. Mutations that fail here: the kind read from the reward's own policy alone (ot: learner
+    missed), a successful policy counted as failing (orca: diagnosis wrong)."""
     header = "sweep,env,task,method,temperature,margin,outcome,verdict\n"
     miss = '"miss: predicted learnable, not learned"'
     validation = _write(

@@ -589,8 +589,8 @@ def miss_kind_rows(
     the scripted expert or more, *the diagnosis was wrong*: its references miss a failing
     policy its reward prefers to the task. Otherwise, when the reward's own learned policy
     (``learned: <reward> ... seed N``) is paid less than the expert, *the learner missed* an
-    optimum the diagnosis saw. Neither (no failing policy above the expert, none of the
-    reward's own): "not audited", instead of a guess.
+    optimum the diagnosis saw. Neither (the audit has no learned policy of the reward's own):
+    "not audited", instead of a guess.
     """
     from seqreward.experiments.policy_audit import scaled_returns
 
@@ -602,16 +602,21 @@ def miss_kind_rows(
         folder = folders.get(cell["task"])
         if folder is None or not (folder / "audit.csv").is_file():
             continue
-        audit = [r for r in read_csv_rows(folder / "audit.csv") if r["reward"].split(" (")[0]
-                 == cell["method"]]  # fmt: skip
+        method = cell["method"]
+        # a reward's label in the audit is its name and the options it sets: "orca (tau=0.3)"
+        audit = [
+            r for r in read_csv_rows(folder / "audit.csv") if r["reward"].split(" (")[0] == method
+        ]
         if not audit:
-            raise ValueError(f"{folder}/audit.csv scores no {cell['method']} reward; re-run it.")
+            raise ValueError(
+                f"{folder}/audit.csv scores no {method} reward; re-run `seqreward audit "
+                f"metaworld --task {cell['task']}` with {method} in --methods."
+            )
         scaled = scaled_returns({r["policy"]: float(r["mean_return"]) for r in audit})
         success = {r["policy"]: float(r["success"]) for r in audit}
         expert = scaled["scripted expert"]
-        # a learned policy is named by its run's reward and the options it sets: "learned: orca
-        # seed 1", "learned: sdtw+ (gamma=0.1) seed 1"
-        method = cell["method"]
+        # and a learned policy's its run's: "learned: orca seed 1", "learned: sdtw+ (gamma=0.1)
+        # seed 1"
         own = next(
             (
                 p
