@@ -353,6 +353,12 @@ def test_audit_scores_a_trained_runs_policy_on_the_episodes_its_evaluation_plays
     returns = reward(episodes["frames"]) @ 0.99 ** np.arange(episodes["frames"].shape[1])
     assert float(learned["mean_return"]) == pytest.approx(returns.mean(), rel=1e-6)
     assert float(learned["success"]) == episodes["success"].sum(axis=1).mean()
+    # the audit ends with the diagnosis: a 504-step policy never succeeds, so it is ranked among
+    # the failing references there (a reward paying it more would not rank the expert first)
+    assert learned["success"] == "0.0"
+    diagnosis = [r for r in csv.DictReader((tmp_path / "diagnosis.csv").open())]
+    mine = [r for r in diagnosis if r["reference"] == "learned: orca seed 0"]
+    assert mine and {r["role"] for r in mine} == {"fails"} and all(r["rank"] for r in mine)
     capsys.readouterr()
     assert main([*argv[:3], "door-close", *argv[4:]]) == 2  # a button-press run, a door-close audit
     assert "is a button-press run; the audit is of door-close" in capsys.readouterr().err
@@ -637,3 +643,32 @@ def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_mode
     replay.reward_fn.episode_scale = state["episode_scale"]
     row = replay.evaluate(SAC.load(out / "model.zip", device="cpu"), 504)
     assert {k: str(v) for k, v in row.items()} == {k: rows[-1][k] for k in row}
+
+
+def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(monkeypatch):
+    """diagnose metaworld --policy-runs: a trained policy none of whose episodes succeeds is
+    ranked with the failing references, one that succeeds on any placement is shown, not
+    ranked (it does the task at its own pace). The episodes are stand-ins: the roles depend on
+    the success steps alone."""
+    import seqreward.envs.metaworld as envs_metaworld
+    import seqreward.training.metaworld as training_metaworld
+    from seqreward.envs.metaworld import EXPERT
+
+    monkeypatch.setattr(
+        training_metaworld, "learned_policies", lambda runs, task: {"fails": 0, "succeeds": 0}
+    )
+    frames = np.zeros((2, 3, 9))
+
+    def episodes(task, seeds, holds, learned, progress):
+        found = {EXPERT: (frames, np.array([5.0, 4.0])), "never moves": (frames, np.zeros(2))}
+        found["fails"] = (frames, np.zeros(2))
+        found["succeeds"] = (frames, np.array([0.0, 1.0]))
+        return found
+
+    monkeypatch.setattr(envs_metaworld, "reference_episodes", episodes)
+    setup = training_metaworld.diagnosis_setup(
+        training_metaworld.MetaWorldConfig(task="button-press"), (1, 2), ["run"]
+    )
+    roles = {r.name: r.role for r in setup.references}
+    assert roles["fails"] == "fails" and roles["succeeds"] == "neutral"
+    assert roles[EXPERT] == "true" and roles["never moves"] == "fails"

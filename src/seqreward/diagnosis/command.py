@@ -263,7 +263,8 @@ def add_diagnose_command(sub) -> None:
             nargs="+",
             default=[],
             metavar="RUN_DIR",
-            help="finished runs whose final policies join the references",
+            help="finished runs whose final policies join the references (ranked as failing "
+            "when they never succeed: is your learner's failure paid more than the expert?)",
         )
         q.add_argument("--methods", nargs="+", default=None, help="rewards (default: all)")
         q.add_argument(

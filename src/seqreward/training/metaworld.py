@@ -284,9 +284,11 @@ def diagnosis_setup(
 
     References, one episode per placement seed: the scripted expert (true); the expert holding
     still after 10 and 20 agent steps and a hand that never moves (failing, they stop); random
-    actions (failing); trained runs' final policies (neutral: shown, not ranked); and the
-    expert's own episodes reversed, a probe for the order-blind flag. Rewards: the state
-    distance and options of a run of ``config``.
+    actions (failing); trained runs' final policies: failing (ranked) when none of their
+    episodes succeeds, so a reward that pays the failure a learner found more than the expert
+    does not rank the expert first, else neutral (shown, not ranked: they do the task, at their
+    own pace); and the expert's own episodes reversed, a probe for the order-blind flag.
+    Rewards: the state distance and options of a run of ``config``.
     """
     from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
     from seqreward.distance import euclidean_distance
@@ -296,11 +298,11 @@ def diagnosis_setup(
     learned = learned_policies(policy_runs, config.task)
     found = reference_episodes(config.task, seeds, (0, 10, 20), learned, progress)
     refs = []
-    for name, (frames, _) in found.items():
+    for name, (frames, success_steps) in found.items():
         if name == EXPERT:
             refs.append(Reference(name, frames, "true"))
         elif name in learned:
-            refs.append(Reference(name, frames, "neutral"))
+            refs.append(Reference(name, frames, "fails" if not success_steps.any() else "neutral"))
         elif name == policy_name(random_actions=True):
             refs.append(Reference(name, frames, "fails"))
         else:
