@@ -367,6 +367,10 @@ tables:
       - {task: button-press, audit: docs/metaworld/audit-learned-button-press}
       - {task: door-close, audit: docs/metaworld/audit-learned-door-close}
       - {task: window-open, audit: docs/metaworld/audit-learned-window-open}
+      # door-lock's seed-1 policies were not kept: its three missed rewards' seed-1 runs were
+      # trained again with the sweep's config (2026-12-24; final success steps 0, as recorded,
+      # though not bit for bit: the recorded ones ran on another machine)
+      - {task: door-lock, audit: docs/metaworld/audit-learned-door-lock}
       - {task: door-open, audit: docs/metaworld/audit-learned-door-open}
       - {task: lever-pull, audit: docs/metaworld/audit-learned-lever-pull}
       - {task: hand-insert, audit: docs/metaworld/audit-learned-hand-insert}

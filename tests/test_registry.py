@@ -122,6 +122,17 @@ def test_a_checkpoint_is_not_resumed_under_other_package_versions(tmp_path, monk
     ToyRun(ToyConfig(steps=128), out, progress=False).run()
     record = json.loads((out / "config.json").read_text())
     assert record["versions"] == {**versions(), "seqreward_commit": ANY}
+    # the machine too (a run repeats bit for bit on one machine only), read independently here
+    import platform
+
+    cpu_lines = (
+        Path("/proc/cpuinfo").read_text().splitlines() if Path("/proc/cpuinfo").is_file() else []
+    )
+    models = [line.split(":", 1)[1].strip() for line in cpu_lines if line.startswith("model name")]
+    assert record["machine"]["cpu"] == (
+        models[0] if models else platform.processor() or platform.machine()
+    )
+    assert record["machine"]["cores"] == os.cpu_count()
     record["versions"]["seqreward_commit"] = "0" * 40  # another commit of ours: resumes
     record["versions"]["jax"] = None  # not installed when it started: not used, not compared
     record["versions"]["numpy"] = "1.26.0"

@@ -84,6 +84,27 @@ def config_module(config_class: type) -> str:
     return module
 
 
+def machine() -> dict[str, Any]:
+    """The machine a run trains on: its CPU model (``/proc/cpuinfo``'s ``model name``, else
+    :func:`platform.processor`), core count and OS. Recorded because a run repeats bit for bit
+    on one machine only: floating-point order differs between CPUs, so the same seed can take
+    another path elsewhere. Not compared on resume (a resume on another CPU still continues the
+    same run, only not bit for bit)."""
+    import os
+    import platform
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as info:
+            cpu = next(
+                (line.split(":", 1)[1].strip() for line in info if line.startswith("model name")),
+                cpu,
+            )
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform()}
+
+
 def run_record(env: str, config: Any) -> dict[str, Any]:
     """The content of a run's ``config.json``.
 
@@ -92,8 +113,9 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
         config: the run's resolved config dataclass.
 
     Returns:
-        ``{"env", "env_module", "config", "argv", "versions"}``; ``env_module`` is the module
-        that defines the config (and registers the env), so a later reader finds the env.
+        ``{"env", "env_module", "config", "argv", "versions", "machine"}``; ``env_module`` is
+        the module that defines the config (and registers the env), so a later reader finds the
+        env.
     """
     return {
         "env": env,
@@ -101,6 +123,7 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
         "config": dataclasses.asdict(config),
         "argv": sys.argv,
         "versions": versions(),
+        "machine": machine(),
     }
 
 
