@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import itertools
 import json
 import sys
 from collections import defaultdict
@@ -87,11 +86,12 @@ def _cells(sweep_name: str) -> dict[tuple, list]:
 def records_dir(sweep_name: str) -> Path:
     """Where a sweep file's runs are recorded: the ``--out`` its header names (a tuning sweep
     may write into another's folder, e.g. ``results/metaworld-tuning/temporal-ot``)."""
-    words = (REPO / "experiments" / f"{sweep_name}.yaml").read_text().split()
-    named = [b for a, b in itertools.pairwise(words) if a == "--out"]
-    if not named:
+    from seqreward.experiments.sweep import records_folder
+
+    named = records_folder(REPO / "experiments" / f"{sweep_name}.yaml")
+    if named is None:
         raise SystemExit(f"experiments/{sweep_name}.yaml names no --out: add it to its header")
-    return REPO / named[0]
+    return REPO / named
 
 
 def _cell_options(config) -> dict:

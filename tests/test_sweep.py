@@ -2,7 +2,6 @@
 
 import csv
 import dataclasses
-import itertools
 import json
 import os
 import signal
@@ -18,6 +17,7 @@ from seqreward.experiments.sweep import (
     Sweep,
     load_sweep,
     plan_sweep,
+    records_folder,
     run_path,
     run_sweep,
     sweep_from_mapping,
@@ -249,12 +249,11 @@ def test_the_committed_records_are_what_their_sweep_files_ask_for():
     from them. A sweep still in progress has recorded and new runs, never others."""
     checked = []
     for path in sorted((REPO / "experiments").glob("*.yaml")):
-        words = path.read_text().split()
-        named = [b for a, b in itertools.pairwise(words) if a == "--out"]
-        if not named or not (REPO / named[0] / "runs").is_dir():
+        named = records_folder(path)
+        if named is None or not (REPO / named / "runs").is_dir():
             continue
-        out = REPO / named[0]
-        checked.append(named[0])
+        out = REPO / named
+        checked.append(named)
         statuses = [status for _, status in plan_sweep(load_sweep(path), out)]
         # (a sub-sweep nested beside out/runs, e.g. out/temporal-ot/runs, is its own file's)
         recorded = len(list((out / "runs").rglob("summary.json")))

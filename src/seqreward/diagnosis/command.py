@@ -150,17 +150,22 @@ def diagnose_env(
 ):
     """``seqreward diagnose ENV``'s work, shared with ``seqreward audit ENV``: the env's
     reference episodes (its registry entry's ``diagnosis`` hook) scored by the env's own
-    rewards of ``config``, then every method at ``factors`` x the demo's cost scale.
+    rewards of ``config``, then every method at ``factors`` x the demo's cost scale. The
+    config's ``reward`` field plays no part (every method is scored): it is set to the first
+    method, so every caller's diagnosis is the same.
 
     Returns:
         ``(diagnosis, title)``: the :class:`~seqreward.diagnosis.Diagnosis` and a one-line
         description of what was scored.
     """
+    from dataclasses import replace
+
     from seqreward.diagnosis.core import diagnose, temperature_grid
     from seqreward.distance import demo_cost_scale
     from seqreward.registry import get_env
     from seqreward.rewards import METHODS
 
+    config = replace(config, reward=next(iter(METHODS)))
     spec = get_env(env)
     if spec.diagnosis is None:
         raise UsageError(f"env {env!r} has no diagnosis hook; diagnose its demo with --demo.")

@@ -4,7 +4,6 @@ than stopping early?), added to the command line by the env's registry entry."""
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from typing import Any
 
 from seqreward.config_cli import parse_pairs, parse_value
@@ -71,7 +70,7 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
     print(DIAGNOSIS_HEADING.format(env="metaworld"))
     diagnosis, title = diagnose_env(
         "metaworld",
-        replace(config, reward=next(iter(METHODS))),  # as `diagnose metaworld` makes it
+        config,
         seeds,
         args.policy_runs,
         methods,

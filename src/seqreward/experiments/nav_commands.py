@@ -124,9 +124,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
             "soft_optimal.png"
         )
     print(DIAGNOSIS_HEADING.format(env="nav"))
-    # the config as `diagnose nav` makes it (its reward field fixed to the first method)
-    config = replace(base, reward=next(iter(METHODS)))
-    diagnosis, title = diagnose_env("nav", config, methods=methods, discount=args.discount)
+    diagnosis, title = diagnose_env("nav", base, methods=methods, discount=args.discount)
     print_diagnosis(diagnosis, title, args.out)
     return 0
 

@@ -437,6 +437,14 @@ def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed:
 # -- status of a run directory ---------------------------------------------------------------
 
 
+def records_folder(sweep_file: str | Path) -> str | None:
+    """The folder a shipped sweep file's records go to: the ``--out`` of the command its header
+    names (``#   seqreward sweep FILE --out results/...``), relative to the repository; None
+    when it names none."""
+    words = Path(sweep_file).read_text().split()
+    return next((b for a, b in itertools.pairwise(words) if a == "--out"), None)
+
+
 def nearest_sweep_file(run: str | Path, root: str | Path) -> Path | None:
     """The ``sweep.json`` nearest above the run directory ``run``, looking no higher than
     ``root``: the sweep that wrote the run, or the sweep whose folder holds it (None: none)."""
