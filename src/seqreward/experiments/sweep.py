@@ -438,9 +438,9 @@ def run_path(out: str | Path, env: str, task: str, reward: str, algo: str, seed:
 
 
 def records_folder(sweep_file: str | Path) -> str | None:
-    """The folder a shipped sweep file's records go to: the ``--out`` of the command its header
-    names (``#   seqreward sweep FILE --out results/...``), relative to the repository; None
-    when it names none."""
+    """The folder a sweep file's records go to, where its header names the command that makes
+    them (``#   seqreward sweep FILE --out DIR``): that ``DIR``, relative to where the command
+    runs; None when the file names no ``--out``."""
     words = Path(sweep_file).read_text().split()
     return next((b for a, b in itertools.pairwise(words) if a == "--out"), None)
 
