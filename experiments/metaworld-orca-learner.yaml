@@ -16,7 +16,7 @@ steps: 1000000
 algo: ddpg
 misalign: medium
 n_envs: 1
-gradient_steps: 32
+updates_per_step: 0.5   # 32 per 63-step episode: an update every other step
 learning_rate: 0.0001
 batch_size: 512
 buffer_size: 150000

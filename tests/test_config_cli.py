@@ -87,7 +87,7 @@ HUMANOID = {
     "gamma": (["--gamma", "0.98"], "0.98", 0.98),
     "net_arch": (["--net-arch", "64", "32"], "64,32", [64, 32]),
     "learning_starts": (["--learning-starts", "1000"], "1000", 1000),
-    "gradient_steps": (["--gradient-steps", "30"], "30", 30),
+    "updates_per_step": (["--updates-per-step", "0.5"], "0.5", 0.5),
     "buffer_size": (["--buffer-size", "50000"], "50_000", 50_000),
     "eval_every": (["--eval-every", "10000"], "10000", 10_000),
     "eval_episodes": (["--eval-episodes", "2"], "2", 2),

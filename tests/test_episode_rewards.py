@@ -693,3 +693,44 @@ def test_n_step_samples_equal_sb3s_n_step_buffer_on_the_same_transitions():
         SequenceReplayBuffer(
             8, *[spaces.Box(-1, 1, (1,))] * 2, episode_rewards=venv.ledger, n_steps=0
         )
+
+
+class StepRewardEnv(EpisodeIdEnv):
+    """:class:`EpisodeIdEnv` whose own reward is ``0.25 x`` the step number (1, 2, ...)."""
+
+    def step(self, action):
+        obs, _, terminated, truncated, info = super().step(action)
+        return obs, 0.25 * self.t, terminated, truncated, info
+
+
+@pytest.mark.parametrize(
+    ("weight", "sequence"), [(0.0, True), (2.0, True), (1.0, False)], ids=["0", "2", "env-only"]
+)
+def test_the_buffer_holds_the_weighted_env_reward_plus_the_sequence_reward(weight, sequence):
+    """A stored reward is env_reward_weight x the env's own reward plus the episode's sequence
+    reward at that step, computed here by hand: 0.25 x step + episode id (no sequence reward
+    when reward_fn is None: ``--reward env``)."""
+    envs = DummyVecEnv([lambda i=i: StepRewardEnv(i, lengths=(5,)) for i in range(2)])
+    venv = EpisodeRewardVecEnv(envs, id_reward if sequence else None, env_reward_weight=weight)
+    model = SAC(
+        "MlpPolicy",
+        venv,
+        buffer_size=40,
+        learning_starts=1000,  # no update: the buffer's contents alone are under test
+        policy_kwargs={"net_arch": [8]},
+        replay_buffer_class=SequenceReplayBuffer,
+        replay_buffer_kwargs={"episode_rewards": venv.ledger},
+        seed=0,
+        device="cpu",
+    )
+    model.learn(total_timesteps=20)  # two 5-step episodes per env
+    buffer = model.replay_buffer
+    ids, steps = buffer.observations[:10, :, 0], buffer.observations[:10, :, 1] + 1
+    expected = weight * 0.25 * steps + (ids if sequence else 0.0)
+    assert buffer.labelled[:10].all()
+    np.testing.assert_allclose(buffer.rewards[:10], expected, rtol=1e-6)
+
+
+def test_a_negative_env_reward_weight_is_refused():
+    with pytest.raises(ValueError, match="env_reward_weight must be a number >= 0"):
+        EpisodeRewardVecEnv(DummyVecEnv([lambda: EpisodeIdEnv(0)]), id_reward, env_reward_weight=-1)

@@ -28,7 +28,7 @@ def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale
         n_envs=4,
         episode_length=60,
         learning_starts=240,
-        gradient_steps=4,
+        updates_per_step=4 / 240,  # 4 updates per rollout of 4 x 60 steps
         eval_every=480,
         eval_episodes=1,
         eval_varied_episodes=0,
@@ -126,7 +126,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
         n_envs=2,
         episode_length=20,
         learning_starts=40,
-        gradient_steps=2,
+        updates_per_step=2 / 40,
         eval_every=80,
         eval_episodes=1,  # the evaluation's episode is the one write_video replays (seed 10,000)
         checkpoint_every=80,
@@ -189,7 +189,7 @@ def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
         n_envs=2,
         episode_length=60,
         learning_starts=120,
-        gradient_steps=2,
+        updates_per_step=2 / 120,
         eval_every=240,
         eval_episodes=1,
         eval_varied_episodes=0,
@@ -226,7 +226,7 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
         n_envs=2,
         episode_length=60,
         learning_starts=120,
-        gradient_steps=2,
+        updates_per_step=2 / 120,
         eval_every=240,
         eval_episodes=1,
         eval_varied_episodes=0,
@@ -237,3 +237,18 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
     assert buffer.full and buffer.labelled.all() and buffer.rewards.shape == (120, 2)
     expected = recomputed_rewards(buffer, config)
     np.testing.assert_allclose(buffer.rewards, expected, rtol=1e-5, atol=1e-5)
+
+
+def test_a_committed_humanoid_record_reads_as_the_update_ratio_it_trained_with():
+    """gradient_steps=120 per rollout of 8 x 120 steps in every record before updates_per_step:
+    0.125 and the same 120 updates per rollout."""
+    import json
+    from pathlib import Path
+
+    from seqreward.training.run import resume_config
+
+    run = Path(__file__).resolve().parents[1] / "results/humanoid-cpu/runs/right-arm-up/sdtw+"
+    saved = json.loads((run / "crossq-seed1" / "config.json").read_text())["config"]
+    assert saved["gradient_steps"] == 120
+    config = resume_config("humanoid", run / "crossq-seed1")
+    assert config.updates_per_step == 0.125 and config.updates_per_rollout == 120

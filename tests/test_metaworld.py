@@ -4,6 +4,7 @@ the success metric, and a run through the registry."""
 import csv
 import itertools
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,16 +17,24 @@ def test_episodes_follow_orcas_setting():
     obs, info = env.reset(seed=7)
     assert obs.shape == (40,) and obs[-1] == 0.0
     np.testing.assert_array_equal(obs[:39], info["state"].astype(np.float32))
-    steps, done = 0, False
+    raw = mw._make_task_env("lever-pull", 0)  # the same task unwrapped: the reward's truth
+    raw.seed(7)
+    raw.reset()
+    actions = np.random.default_rng(0).uniform(-1, 1, (88, 4))
+    steps, done, rewards = 0, False, []
     while not done:
-        obs, reward, done, truncated, info = env.step(np.zeros(4))
+        obs, reward, done, truncated, info = env.step(actions[steps])
+        # Meta-World's own reward of the repeated simulator steps, summed (175 = 87 x 2 + 1)
+        expected = sum(raw.step(actions[steps])[1] for _ in range(1 if steps == 87 else 2))
+        assert reward == pytest.approx(expected, rel=1e-12) and not truncated
+        rewards.append(reward)
         steps += 1
-        assert reward == 0.0 and not truncated
         np.testing.assert_array_equal(
             info["frame"],
             np.concatenate([info["state"][0:3], info["state"][4:7], info["state"][11:14]]),
         )
     assert steps == 88 == mw.agent_steps("lever-pull")  # ceil(175 / 2)
+    assert 0 < max(rewards) <= 20  # 0 .. 10 per simulator step, two per agent step
     assert env._sim_t == 175 and obs[-1] == pytest.approx(1.0)
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros(4))
@@ -86,7 +95,7 @@ def _pretrain_config(**overrides):
         "steps": 504,
         "n_envs": 2,
         "learning_starts": 126,
-        "gradient_steps": 4,
+        "updates_per_step": 4 / 126,
         "batch_size": 32,
         "eval_every": 252,
         "eval_episodes": 1,
@@ -523,7 +532,8 @@ def _hand_scripted_episode(task, seed, delay=0):
     own RNG seeded ``seed``, each action (from the float32 state, as a learner observes it)
     held for 2 simulator steps, 125 of them in all (the 63rd agent step runs one), success
     read after each agent step's last simulator step; the first ``delay`` agent steps the
-    zero action (the hand waits)."""
+    zero action (the hand waits). Returns the (63, 9) frames, the (63,) success flags and the
+    (63,) rewards: Meta-World's own, summed over each agent step's simulator steps."""
     import metaworld  # noqa: F401
     from metaworld import policies
     from metaworld.env_dict import ALL_V3_ENVIRONMENTS_GOAL_OBSERVABLE as ENVS
@@ -534,18 +544,21 @@ def _hand_scripted_episode(task, seed, delay=0):
     env.seed(seed)
     state, _ = env.reset()
     policy = policies.ENV_POLICY_MAP[f"{task}-v3"]()
-    frames, success, sim = [], [], 0
+    frames, success, rewards, sim = [], [], [], 0
     while sim < 125:
         action = np.clip(policy.get_action(state.astype(np.float32).astype(np.float64)), -1, 1)
         if len(frames) < delay:
             action = np.zeros(4)
+        reward = 0.0
         for _ in range(min(2, 125 - sim)):
-            state, _, _, _, info = env.step(action)
+            state, sim_reward, _, _, info = env.step(action)
+            reward += sim_reward
             sim += 1
+        rewards.append(reward)
         frames.append(np.concatenate([state[0:3], state[4:7], state[11:14]]))
         success.append(bool(info["success"]))
     env.close()
-    return np.array(frames), np.array(success)
+    return np.array(frames), np.array(success), np.array(rewards)
 
 
 class DelayedScriptedModel(ScriptedModel):
@@ -587,8 +600,9 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
     assert len(run.demo) == 18  # ORCA's medium misalignment of button-press
     row = run.evaluate(DelayedScriptedModel("button-press", delays), 7)
     hand = [_hand_scripted_episode("button-press", 10_000 + k, d) for k, d in enumerate(delays)]
-    frames = np.stack([f for f, _ in hand])
-    success = np.stack([s for _, s in hand])
+    frames = np.stack([f for f, _, _ in hand])
+    success = np.stack([s for _, s, _ in hand])
+    env_rewards = np.stack([r for _, _, r in hand])
     assert frames.shape == (3, 63, 9)
     assert success.sum(axis=1).tolist()[::2] == [1, 0] and success[0, -1]  # as meant
     reward = sequence_reward_fn(config, demonstration(config))
@@ -598,6 +612,7 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
         "success_steps": float(success.sum(axis=1).mean()),
         "last_success": float(success[:, -1].mean()),
         "sequence_return": pytest.approx(float(reward(frames).sum(axis=1).mean()), rel=1e-6),
+        "env_return": pytest.approx(float(env_rewards.sum(axis=1).mean()), rel=1e-5),
     }
 
 
@@ -615,12 +630,13 @@ def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_mode
     from stable_baselines3 import SAC
 
     from seqreward.cli import main
+    from seqreward.training.common import planned_updates
     from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
 
     out = tmp_path / "run"
     argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
     argv += ["--learning-starts", "126", "--eval-every", "252", "--eval-episodes", "2"]
-    argv += ["--n-envs", "2", "--gradient-steps", "8", "--batch-size", "32"]
+    argv += ["--n-envs", "2", "--updates-per-step", "0.0635", "--batch-size", "32"]
     argv += ["--net-arch", "32", "32", "--algo", "sac"]  # SAC: no JAX compilation (~1 min)
     assert main([*argv, "--out", str(out), "--no-progress"]) == 0
     assert "orca on button-press (sac)" in capsys.readouterr().out
@@ -630,6 +646,9 @@ def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_mode
     assert rows[0]["sequence_return"] != rows[1]["sequence_return"]  # the policy changed
     summary = json.loads((out / "summary.json").read_text())
     assert summary["env"] == "metaworld" and summary["steps"] == 504
+    # 0.0635 x 126-step rollouts: 8 updates after each rollout ending past learning_starts
+    # (252, 378, 504; SB3 trains when num_timesteps > learning_starts), counted by SB3 itself
+    assert summary["updates"] == 3 * 8 == planned_updates(504, 126, 126, 8)
     for name in ("success", "success_steps", "last_success"):
         values = [float(r[name]) for r in rows]
         assert summary[f"final_{name}"] == values[-1]
@@ -672,3 +691,38 @@ def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(mon
     roles = {r.name: r.role for r in setup.references}
     assert roles["fails"] == "fails" and roles["succeeds"] == "neutral"
     assert roles[EXPERT] == "true" and roles["never moves"] == "fails"
+
+
+@pytest.mark.parametrize(
+    ("record", "ratio", "per_rollout"),
+    [
+        ("results/metaworld-cpu/runs/button-press/orca/crossq-seed0", 0.125, 63),
+        ("results/metaworld-cpu/runs/lever-pull/orca/crossq-seed0", 0.125, 88),
+    ],
+)
+def test_a_committed_record_reads_as_the_update_ratio_it_trained_with(record, ratio, per_rollout):
+    """Records written before updates_per_step hold gradient_steps=None (one update per vector
+    step of 8 envs): they read as 0.125 and the same updates per rollout, the episode length."""
+    from seqreward.training.run import resume_config
+
+    root = Path(__file__).resolve().parents[1]
+    saved = json.loads((root / record / "config.json").read_text())["config"]
+    assert saved["gradient_steps"] is None and saved["n_envs"] == 8
+    config = resume_config("metaworld", root / record)
+    assert config.updates_per_step == ratio and config.updates_per_rollout == per_rollout
+
+
+def test_env_reward_runs_train_on_metaworlds_reward_alone_and_refuse_a_pretraining_reward():
+    from seqreward.errors import UsageError
+    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
+
+    config = MetaWorldConfig(task="button-press", reward="env", n_envs=2, steps=504)
+    run = MetaWorldRun(config, "unused")
+    run.setup()
+    venv = run.make_venv()
+    assert run.reward_fn is None and venv.env_reward_weight == 1.0
+    venv.close()
+    with pytest.raises(UsageError, match="--reward env has none"):
+        MetaWorldConfig(reward="env", pretrain_reward="orca", pretrain_steps=504 * 4)
+    with pytest.raises(UsageError, match="did you mean 'env'"):
+        MetaWorldConfig(reward="envv")

@@ -146,6 +146,11 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-aligned-orca-tau.yaml": 12,
         "metaworld-orca-tot.yaml": 12,
         "metaworld-orca-learner.yaml": 6,
+        "metaworld-budget-env.yaml": 30,
+        "metaworld-budget-0.5.yaml": 36,
+        "metaworld-budget-1.0.yaml": 12,
+        "metaworld-budget-tot.yaml": 6,
+        "metaworld-budget-aligned.yaml": 12,
     }
     shipped = {path.name for path in (REPO / "experiments").glob("*.yaml")}
     assert shipped == set(sizes), "a sweep file is missing here: add it with its run count"
@@ -484,7 +489,7 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
         "seeds": [4],
         "steps": 1920,
         "learning_starts": 960,
-        "gradient_steps": 5,
+        "updates_per_step": 5 / 960,
         "eval_every": 960,
         "eval_episodes": 1,
         "checkpoint_every": 960,

@@ -236,8 +236,10 @@ class MetaWorldSequenceEnv(gym.Env):
 
     Observation: (40,) float32, the 39-d state and the normalised time step. Action: (4,)
     in [-1, 1], repeated :data:`ACTION_REPEAT` simulator steps (the last agent step may run
-    fewer, so an episode is exactly the task's simulator steps). Reward: 0 (the sequence
-    reward is the learner's reward). ``info``: ``frame`` (9,) positions
+    fewer, so an episode is exactly the task's simulator steps). Reward: Meta-World v3's
+    dense reward of the task (0 .. 10 per simulator step), summed over the repeated steps as
+    DrQ-v2's action repeat sums it; a run weighs it (``env_reward_weight``, 0 by default: the
+    sequence reward alone; ``--reward env``: this reward alone). ``info``: ``frame`` (9,) positions
     (:func:`learner_frame`), ``state`` (39,), ``success`` (the task's success flag after the
     step's last simulator step). ``reset(seed=s)`` reseeds the placements.
     """
@@ -281,8 +283,10 @@ class MetaWorldSequenceEnv(gym.Env):
             raise RuntimeError("the episode has ended; call reset()")
         action = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         info: dict[str, Any] = {}
+        reward = 0.0
         for _ in range(min(ACTION_REPEAT, self.sim_steps - self._sim_t)):
-            state, _, _, _, info = self.env.step(action)
+            state, sim_reward, _, _, info = self.env.step(action)
+            reward += float(sim_reward)
             self._sim_t += 1
         self._t += 1
         self._state = np.asarray(state, dtype=np.float64)
@@ -292,7 +296,7 @@ class MetaWorldSequenceEnv(gym.Env):
             "state": self._state.copy(),
             "success": bool(info.get("success", 0.0)),
         }
-        return self._observation(), 0.0, done, False, out
+        return self._observation(), reward, done, False, out
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

@@ -10,7 +10,8 @@ pieces cooperate, for any gymnasium env and any demonstration:
   and tags the step's ``info`` with
   ``episode_id`` and ``episode_step``; when episodes end it scores them in one batched call and
   files the rewards under their episode's id in an :class:`EpisodeRewardLedger` (and puts them in
-  ``info["sequence_rewards"]``). The reward it returns per step is the env's own reward only.
+  ``info["sequence_rewards"]``). The reward it returns per step is the env's own reward only,
+  times ``env_reward_weight`` (1: as the env returns it; 0: pure imitation).
 * The buffers record the (episode id, step) of every transition they store and *add* the
   episode's reward for that step, looked up by id, before anything learns from it:
   :class:`SequenceRolloutBuffer` (PPO, A2C) in ``compute_returns_and_advantage``;
@@ -294,6 +295,7 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
         venv: the training VecEnv.
         reward_fn: ``frames (B, T, ...) -> rewards (B, T)``; with ``truncation="open-end"`` it
             must take ``open_end=True`` (a :class:`SequenceReward` with a DTW method does).
+            None: no sequence reward (every episode's is 0), the env's own reward alone.
         ledger: where finished episodes' rewards go for the buffer; a new one by default.
         frame_key: where each step's learner frame comes from; the frames of an episode's T steps
             are stacked into the (T, ...) rows ``reward_fn`` receives. The frame of a step is
@@ -315,6 +317,9 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
             that terminated: right when the time limit is the task's length (the demo should be
             finished by then). ``"open-end"``: a prefix of the demonstration, ending wherever
             the episode's best alignment ends: for time limits that can cut the task short.
+        env_reward_weight: the weight (>= 0) of the env's own reward in the reward the learner
+            trains on (its reward + the sequence reward): 1 (default) keeps it as the env
+            returns it, 0 drops it (pure imitation).
 
     Attributes:
         sequence_returns: the sequence return (sum of its rewards) of every finished episode,
@@ -324,12 +329,19 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
     def __init__(
         self,
         venv: VecEnv,
-        reward_fn: Callable[..., np.ndarray],
+        reward_fn: Callable[..., np.ndarray] | None,
         ledger: EpisodeRewardLedger | None = None,
         frame_key: FrameKey = "frame",
         truncation: str = "complete",
+        env_reward_weight: float = 1.0,
     ) -> None:
         super().__init__(venv)
+        if isinstance(env_reward_weight, bool) or not float(env_reward_weight) >= 0:
+            raise ValueError(
+                f"env_reward_weight must be a number >= 0 (0: pure imitation, 1: the env's "
+                f"reward as it is), got {env_reward_weight!r}."
+            )
+        self.env_reward_weight = float(env_reward_weight)
         _check_frame_key(frame_key, venv.observation_space)
         normaliser = _reward_normaliser_below(venv)
         if normaliser is not None:
@@ -384,7 +396,12 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                 groups.setdefault((len(self._frames[i]), open_end), []).append(int(i))
             for (_, open_end), group in groups.items():  # one batched call per length and kind
                 batch = np.stack([np.stack(self._frames[i]) for i in group])
-                scored = self.reward_fn(batch, open_end=True) if open_end else self.reward_fn(batch)
+                if self.reward_fn is None:  # the env's own reward alone
+                    scored = np.zeros(batch.shape[:2])
+                elif open_end:
+                    scored = self.reward_fn(batch, open_end=True)
+                else:
+                    scored = self.reward_fn(batch)
                 for i, r in zip(group, scored, strict=True):
                     ledger.record(i, ledger.running[i], r)
                     ledger.start_episode(i)
@@ -393,6 +410,9 @@ class EpisodeRewardVecEnv(VecEnvWrapper):
                     self.sequence_returns.append(float(r.sum()))
                     self._frames[i] = []
             ledger.seconds += time.perf_counter() - start
+        if self.env_reward_weight != 1.0:
+            rewards = np.asarray(rewards)
+            rewards = (rewards * self.env_reward_weight).astype(rewards.dtype)
         return obs, rewards, dones, infos
 
     def _check_first_frame(self, frame: Any) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 
@@ -125,6 +126,93 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
         "versions": versions(),
         "machine": machine(),
     }
+
+
+#: ``--reward env``: the env's own reward alone (no sequence reward), for an env whose
+#: :class:`~seqreward.registry.EnvSpec` declares one (``env_reward``): the learner's ceiling.
+ENV_REWARD = "env"
+
+
+def check_reward_name(reward: Any, valid: Sequence[str], field: str = "reward") -> None:
+    """Raise a UsageError naming ``field``, the valid names and the nearest one, unless
+    ``reward`` is one of ``valid``."""
+    import difflib
+
+    from seqreward.errors import UsageError
+
+    if reward in valid:
+        return
+    near = difflib.get_close_matches(str(reward), list(valid), n=1)
+    hint = f" (did you mean {near[0]!r}?)" if near else ""
+    raise UsageError(f"unknown {field} {reward!r}{hint}; valid rewards are {', '.join(valid)}.")
+
+
+#: The off-policy runs' default update ratio: one gradient update per 8 agent steps (8 envs,
+#: one update per vector step), the ratio every Meta-World and humanoid record before
+#: ``updates_per_step`` existed was trained with.
+DEFAULT_UPDATES_PER_STEP = 0.125
+
+
+def check_updates_per_step(updates_per_step: float, rollout_steps: int) -> None:
+    """Raise a UsageError unless ``updates_per_step`` is a number > 0 (0.125, 0.5, 1, ...)."""
+    from seqreward.errors import UsageError
+
+    if isinstance(updates_per_step, bool) or not isinstance(updates_per_step, int | float):
+        raise UsageError(
+            f"updates_per_step must be a number (gradient updates per agent step, e.g. 0.125, "
+            f"0.5 or 1), got {updates_per_step!r}."
+        )
+    if not updates_per_step > 0:
+        raise UsageError(
+            f"updates_per_step must be > 0 (gradient updates per agent step), got "
+            f"{updates_per_step!r}."
+        )
+    if updates_per_rollout(updates_per_step, rollout_steps) < 1:
+        raise UsageError(
+            f"updates_per_step={updates_per_step} makes no update in a rollout of "
+            f"{rollout_steps} agent steps; use at least {1 / rollout_steps:.3g}."
+        )
+
+
+def updates_per_rollout(updates_per_step: float, rollout_steps: int) -> int:
+    """Gradient updates after each rollout of ``rollout_steps`` agent steps (SB3's
+    ``gradient_steps``): ``updates_per_step`` x ``rollout_steps``, rounded to the nearest
+    whole update, halves up (0.5 x a 63-step rollout: 32, ORCA's update every other step)."""
+    import math
+
+    return math.floor(updates_per_step * rollout_steps + 0.5 + 1e-9)
+
+
+def legacy_updates_per_step(saved: dict[str, Any], rollout_steps: int, n_envs: int) -> float:
+    """The ``updates_per_step`` of a config saved before the field existed, from its
+    ``gradient_steps`` (updates per rollout; None meant one per vector step, 1 / ``n_envs``)."""
+    gradient_steps = saved.get("gradient_steps")
+    if gradient_steps is None:
+        return 1.0 / n_envs
+    return float(gradient_steps) / rollout_steps
+
+
+def planned_updates(steps: int, rollout_steps: int, learning_starts: int, per_rollout: int) -> int:
+    """The gradient updates an off-policy run of ``steps`` agent steps makes: ``per_rollout``
+    after each rollout that ends past ``learning_starts`` (SB3 trains when ``num_timesteps >
+    learning_starts``). For records written before ``summary.json`` counted them (no reward
+    switch: a switch restarts ``learning_starts``)."""
+    rollouts = -(-steps // rollout_steps)
+    trained = sum(1 for k in range(1, rollouts + 1) if k * rollout_steps > learning_starts)
+    return per_rollout * trained
+
+
+def gradient_updates(model: Any) -> int:
+    """Gradient updates ``model`` has made: SB3's ``_n_updates`` for off-policy learners (it
+    counts every critic update); for PPO / A2C, whose counter counts epochs, epochs x the
+    minibatches of a rollout."""
+    import math
+
+    count = int(getattr(model, "_n_updates", 0))
+    if getattr(model, "rollout_buffer", None) is not None and hasattr(model, "n_epochs"):
+        batch = getattr(model, "batch_size", None) or model.n_steps * model.n_envs
+        return count * math.ceil(model.n_steps * model.n_envs / batch)
+    return count
 
 
 OFF_POLICY_ALGOS = ("sac", "crossq")

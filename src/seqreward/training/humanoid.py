@@ -20,7 +20,16 @@ import numpy as np
 from seqreward.envs.demos import load_demo_frames, load_demo_geoms
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write
-from seqreward.training.common import configure_threads, off_policy_class, off_policy_model
+from seqreward.training.common import (
+    DEFAULT_UPDATES_PER_STEP,
+    check_reward_name,
+    check_updates_per_step,
+    configure_threads,
+    legacy_updates_per_step,
+    off_policy_class,
+    off_policy_model,
+    updates_per_rollout,
+)
 from seqreward.training.run import Run, evaluation_schedule
 
 ALGOS = ("sac", "crossq")
@@ -65,7 +74,8 @@ class HumanoidConfig:
         episode_length: steps per episode (120).
         learning_rate, batch_size, tau, gamma, net_arch: SAC settings.
         learning_starts: steps collected before the first update (5,000).
-        gradient_steps: updates per rollout (120, i.e. one per 8 env steps).
+        updates_per_step: gradient updates per agent step (0.125: 120 per rollout of 8 x 120
+            steps, every record made before the field existed; the paper's SAC: 1).
         buffer_size: replay capacity; None = min(1e6, steps), which changes nothing (the buffer
             never holds more than ``steps`` transitions) and keeps checkpoints small; a run
             resumed with a larger ``steps`` grows its reloaded buffer to the same rule.
@@ -117,7 +127,7 @@ class HumanoidConfig:
     gamma: float = 0.99
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     learning_starts: int = 5_000
-    gradient_steps: int = 120
+    updates_per_step: float = DEFAULT_UPDATES_PER_STEP
     buffer_size: int | None = None
     eval_every: int = 20_000
     eval_episodes: int = 8
@@ -141,10 +151,7 @@ class HumanoidConfig:
         from seqreward.rewards import METHODS
 
         valid = (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
-        if self.reward not in valid:
-            raise UsageError(
-                f"unknown reward {self.reward!r}; valid rewards are {', '.join(valid)}."
-            )
+        check_reward_name(self.reward, valid)
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
@@ -172,6 +179,7 @@ class HumanoidConfig:
                 raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
         if not self.learning_rate > 0:
             raise UsageError(f"learning_rate must be > 0, got {self.learning_rate}.")
+        check_updates_per_step(self.updates_per_step, self.rollout_steps)
         if replay_capacity(self) < self.rollout_steps:
             raise UsageError(
                 f"the replay buffer ({replay_capacity(self)}: buffer_size, or min(1e6, steps)) "
@@ -199,6 +207,25 @@ class HumanoidConfig:
     @property
     def rollout_steps(self) -> int:
         return self.n_envs * self.episode_length
+
+    @property
+    def updates_per_rollout(self) -> int:
+        """SB3's ``gradient_steps``: the updates after each rollout."""
+        return updates_per_rollout(self.updates_per_step, self.rollout_steps)
+
+    @classmethod
+    def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:
+        """A ``config.json`` config written before ``updates_per_step``: its ``gradient_steps``
+        as the ratio it trained with."""
+        if "gradient_steps" not in saved:
+            return saved
+        saved = dict(saved)
+        rollout = int(saved.get("n_envs", 8)) * int(saved.get("episode_length", 120))
+        saved["updates_per_step"] = legacy_updates_per_step(
+            saved, rollout, int(saved.get("n_envs", 8))
+        )
+        del saved["gradient_steps"]
+        return saved
 
 
 def replay_capacity(config: HumanoidConfig) -> int:
@@ -343,7 +370,7 @@ class HumanoidRun(Run):
             venv,
             buffer_size=replay_capacity(c),
             episode_length=c.episode_length,
-            gradient_steps=c.gradient_steps,
+            gradient_steps=c.updates_per_rollout,
             tensorboard_log=str(self.out / "tb"),
         )
 

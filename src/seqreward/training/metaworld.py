@@ -7,7 +7,8 @@ every evaluation and for every run) and records ORCA's metric and two success ra
     success         episodes successful at some step (fraction)
     success_steps   steps with info["success"] per episode, mean (ORCA's metric: 0 .. 63 / 88)
     last_success    episodes successful at their last step (fraction)
-    sequence_return the sequence reward's episode return, mean
+    sequence_return the sequence reward's episode return, mean (empty for ``--reward env``)
+    env_return      Meta-World's own dense reward's episode return, mean
 
 The setting differs from the release's in two ways: the
 reward compares hand and object positions (:func:`seqreward.envs.metaworld.learner_frame`),
@@ -26,14 +27,27 @@ import numpy as np
 from seqreward.errors import UsageError
 from seqreward.training.common import (
     DDPG_ALGO,
+    DEFAULT_UPDATES_PER_STEP,
+    ENV_REWARD,
     OFF_POLICY_ALGOS,
+    check_reward_name,
+    check_updates_per_step,
     exploration_schedule,
+    legacy_updates_per_step,
     off_policy_class,
     off_policy_model,
+    updates_per_rollout,
 )
 from seqreward.training.run import Run
 
-METRIC_FIELDS = ["step", "success", "success_steps", "last_success", "sequence_return"]
+METRIC_FIELDS = [
+    "step",
+    "success",
+    "success_steps",
+    "last_success",
+    "sequence_return",
+    "env_return",
+]
 SUMMARY_SCORES = ("success", "success_steps", "last_success")
 ALGOS = (*OFF_POLICY_ALGOS[::-1], DDPG_ALGO)  # crossq first: the default
 EVAL_SEED = 10_000
@@ -46,7 +60,10 @@ class MetaWorldConfig:
     Attributes:
         task: a Meta-World task of ORCA's ten (``button-press``, ...; :data:`~seqreward.envs.
             metaworld.TASKS`).
-        reward: a :data:`seqreward.METHODS` name.
+        reward: a :data:`seqreward.METHODS` name, or ``env``: Meta-World v3's own dense reward
+            for the task (the learner's ceiling; no sequence reward, no scaling: the field
+            trains on it as Meta-World defines it, 0 .. 10 per simulator step, and the
+            first-episode rule would make the ceiling depend on one random episode's return).
         misalign: the demonstration: ``medium`` (ORCA's hand-picked misaligned frames, its main
             table), ``none`` (aligned: every other simulator frame), ``fast`` or ``slow``
             (ORCA's random misalignment, ``sections`` of five warped, ``misalign_seed``).
@@ -63,7 +80,10 @@ class MetaWorldConfig:
         n_envs: parallel envs; one episode per env per rollout.
         learning_rate, batch_size, gamma, tau, net_arch: the learner's settings.
         learning_starts: steps before the first update.
-        gradient_steps: updates per rollout (None: one per vector step, the episode length).
+        updates_per_step: gradient updates per agent step (0.125: one per vector step of the 8
+            envs, every record made before the field existed; ORCA's learner: 0.5). Each
+            rollout is followed by ``updates_per_step`` x its agent steps updates, rounded to
+            the nearest whole update.
         buffer_size: replay capacity (None: min(1e6, steps)).
         eval_every, eval_episodes: evaluation period (agent steps) and deterministic episodes.
         late_evals: extra evaluations over the last ``eval_every`` steps.
@@ -71,6 +91,8 @@ class MetaWorldConfig:
         transform, tau_reward: the matching rewards' transform and its exp temperature (the
             cost is in metres: 0.1 gives rewards a useful range; ORCA and TemporalOT keep their
             release's transform, ORCA with this temperature).
+        env_reward_weight: the env's own reward (``env``'s) added to the sequence reward at
+            this weight (0: pure imitation, every committed record).
         first_episode_scale: the releases' scaling target (10): the first episode's return
             fixes the factor every reward is multiplied by; None: off.
         reward_options: further :func:`seqreward.sequence_reward` options.
@@ -114,7 +136,7 @@ class MetaWorldConfig:
     tau: float = 0.005
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     learning_starts: int = 4_000
-    gradient_steps: int | None = None
+    updates_per_step: float = DEFAULT_UPDATES_PER_STEP
     buffer_size: int | None = None
     eval_every: int = 10_000
     eval_episodes: int = 10
@@ -122,6 +144,7 @@ class MetaWorldConfig:
     checkpoint_every: int = 10_000
     transform: str = "exp"
     tau_reward: float = 0.1
+    env_reward_weight: float = 0.0
     first_episode_scale: float | None = 10.0
     reward_options: dict[str, Any] = field(default_factory=dict)
     n_step_returns: int = 1
@@ -141,10 +164,7 @@ class MetaWorldConfig:
         from seqreward.rewards import METHODS
 
         self.task = check_task(self.task)
-        if self.reward not in METHODS:
-            raise UsageError(
-                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
-            )
+        check_reward_name(self.reward, (*METHODS, ENV_REWARD))
         if self.algo not in ALGOS:
             raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.misalign not in ("none", "medium", "fast", "slow"):
@@ -165,6 +185,8 @@ class MetaWorldConfig:
         for name in non_negative:
             if getattr(self, name) < 0:
                 raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        if self.env_reward_weight < 0:
+            raise UsageError(f"env_reward_weight must be >= 0, got {self.env_reward_weight}.")
         for name in ("learning_rate", "tau_reward"):
             if not getattr(self, name) > 0:
                 raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
@@ -189,6 +211,7 @@ class MetaWorldConfig:
             from seqreward.envs.metaworld import load_demo
 
             load_demo(self.demo)  # a missing demo directory fails before training starts
+        check_updates_per_step(self.updates_per_step, self.rollout_steps)
         if self.replay_capacity < self.rollout_steps:
             raise UsageError(
                 f"the replay buffer ({self.replay_capacity}) is smaller than one rollout "
@@ -196,11 +219,9 @@ class MetaWorldConfig:
             )
 
     def _check_pretraining(self, methods) -> None:
-        if self.pretrain_reward not in methods:
-            raise UsageError(
-                f"unknown pretrain_reward {self.pretrain_reward!r}; valid rewards are "
-                f"{', '.join(methods)}."
-            )
+        check_reward_name(self.pretrain_reward, methods, "pretrain_reward")
+        if self.reward == ENV_REWARD:
+            raise UsageError("pretrain_reward switches sequence rewards; --reward env has none.")
         if self.pretrain_reward == self.reward:
             raise UsageError(f"pretrain_reward is the run's reward ({self.reward}); drop it.")
         rollout = self.rollout_steps
@@ -228,7 +249,23 @@ class MetaWorldConfig:
 
     @property
     def updates_per_rollout(self) -> int:
-        return self.episode_length if self.gradient_steps is None else int(self.gradient_steps)
+        """SB3's ``gradient_steps``: the updates after each rollout."""
+        return updates_per_rollout(self.updates_per_step, self.rollout_steps)
+
+    @classmethod
+    def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:
+        """A ``config.json`` config written before ``updates_per_step``: its ``gradient_steps``
+        (None: one update per vector step) as the ratio it trained with."""
+        if "gradient_steps" not in saved:
+            return saved
+        from seqreward.envs.metaworld import agent_steps
+
+        saved = dict(saved)
+        n_envs = int(saved.get("n_envs", 8))
+        rollout = n_envs * agent_steps(saved.get("task", "button-press"))
+        saved["updates_per_step"] = legacy_updates_per_step(saved, rollout, n_envs)
+        del saved["gradient_steps"]
+        return saved
 
 
 def demonstration(config: MetaWorldConfig) -> np.ndarray:
@@ -365,7 +402,10 @@ class MetaWorldRun(Run):
     def setup(self) -> None:
         self.demo = demonstration(self.config)
         first = self.config.pretrain_reward  # None: the run's reward from the start
-        self.reward_fn = sequence_reward_fn(self.config, self.demo, first)
+        if self.config.reward == ENV_REWARD:
+            self.reward_fn = None  # the env's reward alone
+        else:
+            self.reward_fn = sequence_reward_fn(self.config, self.demo, first)
 
     def switch_step(self) -> int | None:
         c = self.config
@@ -395,7 +435,10 @@ class MetaWorldRun(Run):
 
         c = self.config
         venv = DummyVecEnv([self._make_env(c.seed * 1000 + k) for k in range(c.n_envs)])
-        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="frame")
+        weight = 1.0 if c.reward == ENV_REWARD else c.env_reward_weight
+        return EpisodeRewardVecEnv(
+            venv, self.reward_fn, frame_key="frame", env_reward_weight=weight
+        )
 
     def algorithm(self):
         return off_policy_class(self.config.algo)
@@ -428,20 +471,25 @@ class MetaWorldRun(Run):
         """``eval_episodes`` deterministic episodes from fixed placements."""
         episodes = self.episodes(model, self.config.eval_episodes)
         success = episodes["success"]  # (n, T) bool
+        frames = episodes["frames"]
+        sequence_return = (
+            "" if self.reward_fn is None else float(self.reward_fn(frames).sum(axis=1).mean())
+        )
         return {
             "step": step,
             "success": float(success.any(axis=1).mean()),
             "success_steps": float(success.sum(axis=1).mean()),
             "last_success": float(success[:, -1].mean()),
-            "sequence_return": float(self.reward_fn(episodes["frames"]).sum(axis=1).mean()),
+            "sequence_return": sequence_return,
+            "env_return": float(episodes["env_rewards"].sum(axis=1).mean()),
         }
 
     def episodes(self, model, n: int, render: bool = False) -> dict[str, np.ndarray]:
         """``n`` deterministic episodes, placements seeded :data:`EVAL_SEED` + k.
 
         Returns:
-            ``frames`` (n, T, 9), ``success`` (n, T) bool, ``images`` (n, T, H, W, 3) with
-            ``render``.
+            ``frames`` (n, T, 9), ``success`` (n, T) bool, ``env_rewards`` (n, T) (Meta-World's
+            own reward), ``images`` (n, T, H, W, 3) with ``render``.
         """
         from seqreward.envs.metaworld import MetaWorldSequenceEnv
 
@@ -454,18 +502,19 @@ class MetaWorldRun(Run):
         length = c.episode_length
         frames = np.zeros((n, length, 9))
         success = np.zeros((n, length), dtype=bool)
+        env_rewards = np.zeros((n, length))
         images = []
         for t in range(length):
             actions, _ = model.predict(obs, deterministic=True)
             for k, env in enumerate(envs):
-                obs[k], _, _, _, info = env.step(actions[k])
+                obs[k], env_rewards[k, t], _, _, info = env.step(actions[k])
                 frames[k, t] = info["frame"]
                 success[k, t] = info["success"]
             if render:
                 images.append(np.stack([env.render() for env in envs]))
         for env in envs:
             env.close()
-        result = {"frames": frames, "success": success}
+        result = {"frames": frames, "success": success, "env_rewards": env_rewards}
         if render:
             result["images"] = np.stack(images, axis=1)
         return result

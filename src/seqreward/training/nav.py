@@ -109,6 +109,7 @@ class NavConfig:
     def __post_init__(self) -> None:
         from seqreward.envs.gridnav import OBSERVATIONS, parse_demo
         from seqreward.rewards import METHODS
+        from seqreward.training.common import check_reward_name
 
         parse_demo(self.demo)  # raises UsageError naming the fix
         if self.observation not in OBSERVATIONS:
@@ -117,10 +118,7 @@ class NavConfig:
             )
         if self.algo not in ("ppo", "dqn"):
             raise UsageError(f"algo must be ppo or dqn, got {self.algo!r}.")
-        if self.reward not in METHODS:
-            raise UsageError(
-                f"unknown reward {self.reward!r}; valid rewards are {', '.join(METHODS)}."
-            )
+        check_reward_name(self.reward, tuple(METHODS))
         names = ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every")
         for name in (*names, "rollout_episodes"):
             if int(getattr(self, name)) < 1:

@@ -42,7 +42,7 @@ import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.io import remove_partial_writes, write_csv, write_json
-from seqreward.training.common import configure_threads, run_record, versions
+from seqreward.training.common import configure_threads, gradient_updates, run_record, versions
 
 
 def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
@@ -453,6 +453,7 @@ class Run(abc.ABC):
             "algo": self.algo,
             "seed": c.seed,
             "steps": int(model.num_timesteps),
+            "updates": gradient_updates(model),
             **score_summary(self.rows, self.summary_scores),
             **self.summary_extra(model),
             "wall_seconds": round(wall, 1),
@@ -639,6 +640,9 @@ def resume_config(spec_name: str, run_dir: str | Path, steps: int | None = None)
             f"{run_dir} is a {record['env']} run; resume it with `seqreward train "
             f"{record['env']} --resume {run_dir}`."
         )
+    upgrade = getattr(spec.config_class, "upgrade_saved", None)
+    if upgrade is not None:  # a record written before one of the config's fields was renamed
+        saved = upgrade(saved)
     known = {f.name for f in dataclasses.fields(spec.config_class)}
     unknown = sorted(set(saved) - known)
     if unknown:
