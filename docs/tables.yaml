@@ -619,3 +619,86 @@ tables:
     sweeps:
       - sweep: [results/metaworld-aligned, results/metaworld-aligned-orca-tau]
         label: aligned
+
+  docs/learner_budgets.csv:
+    # Issue 44: every learning comparison's learner budget, agent steps and gradient updates
+    # (medians over its runs, from the runs' summaries; a record before summary.json counted
+    # updates gets what its config made), beside the authors' (ORCA: DrQ-v2's DDPG updates
+    # every other step from step 500 for 1M steps; the paper's humanoid SAC: SB3's default of
+    # one update per step for 2M steps)
+    rows: learner-budget
+    comparisons:
+      - label: Meta-World, ten tasks, misaligned (results/metaworld-cpu)
+        sweep: results/metaworld-cpu
+        learner: CrossQ, 8 envs
+        authors: &orca_learner {learner: "DrQ-v2 DDPG (ORCA)", steps: 1M, updates: ~500k}
+      - label: Meta-World, aligned (results/metaworld-aligned)
+        sweep: results/metaworld-aligned
+        learner: CrossQ, 8 envs
+        authors: *orca_learner
+      - label: Meta-World, nearest frame (results/metaworld-nearest)
+        sweep: results/metaworld-nearest
+        learner: CrossQ, 8 envs
+        authors: *orca_learner
+      - label: Meta-World, ORCA after TemporalOT (results/metaworld-orca-tot)
+        sweep: results/metaworld-orca-tot
+        learner: CrossQ, 8 envs
+        authors: *orca_learner
+      - label: Humanoid, six tasks (results/humanoid-cpu)
+        sweep: results/humanoid-cpu
+        learner: CrossQ (critic 256), 8 envs
+        authors: &paper_sac {learner: "SAC (the paper)", steps: 2M, updates: ~2M}
+      - label: Humanoid, five times the budget (results/humanoid-500k)
+        sweep: results/humanoid-500k
+        learner: CrossQ (critic 256), 8 envs
+        authors: *paper_sac
+      - label: Humanoid, standing control (results/humanoid-control)
+        sweep: results/humanoid-control
+        learner: CrossQ (critic 256), 8 envs
+        authors: *paper_sac
+      - label: Humanoid from video (results/visual-front-top)
+        sweep: results/visual-front-top
+        learner: CrossQ (critic 256), 8 envs
+        authors: *paper_sac
+      - label: Humanoid, SAC against CrossQ, SAC runs (docs/humanoid_runs)
+        records: docs/humanoid_runs
+        pattern: "*_sac-seed9.summary.json"
+        env: humanoid
+        learner: SAC, 8 envs
+        authors: *paper_sac
+      - label: Humanoid, SAC against CrossQ, CrossQ runs (docs/humanoid_runs)
+        records: docs/humanoid_runs
+        pattern: "*_crossq*-seed9.summary.json"
+        env: humanoid
+        learner: CrossQ, 8 envs
+        authors: *paper_sac
+
+  docs/metaworld/budget_study.csv:
+    # Issue 44's study (docs/metaworld/budget-study.md): per task, reward, update ratio and
+    # demo, the final success steps per episode [95% CI over 3 seeds], the seeds above 0 (a
+    # cell learns on 2 of 3), updates and wall time per run (medians); the 0.125 column of
+    # ORCA, TemporalOT and OT is the comparison's own records
+    rows: budget-study
+    sources:
+      - {sweep: results/metaworld-cpu, ratio: 0.125, demo: medium, rewards: [orca],
+         tasks: [door-lock, basketball, door-open, lever-pull, window-open, push]}
+      - {sweep: results/metaworld-cpu, ratio: 0.125, demo: medium, rewards: [temporal-ot],
+         tasks: [stick-push, door-close]}
+      - {sweep: results/metaworld-aligned, ratio: 0.125, demo: none, rewards: [orca, ot],
+         tasks: [button-press, door-close]}
+      - {sweep: results/metaworld-budget/env-0.125, ratio: 0.125, demo: medium}
+      - {sweep: results/metaworld-budget/ratio-0.5, ratio: 0.5, demo: medium}
+      - {sweep: results/metaworld-budget/ratio-1.0, ratio: 1.0, demo: medium}
+      - {sweep: results/metaworld-budget/temporal-ot-0.5, ratio: 0.5, demo: medium}
+      - {sweep: results/metaworld-budget/aligned-0.5, ratio: 0.5, demo: none}
+    published:
+      button-press: {orca: 14.30, temporal-ot: 3.20}
+      door-close: {orca: 31.70, temporal-ot: 7.13}
+      window-open: {orca: 15.53, temporal-ot: 4.60}
+      door-lock: {orca: 7.27, temporal-ot: 0.00}
+      door-open: {orca: 22.47, temporal-ot: 1.13}
+      lever-pull: {orca: 12.43, temporal-ot: 3.23}
+      hand-insert: {orca: 2.67, temporal-ot: 0.00}
+      push: {orca: 0.50, temporal-ot: 0.33}
+      basketball: {orca: 3.17, temporal-ot: 0.37}
+      stick-push: {orca: 12.43, temporal-ot: 9.77}

@@ -3,6 +3,7 @@
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -359,3 +360,82 @@ def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monke
         np.testing.assert_allclose(rewards, factor * plain(frames), rtol=1e-9)
     state = pickle.loads((tmp_path / "run" / "checkpoint" / "state.pkl").read_bytes())
     assert state["episode_scale"] == pytest.approx(factor, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["diagnose", "demo.npy", "--episode-length", "50"],
+            "did you mean `seqreward diagnose --demo demo.npy`?",
+        ),
+        (
+            ["diagnose", "--demo", "d.npy", "--episodes", "50"],
+            "has no flag --episodes; did you mean --episode-length?",
+        ),
+        (
+            ["train", "nav", "--sed", "3"],
+            "`seqreward train nav` has no flag --sed; did you mean --seed?",
+        ),
+        (
+            ["train", "nav", "--episode-len", "60"],
+            "has no flag --episode-len; did you mean --episode-length?",
+        ),
+        (
+            ["diagnose", "metaworld", "--seedz", "1"],
+            "`seqreward diagnose metaworld` has no flag --seedz",
+        ),
+    ],
+    ids=["path-as-env", "unknown-before-value", "near-flag", "no-abbreviation", "env-subcommand"],
+)
+def test_a_mistyped_command_line_is_answered_with_the_argument_and_its_fix(argv, message, capsys):
+    """argparse alone answers these with the wrong argument (ENV), the top-level usage, or
+    silently takes an abbreviation."""
+    from seqreward.cli import main
+
+    assert main(argv) == 2
+    error = capsys.readouterr().err
+    assert message in error and error.count("\n") == 1, error
+
+
+def test_a_valid_abbreviation_free_command_line_still_parses(capsys):
+    """The flag check passes values that look like flags (negative numbers), ``--flag=value``
+    and nargs lists."""
+    from seqreward.cli import build_parser
+    from seqreward.cli_checks import check_flags
+
+    parser = build_parser()
+    check_flags(
+        parser, ["train", "metaworld", "--seed=3", "--net-arch", "64", "32", "--tau", "-1"]
+    )
+    check_flags(parser, ["diagnose", "--demo", "d.npy", "--factors", "0.1", "1", "--out", "x"])
+
+
+def test_the_reward_flags_help_lists_the_valid_names_and_each_default_once():
+    from seqreward.cli import build_parser
+
+    parser = build_parser()
+    train = parser._subparsers._group_actions[0].choices["train"]
+    metaworld = train._subparsers._group_actions[0].choices["metaworld"]
+    help_text = " ".join(metaworld.format_help().split())
+    assert "One of: ot, dtw, sdtw, dtw+, sdtw+, temporal-ot, orca, nearest, env." in help_text
+    diagnose = parser._subparsers._group_actions[0].choices["diagnose"]
+    text = " ".join(diagnose.format_help().split())
+    assert "(default: every method)" in text and "(default: every method). (default" not in text
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"0,1\n2,3\n", "is a text file (CSV), not a .npy array; convert it once"),
+        (b"PK\x03\x04rest", "is a zip archive (an .npz?)"),
+    ],
+)
+def test_a_demo_that_is_not_an_npy_array_is_named_for_what_it_is(tmp_path, content, message):
+    from seqreward.diagnosis.command import load_demo_array
+    from seqreward.errors import UsageError
+
+    path = tmp_path / "demo.npy"
+    path.write_bytes(content)
+    with pytest.raises(UsageError, match="--demo: .*" + re.escape(message)):
+        load_demo_array(path)

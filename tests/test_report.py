@@ -667,3 +667,24 @@ def test_curve_band_is_the_bootstrap_over_seeds_exactly_enumerated():
         assert above <= 0.035 and at_least >= 0.015, (k, above, at_least)
     _, _, low50, high50 = curve_band(curves, reps=20_000, confidence=0.5, seed=1)
     assert np.all(low < low50) and np.all(high50 < high)
+
+
+def test_the_report_states_each_runs_updates_counted_or_for_an_older_record_its_configs(tmp_path):
+    """A summary's ``updates`` is reported as it is; a record before the count (no ``updates``,
+    ``gradient_steps`` 120 per rollout of 8 x 120 steps in its config) gets what its config
+    made: 120 updates after each rollout (960 steps) that ends past learning_starts 5,000; of
+    the ten rollouts of 9,600 steps those ending at 5,760 .. 9,600, five: 600 updates."""
+    from seqreward.experiments.report import discover_runs
+    from seqreward.training.humanoid import HumanoidConfig
+
+    new, old = tmp_path / "runs" / "new", tmp_path / "runs" / "old"
+    fake_run(new, HumanoidConfig(task="left-arm-out", reward="ot", seed=0, steps=9600), 0.5, 9600)
+    summary = json.loads((new / "summary.json").read_text())
+    (new / "summary.json").write_text(json.dumps({**summary, "updates": 1234}))
+    fake_run(old, HumanoidConfig(task="left-arm-out", reward="ot", seed=1, steps=9600), 0.5, 9600)
+    record = json.loads((old / "config.json").read_text())
+    record["config"].pop("updates_per_step")
+    record["config"]["gradient_steps"] = 120
+    (old / "config.json").write_text(json.dumps(record))
+    records, _ = discover_runs(tmp_path)
+    assert {r.path.name: r.updates for r in records} == {"new": 1234, "old": 600}

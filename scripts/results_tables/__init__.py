@@ -48,6 +48,7 @@ import yaml
 
 from seqreward.io import write_text
 
+from .budget import budget_study_rows, learner_budget_rows
 from .claims import claim_rows
 from .rows import (
     Row,
@@ -109,6 +110,8 @@ BUILDERS: dict[str, Builder] = {
     "encoder-evals": Builder(encoder_rows, frozenset({"folder"})),
     "fidelity": Builder(fidelity_rows, frozenset({"folder"})),
     "json-columns": Builder(json_column_rows, frozenset({"folder"})),
+    "learner-budget": Builder(learner_budget_rows, frozenset({"sweep", "records"})),
+    "budget-study": Builder(budget_study_rows, frozenset({"sweep"})),
 }
 
 

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from seqreward.cli_checks import CommandParser, check_env_argument, check_flags
 from seqreward.errors import UsageError, user_input
 
 
@@ -316,7 +317,7 @@ def _add_inspect_command(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = CommandParser(
         prog="seqreward",
         description="Dense, temporally consistent rewards from a single demonstration.",
     )
@@ -357,17 +358,6 @@ def build_parser() -> argparse.ArgumentParser:
 POT_BACKENDS_OFF = tuple(f"POT_BACKEND_DISABLE_{lib}" for lib in ("JAX", "TENSORFLOW", "CUPY"))
 
 
-def _check_env_argument(argv: list[str]) -> None:
-    """``train ENV`` / ``demo ENV`` with an ENV no module registered: a UsageError saying why
-    (argparse would list the choices only, silent on envs of one's own)."""
-    if len(argv) < 2 or argv[0] not in ("train", "demo") or argv[1].startswith("-"):
-        return
-    from seqreward.registry import env_names, unknown_env_message
-
-    if argv[1] not in env_names():
-        raise UsageError(unknown_env_message(argv[1]))
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a command; ``argv`` None: the process's own arguments (``seqreward ...``).
 
@@ -381,7 +371,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             os.environ.setdefault(key, "1")
     try:
         parser = build_parser()  # imports the env modules (SEQREWARD_ENV_MODULES included)
-        _check_env_argument(sys.argv[1:] if argv is None else list(argv))
+        given = sys.argv[1:] if argv is None else list(argv)
+        check_env_argument(given)
+        check_flags(parser, given)
         args = parser.parse_args(argv)
         if getattr(args, "frames", 2) < 2:
             parser.error("--frames must be >= 2")

@@ -330,7 +330,11 @@ def add_config_arguments(
             continue
         default = _default(field)
         shown = "required" if default is dataclasses.MISSING else f"default: {_format(default)}"
-        text = f"{docs[name]} ({shown})" if name in docs else f"({shown})"
+        text = docs.get(name, "")
+        if name == "reward" and hasattr(config_class, "valid_rewards"):
+            text += f" One of: {', '.join(config_class.valid_rewards())}."
+        if not re.search(r"\(default[^()]*\)\.?$", text):  # a doc ending in its default: once
+            text = f"{text} ({shown})".strip()
         options: dict[str, Any] = {"dest": name, "default": argparse.SUPPRESS}
         options["help"] = text.replace("%", "%%")
         flag = "--" + name.replace("_", "-")

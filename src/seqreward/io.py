@@ -71,3 +71,27 @@ def save_figure(path: str | os.PathLike, figure: Any, **savefig_kwargs: Any) -> 
     """Save a matplotlib figure atomically (format from the suffix of ``path``)."""
     fmt = Path(path).suffix.lstrip(".") or "png"
     return atomic_write(path, lambda tmp: figure.savefig(tmp, format=fmt, **savefig_kwargs))
+
+
+def not_npy_message(path: str | Path) -> str | None:
+    """What the file at ``path`` is when it is not a ``.npy`` array, and how to make one (None
+    when it starts as a ``.npy`` file does): an ``.npz`` archive, a text table (CSV), or other
+    bytes."""
+    head = Path(path).read_bytes()[:512]
+    if head.startswith(b"\x93NUMPY"):
+        return None
+    if head.startswith(b"PK"):
+        return (
+            f"{path} is a zip archive (an .npz?), not a .npy array; save the one array: "
+            "np.save('demo.npy', np.load(PATH)['NAME'])"
+        )
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        return f"{path} is not a .npy array (its first bytes are {head[:8]!r})"
+    sep = "," if "," in text else None
+    how = "delimiter=','" if sep else ""
+    return (
+        f"{path} is a text file ({'CSV' if sep else 'text'}), not a .npy array; convert it "
+        f"once: np.save('demo.npy', np.loadtxt(PATH{', ' + how if how else ''}))"
+    )

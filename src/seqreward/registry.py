@@ -189,13 +189,9 @@ class EnvSpec:
         """``{field: default}`` of the config (as JSON would hold them)."""
         import json
 
-        defaults = {}
-        for f in dataclasses.fields(self.config_class):
-            if f.default is not dataclasses.MISSING:
-                defaults[f.name] = f.default
-            elif f.default_factory is not dataclasses.MISSING:
-                defaults[f.name] = f.default_factory()
-        return json.loads(json.dumps(defaults, default=str))
+        from seqreward.training.common import field_defaults
+
+        return json.loads(json.dumps(field_defaults(self.config_class), default=str))
 
     def algo_of(self, config: Any) -> str:
         """The algorithm of a config (or of a ``config.json`` mapping): its ``algo_field``, else

@@ -94,6 +94,11 @@ def load_demo_array(path: str | Path):
     path = Path(path)
     if not path.is_file():
         raise UsageError(f"--demo: no file {path}; give an .npy array of (M, D) frames.")
+    from seqreward.io import not_npy_message
+
+    what = not_npy_message(path)
+    if what is not None:
+        raise UsageError(f"--demo: {what}.")
     try:
         demo = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as error:

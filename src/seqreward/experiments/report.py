@@ -102,6 +102,7 @@ SUMMARY_FIELDS = [
     "reward",
     "seed",
     "steps",
+    "updates",
     "final_success",
     "best_success",
     "last3_success",
@@ -126,6 +127,9 @@ class RunRecord:
         floor: the run's value of its env's floor score (``EnvSpec.report.floor``; NaN
             without one).
         scores: ``{score_table() key: value}``, NaN where the run has no such score.
+        updates: the gradient updates the run made (``summary.json``'s count; for records
+            that predate it, what its config made, ``config_class.updates_made``; NaN for a
+            learner that counts none).
     """
 
     path: Path
@@ -136,6 +140,7 @@ class RunRecord:
     reward: str
     seed: int
     steps: int
+    updates: float
     final_success: float
     best_success: float
     wall_seconds: float
@@ -152,6 +157,7 @@ class RunRecord:
             for f in summary_fields([self])
             if f != "path"
         }
+        row["updates"] = _count(self.updates)
         row["path"] = os.path.relpath(self.path, root)
         return row
 
@@ -199,6 +205,9 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         best = max(read_metrics(path).get("success", [np.nan]))
     wall = float(summary.get("wall_seconds", np.nan))
     steps = int(summary.get("steps", config.get("steps", 0)))
+    updates = summary.get("updates")
+    if updates is None and hasattr(kind.config_class, "updates_made"):  # an older record
+        updates = kind.config_class.updates_made(files.config, steps)
     speed = summary.get("steps_per_second")
     if speed is None:  # a record that predates the field; its wall time rounded to 0 s: nan
         speed = steps / wall if wall > 0 else np.nan
@@ -210,6 +219,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "reward": str(config["reward"]),
         "seed": int(config["seed"]),
         "steps": steps,
+        "updates": float(updates) if updates is not None else np.nan,
         "final_success": float(summary["final_success"]),
         "best_success": float(best if best is not None else np.nan),
         "wall_seconds": wall,
@@ -432,8 +442,8 @@ def _per_task_part(
     floor_spec = get_env(env).report.floor if env is not None else None
     rows, csv_rows = [], []
     for (task, method), group in cells.items():
-        steps = sorted({r.steps for r in group})
-        steps_text = str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}"
+        steps_text = _span([r.steps for r in group])
+        updates_text = _span([r.updates for r in group])
         floor = next((r.floor for r in group if np.isfinite(r.floor)), np.nan)
         floor_cell = {"floor": _csv(floor)} if floor_spec else {}
         row = [task, method, len(group)]
@@ -458,9 +468,10 @@ def _per_task_part(
                     "ci_high": _csv(high),
                     **floor_cell,
                     "steps": steps_text,
+                    "updates": updates_text,
                 }
             )
-        rows.append([*row, *([_fmt(floor)] if floor_spec else []), steps_text])
+        rows.append([*row, *([_fmt(floor)] if floor_spec else []), steps_text, updates_text])
     legend = "; ".join(f"{labels[s][0]}: {labels[s][1]}" for s in scores)
     floor_text = f" Floor: {floor_spec[1]}." if floor_spec else ""
     floor_column = ["floor"] if floor_spec else []
@@ -469,10 +480,19 @@ def _per_task_part(
         (
             "p",
             "Mean over seeds with a 95% percentile bootstrap CI over seeds "
-            f"({reps} resamples). Columns: {legend}.{floor_text}",
+            f"({reps} resamples). Columns: {legend}.{floor_text} Steps: agent steps; "
+            "updates: the learner's gradient updates.",
         ),
         _table(
-            ["task", "method", "seeds", *(labels[s][0] for s in scores), *floor_column, "steps"],
+            [
+                "task",
+                "method",
+                "seeds",
+                *(labels[s][0] for s in scores),
+                *floor_column,
+                "steps",
+                "updates",
+            ],
             rows,
         ),
     ]
@@ -678,6 +698,19 @@ def _analyse_setting(
     return blocks, task_rows, aggregate_rows
 
 
+def _count(x: float) -> int | str:
+    """A count's CSV cell: the whole number, or empty when unknown (NaN)."""
+    return int(x) if np.isfinite(x) else ""
+
+
+def _span(values: Sequence[float]) -> str:
+    """Counts of a cell's runs as text: ``n``, ``low-high``, or ``-`` when none is known."""
+    known = sorted({int(v) for v in values if np.isfinite(v)})
+    if not known:
+        return "-"
+    return str(known[0]) if len(known) == 1 else f"{known[0]}-{known[-1]}"
+
+
 def _csv(x: float) -> float | str:
     """A CSV cell: the number rounded, or empty when undefined (NaN)."""
     return round(float(x), 4) if np.isfinite(x) else ""
@@ -691,6 +724,7 @@ def _compute_section(records: list[RunRecord]) -> list[Block]:
             r.reward,
             r.seed,
             r.steps,
+            _span([r.updates]),
             _fmt(r.wall_seconds, 1),
             _fmt(r.steps_per_second, 0),
             _fmt(100 * r.reward_share, 2),
@@ -717,7 +751,17 @@ def _compute_section(records: list[RunRecord]) -> list[Block]:
         _table(["setting", "runs", "run-hours", "wall s", "env steps/s", "reward share %"], totals),
         ("p", "Per run."),
         _table(
-            ["setting", "task", "method", "seed", "steps", "wall s", "env steps/s", "reward %"],
+            [
+                "setting",
+                "task",
+                "method",
+                "seed",
+                "steps",
+                "updates",
+                "wall s",
+                "env steps/s",
+                "reward %",
+            ],
             rows,
         ),
     ]

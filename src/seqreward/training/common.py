@@ -192,13 +192,35 @@ def legacy_updates_per_step(saved: dict[str, Any], rollout_steps: int, n_envs: i
     return float(gradient_steps) / rollout_steps
 
 
-def planned_updates(steps: int, rollout_steps: int, learning_starts: int, per_rollout: int) -> int:
+def field_defaults(config_class: type) -> dict[str, Any]:
+    """``{field: default}`` of a config dataclass (fields without a default left out)."""
+    defaults = {}
+    for f in dataclasses.fields(config_class):
+        if f.default is not dataclasses.MISSING:
+            defaults[f.name] = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            defaults[f.name] = f.default_factory()
+    return defaults
+
+
+def planned_updates(
+    steps: int,
+    rollout_steps: int,
+    learning_starts: int,
+    per_rollout: int,
+    switch: int | None = None,
+    restart_steps: int = 0,
+) -> int:
     """The gradient updates an off-policy run of ``steps`` agent steps makes: ``per_rollout``
     after each rollout that ends past ``learning_starts`` (SB3 trains when ``num_timesteps >
-    learning_starts``). For records written before ``summary.json`` counted them (no reward
-    switch: a switch restarts ``learning_starts``)."""
+    learning_starts``); a reward switch at step ``switch`` moves ``learning_starts`` to
+    ``switch + restart_steps``. For records written before ``summary.json`` counted them."""
     rollouts = -(-steps // rollout_steps)
-    trained = sum(1 for k in range(1, rollouts + 1) if k * rollout_steps > learning_starts)
+    trained = 0
+    for k in range(1, rollouts + 1):
+        end = k * rollout_steps
+        starts = learning_starts if switch is None or end <= switch else switch + restart_steps
+        trained += end > starts
     return per_rollout * trained
 
 

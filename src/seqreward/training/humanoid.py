@@ -25,9 +25,11 @@ from seqreward.training.common import (
     check_reward_name,
     check_updates_per_step,
     configure_threads,
+    field_defaults,
     legacy_updates_per_step,
     off_policy_class,
     off_policy_model,
+    planned_updates,
     updates_per_rollout,
 )
 from seqreward.training.run import Run, evaluation_schedule
@@ -147,11 +149,16 @@ class HumanoidConfig:
     threads: int = 1
     device: str = "cpu"
 
-    def __post_init__(self) -> None:
+    @classmethod
+    def valid_rewards(cls) -> tuple[str, ...]:
+        """The names ``reward`` takes."""
         from seqreward.rewards import METHODS
 
-        valid = (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
-        check_reward_name(self.reward, valid)
+        return (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
+
+    def __post_init__(self) -> None:
+
+        check_reward_name(self.reward, self.valid_rewards())
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
@@ -212,6 +219,15 @@ class HumanoidConfig:
     def updates_per_rollout(self) -> int:
         """SB3's ``gradient_steps``: the updates after each rollout."""
         return updates_per_rollout(self.updates_per_step, self.rollout_steps)
+
+    @classmethod
+    def updates_made(cls, saved: dict[str, Any], steps: int) -> int:
+        """The gradient updates a run of the saved config ``saved`` made in ``steps`` agent
+        steps (for records whose summary predates the ``updates`` count)."""
+        saved = {**field_defaults(cls), **cls.upgrade_saved(saved)}
+        rollout = saved["n_envs"] * saved["episode_length"]
+        per = updates_per_rollout(saved["updates_per_step"], rollout)
+        return planned_updates(steps, rollout, saved["learning_starts"], per)
 
     @classmethod
     def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:

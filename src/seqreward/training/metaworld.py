@@ -33,9 +33,11 @@ from seqreward.training.common import (
     check_reward_name,
     check_updates_per_step,
     exploration_schedule,
+    field_defaults,
     legacy_updates_per_step,
     off_policy_class,
     off_policy_model,
+    planned_updates,
     updates_per_rollout,
 )
 from seqreward.training.run import Run
@@ -159,12 +161,19 @@ class MetaWorldConfig:
     threads: int = 1
     device: str = "cpu"
 
+    @classmethod
+    def valid_rewards(cls) -> tuple[str, ...]:
+        """The names ``reward`` takes."""
+        from seqreward.rewards import METHODS
+
+        return (*METHODS, ENV_REWARD)
+
     def __post_init__(self) -> None:
         from seqreward.envs.metaworld import check_task
         from seqreward.rewards import METHODS
 
         self.task = check_task(self.task)
-        check_reward_name(self.reward, (*METHODS, ENV_REWARD))
+        check_reward_name(self.reward, self.valid_rewards())
         if self.algo not in ALGOS:
             raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.misalign not in ("none", "medium", "fast", "slow"):
@@ -251,6 +260,20 @@ class MetaWorldConfig:
     def updates_per_rollout(self) -> int:
         """SB3's ``gradient_steps``: the updates after each rollout."""
         return updates_per_rollout(self.updates_per_step, self.rollout_steps)
+
+    @classmethod
+    def updates_made(cls, saved: dict[str, Any], steps: int) -> int:
+        """The gradient updates a run of the saved config ``saved`` made in ``steps`` agent
+        steps (for records whose summary predates the ``updates`` count)."""
+        from seqreward.envs.metaworld import agent_steps
+
+        saved = {**field_defaults(cls), **cls.upgrade_saved(saved)}
+        rollout = saved["n_envs"] * agent_steps(saved["task"])
+        ratio = saved["updates_per_step"]
+        switch = saved["pretrain_steps"] if saved["pretrain_reward"] else None
+        starts = saved["learning_starts"]
+        per = updates_per_rollout(ratio, rollout)
+        return planned_updates(steps, rollout, starts, per, switch, starts)
 
     @classmethod
     def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:

@@ -106,9 +106,15 @@ class NavConfig:
     first_episode_scale: float | None = None
     threads: int = 1
 
+    @classmethod
+    def valid_rewards(cls) -> tuple[str, ...]:
+        """The names ``reward`` takes."""
+        from seqreward.rewards import METHODS
+
+        return tuple(METHODS)
+
     def __post_init__(self) -> None:
         from seqreward.envs.gridnav import OBSERVATIONS, parse_demo
-        from seqreward.rewards import METHODS
         from seqreward.training.common import check_reward_name
 
         parse_demo(self.demo)  # raises UsageError naming the fix
@@ -118,7 +124,7 @@ class NavConfig:
             )
         if self.algo not in ("ppo", "dqn"):
             raise UsageError(f"algo must be ppo or dqn, got {self.algo!r}.")
-        check_reward_name(self.reward, tuple(METHODS))
+        check_reward_name(self.reward, self.valid_rewards())
         names = ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every")
         for name in (*names, "rollout_episodes"):
             if int(getattr(self, name)) < 1:

@@ -1,0 +1,161 @@
+"""Row builders of the learner's budget: what each comparison's learner was given (agent steps
+and gradient updates) beside what the authors' was, and the budget study's cells.
+
+They read what ``seqreward report`` writes into a sweep folder (``summary.csv``: one row per
+run with its ``steps`` and ``updates``; ``per_task.csv``: each cell's mean and CI) and, for
+single-run records copied under ``docs/``, their ``summary.json`` files.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from .rows import Row, interval, read_csv_rows
+
+
+def _thousands(value: float) -> str:
+    """``18.7k``, ``150k``, ``2M``: a count as the tables write budgets."""
+    if value >= 1e6:
+        return f"{value / 1e6:.3g}M"
+    return f"{value / 1e3:.3g}k"
+
+
+def _budget_cells(steps: Sequence[float], updates: Sequence[float]) -> dict[str, str]:
+    """The medians of a comparison's runs' agent steps and gradient updates, and their ratio."""
+    known = [u for u in updates if u == u]  # NaN: a record that counts none
+    median_steps = statistics.median(steps)
+    if not known:
+        return {"agent steps": _thousands(median_steps), "updates": "-", "updates per step": "-"}
+    median_updates = statistics.median(known)
+    ratio = statistics.median(u / s for u, s in zip(updates, steps, strict=True) if u == u)
+    return {
+        "agent steps": _thousands(median_steps),
+        "updates": _thousands(median_updates),
+        "updates per step": f"{ratio:.3f}",
+    }
+
+
+def _sweep_budget(sweep: Path, algo: str | None) -> tuple[int, list[float], list[float]]:
+    rows = read_csv_rows(sweep / "summary.csv")
+    rows = [r for r in rows if algo is None or r["algo"] == algo]
+    steps = [float(r["steps"]) for r in rows]
+    updates = [float(r["updates"]) if r.get("updates", "") != "" else float("nan") for r in rows]
+    return len(rows), steps, updates
+
+
+def _records_budget(records: Path, pattern: str, env: str) -> tuple[int, list[float], list[float]]:
+    """Single-run records (``summary.json`` files renamed, no config beside them): their
+    counted updates, or for a record before the count what ``env``'s default config made
+    (the settings those runs were trained with)."""
+    from seqreward.registry import get_env
+
+    config_class = get_env(env).config_class
+    steps, updates = [], []
+    for path in sorted(records.glob(pattern)):
+        summary = json.loads(path.read_text())
+        steps.append(float(summary["steps"]))
+        counted = summary.get("updates")
+        if counted is None:
+            counted = config_class.updates_made({}, int(summary["steps"]))
+        updates.append(float(counted))
+    return len(steps), steps, updates
+
+
+def learner_budget_rows(comparisons: Sequence[Mapping[str, Any]]) -> list[Row]:
+    """One row per learning comparison: our learner's agent steps, gradient updates and their
+    ratio (medians over the comparison's runs) beside the authors' learner, steps and updates.
+
+    Each comparison has ``label``, ``learner`` (ours, in words), ``authors`` (``learner``,
+    ``steps``, ``updates``: the published setting, as text) and either ``sweep`` (a report's
+    folder; ``algo`` keeps one algorithm's runs) or ``records`` + ``pattern`` + ``env``
+    (single-run ``summary.json`` records). A comparison whose records are missing is left out.
+    """
+    rows = []
+    for comparison in comparisons:
+        if "sweep" in comparison:
+            sweep = Path(comparison["sweep"])
+            if not (sweep / "summary.csv").is_file():
+                continue
+            runs, steps, updates = _sweep_budget(sweep, comparison.get("algo"))
+        else:
+            found = _records_budget(
+                Path(comparison["records"]), comparison["pattern"], comparison["env"]
+            )
+            runs, steps, updates = found
+        if not runs:
+            continue
+        authors = comparison["authors"]
+        rows.append(
+            {
+                "comparison": comparison["label"],
+                "learner": comparison["learner"],
+                "runs": str(runs),
+                **_budget_cells(steps, updates),
+                "authors' learner": authors["learner"],
+                "authors' steps": authors["steps"],
+                "authors' updates": authors["updates"],
+            }
+        )
+    return rows
+
+
+def budget_study_rows(
+    sources: Sequence[Mapping[str, Any]],
+    score: str = "final_success_steps",
+    published: Mapping[str, Mapping[str, Any]] | None = None,
+) -> list[Row]:
+    """The budget study's cells, one row per (task, reward, updates per step, demo): the mean
+    ``score`` over seeds with the report's bootstrap CI, the seeds above 0 (a cell learns on at
+    least 2 of 3), the median updates and wall time per run.
+
+    Each source is a sweep folder with ``sweep``, ``ratio`` (its updates per agent step, as
+    text), ``demo`` (``medium`` or ``none``) and optional ``tasks`` / ``rewards`` filters (a
+    reused comparison folder contributes the study's cells only). ``published``: ``{task:
+    {"label": ..., reward: value}}``, the authors' number per task, a column of its own. A
+    source whose records are missing is left out (the study fills in as it runs).
+    """
+    rows = []
+    for source in sources:
+        sweep = Path(source["sweep"])
+        if not (sweep / "summary.csv").is_file():
+            continue
+        tasks, rewards = source.get("tasks"), source.get("rewards")
+        runs = read_csv_rows(sweep / "summary.csv")
+        cells = {
+            (r["task"], r["method"]): r
+            for r in read_csv_rows(sweep / "per_task.csv")
+            if r["score"] == score
+        }
+        for (task, reward), cell in sorted(cells.items()):
+            if (tasks and task not in tasks) or (rewards and reward not in rewards):
+                continue
+            group = [r for r in runs if (r["task"], r["reward"]) == (task, reward)]
+            values = [float(r[score]) for r in group]
+            learned = sum(v > 0 for v in values)
+            updates = [float(r["updates"]) for r in group if r.get("updates", "") != ""]
+            authors = (published or {}).get(task, {}).get(reward, "-")
+            rows.append(
+                {
+                    "task": task,
+                    "reward": reward,
+                    "demo": source["demo"],
+                    "updates per step": str(source["ratio"]),
+                    "success steps [95% CI]": interval(
+                        f"{float(cell['mean']):.2f}", cell["ci_low"], cell["ci_high"]
+                    ),
+                    "seeds above 0": f"{learned} of {len(values)}",
+                    "learns": "yes" if learned >= 2 else "no",
+                    "updates": _thousands(statistics.median(updates)) if updates else "-",
+                    "wall s": f"{statistics.median(float(r['wall_seconds']) for r in group):.0f}",
+                    "authors, 1M steps": str(authors),
+                }
+            )
+    order = {"medium": 0, "none": 1}
+    rows.sort(
+        key=lambda r: (order.get(r["demo"], 2), r["task"], r["reward"], r["updates per step"])
+    )
+    return rows
