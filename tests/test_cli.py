@@ -405,9 +405,7 @@ def test_a_valid_abbreviation_free_command_line_still_parses(capsys):
     from seqreward.cli_checks import check_flags
 
     parser = build_parser()
-    check_flags(
-        parser, ["train", "metaworld", "--seed=3", "--net-arch", "64", "32", "--tau", "-1"]
-    )
+    check_flags(parser, ["train", "metaworld", "--seed=3", "--net-arch", "64", "32", "--tau", "-1"])
     check_flags(parser, ["diagnose", "--demo", "d.npy", "--factors", "0.1", "1", "--out", "x"])
 
 

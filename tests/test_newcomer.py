@@ -195,7 +195,11 @@ def test_register_names_the_run_hook_and_config_field_that_is_missing():
         eval_every: int = 5
         checkpoint_every: int = 5
 
-    with pytest.raises(TypeError, match=r"NoThreads lacks the field\(s\) threads every run reads"):
+    with pytest.raises(
+        TypeError,
+        match=r"NoThreads lacks the field\(s\) threads; a run's config needs "
+        r"seqreward.training.run.CONFIG_FIELDS",
+    ):
         registry.register(_spec(NoThreads, Complete))
 
     @dataclass
@@ -485,3 +489,25 @@ def test_training_imports_nothing_from_experiments_and_the_report_names_no_env()
     for word in (*names, "humanoid", "torso", "standing", "fig. ", "fig7", "meta-world"):
         assert word not in report, word
     assert len((package / "cli.py").read_text().splitlines()) <= 400
+
+
+def test_an_env_module_the_registry_refuses_breaks_only_the_command_that_uses_it(tmp_path):
+    """A user's config without ``algo``: ``--help`` and the other commands work, and ``train``
+    of that env answers in one line naming the missing field and where the list lives."""
+    (tmp_path / "noalgo_env.py").write_text(
+        "from dataclasses import dataclass\n"
+        "from seqreward.registry import EnvSpec, register\n"
+        "from seqreward.training.run import Run, RunConfig\n\n"
+        "@dataclass\n"
+        "class ToyConfig(RunConfig):\n"
+        "    task: str = 'a'\n\n"
+        "register(EnvSpec(name='toy', summary='toy', config_class=ToyConfig, run_class=Run))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(tmp_path), "SEQREWARD_ENV_MODULES": "noalgo_env"}
+    command = [sys.executable, "-m", "seqreward.cli"]
+    helped = subprocess.run([*command, "--help"], env=env, capture_output=True, text=True)
+    assert helped.returncode == 0 and "COMMAND" in helped.stdout
+    train = subprocess.run([*command, "train", "toy"], env=env, capture_output=True, text=True)
+    assert train.returncode == 2 and train.stderr.count("\n") == 1, train.stderr
+    assert "ToyConfig lacks the field(s) algo" in train.stderr
+    assert "seqreward.training.run.CONFIG_FIELDS" in train.stderr

@@ -37,6 +37,9 @@ def test_a_spec_must_name_the_fields_the_house_needs():
     @dataclass
     class Other(NoSeed):
         seed: int = 0
+        eval_every: int = 1
+        checkpoint_every: int = 1
+        threads: int = 1
 
     with pytest.raises(ValueError, match="already registered by toy_env"):
         register(EnvSpec("toy", "", config_class=Other, run_class=object, algo_field=None))

@@ -29,6 +29,12 @@ from pathlib import Path
 from typing import Any
 
 from seqreward.errors import UsageError
+from seqreward.training.run import CONFIG_FIELDS, REQUIRED_HOOKS, Run
+
+
+class RegistrationError(TypeError):
+    """An env's :class:`EnvSpec`, config or run class lacks what every env defines; the
+    message names the env, what is missing and where the list of what is needed lives."""
 
 # The modules that register the built-in environments, imported on first use.
 BUILTIN_MODULES = (
@@ -152,19 +158,25 @@ class EnvSpec:
 
     def __post_init__(self) -> None:
         if not dataclasses.is_dataclass(self.config_class):
-            raise TypeError(f"EnvSpec {self.name!r}: config_class must be a dataclass.")
+            raise RegistrationError(f"EnvSpec {self.name!r}: config_class must be a dataclass.")
         names = {f.name for f in dataclasses.fields(self.config_class)}
-        needed = {"reward", "seed", "steps", self.task_field}
-        if self.algo_field:
-            needed.add(self.algo_field)
+        needed = {*CONFIG_FIELDS, self.task_field, *([self.algo_field] if self.algo_field else [])}
         missing = sorted(needed - names)
         if missing:
-            raise TypeError(
-                f"EnvSpec {self.name!r}: {self.config_class.__name__} lacks the field(s) "
-                f"{', '.join(missing)}."
+            algo = (
+                f", the algorithm field {self.algo_field!r} (EnvSpec.algo_field; None for an env "
+                "with one algorithm)"
+                if self.algo_field
+                else ""
+            )
+            raise RegistrationError(
+                f"env {self.name!r}: {self.config_class.__name__} lacks the field(s) "
+                f"{', '.join(missing)}; a run's config needs seqreward.training.run.CONFIG_FIELDS "
+                f"({', '.join(CONFIG_FIELDS)}; subclass RunConfig to have them), the task field "
+                f"{self.task_field!r}{algo}."
             )
         if not self.algos:
-            raise TypeError(f"EnvSpec {self.name!r}: algos must name at least one algorithm.")
+            raise RegistrationError(f"env {self.name!r}: algos must name at least one algorithm.")
 
     @property
     def module(self) -> str:
@@ -224,48 +236,39 @@ def check_contract(spec: EnvSpec) -> None:
     :class:`~seqreward.training.run.Run` hooks, ``metric_fields`` with ``step`` and
     ``success``, ``summary_scores`` among them, and ``Run.env`` (set here from ``spec.name``
     when the class leaves it out)."""
-    from seqreward.training.run import CONFIG_FIELDS, REQUIRED_HOOKS, Run
-
     where = f"env {spec.name!r}"
     config, run = spec.config_class, spec.run_class
-    missing = sorted(set(CONFIG_FIELDS) - {f.name for f in dataclasses.fields(config)})
-    if missing:
-        raise TypeError(
-            f"{where}: {config.__name__} lacks the field(s) {', '.join(missing)} every run "
-            "reads; subclass seqreward.training.run.RunConfig or add them."
-        )
     rollout = getattr(config, "rollout_steps", None)
     if not isinstance(rollout, property) or getattr(rollout.fget, "__qualname__", "").startswith(
         "RunConfig."
     ):
-        raise TypeError(
+        raise RegistrationError(
             f"{where}: {config.__name__} needs a rollout_steps property (env steps of one "
             "rollout of whole episodes, e.g. n_envs * episode_length)."
         )
     if not (isinstance(run, type) and issubclass(run, Run)):
-        raise TypeError(f"{where}: run_class must subclass seqreward.training.run.Run.")
+        raise RegistrationError(f"{where}: run_class must subclass seqreward.training.run.Run.")
     lacking = [h for h in REQUIRED_HOOKS if h in getattr(run, "__abstractmethods__", ())]
     if lacking:
-        raise TypeError(
+        raise RegistrationError(
             f"{where}: {run.__name__} does not define {', '.join(lacking)} (every Run "
-            "defines setup, make_venv, new_model, algorithm and evaluate; see "
-            "seqreward.training.run.Run)."
+            f"defines {', '.join(REQUIRED_HOOKS)}: seqreward.training.run.REQUIRED_HOOKS)."
         )
     fields = getattr(run, "metric_fields", None)
     if fields is None or not {"step", "success"} <= set(fields):
-        raise TypeError(
+        raise RegistrationError(
             f"{where}: {run.__name__}.metric_fields must list the metrics.csv columns, "
             f"'step' and 'success' among them; got {fields!r}."
         )
     if unlisted := [s for s in run.summary_scores if s not in fields]:
-        raise TypeError(
+        raise RegistrationError(
             f"{where}: {run.__name__}.summary_scores {unlisted} are not in metric_fields."
         )
     named = run.__dict__.get("env")
     if named is None:
         run.env = spec.name
     elif named != spec.name:
-        raise TypeError(
+        raise RegistrationError(
             f"{where}: {run.__name__}.env is {named!r}; leave it out, register sets it."
         )
 
@@ -294,6 +297,8 @@ def unregister(name: str) -> None:
 
 # Modules of SEQREWARD_ENV_MODULES that failed to import: {module: the import error's text}.
 _BROKEN: dict[str, str] = {}
+# Modules of SEQREWARD_ENV_MODULES whose env the registry refused: {module: what it lacks}.
+_REFUSED: dict[str, str] = {}
 
 
 def _load_builtins() -> None:
@@ -311,6 +316,8 @@ def _load_builtins() -> None:
             importlib.import_module(module)
         except ImportError as error:
             _BROKEN[module] = f"{type(error).__name__}: {error}"
+        except RegistrationError as error:  # named by the command that asks for its env
+            _REFUSED[module] = str(error)
     from importlib.metadata import entry_points
 
     for point in entry_points(group=ENTRY_POINT_GROUP):
@@ -337,6 +344,9 @@ def unknown_env_message(name: str) -> str:
     ``SEQREWARD_ENV_MODULES`` that failed to import (named with its import error), else the
     registered envs and how a new one registers."""
     _load_builtins()
+    if _REFUSED:
+        module, why = next(iter(_REFUSED.items()))
+        return f"env {name!r} is not registered: {ENV_MODULES_VARIABLE}'s {module!r} failed: {why}"
     if _BROKEN:
         broken = "; ".join(f"{m!r} ({error})" for m, error in _BROKEN.items())
         first = next(iter(_BROKEN))

@@ -199,10 +199,13 @@ class Run(abc.ABC):
     :meth:`write_media`, :meth:`replay_capacity`, and a reward switch (:meth:`switch_step`,
     :meth:`final_reward_fn`, :meth:`restart_steps`).
 
-    The config needs the fields of :class:`RunConfig` (``reward``, ``seed``, ``steps``,
-    ``eval_every``, ``checkpoint_every``, ``threads``), the env's task field and a
-    ``rollout_steps`` property (env steps of one rollout of whole episodes); ``late_evals``
-    and ``device`` are optional.
+    The config needs the fields of :data:`CONFIG_FIELDS` (``reward``, ``seed``, ``steps``,
+    ``eval_every``, ``checkpoint_every``, ``threads``: :class:`RunConfig` has them), the env's
+    task field (``EnvSpec.task_field``, ``task`` by default), its algorithm field
+    (``EnvSpec.algo_field``, ``algo`` by default; None for an env with one algorithm) and a
+    ``rollout_steps`` property (env steps of one rollout of whole episodes); ``late_evals``,
+    ``device`` and ``env_reward_weight`` are optional. :func:`~seqreward.registry.register`
+    checks all of it and names what is missing.
     """
 
     env: ClassVar[str]
