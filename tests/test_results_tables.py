@@ -1436,3 +1436,64 @@ def test_miss_kinds_name_each_miss_from_the_learned_policy_audit(tmp_path):
     # orca: DTW's policy (20 success steps) is paid most, but it does the task: not failing
     assert orca["own learned policy (scaled, success steps)"] == "orca seed 1: 0.50, 0.0"
     assert orca["best-paid failing learned policy (scaled)"] == "orca seed 1: 0.50"
+
+
+def _fake_sweep(folder: Path, runs: list[dict], cells: list[dict]) -> Path:
+    """A report's folder: summary.csv (one row per run) and per_task.csv (one row per cell)."""
+    folder.mkdir(parents=True)
+    write_csv(folder / "summary.csv", runs, list(runs[0]))
+    write_csv(folder / "per_task.csv", cells, list(cells[0]))
+    return folder
+
+
+def test_the_learner_budget_rows_are_the_runs_medians_beside_the_authors(tmp_path):
+    from results_tables.budget import learner_budget_rows
+
+    runs = [
+        {"algo": "crossq", "steps": s, "updates": u, "task": "a", "reward": "orca"}
+        for s, u in [(150_000, 18_000), (150_000, 19_000), (152_000, 76_000)]
+    ]
+    sweep = _fake_sweep(tmp_path / "sweep", runs, [{"score": "x"}])
+    authors = {"learner": "DDPG", "steps": "1M", "updates": "~500k"}
+    comparisons = [
+        {"label": "ours", "sweep": sweep, "learner": "CrossQ", "authors": authors},
+        {"label": "missing", "sweep": tmp_path / "none", "learner": "-", "authors": authors},
+    ]
+    (row,) = learner_budget_rows(comparisons)
+    # medians by hand: steps 150k; updates 19k; updates / steps 0.12, 0.1267, 0.5 -> 0.127
+    assert row == {
+        "comparison": "ours",
+        "learner": "CrossQ",
+        "runs": "3",
+        "agent steps": "150k",
+        "updates": "19k",
+        "updates per step": "0.127",
+        "authors' learner": "DDPG",
+        "authors' steps": "1M",
+        "authors' updates": "~500k",
+    }
+
+
+def test_a_budget_study_cell_learns_on_two_of_three_seeds_above_zero(tmp_path):
+    from results_tables.budget import budget_study_rows
+
+    values = {("push", "orca"): [0.0, 2.5, 4.0], ("push", "env"): [0.0, 0.0, 9.0]}
+    runs = [
+        {"task": t, "reward": r, "final_success_steps": v, "updates": 75_000, "wall_seconds": w}
+        for (t, r), vs in values.items()
+        for v, w in zip(vs, (600, 700, 650), strict=True)
+    ]
+    cells = [
+        {"score": "final_success_steps", "task": t, "method": r, "mean": sum(vs) / 3}
+        | {"ci_low": "0.0", "ci_high": str(max(vs))}
+        for (t, r), vs in values.items()
+    ]
+    sweep = _fake_sweep(tmp_path / "ratio-0.5", runs, cells)
+    sources = [{"sweep": sweep, "ratio": 0.5, "demo": "medium"}]
+    rows = budget_study_rows(sources, published={"push": {"orca": 0.5}})
+    by_reward = {r["reward"]: r for r in rows}
+    assert by_reward["orca"]["seeds above 0"] == "2 of 3" and by_reward["orca"]["learns"] == "yes"
+    assert by_reward["env"]["seeds above 0"] == "1 of 3" and by_reward["env"]["learns"] == "no"
+    assert by_reward["orca"]["success steps [95% CI]"] == "2.17 [0.00, 4.00]"
+    assert by_reward["orca"]["authors, 1M steps"] == "0.50" and by_reward["env"]["wall s"] == "650"
+    assert by_reward["orca"]["updates"] == "75k"

@@ -107,6 +107,7 @@ def budget_study_rows(
     sources: Sequence[Mapping[str, Any]],
     score: str = "final_success_steps",
     published: Mapping[str, Mapping[str, Any]] | None = None,
+    published_demo: str = "medium",
 ) -> list[Row]:
     """The budget study's cells, one row per (task, reward, updates per step, demo): the mean
     ``score`` over seeds with the report's bootstrap CI, the seeds above 0 (a cell learns on at
@@ -115,7 +116,8 @@ def budget_study_rows(
     Each source is a sweep folder with ``sweep``, ``ratio`` (its updates per agent step, as
     text), ``demo`` (``medium`` or ``none``) and optional ``tasks`` / ``rewards`` filters (a
     reused comparison folder contributes the study's cells only). ``published``: ``{task:
-    {"label": ..., reward: value}}``, the authors' number per task, a column of its own. A
+    {reward: value}}``, the authors' number per task on the ``published_demo`` demos (their
+    per-task numbers are of the misaligned ones), a column of its own. A
     source whose records are missing is left out (the study fills in as it runs).
     """
     rows = []
@@ -137,7 +139,11 @@ def budget_study_rows(
             values = [float(r[score]) for r in group]
             learned = sum(v > 0 for v in values)
             updates = [float(r["updates"]) for r in group if r.get("updates", "") != ""]
-            authors = (published or {}).get(task, {}).get(reward, "-")
+            authors: Any = "-"
+            if source["demo"] == published_demo:
+                authors = (published or {}).get(task, {}).get(reward, "-")
+            if isinstance(authors, int | float):
+                authors = f"{authors:.2f}"
             rows.append(
                 {
                     "task": task,
