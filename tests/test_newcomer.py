@@ -293,8 +293,15 @@ def test_the_first_learner_frame_is_compared_with_the_demo_at_the_first_step():
     matched.step(np.zeros((1, 1)))  # (3,) frames against (3,) demo frames
 
 
-def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(tmp_path, capsys):
+def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(
+    tmp_path, capsys, monkeypatch
+):
+    """... once: a second run of the same budget (the main job's 16) prints nothing again, and
+    nor does a process started after the note (a sweep's worker)."""
+    from seqreward.errors import NOTES_VARIABLE
     from toy_env import ToyConfig
+
+    monkeypatch.delenv(NOTES_VARIABLE, raising=False)
 
     spec = registry.get_env("toy")
     config = ToyConfig(task="walk", steps=40, eval_every=64, checkpoint_every=64)
@@ -304,6 +311,16 @@ def test_a_budget_that_is_not_whole_rollouts_says_what_the_run_trains(tmp_path, 
     assert "steps=40 is not a whole number of rollouts (16 env steps each" in err
     assert "the run trains 48 steps (whole-rollout budgets near it: 32 and 48)" in err
     assert summary["steps"] == 48
+    spec.train(config, tmp_path / "again", progress=False)
+    assert "not a whole number" not in capsys.readouterr().err
+    child = subprocess.run(
+        [sys.executable, "-c", "from seqreward.errors import note; note(input())"],
+        input=err.split("seqreward: note: ", 1)[1].splitlines()[0],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ),
+    )
+    assert child.returncode == 0 and child.stderr == ""
 
 
 # -- the methods listing --------------------------------------------------------------------

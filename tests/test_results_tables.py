@@ -1497,3 +1497,7 @@ def test_a_budget_study_cell_learns_on_two_of_three_seeds_above_zero(tmp_path):
     assert by_reward["orca"]["success steps [95% CI]"] == "2.17 [0.00, 4.00]"
     assert by_reward["orca"]["authors, 1M steps"] == "0.50" and by_reward["env"]["wall s"] == "650"
     assert by_reward["orca"]["updates"] == "75k"
+    two_seeds = [r for r in runs if r["final_success_steps"] != 4.0]  # orca's third seed runs
+    write_csv(sweep / "summary.csv", two_seeds, list(runs[0]))
+    rows = {r["reward"]: r for r in budget_study_rows(sources)}
+    assert rows["orca"]["learns"] == "pending" and rows["env"]["learns"] == "no"

@@ -108,10 +108,12 @@ def budget_study_rows(
     score: str = "final_success_steps",
     published: Mapping[str, Mapping[str, Any]] | None = None,
     published_demo: str = "medium",
+    seeds: int = 3,
 ) -> list[Row]:
     """The budget study's cells, one row per (task, reward, updates per step, demo): the mean
     ``score`` over seeds with the report's bootstrap CI, the seeds above 0 (a cell learns on at
-    least 2 of 3), the median updates and wall time per run.
+    least 2 of ``seeds``; ``pending`` while its unfinished seeds could still make it), the
+    median updates and wall time per run.
 
     Each source is a sweep folder with ``sweep``, ``ratio`` (its updates per agent step, as
     text), ``demo`` (``medium`` or ``none``) and optional ``tasks`` / ``rewards`` filters (a
@@ -138,6 +140,10 @@ def budget_study_rows(
             group = [r for r in runs if (r["task"], r["reward"]) == (task, reward)]
             values = [float(r[score]) for r in group]
             learned = sum(v > 0 for v in values)
+            if learned >= 2:
+                learns = "yes"
+            else:  # undecided while a seed that could make it 2 of 3 is still running
+                learns = "pending" if learned + seeds - len(values) >= 2 else "no"
             updates = [float(r["updates"]) for r in group if r.get("updates", "") != ""]
             authors: Any = "-"
             if source["demo"] == published_demo:
@@ -154,7 +160,7 @@ def budget_study_rows(
                         f"{float(cell['mean']):.2f}", cell["ci_low"], cell["ci_high"]
                     ),
                     "seeds above 0": f"{learned} of {len(values)}",
-                    "learns": "yes" if learned >= 2 else "no",
+                    "learns": learns,
                     "updates": _thousands(statistics.median(updates)) if updates else "-",
                     "wall s": f"{statistics.median(float(r['wall_seconds']) for r in group):.0f}",
                     "authors, 1M steps": str(authors),

@@ -25,3 +25,22 @@ def user_input(build: Callable[..., T], *args: Any, **kwargs: Any) -> T:
         raise
     except ValueError as error:
         raise UsageError(str(error)) from error
+
+
+#: The notes a process has printed, passed on to the processes it starts after them (a sweep's
+#: workers): one line each, so a note a sweep's driver printed is not printed by each worker.
+NOTES_VARIABLE = "SEQREWARD_NOTES_SHOWN"
+
+
+def note(message: str) -> None:
+    """Print ``seqreward: note: <message>`` to stderr, once for each distinct message in this
+    process and the processes it starts afterwards (a sweep of 16 runs with the same rounded
+    budget says so once, not once per run or per worker)."""
+    import os
+    import sys
+
+    shown = os.environ.get(NOTES_VARIABLE, "")
+    if message in shown.split("\n"):
+        return
+    os.environ[NOTES_VARIABLE] = f"{shown}\n{message}" if shown else message
+    print(f"seqreward: note: {message}", file=sys.stderr)

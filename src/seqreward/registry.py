@@ -36,6 +36,7 @@ class RegistrationError(TypeError):
     """An env's :class:`EnvSpec`, config or run class lacks what every env defines; the
     message names the env, what is missing and where the list of what is needed lives."""
 
+
 # The modules that register the built-in environments, imported on first use.
 BUILTIN_MODULES = (
     "seqreward.training.nav",

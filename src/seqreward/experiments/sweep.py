@@ -656,6 +656,12 @@ def run_sweep(
             if status == "done"
         }
         todo = [(run, status) for run, status in plan if status != "done"]
+        from seqreward.errors import note
+        from seqreward.training.run import rounding_note
+
+        for message in dict.fromkeys(rounding_note(run.config) for run, _ in todo):
+            if message is not None:  # here once, not in each worker
+                note(message)
         if todo:
             cores = os.cpu_count() or 1
             n_workers = workers or max(1, int(cores // sweep.cpus_per_run))

@@ -31,7 +31,6 @@ import os
 import pickle
 import random
 import shutil
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,7 +39,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from seqreward.errors import UsageError
+from seqreward.errors import UsageError, note
 from seqreward.io import remove_partial_writes, write_csv, write_json
 from seqreward.training.common import configure_threads, gradient_updates, run_record, versions
 
@@ -52,6 +51,21 @@ def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> lis
     span = min(eval_every, steps)
     late = (steps - span * j // (late_evals + 1) for j in range(1, late_evals + 1))
     return sorted({*regular, *(s for s in late if s > 0), steps})
+
+
+def rounding_note(config: Any) -> str | None:
+    """What a run of ``config`` trains when its ``steps`` is not a whole number of rollouts
+    (``learn`` collects whole rollouts), or None when it is."""
+    rollout = config.rollout_steps
+    rounded = -(-config.steps // rollout) * rollout
+    if rounded == config.steps:
+        return None
+    near = " and ".join(str(b) for b in (rounded - rollout, rounded) if b > 0)
+    return (
+        f"steps={config.steps} is not a whole number of rollouts ({rollout} env steps each, "
+        f"every env's episode); the run trains {rounded} steps (whole-rollout budgets near "
+        f"it: {near})."
+    )
 
 
 def score_summary(rows: Sequence[dict[str, Any]], scores: Sequence[str]) -> dict[str, float]:
@@ -393,15 +407,9 @@ class Run(abc.ABC):
             write_json(self.out / "config.json", run_record(self.env, c))
         self.started = time.perf_counter()
         rollout = c.rollout_steps
-        rounded = -(-c.steps // rollout) * rollout
-        if rounded != c.steps:  # learn() collects whole rollouts: say what the run will train
-            print(
-                f"seqreward: note: steps={c.steps} is not a whole number of rollouts "
-                f"({rollout} env steps each, every env's episode); the run trains {rounded} "
-                f"steps (whole-rollout budgets near it: "
-                f"{' and '.join(str(b) for b in (rounded - rollout, rounded) if b > 0)}).",
-                file=sys.stderr,
-            )
+        rounding = rounding_note(c)
+        if rounding is not None:  # learn() collects whole rollouts: say what the run will train
+            note(rounding)
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
         schedule = evaluation_schedule(c.steps, c.eval_every, getattr(c, "late_evals", 0))
 
@@ -603,7 +611,7 @@ def check_resume_versions(run_dir: str | Path) -> None:
     if os.environ.get(ALLOW_VERSION_CHANGE) == "1":
         record.setdefault("resumed_with", []).append({n: b for n, (_, b) in changed.items()})
         write_json(path, record)
-        print(f"seqreward: note: resuming {run_dir} with {listed}", file=sys.stderr)
+        note(f"resuming {run_dir} with {listed}")
         return
     # pip pins for packages (a local build tag such as torch's +cpu is dropped); Python by name
     pins = [f"{n.replace('_', '-')}=={a.split('+')[0]}" for n, (a, _) in sorted(changed.items())]
