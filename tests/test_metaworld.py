@@ -717,10 +717,13 @@ def test_env_reward_runs_train_on_metaworlds_reward_alone_and_refuse_a_pretraini
     from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
 
     config = MetaWorldConfig(task="button-press", reward="env", n_envs=2, steps=504)
+    from seqreward.training.run import apply_env_reward
+
     run = MetaWorldRun(config, "unused")
     run.setup()
     venv = run.make_venv()
-    assert run.reward_fn is None and venv.env_reward_weight == 1.0
+    apply_env_reward(config, venv)
+    assert run.reward_fn is None and venv.reward_fn is None and venv.env_reward_weight == 1.0
     venv.close()
     with pytest.raises(UsageError, match="--reward env has none"):
         MetaWorldConfig(reward="env", pretrain_reward="orca", pretrain_steps=504 * 4)

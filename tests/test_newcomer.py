@@ -528,3 +528,60 @@ def test_an_env_module_the_registry_refuses_breaks_only_the_command_that_uses_it
     assert train.returncode == 2 and train.stderr.count("\n") == 1, train.stderr
     assert "ToyConfig lacks the field(s) algo" in train.stderr
     assert "seqreward.training.run.CONFIG_FIELDS" in train.stderr
+
+
+def test_a_run_whose_venv_has_no_ledger_or_whose_buffer_is_plain_is_refused_with_the_fix(tmp_path):
+    """make_venv without the EpisodeRewardVecEnv, and new_model with SB3's own RolloutBuffer
+    (it trains on the env reward alone and never claims an episode's sequence reward), each fail
+    before training with a TypeError naming the hook and the fix."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from toy_env import LineEnv, ToyConfig, ToyRun
+
+    class NoLedger(ToyRun):
+        def make_venv(self):
+            return DummyVecEnv([LineEnv])
+
+    class PlainBuffer(ToyRun):
+        def new_model(self, venv):
+            return PPO("MlpPolicy", venv, n_steps=8, batch_size=8, device="cpu")  # SB3's buffer
+
+    config = ToyConfig(task="walk", steps=16, eval_every=16, checkpoint_every=16)
+    with pytest.raises(TypeError, match=r"NoLedger.make_venv returned DummyVecEnv, not an Ep"):
+        NoLedger(config, tmp_path / "a", progress=False).run()
+    with pytest.raises(
+        TypeError, match=r"PlainBuffer.new_model built a model whose buffer is RolloutBuffer, not"
+    ):
+        PlainBuffer(config, tmp_path / "b", progress=False).run()
+
+
+@pytest.mark.parametrize("weight", [0.0, 0.5])
+def test_env_reward_weight_adds_the_envs_reward_at_that_weight(weight):
+    """The reward a learner trains on is env_reward_weight x the env's reward + the sequence
+    reward, by hand on Pendulum (its reward is -(theta^2 + 0.1 theta_dot^2 + 0.001 u^2))."""
+    from dataclasses import dataclass
+
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from seqreward.integration import EpisodeRewardVecEnv
+    from seqreward.training.run import RunConfig, apply_env_reward
+
+    @dataclass
+    class Config(RunConfig):
+        pass
+
+    venv = EpisodeRewardVecEnv(
+        DummyVecEnv([lambda: gym.make("Pendulum-v1")]),
+        lambda f: np.zeros(f.shape[:2]),
+        frame_key=None,
+    )
+    apply_env_reward(Config(env_reward_weight=weight), venv)
+    venv.seed(0)
+    obs = venv.reset()
+    theta, speed = np.arctan2(obs[0, 1], obs[0, 0]), obs[0, 2]
+    _, reward, _, _ = venv.step(np.zeros((1, 1)))
+    by_hand = -(((theta + np.pi) % (2 * np.pi) - np.pi) ** 2 + 0.1 * speed**2)
+    assert reward[0] == pytest.approx(weight * by_hand, rel=1e-5, abs=1e-7)
+    assert RunConfig().env_reward_weight == 0.0  # a user's env: pure imitation unless asked

@@ -110,6 +110,8 @@ class HumanoidConfig:
             multiplied by (:class:`~seqreward.integration.SequenceReward`); checkpoints keep the
             factor, so a resumed run goes on with the same one.
         reward_options: further :func:`seqreward.sequence_reward` options.
+        env_reward_weight: the weight of the env's stability reward, added to the sequence
+            reward (1: the paper's reward, every committed record; 0: pure imitation).
         threads: torch and numba threads.
         device: torch device of SAC's networks (``cpu``, ``cuda``, ``auto``); CrossQ runs on JAX's
             default device.
@@ -147,6 +149,7 @@ class HumanoidConfig:
     first_episode_scale: float | None = None
     reward_options: dict[str, Any] = field(default_factory=dict)
     threads: int = 1
+    env_reward_weight: float = 1.0
     device: str = "cpu"
 
     @classmethod

@@ -458,10 +458,7 @@ class MetaWorldRun(Run):
 
         c = self.config
         venv = DummyVecEnv([self._make_env(c.seed * 1000 + k) for k in range(c.n_envs)])
-        weight = 1.0 if c.reward == ENV_REWARD else c.env_reward_weight
-        return EpisodeRewardVecEnv(
-            venv, self.reward_fn, frame_key="frame", env_reward_weight=weight
-        )
+        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="frame")
 
     def algorithm(self):
         return off_policy_class(self.config.algo)

@@ -70,6 +70,8 @@ class NavConfig:
         first_episode_scale: None (default: off) or the ORCA / TemporalOT releases' target
             (10): the first episode's return fixes the factor every reward is multiplied by
             (:class:`~seqreward.integration.SequenceReward`).
+        env_reward_weight: the gridworld's own reward (0 at every step) added to the sequence
+            reward at this weight.
         threads: torch and numba threads (1 keeps small nets fast, runs reproducible, and lets
             parallel runs share the cores).
     """
@@ -105,6 +107,7 @@ class NavConfig:
     observation: str = "onehot"
     first_episode_scale: float | None = None
     threads: int = 1
+    env_reward_weight: float = 0.0
 
     @classmethod
     def valid_rewards(cls) -> tuple[str, ...]:

@@ -41,7 +41,13 @@ import numpy as np
 
 from seqreward.errors import UsageError, note
 from seqreward.io import remove_partial_writes, write_csv, write_json
-from seqreward.training.common import configure_threads, gradient_updates, run_record, versions
+from seqreward.training.common import (
+    ENV_REWARD,
+    configure_threads,
+    gradient_updates,
+    run_record,
+    versions,
+)
 
 
 def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
@@ -143,6 +149,8 @@ class RunConfig:
         eval_every: environment steps between evaluations.
         checkpoint_every: environment steps between checkpoints (``--resume`` starts there).
         threads: torch and numba threads of the run.
+        env_reward_weight: the env's own reward is added to the sequence reward at this
+            weight (0: pure imitation; ``reward="env"``: the env's reward alone).
     """
 
     reward: str = "sdtw+"
@@ -151,6 +159,7 @@ class RunConfig:
     eval_every: int = 2_000
     checkpoint_every: int = 10_000
     threads: int = 1
+    env_reward_weight: float = 0.0
 
     @property
     def rollout_steps(self) -> int:
@@ -177,6 +186,53 @@ def check_metrics_row(run_class: type, row: Any) -> None:
             f"{where} returned {', '.join(map(repr, extra))}, not in {run_class.__name__}"
             f".metric_fields {tuple(run_class.metric_fields)}; add them there (metrics.csv's "
             "columns)."
+        )
+
+
+def check_venv(run_class: type, venv: Any) -> None:
+    """Raise a TypeError naming ``run_class.make_venv`` and the fix unless ``venv`` is an
+    :class:`~seqreward.integration.EpisodeRewardVecEnv` (the run reads its ledger)."""
+    from seqreward.integration import EpisodeRewardVecEnv
+
+    if not isinstance(venv, EpisodeRewardVecEnv):
+        raise TypeError(
+            f"{run_class.__name__}.make_venv returned {type(venv).__name__}, not an "
+            "EpisodeRewardVecEnv: wrap the training VecEnv, EpisodeRewardVecEnv(venv, "
+            "self.reward_fn), so that each finished episode is scored and its rewards reach "
+            "the buffer."
+        )
+
+
+def apply_env_reward(config: Any, venv: Any) -> None:
+    """The env's own reward in the reward ``venv`` (an EpisodeRewardVecEnv) trains on, one rule
+    for every env: ``reward="env"`` is that reward alone (no sequence reward, weight 1);
+    otherwise it is added to the sequence reward at the config's ``env_reward_weight`` (a
+    config without the field keeps the wrapper's weight)."""
+    if config.reward == ENV_REWARD:
+        venv.reward_fn, venv.env_reward_weight = None, 1.0
+    elif hasattr(config, "env_reward_weight"):
+        if not float(config.env_reward_weight) >= 0:
+            raise UsageError(
+                f"env_reward_weight must be >= 0 (0: pure imitation), got "
+                f"{config.env_reward_weight!r}."
+            )
+        venv.env_reward_weight = float(config.env_reward_weight)
+
+
+def check_model(run_class: type, model: Any) -> None:
+    """Raise a TypeError naming ``run_class.new_model`` and the fix unless the model's buffer
+    is a sequence buffer: any other trains on the env's reward alone and leaves every
+    episode's sequence reward unclaimed in the ledger."""
+    from seqreward.integration import SequenceReplayBuffer, SequenceRolloutBuffer
+
+    buffer = getattr(model, "replay_buffer", None) or getattr(model, "rollout_buffer", None)
+    if not isinstance(buffer, SequenceReplayBuffer | SequenceRolloutBuffer):
+        raise TypeError(
+            f"{run_class.__name__}.new_model built a model whose buffer is "
+            f"{type(buffer).__name__}, not a sequence buffer, so it would train on the env's "
+            "reward alone; pass replay_buffer_class=SequenceReplayBuffer (SAC, TD3, CrossQ) or "
+            "rollout_buffer_class=SequenceRolloutBuffer (PPO) with "
+            "{'episode_rewards': venv.ledger} as its kwargs."
         )
 
 
@@ -392,6 +448,8 @@ class Run(abc.ABC):
         remove_partial_writes(self.out)  # a killed process's half-written metrics.csv and such
         self.setup()
         venv = self.make_venv()
+        check_venv(type(self), venv)
+        apply_env_reward(c, venv)
         self.ledger = venv.ledger
         old = self.out / ".checkpoint.old"
         if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
@@ -404,6 +462,7 @@ class Run(abc.ABC):
             set_random_seed(c.seed)
             venv.seed(c.seed)
             model = self.new_model(venv)
+            check_model(type(self), model)
             write_json(self.out / "config.json", run_record(self.env, c))
         self.started = time.perf_counter()
         rollout = c.rollout_steps
