@@ -688,3 +688,52 @@ def test_the_report_states_each_runs_updates_counted_or_for_an_older_record_its_
     (old / "config.json").write_text(json.dumps(record))
     records, _ = discover_runs(tmp_path)
     assert {r.path.name: r.updates for r in records} == {"new": 1234, "old": 600}
+
+
+def test_a_score_declared_lower_is_better_is_reported_and_compared_that_way(tmp_path):
+    """A user's env that declares a final distance (lower is better) and no ReportSpec.scores:
+    its summary's best_ is the minimum, and the report analyses the score with P(reference
+    better) counting the lower distance as better (sdtw+'s distances 0.1 against ot's 0.9 on
+    every seed: P = 1)."""
+    from dataclasses import dataclass
+
+    from seqreward.experiments.report import declared_scores, write_report
+    from seqreward.registry import EnvSpec, register, unregister
+    from seqreward.training.run import score_summary
+    from toy_env import ToyConfig, ToyRun
+
+    rows = [{"distance": 0.5}, {"distance": 0.2}, {"distance": 0.3}]
+    assert score_summary(rows, ["distance"], ["distance"])["best_distance"] == 0.2
+    assert score_summary(rows, ["distance"])["best_distance"] == 0.5
+
+    @dataclass
+    class DistanceConfig(ToyConfig):
+        algo: str = "ppo"
+
+    class DistanceRun(ToyRun):
+        metric_fields = ("step", "success", "distance")
+        summary_scores = ("success", "distance")
+        lower_is_better = ("distance",)
+
+    register(
+        EnvSpec(name="toy-distance", summary="", config_class=DistanceConfig, run_class=DistanceRun)
+    )
+    try:
+        assert declared_scores("toy-distance")["final_distance"][0] == "distance (lower is better)"
+        for reward, distance in (("sdtw+", 0.1), ("ot", 0.9)):
+            for seed in range(3):
+                for task in ("walk", "back"):
+                    run = tmp_path / "runs" / task / reward / f"seed{seed}"
+                    config = DistanceConfig(task=task, reward=reward, seed=seed)
+                    fake_run(run, config, 0.5)
+                    record = {"env": "toy-distance", "config": dataclasses.asdict(config)}
+                    (run / "config.json").write_text(json.dumps(record))
+                    summary = json.loads((run / "summary.json").read_text())
+                    summary["final_distance"] = distance + 0.01 * seed
+                    (run / "summary.json").write_text(json.dumps(summary))
+        write_report(tmp_path, reps=200)
+        rows = list(csv.DictReader((tmp_path / "aggregate.csv").open()))
+        (ot,) = [r for r in rows if r["score"] == "final_distance" and r["method"] == "ot"]
+        assert float(ot["p_sdtw+_better"]) == 1.0
+    finally:
+        unregister("toy-distance")

@@ -73,11 +73,40 @@ def score_table(env: str | None = None) -> dict[str, tuple[str, str]]:
 
     table = dict(SCORES)
     for name in env_names():
-        extra = get_env(name).report.scores
+        extra = declared_scores(name)
         table.update((k, v) for k, v in extra.items() if k not in SCORES)
     if env is not None:
-        table.update(get_env(env).report.scores)
+        table.update(declared_scores(env))
     return table
+
+
+def declared_scores(env: str) -> dict[str, tuple[str, str]]:
+    """``env``'s scores: its ``ReportSpec.scores``, or, for an env that names none, the final
+    and last-3 values of each of its run class's ``summary_scores`` (besides success), marked
+    where lower is better."""
+    spec = get_env(env)
+    if spec.report.scores:
+        return dict(spec.report.scores)
+    lower = set(getattr(spec.run_class, "lower_is_better", ()))
+    scores = {}
+    for name in getattr(spec.run_class, "summary_scores", ()):
+        if name == "success":
+            continue
+        mark = " (lower is better)" if name in lower else ""
+        scores[f"final_{name}"] = (f"{name}{mark}", f"{name} (final evaluation){mark}")
+        scores[f"last3_{name}"] = (
+            f"{name}, last 3{mark}",
+            f"{name} (mean of the last 3 evaluations){mark}",
+        )
+    return scores
+
+
+def lower_is_better(env: str | None) -> set[str]:
+    """The summary keys of ``env``'s scores that are better when lower."""
+    if env is None:
+        return set()
+    names = getattr(get_env(env).run_class, "lower_is_better", ())
+    return {f"{prefix}_{n}" for n in names for prefix in ("final", "best", "last3")}
 
 
 def curve_table(env: str | None = None) -> dict[str, str]:
@@ -521,9 +550,9 @@ def _aggregate_part(
         if not matrices:
             continue
         iqm = iqm_estimates(matrices, reps=reps, seed=seed)
-        poi = (
-            improvement_estimates(matrices, reference, reps, seed) if reference in matrices else {}
-        )
+        sign = -1.0 if score in lower_is_better(env) else 1.0  # P(better): lower, for these
+        signed = {m: sign * x for m, x in matrices.items()}
+        poi = improvement_estimates(signed, reference, reps, seed) if reference in matrices else {}
         text = f"{labels[score][0]}: {len(kept)} task(s)"
         if reference not in matrices:
             text += f", no {reference} runs on every task: no probability of improvement"

@@ -74,9 +74,12 @@ def rounding_note(config: Any) -> str | None:
     )
 
 
-def score_summary(rows: Sequence[dict[str, Any]], scores: Sequence[str]) -> dict[str, float]:
+def score_summary(
+    rows: Sequence[dict[str, Any]], scores: Sequence[str], lower_is_better: Sequence[str] = ()
+) -> dict[str, float]:
     """``final_<s>``, ``best_<s>`` and ``last3_<s>`` (the mean of the last three evaluations) of
-    each score column ``s`` of a run's metrics rows; a column with no value is left out."""
+    each score column ``s`` of a run's metrics rows; a column with no value is left out. The
+    best of a column in ``lower_is_better`` (a final distance) is its minimum."""
     from seqreward.evaluation.ordered import LAST_EVALUATIONS, tail_mean
 
     summary = {}
@@ -84,7 +87,7 @@ def score_summary(rows: Sequence[dict[str, Any]], scores: Sequence[str]) -> dict
         values = [float(r[name]) for r in rows if r.get(name, "") != ""]
         if values:
             summary[f"final_{name}"] = values[-1]
-            summary[f"best_{name}"] = max(values)
+            summary[f"best_{name}"] = min(values) if name in lower_is_better else max(values)
             summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
     return summary
 
@@ -246,7 +249,11 @@ class Run(abc.ABC):
         metric_fields: the columns of ``metrics.csv``, the keys :meth:`evaluate` may return;
             they include ``step`` and ``success``.
         summary_scores: the ``metrics.csv`` columns ``summary.json`` summarises as
-            ``final_<s>``, ``best_<s>`` and ``last3_<s>`` (default ``("success",)``).
+            ``final_<s>``, ``best_<s>`` and ``last3_<s>`` (default ``("success",)``); the
+            report analyses them (an env that declares no ``ReportSpec.scores``).
+        lower_is_better: the ``summary_scores`` that are better when lower (a final
+            distance): their ``best_`` is the minimum, and the report's probability of
+            improvement counts a lower value as better.
 
     Hooks a subclass must define (abstract: :func:`~seqreward.registry.register` refuses a
     run class that lacks one, naming it):
@@ -281,6 +288,7 @@ class Run(abc.ABC):
     env: ClassVar[str]
     metric_fields: ClassVar[Sequence[str]]
     summary_scores: ClassVar[Sequence[str]] = ("success",)
+    lower_is_better: ClassVar[Sequence[str]] = ()
 
     def __init__(self, config: Any, out: str | Path, progress: bool = True) -> None:
         self.config = config
@@ -524,7 +532,7 @@ class Run(abc.ABC):
             "seed": c.seed,
             "steps": int(model.num_timesteps),
             "updates": gradient_updates(model),
-            **score_summary(self.rows, self.summary_scores),
+            **score_summary(self.rows, self.summary_scores, self.lower_is_better),
             **self.summary_extra(model),
             "wall_seconds": round(wall, 1),
             "steps_per_second": round(model.num_timesteps / wall, 1),
