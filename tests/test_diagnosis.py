@@ -222,3 +222,37 @@ def test_nearest_is_in_the_audit_and_has_a_colour_of_its_own():
     assert "nearest" in reward_variants(["nearest", "orca"], {})
     colours = _method_colors(list(METHODS))
     assert len(set(colours.values())) == len(METHODS)  # eight methods, eight colours
+
+
+def test_the_heatmap_has_a_colour_bar_a_highlighted_recommendation_and_no_cut_label(
+    tmp_path, monkeypatch
+):
+    """Every text of the figure (tick labels with flags, the title, the note) lies inside it,
+    the colour bar says what the colours are, the recommended row is outlined and bold, and the
+    unranked columns say so."""
+    from seqreward.diagnosis import output
+
+    figures = []
+    monkeypatch.setattr(output, "save_figure", lambda path, fig, **kw: figures.append(fig))
+    demo = np.cumsum(np.random.default_rng(0).normal(size=(20, 3)), axis=0)
+    diagnosis = diagnose(demo, euclidean_distance, episode_length=40)
+    output.plot_diagnosis(diagnosis, tmp_path / "d.png", title="demo.npy: a long title " * 3)
+    (fig,) = figures
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    frame = fig.bbox
+    texts = [t for ax in fig.axes for t in ax.get_xticklabels() + ax.get_yticklabels()]
+    texts += [fig.axes[0].title, *fig.texts]
+    for text in (t for t in texts if t.get_text()):
+        box = text.get_window_extent(renderer)
+        assert frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1, text.get_text()
+        assert frame.y0 - 1 <= box.y0 and box.y1 <= frame.y1 + 1, text.get_text()
+    bars = [ax for ax in fig.axes[1:] if ax.get_ylabel()]
+    assert len(bars) == 1 and "scaled per reward" in bars[0].get_ylabel()
+    heat = fig.axes[0]
+    bold = [t.get_text() for t in heat.get_yticklabels() if t.get_fontweight() == "bold"]
+    assert len(bold) == 1 and bold[0].startswith("recommended: ")
+    assert any("(not ranked)" in t.get_text() for t in heat.get_xticklabels())

@@ -136,7 +136,7 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(str(error)) from error
     title = (
-        f"{config.demo}: {len(demo)} frames, episodes of {config.episode_length} steps, "
+        f"{Path(config.demo).name}: {len(demo)} frames, episodes of {config.episode_length} steps, "
         f"{config.distance} distance, discount {config.discount}"
     )
     print_diagnosis(diagnosis, title, args.out)

@@ -75,8 +75,10 @@ def format_table(diagnosis: Diagnosis) -> str:
 
 def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Path:
     """Rewards x references: each reward's returns scaled to [0, 1] over the references (its
-    lowest to its highest), the rank in each ranked cell, the true column outlined and each
-    reward's flags beside its name."""
+    lowest to its highest; the colour bar says so), the rank in each ranked cell, the true
+    column outlined in red, the recommended reward's row outlined and its label in bold, each
+    reward's flags beside its name, and the unranked references (probes, and policies shown
+    for comparison) marked as such in their column labels and a note."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -84,35 +86,52 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
 
     labels = [f"{s['method']} ({s['temperature']})" for s in diagnosis.summary]
     refs = list(dict.fromkeys(r["reference"] for r in diagnosis.rows))
+    roles = {r["reference"]: r["role"] for r in diagnosis.rows}
     true = next(r["reference"] for r in diagnosis.rows if r["role"] == "true")
     refs = [true, *(r for r in refs if r != true)]
     scaled = np.zeros((len(labels), len(refs)))
     ranks = [[""] * len(refs) for _ in labels]
     n_refs = len(refs)
+    recommended = None
     for i, summary in enumerate(diagnosis.summary):
         mine = diagnosis.rows[i * n_refs : (i + 1) * n_refs]
         by_ref = {r["reference"]: r for r in mine}
-        values = np.array([by_ref[name]["return"] for name in refs])
-        span = np.ptp(values)
-        scaled[i] = (values - values.min()) / span if span > 0 else 1.0
+        values = np.array([by_ref[name]["return"] for name in refs], dtype=float)
+        span = np.nanmax(values) - np.nanmin(values) if np.isfinite(values).any() else 0.0
+        scaled[i] = (values - np.nanmin(values)) / span if span > 0 else 1.0
         ranks[i] = [str(by_ref[name]["rank"]) for name in refs]
         if summary["flags"]:
             labels[i] += "  [" + summary["flags"].replace(";", ", ") + "]"
         if summary["recommended"]:
-            labels[i] = "* " + labels[i]
-    fig, ax = plt.subplots(figsize=(0.9 * n_refs + 5.0, 0.3 * len(labels) + 1.8))
-    ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+            labels[i] = "recommended: " + labels[i]
+            recommended = i
+    unranked = [roles[name] not in ("true", "fails") for name in refs]
+    columns = [
+        f"{name} (not ranked)" if off else name for name, off in zip(refs, unranked, strict=True)
+    ]
+    width = 0.9 * n_refs + 0.06 * max(len(label) for label in labels) + 3.0
+    fig, ax = plt.subplots(figsize=(width, 0.3 * len(labels) + 2.6))
+    image = ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
     for i, j in itertools.product(range(len(labels)), range(n_refs)):
         color = "black" if scaled[i, j] > 0.6 else "white"
         ax.text(j, i, ranks[i][j], ha="center", va="center", fontsize=7, color=color)
     ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, len(labels), fill=False, lw=2, ec="red"))
-    ax.set_xticks(range(n_refs), refs, rotation=30, ha="right", fontsize=7)
+    ax.set_xticks(range(n_refs), columns, rotation=30, ha="right", fontsize=7)
     ax.set_yticks(range(len(labels)), labels, fontsize=7)
-    ax.set_title(
-        title or "return per reference, scaled per reward (number: rank; *: recommended)",
-        fontsize=9,
-    )
-    fig.tight_layout()
+    if recommended is not None:
+        ax.add_patch(
+            plt.Rectangle((-0.5, recommended - 0.5), n_refs, 1, fill=False, lw=2, ec="orange")
+        )
+        ax.get_yticklabels()[recommended].set_fontweight("bold")
+    bar = fig.colorbar(image, ax=ax, fraction=0.04, pad=0.02)
+    bar.set_label("return, scaled per reward (0: its lowest reference, 1: its highest)", fontsize=7)
+    bar.ax.tick_params(labelsize=7)
+    ax.set_title(title or "Which reward?", fontsize=9)
+    notes = "numbers: the reward's rank of each ranked reference (red: the true one)"
+    if any(unranked):
+        notes += "; not ranked: probes and policies shown for comparison, not scored"
+    fig.text(0.01, 0.01, notes, fontsize=7, ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     save_figure(out, fig, dpi=110)
     plt.close(fig)
     return Path(out)
