@@ -18,8 +18,9 @@ import json
 import sys
 from pathlib import Path
 
+from seqreward.io import read_csv_rows
 from seqreward.registry import get_env
-from seqreward.training.run import read_csv_rows, resume_config
+from seqreward.training.run import resume_config
 
 WALL = ("wall_seconds", "steps_per_second")
 

@@ -17,15 +17,12 @@ import scipy.stats
 
 from seqreward.evaluation.statistics import (
     bootstrap_mean_ci,
+    curve_band,
     interquartile_mean,
+    iqm_estimates,
     probability_of_improvement,
 )
-from seqreward.experiments.report import (
-    curve_band,
-    discover_runs,
-    iqm_estimates,
-    write_report,
-)
+from seqreward.experiments.report import discover_runs, write_report
 from seqreward.training.humanoid import HumanoidConfig
 from seqreward.training.nav import NavConfig
 

@@ -14,7 +14,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .rows import Row, interval, read_csv_rows
+from seqreward.io import read_csv_rows
+
+from .rows import Row, interval
 
 
 def _thousands(value: float) -> str:

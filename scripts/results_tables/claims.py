@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .rows import Row, Sweep, p_better, read_csv_rows, read_sweep
+from seqreward.io import read_csv_rows
+
+from .rows import Row, Sweep, p_better, read_sweep
 
 
 @dataclass
@@ -316,7 +318,7 @@ def _aggregate_against(
     """aggregate.csv's rows for another reference than the report's: IQM over tasks x seeds and
     P(``reference`` > method) with rliable's CIs, from the runs' summaries, on the tasks where
     every method ran (its first ``k`` seeds each; no CI where ``k`` is 1)."""
-    from seqreward.experiments.report import improvement_estimates, iqm_estimates
+    from seqreward.evaluation.statistics import improvement_estimates, iqm_estimates
 
     from .rows import score_matrices
 

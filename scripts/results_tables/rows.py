@@ -17,7 +17,6 @@ report compared the others with (``seqreward report --reference``; its column in
 
 from __future__ import annotations
 
-import csv
 import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -25,14 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from seqreward.experiments.sweep import nearest_sweep_file
+from seqreward.io import read_csv_rows
 
 Row = dict[str, str]
-
-
-def read_csv_rows(path: Path) -> list[Row]:
-    """The rows of the CSV file at ``path`` (dicts keyed by its header)."""
-    with path.open(newline="") as handle:
-        return list(csv.DictReader(handle))
 
 
 def interval(value: str, low: str, high: str) -> str:
@@ -345,7 +339,7 @@ def budget_rows(
     """
     import numpy as np
 
-    from seqreward.experiments.report import improvement_estimates, iqm_estimates
+    from seqreward.evaluation.statistics import improvement_estimates, iqm_estimates
 
     def method_of(run: Row) -> str:
         setting, algo = run.get("setting", ""), run.get("algo", "")

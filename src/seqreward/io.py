@@ -95,3 +95,9 @@ def not_npy_message(path: str | Path) -> str | None:
         f"{path} is a text file ({'CSV' if sep else 'text'}), not a .npy array; convert it "
         f"once: np.save('demo.npy', np.loadtxt(PATH{', ' + how if how else ''}))"
     )
+
+
+def read_csv_rows(path: str | Path) -> list[dict[str, str]]:
+    """The rows of the CSV file at ``path`` as dicts of strings keyed by its header."""
+    with Path(path).open(newline="") as handle:
+        return list(csv.DictReader(handle))

@@ -241,18 +241,3 @@ def render_grid(
     if path:
         draw.ellipse(box(path[-1], cell_px // 4), fill=(220, 60, 60))
     return np.asarray(image)
-
-
-def rollout_cells(
-    policy: Any, env: GridNavEnv, deterministic: bool = True
-) -> list[tuple[int, int]]:
-    """Run one episode with an SB3-style ``policy.predict``; returns the learner frames (cells)."""
-    obs, _ = env.reset()
-    cells = []
-    done = False
-    while not done:
-        action, _ = policy.predict(obs, deterministic=deterministic)
-        obs, _, terminated, truncated, info = env.step(int(action))
-        cells.append(info["cell"])
-        done = terminated or truncated
-    return cells

@@ -10,7 +10,7 @@ import numpy as np
 
 from seqreward.distance.pose import ARM_GEOMS
 
-STANDING_HEIGHT = 1.1  # the metric's torso-height threshold (REFERENCE-FACTS)
+STANDING_HEIGHT = 1.1  # the metric's torso-height threshold (the documentation's sources.md)
 LAST_EVALUATIONS = 3  # evaluations averaged at the end of a run beside the final one
 
 
@@ -24,7 +24,7 @@ def ordered_success(
     min_height: float = STANDING_HEIGHT,
     geoms: slice = ARM_GEOMS,
 ) -> float:
-    """The paper's humanoid success metric (plain reading, see REFERENCE-FACTS).
+    """The paper's humanoid success metric (plain reading: the documentation's sources.md).
 
     A demonstration frame is matched when, for ``run_length`` consecutive steps, the learner
     stands (``torso_height > min_height``) and ``exp(-||learner - demo||_F) > threshold`` on the

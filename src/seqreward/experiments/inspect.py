@@ -62,14 +62,6 @@ def is_video(sequence: np.ndarray) -> bool:
     return sequence.dtype == np.uint8 and sequence.ndim == 4 and sequence.shape[-1] == 3
 
 
-def load_states(path: str | Path) -> np.ndarray:
-    """(T, ...) float64 states from a ``.npy`` file; a video is an error naming the fix."""
-    sequence = load_sequence(path)
-    if is_video(sequence):
-        raise UsageError(f"{path} is a video; use --distance visual to compare videos.")
-    return sequence
-
-
 def load_demo(demo: str | Path, video: bool, render: Any = None) -> np.ndarray:
     """A demonstration from a path (:func:`load_sequence`) or a task id of a registered env
     whose ``InspectSpec.task_demo`` knows it: its states, or its frames (``video``; rendered as

@@ -37,14 +37,11 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.evaluation.statistics import (  # noqa: F401 - re-exported for older callers
-    _rliable_intervals,
+from seqreward.evaluation.statistics import (
     bootstrap_mean_ci,
     curve_band,
     improvement_estimates,
-    interquartile_mean,
     iqm_estimates,
-    probability_of_improvement,
 )
 from seqreward.experiments.plots import plot_intervals, plot_success_bands
 from seqreward.experiments.sweep import nearest_sweep_file, slug, sweep_from_mapping

@@ -61,7 +61,8 @@ METRIC_FIELDS = [
 
 @dataclass
 class HumanoidConfig:
-    """Everything that defines a humanoid run (REFERENCE-FACTS' SAC settings by default).
+    """Everything that defines a humanoid run (the release's SAC settings by default:
+    sources.md in the documentation, "Humanoid: the learner").
 
     Attributes:
         task: task id (``left-arm-out``, ...) or a directory written by ``seqreward demo``.

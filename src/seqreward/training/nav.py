@@ -32,7 +32,8 @@ METRIC_FIELDS = ["step", "success", "sequence_return", "cells"]
 
 @dataclass
 class NavConfig:
-    """Everything that defines a navigation run (the paper's Table 1 and REFERENCE-FACTS).
+    """Everything that defines a navigation run (the paper's Table 1 and the release:
+    sources.md in the documentation, "2D-Navigation").
 
     Attributes:
         demo: demo name (``constant-pace``, ``variable-pace``), cells ``"0,3 2,3"`` or a file.

@@ -25,7 +25,6 @@ subclasses :class:`Run` with what differs: its vector env, its model, its evalua
 from __future__ import annotations
 
 import abc
-import csv
 import json
 import os
 import pickle
@@ -40,7 +39,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from seqreward.errors import UsageError, note
-from seqreward.io import remove_partial_writes, write_csv, write_json
+from seqreward.io import read_csv_rows, remove_partial_writes, write_csv, write_json
 from seqreward.training.common import (
     ENV_REWARD,
     configure_threads,
@@ -583,12 +582,6 @@ class RunFiles:
     def columns(self) -> dict[str, list[float]]:
         """The numeric columns of ``metrics.csv`` (``{name: values}``; others skipped)."""
         return metric_columns(self.metrics)
-
-
-def read_csv_rows(path: str | Path) -> list[dict[str, str]]:
-    """The rows of a CSV file as dicts of strings."""
-    with Path(path).open(newline="") as handle:
-        return list(csv.DictReader(handle))
 
 
 def metric_columns(rows: Sequence[dict[str, str]]) -> dict[str, list[float]]:

@@ -302,8 +302,3 @@ def encoder_dir(name_or_path: str | Path | None = None) -> Path:
             f"({', '.join(SHIPPED_ENCODERS)})."
         )
     return directory
-
-
-def default_encoder_dir() -> Path:
-    """The shipped default encoder's directory."""
-    return encoder_dir(None)

@@ -458,7 +458,3 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
         "threads": torch.get_num_threads(),
     }
     return result
-
-
-def load_encoder_metadata(directory: str | Path) -> dict[str, Any]:
-    return json.loads((Path(directory) / "encoder.json").read_text())
