@@ -19,12 +19,13 @@ from test_humanoid_training import recomputed_rewards
 
 WALL = ("wall_seconds", "steps_per_second")
 HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
-HUMANOID += ["--gradient-steps", "4", "--eval-every", "480", "--eval-episodes", "1"]
+# 4 updates per rollout (2 envs x 120 steps = 240; Meta-World 2 x 63 = 126)
+HUMANOID += ["--updates-per-step", "0.0167", "--eval-every", "480", "--eval-episodes", "1"]
 HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
 NAV = ["--steps", "1280", "--eval-every", "128", "--checkpoint-every", "128", "--no-progress"]
 # Meta-World: 2 envs x 63 steps = 126 a rollout, a checkpoint after each, 4 rollouts
 METAWORLD = ["--task", "button-press", "--reward", "orca", "--n-envs", "2", "--steps", "504"]
-METAWORLD += ["--learning-starts", "126", "--gradient-steps", "4", "--batch-size", "32"]
+METAWORLD += ["--learning-starts", "126", "--updates-per-step", "0.0318", "--batch-size", "32"]
 METAWORLD += ["--net-arch", "32", "32", "--eval-every", "252", "--eval-episodes", "1"]
 METAWORLD += ["--checkpoint-every", "126", "--no-progress"]
 
