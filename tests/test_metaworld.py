@@ -424,7 +424,7 @@ def test_every_tasks_medium_indices_are_the_releases_and_fit_its_episode():
     episode length, starting with a normal-speed stretch of consecutive frames."""
     for task, indices in FACTS_MEDIUM.items():
         assert mw.demo_indices(task, 63, "medium") == indices, task
-    for task in mw.TASKS:
+    for task in mw.ORCA_TASKS:
         length = mw.agent_steps(task)
         indices = mw.demo_indices(task, length, "medium")
         assert all(0 <= i < length for i in indices) and 17 <= len(indices) <= 25, task
@@ -493,7 +493,7 @@ FIRST_SUCCESS = {
 LATER_THAN_MUJOCO_3 = {"window-open", "basketball", "door-lock"}
 
 
-@pytest.mark.parametrize("task", list(mw.TASKS))
+@pytest.mark.parametrize("task", list(mw.ORCA_TASKS))
 def test_the_mujoco_4_patch_on_each_task_welds_zeroes_and_succeeds_on_time(task):
     """The patch on all ten tasks: every weld row metaworld's (anchor 0, pose 0, quaternion
     (-1, 0, 0, 0), torque scale 5, MuJoCo 4's 12th value 0) after a reset; the thermos' own
@@ -729,3 +729,37 @@ def test_env_reward_runs_train_on_metaworlds_reward_alone_and_refuse_a_pretraini
         MetaWorldConfig(reward="env", pretrain_reward="orca", pretrain_steps=504 * 4)
     with pytest.raises(UsageError, match="did you mean 'env'"):
         MetaWorldConfig(reward="envv")
+
+
+def test_every_mt1_task_is_usable_or_named_with_its_reason():
+    """metaworld 3.1.1's fifty MT1 tasks: 48 with an episode length (ORCA's ten at the
+    release's), two named with the placements their scripted policy fails at."""
+    envs, _ = mw._import_metaworld()
+    names = {name.removesuffix("-v3-goal-observable") for name in envs}
+    assert len(names) == 50 and set(mw.TASKS) | set(mw.UNUSABLE) == names
+    assert not set(mw.TASKS) & set(mw.UNUSABLE)
+    assert {t: mw.TASKS[t] for t in mw.ORCA_TASKS} == mw.ORCA_TASKS
+    assert set(mw.UNUSABLE) == {"shelf-place", "soccer"}
+    from seqreward.errors import UsageError
+
+    with pytest.raises(UsageError, match=r"soccer.*cannot be used here: its scripted policy"):
+        mw.check_task("soccer")
+
+
+def test_a_task_orca_picked_no_indices_for_is_misaligned_by_its_random_fast_warp():
+    states, success = mw.aligned_demo("coffee-button")
+    medium = mw.demo_indices("coffee-button", len(states), "medium", success=success)
+    fast = mw.demo_indices("coffee-button", len(states), "fast", 3, 0, success)
+    assert medium == fast and len(medium) < len(states)
+
+
+@pytest.mark.slow
+def test_every_usable_tasks_scripted_policy_succeeds_within_its_episode():
+    """Under the running MuJoCo with the project's patch, the demo's placement (seed 0): the
+    scripted policy succeeds before its episode ends on each of the 48 tasks (about 40 s)."""
+    late = {}
+    for task in mw.TASKS:
+        success = mw.scripted_rollout(task, 0, render_size=None)["success"]
+        if not success.any():
+            late[task] = "never"
+    assert late == {}

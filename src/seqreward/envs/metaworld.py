@@ -44,7 +44,7 @@ from seqreward.errors import UsageError
 
 # The ten tasks of ORCA's Meta-World comparison: simulator steps per episode, and the camera
 # its renders use (for our videos).
-TASKS: dict[str, tuple[int, str]] = {
+ORCA_TASKS: dict[str, tuple[int, str]] = {
     "button-press": (125, "corner"),
     "door-close": (125, "corner"),
     "door-open": (125, "corner3"),
@@ -56,7 +56,33 @@ TASKS: dict[str, tuple[int, str]] = {
     "stick-push": (125, "corner"),
     "door-lock": (125, "corner"),
 }
+TASK_TABLE = "data/metaworld_tasks.csv"  # scripts/metaworld-episode-lengths.py writes it
+
+
+def _task_table() -> list[dict[str, str]]:
+    """The package's table of metaworld 3.1.1's fifty MT1 tasks: simulator steps (ORCA's for
+    its ten, else 1.5 x the scripted policy's latest first success over five placements), the
+    camera, and why a task has no length (its policy does not succeed)."""
+    import csv
+    from importlib import resources
+
+    path = resources.files("seqreward.envs").joinpath(TASK_TABLE)
+    if not path.is_file():
+        return []
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+#: Every task a run can use: simulator steps per episode and camera.
+TASKS: dict[str, tuple[int, str]] = {
+    row["task"]: (int(row["sim_steps"]), row["camera"]) for row in _task_table() if row["sim_steps"]
+}
+TASKS.update(ORCA_TASKS)
+#: MT1 tasks that cannot be used here, with the reason.
+UNUSABLE: dict[str, str] = {r["task"]: r["source"] for r in _task_table() if not r["sim_steps"]}
 ACTION_REPEAT = 2
+# The misaligned demo of a task ORCA picked no indices for: (misalign, sections, seed).
+MEDIUM_ELSEWHERE = ("fast", 3, 0)
 # ORCA's "medium" misaligned demos: indices into the 63 / 88-frame demonstration.
 MEDIUM_INDICES: dict[str, list[int]] = {
     "window-open": [*range(5), *range(26, 38), 49, 50, 51],
@@ -85,9 +111,16 @@ def learner_frame(state: np.ndarray) -> np.ndarray:
 def check_task(task: str) -> str:
     """``task`` (``button-press``, or with its ``-v3`` suffix) as a key of :data:`TASKS`."""
     name = str(task).removesuffix("-v3")
+    if name in UNUSABLE:
+        raise UsageError(f"Meta-World task {name!r} cannot be used here: {UNUSABLE[name]}.")
     if name not in TASKS:
+        import difflib
+
+        near = difflib.get_close_matches(name, list(TASKS), n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise UsageError(
-            f"unknown Meta-World task {task!r}; the benchmark's tasks are {', '.join(TASKS)}."
+            f"unknown Meta-World task {task!r}{hint}; metaworld 3.1.1's MT1 tasks are "
+            f"{', '.join(sorted(TASKS))}."
         )
     return name
 
@@ -191,20 +224,22 @@ def _fix_metaworld_when_imported() -> None:
 _fix_metaworld_when_imported()
 
 
-def _make_task_env(task: str, seed: int):
-    """The raw v3 env of ``task`` (goal observable), placements drawn from its own RNG."""
+def _make_task_env(task: str, seed: int, checked: bool = True):
+    """The raw v3 env of ``task`` (goal observable), placements drawn from its own RNG
+    (``checked=False``: any MT1 name, for measuring the tasks' table)."""
     envs, _ = _import_metaworld()
-    env = envs[f"{check_task(task)}-v3-goal-observable"](seed=seed)
+    name = check_task(task) if checked else task
+    env = envs[f"{name}-v3-goal-observable"](seed=seed)
     env._freeze_rand_vec = False  # a new placement every reset ...
     env.seeded_rand_vec = True  # ... from the env's own seeded RNG
     env.max_path_length = 10_000  # episodes end by this wrapper's count, not the env's
     return env
 
 
-def scripted_policy(task: str):
+def scripted_policy(task: str, checked: bool = True):
     """Meta-World's scripted policy of ``task`` (``get_action(state) -> action``)."""
     _, policies = _import_metaworld()
-    return policies.ENV_POLICY_MAP[f"{check_task(task)}-v3"]()
+    return policies.ENV_POLICY_MAP[f"{check_task(task) if checked else task}-v3"]()
 
 
 class FrameRenderer:
@@ -473,7 +508,9 @@ def demo_indices(
     """Which frames of a ``length``-frame demonstration a (mis)aligned demo keeps, in order.
 
     Args:
-        misalign: ``none`` (all frames), ``medium`` (ORCA's hand-picked indices), ``fast`` or
+        misalign: ``none`` (all frames), ``medium`` (ORCA's hand-picked indices; on a task
+            outside ORCA's ten, which has none, ORCA's random ``fast`` warp of 3 sections with
+            seed 0: :data:`MEDIUM_ELSEWHERE`), ``fast`` or
             ``slow`` (ORCA's random ablation: the demo cut once it has been successful for 10%
             of its length in a row, split in 5 sections, ``sections`` of them warped: fast keeps
             every k-th frame, k in {2, 4, 6, 8, 10}; slow repeats each frame 1-5 extra times;
@@ -482,6 +519,9 @@ def demo_indices(
     """
     if misalign == "none":
         return list(range(length))
+    if misalign == "medium" and check_task(task) not in MEDIUM_INDICES:
+        # ORCA picked medium indices for its ten tasks only; elsewhere its random fast warp
+        misalign, sections, seed = MEDIUM_ELSEWHERE
     if misalign == "medium":
         indices = MEDIUM_INDICES[check_task(task)]
         if max(indices) >= length:

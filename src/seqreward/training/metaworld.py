@@ -60,14 +60,15 @@ class MetaWorldConfig:
     """Everything that defines a Meta-World run.
 
     Attributes:
-        task: a Meta-World task of ORCA's ten (``button-press``, ...; :data:`~seqreward.envs.
-            metaworld.TASKS`).
+        task: a Meta-World MT1 task (``button-press``, ...; the 48 of metaworld 3.1.1's fifty
+            whose scripted policy succeeds: :data:`~seqreward.envs.metaworld.TASKS`; ORCA's ten
+            at the release's episode lengths).
         reward: a :data:`seqreward.METHODS` name, or ``env``: Meta-World v3's own dense reward
             for the task (the learner's ceiling; no sequence reward, no scaling: the field
             trains on it as Meta-World defines it, 0 .. 10 per simulator step, and the
             first-episode rule would make the ceiling depend on one random episode's return).
         misalign: the demonstration: ``medium`` (ORCA's hand-picked misaligned frames, its main
-            table), ``none`` (aligned: every other simulator frame), ``fast`` or ``slow``
+            table; outside its ten tasks ORCA's random fast warp, 3 sections, seed 0), ``none`` (aligned: every other simulator frame), ``fast`` or ``slow``
             (ORCA's random misalignment, ``sections`` of five warped, ``misalign_seed``).
         demo: a directory written by ``seqreward demo metaworld`` instead (None: made from the
             scripted policy with ``demo_seed`` and the misalignment above).
@@ -572,7 +573,7 @@ def _register() -> None:
     register(
         EnvSpec(
             name="metaworld",
-            summary="CrossQ / SAC / DDPG on Meta-World v3 (ORCA's ten tasks, state distance)",
+            summary="CrossQ / SAC / DDPG on Meta-World v3 (MT1 tasks, state distance)",
             config_class=MetaWorldConfig,
             run_class=MetaWorldRun,
             task_field="task",
