@@ -68,8 +68,9 @@ class MetaWorldConfig:
             trains on it as Meta-World defines it, 0 .. 10 per simulator step, and the
             first-episode rule would make the ceiling depend on one random episode's return).
         misalign: the demonstration: ``medium`` (ORCA's hand-picked misaligned frames, its main
-            table; outside its ten tasks ORCA's random fast warp, 3 sections, seed 0), ``none`` (aligned: every other simulator frame), ``fast`` or ``slow``
-            (ORCA's random misalignment, ``sections`` of five warped, ``misalign_seed``).
+            table; outside its ten tasks ORCA's random fast warp, 3 sections, seed 0), ``none``
+            (aligned: every other simulator frame), ``fast`` or ``slow`` (ORCA's random
+            misalignment, ``sections`` of five warped, ``misalign_seed``).
         demo: a directory written by ``seqreward demo metaworld`` instead (None: made from the
             scripted policy with ``demo_seed`` and the misalignment above).
         demo_seed: the scripted demonstration's placement seed (0: the shipped demonstration).
