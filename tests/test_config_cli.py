@@ -109,6 +109,7 @@ HUMANOID = {
         {"gamma": 1, "bonus": "any-change"},
     ),
     "threads": (["--threads", "2"], "2", 2),
+    "env_reward_weight": (["--env-reward-weight", "0.5"], "0.5", 0.5),
     "device": (["--device", "cuda:1"], "cuda:1", "cuda:1"),
 }
 
@@ -152,6 +153,7 @@ NAV = {
     "observation": (["--observation", "coords"], "coords", "coords"),
     "first_episode_scale": (["--first-episode-scale", "10.0"], "10", 10.0),
     "threads": (["--threads", "2"], "2", 2),
+    "env_reward_weight": (["--env-reward-weight", "0.5"], "0.5", 0.5),
 }
 
 

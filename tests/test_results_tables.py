@@ -1450,8 +1450,8 @@ def test_the_learner_budget_rows_are_the_runs_medians_beside_the_authors(tmp_pat
     from results_tables.budget import learner_budget_rows
 
     runs = [
-        {"algo": "crossq", "steps": s, "updates": u, "task": "a", "reward": "orca"}
-        for s, u in [(150_000, 18_000), (150_000, 19_000), (152_000, 76_000)]
+        {"algo": "crossq", "steps": s, "updates": u, "wall_seconds": w, "reward": "orca"}
+        for s, u, w in [(150_000, 18_000, 300), (150_000, 19_000, 420), (152_000, 76_000, 900)]
     ]
     sweep = _fake_sweep(tmp_path / "sweep", runs, [{"score": "x"}])
     authors = {"learner": "DDPG", "steps": "1M", "updates": "~500k"}
@@ -1468,6 +1468,7 @@ def test_the_learner_budget_rows_are_the_runs_medians_beside_the_authors(tmp_pat
         "agent steps": "150k",
         "updates": "19k",
         "updates per step": "0.127",
+        "run wall minutes, median [range]": "7.0 [5.0-15.0]",
         "authors' learner": "DDPG",
         "authors' steps": "1M",
         "authors' updates": "~500k",

@@ -41,35 +41,48 @@ def _budget_cells(steps: Sequence[float], updates: Sequence[float]) -> dict[str,
     }
 
 
-def _sweep_budget(sweep: Path, algo: str | None) -> tuple[int, list[float], list[float]]:
+def _wall_cell(walls: Sequence[float]) -> str:
+    """A comparison's run wall times: ``median [min-max]`` minutes."""
+    minutes = sorted(w / 60 for w in walls)
+    return f"{statistics.median(minutes):.1f} [{minutes[0]:.1f}-{minutes[-1]:.1f}]"
+
+
+def _sweep_budget(
+    sweep: Path, algo: str | None
+) -> tuple[int, list[float], list[float], list[float]]:
     rows = read_csv_rows(sweep / "summary.csv")
     rows = [r for r in rows if algo is None or r["algo"] == algo]
     steps = [float(r["steps"]) for r in rows]
     updates = [float(r["updates"]) if r.get("updates", "") != "" else float("nan") for r in rows]
-    return len(rows), steps, updates
+    walls = [float(r["wall_seconds"]) for r in rows]
+    return len(rows), steps, updates, walls
 
 
-def _records_budget(records: Path, pattern: str, env: str) -> tuple[int, list[float], list[float]]:
+def _records_budget(
+    records: Path, pattern: str, env: str
+) -> tuple[int, list[float], list[float], list[float]]:
     """Single-run records (``summary.json`` files renamed, no config beside them): their
     counted updates, or for a record before the count what ``env``'s default config made
     (the settings those runs were trained with)."""
     from seqreward.registry import get_env
 
     config_class = get_env(env).config_class
-    steps, updates = [], []
+    steps, updates, walls = [], [], []
     for path in sorted(records.glob(pattern)):
         summary = json.loads(path.read_text())
         steps.append(float(summary["steps"]))
+        walls.append(float(summary["wall_seconds"]))
         counted = summary.get("updates")
         if counted is None:
             counted = config_class.updates_made({}, int(summary["steps"]))
         updates.append(float(counted))
-    return len(steps), steps, updates
+    return len(steps), steps, updates, walls
 
 
 def learner_budget_rows(comparisons: Sequence[Mapping[str, Any]]) -> list[Row]:
     """One row per learning comparison: our learner's agent steps, gradient updates and their
-    ratio (medians over the comparison's runs) beside the authors' learner, steps and updates.
+    ratio (medians over the comparison's runs), the runs' wall times (this machine, two runs
+    side by side, as recorded), beside the authors' learner, steps and updates.
 
     Each comparison has ``label``, ``learner`` (ours, in words), ``authors`` (``learner``,
     ``steps``, ``updates``: the published setting, as text) and either ``sweep`` (a report's
@@ -82,12 +95,12 @@ def learner_budget_rows(comparisons: Sequence[Mapping[str, Any]]) -> list[Row]:
             sweep = Path(comparison["sweep"])
             if not (sweep / "summary.csv").is_file():
                 continue
-            runs, steps, updates = _sweep_budget(sweep, comparison.get("algo"))
+            runs, steps, updates, walls = _sweep_budget(sweep, comparison.get("algo"))
         else:
             found = _records_budget(
                 Path(comparison["records"]), comparison["pattern"], comparison["env"]
             )
-            runs, steps, updates = found
+            runs, steps, updates, walls = found
         if not runs:
             continue
         authors = comparison["authors"]
@@ -97,6 +110,7 @@ def learner_budget_rows(comparisons: Sequence[Mapping[str, Any]]) -> list[Row]:
                 "learner": comparison["learner"],
                 "runs": str(runs),
                 **_budget_cells(steps, updates),
+                "run wall minutes, median [range]": _wall_cell(walls),
                 "authors' learner": authors["learner"],
                 "authors' steps": authors["steps"],
                 "authors' updates": authors["updates"],
