@@ -224,6 +224,52 @@ def planned_updates(
     return per_rollout * trained
 
 
+class OffPolicyUpdates:
+    """What an off-policy config's update ratio gives, for a config dataclass with
+    ``updates_per_step``, ``n_envs``, ``learning_starts`` and a ``rollout_steps`` property: the
+    updates per rollout, the ratio of a record written before the field (its ``gradient_steps``)
+    and the updates such a record made. A subclass says how long a saved config's rollout is
+    (:meth:`rollout_of`) and, if it switches rewards, where (:meth:`switch_of`)."""
+
+    @classmethod
+    def rollout_of(cls, saved: dict[str, Any]) -> int:
+        """Agent steps of one rollout of the saved config ``saved`` (every field present)."""
+        raise NotImplementedError(f"{cls.__name__} must define rollout_of")
+
+    @classmethod
+    def switch_of(cls, saved: dict[str, Any]) -> int | None:
+        """The agent step of a saved config's reward switch (None: none)."""
+        return None
+
+    @property
+    def updates_per_rollout(self) -> int:
+        """SB3's ``gradient_steps``: the updates after each rollout."""
+        return updates_per_rollout(self.updates_per_step, self.rollout_steps)
+
+    @classmethod
+    def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:
+        """A ``config.json`` config written before ``updates_per_step``: its ``gradient_steps``
+        (None: one update per vector step) as the ratio it trained with."""
+        if "gradient_steps" not in saved:
+            return saved
+        merged = {**field_defaults(cls), **saved}
+        upgraded = {k: v for k, v in saved.items() if k != "gradient_steps"}
+        upgraded["updates_per_step"] = legacy_updates_per_step(
+            saved, cls.rollout_of(merged), int(merged["n_envs"])
+        )
+        return upgraded
+
+    @classmethod
+    def updates_made(cls, saved: dict[str, Any], steps: int) -> int:
+        """The gradient updates a run of the saved config ``saved`` made in ``steps`` agent
+        steps (for records whose summary predates the ``updates`` count)."""
+        saved = {**field_defaults(cls), **cls.upgrade_saved(saved)}
+        rollout = cls.rollout_of(saved)
+        per = updates_per_rollout(saved["updates_per_step"], rollout)
+        starts = saved["learning_starts"]
+        return planned_updates(steps, rollout, starts, per, cls.switch_of(saved), starts)
+
+
 def gradient_updates(model: Any) -> int:
     """Gradient updates ``model`` has made: SB3's ``_n_updates`` for off-policy learners (it
     counts every critic update); for PPO / A2C, whose counter counts epochs, epochs x the

@@ -22,15 +22,12 @@ from seqreward.errors import UsageError
 from seqreward.io import atomic_write
 from seqreward.training.common import (
     DEFAULT_UPDATES_PER_STEP,
+    OffPolicyUpdates,
     check_reward_name,
     check_updates_per_step,
     configure_threads,
-    field_defaults,
-    legacy_updates_per_step,
     off_policy_class,
     off_policy_model,
-    planned_updates,
-    updates_per_rollout,
 )
 from seqreward.training.run import Run, evaluation_schedule
 
@@ -60,7 +57,7 @@ METRIC_FIELDS = [
 
 
 @dataclass
-class HumanoidConfig:
+class HumanoidConfig(OffPolicyUpdates):
     """Everything that defines a humanoid run (the release's SAC settings by default:
     sources.md in the documentation, "Humanoid: the learner").
 
@@ -219,33 +216,9 @@ class HumanoidConfig:
     def rollout_steps(self) -> int:
         return self.n_envs * self.episode_length
 
-    @property
-    def updates_per_rollout(self) -> int:
-        """SB3's ``gradient_steps``: the updates after each rollout."""
-        return updates_per_rollout(self.updates_per_step, self.rollout_steps)
-
     @classmethod
-    def updates_made(cls, saved: dict[str, Any], steps: int) -> int:
-        """The gradient updates a run of the saved config ``saved`` made in ``steps`` agent
-        steps (for records whose summary predates the ``updates`` count)."""
-        saved = {**field_defaults(cls), **cls.upgrade_saved(saved)}
-        rollout = saved["n_envs"] * saved["episode_length"]
-        per = updates_per_rollout(saved["updates_per_step"], rollout)
-        return planned_updates(steps, rollout, saved["learning_starts"], per)
-
-    @classmethod
-    def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:
-        """A ``config.json`` config written before ``updates_per_step``: its ``gradient_steps``
-        as the ratio it trained with."""
-        if "gradient_steps" not in saved:
-            return saved
-        saved = dict(saved)
-        rollout = int(saved.get("n_envs", 8)) * int(saved.get("episode_length", 120))
-        saved["updates_per_step"] = legacy_updates_per_step(
-            saved, rollout, int(saved.get("n_envs", 8))
-        )
-        del saved["gradient_steps"]
-        return saved
+    def rollout_of(cls, saved: dict[str, Any]) -> int:
+        return int(saved["n_envs"]) * int(saved["episode_length"])
 
 
 def replay_capacity(config: HumanoidConfig) -> int:

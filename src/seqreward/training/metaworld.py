@@ -30,15 +30,12 @@ from seqreward.training.common import (
     DEFAULT_UPDATES_PER_STEP,
     ENV_REWARD,
     OFF_POLICY_ALGOS,
+    OffPolicyUpdates,
     check_reward_name,
     check_updates_per_step,
     exploration_schedule,
-    field_defaults,
-    legacy_updates_per_step,
     off_policy_class,
     off_policy_model,
-    planned_updates,
-    updates_per_rollout,
 )
 from seqreward.training.run import Run
 
@@ -56,7 +53,7 @@ EVAL_SEED = 10_000
 
 
 @dataclass
-class MetaWorldConfig:
+class MetaWorldConfig(OffPolicyUpdates):
     """Everything that defines a Meta-World run.
 
     Attributes:
@@ -258,39 +255,15 @@ class MetaWorldConfig:
     def replay_capacity(self) -> int:
         return int(self.buffer_size or min(1_000_000, self.steps))
 
-    @property
-    def updates_per_rollout(self) -> int:
-        """SB3's ``gradient_steps``: the updates after each rollout."""
-        return updates_per_rollout(self.updates_per_step, self.rollout_steps)
-
     @classmethod
-    def updates_made(cls, saved: dict[str, Any], steps: int) -> int:
-        """The gradient updates a run of the saved config ``saved`` made in ``steps`` agent
-        steps (for records whose summary predates the ``updates`` count)."""
+    def rollout_of(cls, saved: dict[str, Any]) -> int:
         from seqreward.envs.metaworld import agent_steps
 
-        saved = {**field_defaults(cls), **cls.upgrade_saved(saved)}
-        rollout = saved["n_envs"] * agent_steps(saved["task"])
-        ratio = saved["updates_per_step"]
-        switch = saved["pretrain_steps"] if saved["pretrain_reward"] else None
-        starts = saved["learning_starts"]
-        per = updates_per_rollout(ratio, rollout)
-        return planned_updates(steps, rollout, starts, per, switch, starts)
+        return int(saved["n_envs"]) * agent_steps(saved["task"])
 
     @classmethod
-    def upgrade_saved(cls, saved: dict[str, Any]) -> dict[str, Any]:
-        """A ``config.json`` config written before ``updates_per_step``: its ``gradient_steps``
-        (None: one update per vector step) as the ratio it trained with."""
-        if "gradient_steps" not in saved:
-            return saved
-        from seqreward.envs.metaworld import agent_steps
-
-        saved = dict(saved)
-        n_envs = int(saved.get("n_envs", 8))
-        rollout = n_envs * agent_steps(saved.get("task", "button-press"))
-        saved["updates_per_step"] = legacy_updates_per_step(saved, rollout, n_envs)
-        del saved["gradient_steps"]
-        return saved
+    def switch_of(cls, saved: dict[str, Any]) -> int | None:
+        return saved["pretrain_steps"] if saved["pretrain_reward"] else None
 
 
 def demonstration(config: MetaWorldConfig) -> np.ndarray:
