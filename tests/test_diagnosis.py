@@ -256,3 +256,21 @@ def test_the_heatmap_has_a_colour_bar_a_highlighted_recommendation_and_no_cut_la
     bold = [t.get_text() for t in heat.get_yticklabels() if t.get_fontweight() == "bold"]
     assert len(bold) == 1 and bold[0].startswith("recommended: ")
     assert any("(not ranked)" in t.get_text() for t in heat.get_xticklabels())
+
+
+def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_not():
+    """The still demo of the newcomer's report: 38 of 50 frames nearly still (1e-4 steps) among
+    unit steps; its median step falls ~10^4-fold, and the warning says so."""
+    from seqreward.diagnosis.core import demo_warnings
+
+    walk = np.cumsum(np.random.default_rng(0).normal(size=(50, 3)), axis=0)
+    assert demo_warnings(walk, euclidean_distance) == []
+    (transposed,) = demo_warnings(walk.T, euclidean_distance)
+    assert "3 frames of 50 values each" in transposed and "pass demo.T" in transposed
+    steps = np.zeros((50, 3))
+    steps[1:13, 0] = 1.0  # 12 moving steps, then 37 nearly still ones
+    steps[13:, 0] = 1e-4
+    (still,) = demo_warnings(np.cumsum(steps, axis=0), euclidean_distance)
+    assert "holds (nearly) still for 37 of its 49 steps" in still
+    diagnosis = diagnose(np.cumsum(steps, axis=0), euclidean_distance, episode_length=60)
+    assert diagnosis.warnings == [still]

@@ -156,6 +156,38 @@ def config_rewards(
     return options, [RewardVariant(m, options[m]) for m in METHODS]
 
 
+STILL_FRACTION = 0.05  # a demo step below this share of a typical moving step barely moves
+
+
+def demo_warnings(demo: np.ndarray, distance: Distance) -> list[str]:
+    """What about ``demo`` (M, ...) makes the diagnosis's temperatures suspect, one line each:
+    fewer frames than values per frame (a transposed (D, M) array?), and a demo that holds
+    (nearly) still for most of its steps, whose median step cost, the cost scale every
+    temperature is a multiple of, is then set by the still steps."""
+    demo = np.asarray(demo)
+    found = []
+    values = int(np.prod(demo.shape[1:]))
+    if demo.ndim == 2 and len(demo) < values:
+        found.append(
+            f"the demo has {len(demo)} frames of {values} values each, fewer frames than values: "
+            f"if it is a transposed (D, M) array, pass demo.T ({values} frames of {len(demo)})."
+        )
+    steps = np.diagonal(np.asarray(distance(demo[None], demo), dtype=np.float64)[0], offset=1)
+    moving = steps[steps > 0]
+    if moving.size >= 2:
+        typical = float(np.percentile(moving, 90))  # a step of the demo's moving part
+        still = int(np.sum(steps < STILL_FRACTION * typical))
+        scale = float(np.median(moving))
+        if still > len(steps) / 2 and scale < STILL_FRACTION * typical:
+            found.append(
+                f"the demo holds (nearly) still for {still} of its {len(steps)} steps: its cost "
+                f"scale {scale:.3g} is {typical / scale:.0f}x below a moving step's "
+                f"{typical:.3g}, so temperatures scaled to it are that much sharper; trim the "
+                "still frames or give the temperatures explicitly."
+            )
+    return found
+
+
 @dataclass
 class Diagnosis:
     """What :func:`diagnose` found.
@@ -171,12 +203,15 @@ class Diagnosis:
         recommendation: the recommended summary row, or None when no variant ranks the true
             reference first without a flag.
         cost_scale: the demo's cost scale the factors multiply.
+        warnings: what about the demo makes the temperatures suspect
+            (:func:`demo_warnings`), one line each.
     """
 
     rows: list[dict[str, Any]]
     summary: list[dict[str, Any]]
     recommendation: dict[str, Any] | None
     cost_scale: float
+    warnings: list[str] = field(default_factory=list)
 
 
 def _returns(rewards: np.ndarray, discount: float) -> tuple[np.ndarray, np.ndarray]:
@@ -324,4 +359,4 @@ def diagnose(
     recommendation = max(fine, key=lambda s: s["margin"]) if fine else None
     if recommendation is not None:
         recommendation["recommended"] = True
-    return Diagnosis(rows, summary, recommendation, scale)
+    return Diagnosis(rows, summary, recommendation, scale, demo_warnings(demo, distance))

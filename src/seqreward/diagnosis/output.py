@@ -70,6 +70,7 @@ def format_table(diagnosis: Diagnosis) -> str:
             f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
             f"{diagnosis.cost_scale:.3g}"
         )
+    text += [f"warning: {line}" for line in diagnosis.warnings]
     return "\n".join(text)
 
 
