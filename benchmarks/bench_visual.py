@@ -22,8 +22,8 @@ import numpy as np
 import torch
 
 from bench_matching import best_time  # the benchmarks' one timing helper
-from seqreward.envs.humanoid import RenderSpec
 from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
+from seqreward.visual.rendering import RenderSpec
 from seqreward.visual.train import throughput
 
 LEGACY = RenderSpec(128, 1.0, "reflective", ("front",))  # the first shipped encoder's frames
@@ -34,7 +34,7 @@ def sac_rollout_seconds(threads: int) -> float:
     from stable_baselines3 import SAC
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     torch.set_num_threads(threads)
     venv = DummyVecEnv([lambda: HumanoidSequenceEnv()] * 8)
@@ -59,7 +59,7 @@ def sac_rollout_seconds(threads: int) -> float:
 
 def render_seconds(render: RenderSpec) -> float:
     """Seconds to render 960 frames as ``render`` says (the physics step not included)."""
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     env = HumanoidSequenceEnv(render_mode="rgb_array", **render.env_kwargs())
     env.reset(seed=0)
@@ -71,7 +71,7 @@ def render_seconds(render: RenderSpec) -> float:
 
 def pixel_steps_per_second(encoder: VisualEncoder, episodes: int = 1) -> float:
     """Env steps/s of 8 envs stepping, rendering every frame and encoding each episode."""
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     envs = [
         HumanoidSequenceEnv(

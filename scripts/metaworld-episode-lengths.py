@@ -11,8 +11,8 @@ and at least 125: ORCA's own lengths are 1.05 (door-lock) to 1.97 (lever-pull) t
 policies' latest first successes here, and 1.5 lies in the middle of them. A task whose policy
 fails at the demo's placement (seed 0) or on more than two of the five gets no length and is
 named with the seeds it fails on: its demonstration, or its expert reference episodes, would not
-do the task. Writes ``src/seqreward/envs/data/metaworld_tasks.csv`` (task, simulator steps,
-camera, first successes, source) atomically, with a progress bar.
+do the task. Writes ``src/seqreward/envs/metaworld/data/metaworld_tasks.csv`` (task,
+simulator steps, camera, first successes, source) atomically, with a progress bar.
 """
 
 from __future__ import annotations
@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from seqreward.envs import metaworld as mw
+from seqreward.envs.metaworld import env as mw
 from seqreward.io import write_csv
 
-OUT = Path(__file__).resolve().parents[1] / "src/seqreward/envs/data/metaworld_tasks.csv"
+OUT = Path(__file__).resolve().parents[1] / "src/seqreward/envs/metaworld/data/metaworld_tasks.csv"
 LIMIT = 500  # Meta-World's max_path_length
 SEEDS = range(5)
 MIN_SUCCESSES = 3  # of the five placements; and the demo's (seed 0) among them

@@ -15,8 +15,8 @@ import json
 import sys
 from pathlib import Path
 
+from seqreward.envs.nav.run import NavConfig, load_metrics, load_summary, train_nav
 from seqreward.io import write_csv
-from seqreward.training.nav import NavConfig, load_metrics, load_summary, train_nav
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNS = ROOT / "results" / "nav-constant-pace"

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from seqreward.io import read_csv_rows
 from seqreward.registry import get_env
-from seqreward.training.run import resume_config
+from seqreward.training.resume import resume_config
 
 WALL = ("wall_seconds", "steps_per_second")
 
@@ -34,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     record = json.loads((args.run / "config.json").read_text())
     spec = get_env(record["env"], record.get("env_module"))
-    config = resume_config(spec.name, args.run, args.steps)
+    config = resume_config(spec.run_class, args.run, args.steps)
     if any(f.name == "late_evals" for f in dataclasses.fields(config)):
         config = dataclasses.replace(config, late_evals=0)
     spec.run_class(config, args.out, progress=True).run()

@@ -82,7 +82,7 @@ def test_train_nav_writes_a_complete_run_directory(tmp_path):
         assert (out / name).is_file(), name
     assert list((out / "tb").rglob("events.out.tfevents.*"))
     summary = json.loads((out / "summary.json").read_text())
-    from seqreward.envs.gridnav import parse_demo, visited_in_order
+    from seqreward.envs.nav.env import parse_demo, visited_in_order
 
     cells = [tuple(int(v) for v in c.split(",")) for c in summary["final_cells"].split()]
     assert summary["steps"] == 640 and len(cells) == 8  # one 8-step deterministic episode
@@ -174,7 +174,7 @@ def test_inspect_videos_with_the_visual_distance(tmp_path, capsys):
 
     from seqreward.experiments.inspect import load_sequence, visual_cost
 
-    gif = resources.files("seqreward.envs").joinpath("data/demos/left-arm-up/demo.gif")
+    gif = resources.files("seqreward.envs.humanoid").joinpath("data/demos/left-arm-up/demo.gif")
     frames = load_sequence(Path(str(gif)))
     assert frames.dtype == np.uint8 and frames.shape[0] == 10 and frames.shape[-1] == 3
     cost = visual_cost(frames, frames)
@@ -267,7 +267,7 @@ def test_nav_first_episode_scale_fixes_the_factor_and_is_recorded(tmp_path):
 
     import numpy as np
 
-    from seqreward.training.nav import NavConfig, sequence_reward_fn, train_nav
+    from seqreward.envs.nav.run import NavConfig, sequence_reward_fn, train_nav
 
     config = NavConfig(reward="orca", steps=64, n_envs=8, eval_every=64, first_episode_scale=10.0)
     plain = sequence_reward_fn(replace(config, first_episode_scale=None))
@@ -331,8 +331,8 @@ def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monke
 
     import numpy as np
 
+    from seqreward.envs.nav.run import NavConfig, train_nav
     from seqreward.training import nav
-    from seqreward.training.nav import NavConfig, train_nav
 
     calls = []
     original = nav.sequence_reward_fn

@@ -15,9 +15,9 @@ from seqreward.config_cli import (
     given_fields,
     parse_value,
 )
+from seqreward.envs.humanoid.run import HumanoidConfig
+from seqreward.envs.nav.run import NavConfig
 from seqreward.errors import UsageError
-from seqreward.training.humanoid import HumanoidConfig
-from seqreward.training.nav import NavConfig
 
 
 @dataclass
@@ -29,7 +29,7 @@ class Toy:
             default).
         rate, scale: two
             floats.
-        name (str): a name, see :class:`~seqreward.training.nav.NavConfig`.
+        name (str): a name, see :class:`~seqreward.envs.nav.run.NavConfig`.
         flag: a switch with 100% coverage.
         limit: an optional cap.
         sizes: layer sizes.

@@ -176,7 +176,7 @@ def test_metaworld_diagnosis_reproduces_the_committed_audit_ranks():
     """``diagnose metaworld`` on the audit's references and rewards gives the ranks of the
     committed ``docs/metaworld/audit-button-press/audit_summary.csv`` (written by the audit
     command, ``docs/tables.yaml``)."""
-    from seqreward.training.metaworld import MetaWorldConfig, diagnosis_setup
+    from seqreward.envs.metaworld.run import MetaWorldConfig, diagnosis_setup
 
     config = MetaWorldConfig(task="button-press", reward="ot", misalign="medium")
     setup = diagnosis_setup(config, seeds=(1, 2, 3, 4, 5))
@@ -215,7 +215,7 @@ def test_sequence_reward_resolves_auto_temperatures_from_its_demo():
 
 
 def test_nearest_is_in_the_audit_and_has_a_colour_of_its_own():
-    from seqreward.experiments.policy_audit import reward_variants
+    from seqreward.envs.metaworld.policy_audit import reward_variants
     from seqreward.experiments.report import _method_colors
     from seqreward.rewards import METHODS
 

@@ -15,7 +15,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from seqreward import sequence_reward
 from seqreward.distance import euclidean_distance
-from seqreward.envs.gridnav import DEMOS, GridNavEnv, grid_distance
+from seqreward.envs.nav.env import DEMOS, GridNavEnv, grid_distance
 from seqreward.integration import (
     EpisodeRewardLedger,
     EpisodeRewardVecEnv,

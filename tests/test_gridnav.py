@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import seqreward.envs  # noqa: F401  (registers the env)
-from seqreward.envs.gridnav import (
+import seqreward.envs.nav  # noqa: F401  (registers the env)
+from seqreward.envs.nav.env import (
     DEMOS,
     GridNavEnv,
     grid_distance,
@@ -116,7 +116,7 @@ def test_entropy_schedule_sets_ppos_weight_at_each_rollout(tmp_path, monkeypatch
     with 0.3 and the last two with 0.05 (fractions 0, 1/4 < 1/2; 1/2, 3/4 >= 1/2), by hand."""
     from stable_baselines3 import PPO
 
-    from seqreward.training.nav import NavConfig, train_nav
+    from seqreward.envs.nav.run import NavConfig, train_nav
 
     seen = []
     original = PPO.train
@@ -139,8 +139,8 @@ def test_dqn_stores_each_transition_with_its_own_episodes_sequence_reward(tmp_pa
     observations (each env's column holds its episodes in order, 8 steps each)."""
     import pickle
 
-    from seqreward.envs.gridnav import N_COLS, N_ROWS
-    from seqreward.training.nav import NavConfig, sequence_reward_fn, train_nav
+    from seqreward.envs.nav.env import N_COLS, N_ROWS
+    from seqreward.envs.nav.run import NavConfig, sequence_reward_fn, train_nav
 
     config = NavConfig(
         algo="dqn", steps=160, n_envs=2, eval_every=160, dqn_learning_starts=32, batch_size=16
@@ -182,7 +182,7 @@ class ScriptedPolicy:
 )
 def test_a_nav_evaluation_scores_the_policys_path_in_order(tmp_path, actions, path, expected):
     pytest.importorskip("stable_baselines3")
-    from seqreward.training.nav import NavConfig, NavRun
+    from seqreward.envs.nav.run import NavConfig, NavRun
 
     run = NavRun(NavConfig(demo="variable-pace", steps=64), tmp_path, progress=False)
     run.setup()

@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 
 from seqreward import ordered_success
 from seqreward.distance import pose_distance
-from seqreward.envs.demos import load_demo_geoms, write_demo
-from seqreward.envs.humanoid import (
+from seqreward.envs.humanoid.demos import load_demo_geoms, write_demo
+from seqreward.envs.humanoid.env import (
     SPAWN_HEIGHT,
     HumanoidSequenceEnv,
     demo_qpos,
@@ -80,7 +80,7 @@ def test_demo_interpolates_to_the_target(env):
 
 @pytest.mark.parametrize("task", TASKS)
 def test_shipped_demos_regenerate_bit_identically(task, tmp_path):
-    from seqreward.envs.demos import load_demo_frames, stored_render
+    from seqreward.envs.humanoid.demos import load_demo_frames, stored_render
 
     write_demo(task, tmp_path)  # what `seqreward demo humanoid --task TASK` writes by default
     fresh = np.load(tmp_path / "geom_xpos.npy")
@@ -144,7 +144,7 @@ def test_pose_distance_is_the_frobenius_norm_of_arm_geoms(rng):
 
 
 def test_still_standing_floor_is_well_above_zero():
-    from seqreward.training.humanoid import still_standing_floor
+    from seqreward.envs.humanoid.run import still_standing_floor
 
     floors = {task: still_standing_floor(load_demo_geoms(task)) for task in TASKS}
     # the first demo frames are close to the initial pose: standing still already matches some
@@ -200,7 +200,7 @@ def test_tail_mean_and_the_run_summary_of_evaluations():
 
 
 def test_evaluation_schedule_adds_late_evaluations():
-    from seqreward.training.humanoid import HumanoidConfig
+    from seqreward.envs.humanoid.run import HumanoidConfig
 
     paper = HumanoidConfig(steps=100_000, eval_every=20_000)
     assert paper.eval_steps() == [20_000, 40_000, 60_000, 80_000, 100_000]

@@ -20,7 +20,7 @@ def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale
     import numpy as np
 
     from seqreward.cli import main
-    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, train_humanoid
 
     run = tmp_path / "run"
     config = HumanoidConfig(
@@ -72,7 +72,7 @@ def stability_rewards(buffer):
     observation (``obs[0]`` is the torso height) and its action: (buffer_size, n_envs)."""
     import numpy as np
 
-    from seqreward.envs.humanoid import SPAWN_HEIGHT, HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import SPAWN_HEIGHT, HumanoidSequenceEnv
 
     space = HumanoidSequenceEnv().action_space
     ctrl = space.low + (buffer.actions + 1.0) * 0.5 * (space.high - space.low)  # SB3's unscaling
@@ -89,8 +89,8 @@ def recomputed_rewards(buffer, config):
     import mujoco
     import numpy as np
 
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
-    from seqreward.training.humanoid import sequence_reward_fn
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.run import sequence_reward_fn
 
     assert buffer.full and buffer.pos == 0 and config.first_episode_scale is None
     rows, envs = buffer.rewards.shape
@@ -116,7 +116,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
 
     import numpy as np
 
-    from seqreward.training.humanoid import HumanoidConfig, replay_final_policy, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, replay_final_policy, train_humanoid
 
     config = HumanoidConfig(
         reward=reward,
@@ -157,7 +157,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
     # (mutations tried: the evaluation's frames reversed in time; its placement seed + 1: each
     # fails here, where the isfinite check passed)
     if reward == "sdtw+":
-        from seqreward.training.humanoid import load_encoder, sequence_reward_fn
+        from seqreward.envs.humanoid.run import load_encoder, sequence_reward_fn
 
         visual = sequence_reward_fn(config, load_encoder(config))
         expected = float(visual(frames[None]).sum())
@@ -169,7 +169,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
 
 
 def test_video_rewards_need_the_visual_distance():
-    from seqreward.training.humanoid import HumanoidConfig
+    from seqreward.envs.humanoid.run import HumanoidConfig
 
     with pytest.raises(ValueError, match="--distance visual"):
         HumanoidConfig(reward="roboclip")
@@ -180,7 +180,7 @@ def test_video_rewards_need_the_visual_distance():
 def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
     import numpy as np
 
-    from seqreward.training.humanoid import HumanoidConfig, sequence_reward_fn, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, sequence_reward_fn, train_humanoid
 
     config = HumanoidConfig(
         reward="none",
@@ -218,7 +218,7 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
     fails here, where tests/test_resume.py's sign-and-mean check passed."""
     import numpy as np
 
-    from seqreward.training.humanoid import HumanoidConfig, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, train_humanoid
 
     config = HumanoidConfig(
         task="left-arm-up",
@@ -245,10 +245,11 @@ def test_a_committed_humanoid_record_reads_as_the_update_ratio_it_trained_with()
     import json
     from pathlib import Path
 
-    from seqreward.training.run import resume_config
+    from seqreward.envs.humanoid import HumanoidRun
+    from seqreward.training.resume import resume_config
 
     run = Path(__file__).resolve().parents[1] / "results/humanoid-cpu/runs/right-arm-up/sdtw+"
     saved = json.loads((run / "crossq-seed1" / "config.json").read_text())["config"]
     assert saved["gradient_steps"] == 120
-    config = resume_config("humanoid", run / "crossq-seed1")
+    config = resume_config(HumanoidRun, run / "crossq-seed1")
     assert config.updates_per_step == 0.125 and config.updates_per_rollout == 120

@@ -9,12 +9,12 @@ import pytest
 from gymnasium import spaces
 
 from seqreward import cli
+from seqreward.envs.humanoid.run import HumanoidConfig, replay_capacity
+from seqreward.envs.nav.run import NavConfig
 from seqreward.errors import UsageError
 from seqreward.experiments.report import discover_runs
 from seqreward.integration import EpisodeRewardLedger, SequenceReplayBuffer
 from seqreward.training.common import run_record
-from seqreward.training.humanoid import HumanoidConfig, replay_capacity
-from seqreward.training.nav import NavConfig
 from test_report import fake_run
 
 
@@ -77,6 +77,6 @@ def test_cli_bad_input_is_one_line_and_bugs_show_a_traceback(monkeypatch, capsys
     def broken(*args, **kwargs):
         raise ValueError("an internal bug")
 
-    monkeypatch.setattr("seqreward.training.nav.NavRun.run", broken)
+    monkeypatch.setattr("seqreward.envs.nav.run.NavRun.run", broken)
     with pytest.raises(ValueError, match="an internal bug"):
         cli.main(["train", "nav", "--out", "unused"])

@@ -6,9 +6,9 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from seqreward.envs.humanoid.run import HumanoidConfig
 from seqreward.errors import UsageError
 from seqreward.experiments.media import LABEL_HEIGHT, gif_grid, policy_grid
-from seqreward.training.humanoid import HumanoidConfig
 from test_report import fake_run
 
 RED, GREEN, BLUE = (255, 0, 0), (0, 255, 0), (0, 0, 255)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seqreward.envs import metaworld as mw  # metaworld is installed by scripts/ensure-venv.sh
+from seqreward.envs.metaworld import env as mw  # metaworld is installed by scripts/ensure-venv.sh
 
 
 def test_episodes_follow_orcas_setting():
@@ -84,7 +84,7 @@ class ScriptedModel:
 
 
 def _pretrain_config(**overrides):
-    from seqreward.training.metaworld import MetaWorldConfig
+    from seqreward.envs.metaworld.run import MetaWorldConfig
 
     # rollouts of 2 envs x 63 steps = 126: TemporalOT for two rollouts, then ORCA for two
     settings = {
@@ -112,8 +112,8 @@ def test_pretraining_switches_the_reward_and_starts_a_fresh_buffer(tmp_path):
     warm-up restarted at the switch (learning_starts = 252 + 126)."""
     import pickle
 
-    from seqreward.envs.metaworld import learner_frame
-    from seqreward.training.metaworld import demonstration, sequence_reward_fn, train_metaworld
+    from seqreward.envs.metaworld.env import learner_frame
+    from seqreward.envs.metaworld.run import demonstration, sequence_reward_fn, train_metaworld
 
     config = _pretrain_config()
     train_metaworld(config, tmp_path / "run", progress=False)
@@ -143,7 +143,7 @@ def test_a_run_resumed_past_the_switch_keeps_the_final_reward(tmp_path):
     scale, would change both)."""
     import pickle
 
-    from seqreward.training.metaworld import train_metaworld
+    from seqreward.envs.metaworld.run import train_metaworld
 
     train_metaworld(_pretrain_config(), tmp_path / "whole", progress=False)
     train_metaworld(_pretrain_config(steps=378), tmp_path / "cut", progress=False)
@@ -187,8 +187,8 @@ def test_ddpg_is_orcas_learner_with_n_step_returns_and_a_decaying_exploration(tm
 
     from stable_baselines3 import TD3
 
+    from seqreward.envs.metaworld.run import train_metaworld
     from seqreward.training.ddpg import LayerNormTrunk
-    from seqreward.training.metaworld import train_metaworld
 
     config = _pretrain_config(
         algo="ddpg",
@@ -247,7 +247,7 @@ def test_ddpg_trains_its_critics_alone_after_the_switch_and_a_resume_finishes_th
     import torch
     from stable_baselines3 import TD3
 
-    from seqreward.training.metaworld import train_metaworld
+    from seqreward.envs.metaworld.run import train_metaworld
 
     settings = {"algo": "ddpg", "net_arch": [32, 32], "switch_critic_updates": 6}
     run = tmp_path / "run"
@@ -333,14 +333,14 @@ def test_audit_scores_a_trained_runs_policy_on_the_episodes_its_evaluation_plays
     import dataclasses
 
     from seqreward.cli import main
-    from seqreward.training.common import off_policy_class
-    from seqreward.training.metaworld import (
+    from seqreward.envs.metaworld.run import (
         EVAL_SEED,
         MetaWorldConfig,
         MetaWorldRun,
         demonstration,
         sequence_reward_fn,
     )
+    from seqreward.training.off_policy import off_policy_class
 
     run_dir = tmp_path / "run"
     argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
@@ -586,7 +586,7 @@ def test_evaluation_equals_a_hand_written_loop_over_the_raw_env(tmp_path):
     of 1; object 1's frame slice [4:7] -> [3:6]: each fails here. (The success flag read after
     the first of a step's two simulator steps is not caught: button-press' flag turns on at an
     odd simulator step on these placements.)"""
-    from seqreward.training.metaworld import (
+    from seqreward.envs.metaworld.run import (
         MetaWorldConfig,
         MetaWorldRun,
         demonstration,
@@ -630,8 +630,8 @@ def test_a_cli_runs_summary_is_its_last_evaluation_and_that_a_replay_of_its_mode
     from stable_baselines3 import SAC
 
     from seqreward.cli import main
+    from seqreward.envs.metaworld.run import MetaWorldConfig, MetaWorldRun
     from seqreward.training.common import planned_updates
-    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
 
     out = tmp_path / "run"
     argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
@@ -669,9 +669,9 @@ def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(mon
     ranked with the failing references, one that succeeds on any placement is shown, not
     ranked (it does the task at its own pace). The episodes are stand-ins: the roles depend on
     the success steps alone."""
-    import seqreward.envs.metaworld as envs_metaworld
-    import seqreward.training.metaworld as training_metaworld
-    from seqreward.envs.metaworld import EXPERT
+    import seqreward.envs.metaworld.env as envs_metaworld
+    import seqreward.envs.metaworld.run as training_metaworld
+    from seqreward.envs.metaworld.env import EXPERT
 
     monkeypatch.setattr(
         training_metaworld, "learned_policies", lambda runs, task: {"fails": 0, "succeeds": 0}
@@ -703,21 +703,22 @@ def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(mon
 def test_a_committed_record_reads_as_the_update_ratio_it_trained_with(record, ratio, per_rollout):
     """Records written before updates_per_step hold gradient_steps=None (one update per vector
     step of 8 envs): they read as 0.125 and the same updates per rollout, the episode length."""
-    from seqreward.training.run import resume_config
+    from seqreward.envs.metaworld import MetaWorldRun
+    from seqreward.training.resume import resume_config
 
     root = Path(__file__).resolve().parents[1]
     saved = json.loads((root / record / "config.json").read_text())["config"]
     assert saved["gradient_steps"] is None and saved["n_envs"] == 8
-    config = resume_config("metaworld", root / record)
+    config = resume_config(MetaWorldRun, root / record)
     assert config.updates_per_step == ratio and config.updates_per_rollout == per_rollout
 
 
 def test_env_reward_runs_train_on_metaworlds_reward_alone_and_refuse_a_pretraining_reward():
+    from seqreward.envs.metaworld.run import MetaWorldConfig, MetaWorldRun
     from seqreward.errors import UsageError
-    from seqreward.training.metaworld import MetaWorldConfig, MetaWorldRun
 
     config = MetaWorldConfig(task="button-press", reward="env", n_envs=2, steps=504)
-    from seqreward.training.run import apply_env_reward
+    from seqreward.training.contract import apply_env_reward
 
     run = MetaWorldRun(config, "unused")
     run.setup()

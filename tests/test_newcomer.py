@@ -223,7 +223,7 @@ def test_register_names_the_run_hook_and_config_field_that_is_missing():
 
 
 def test_an_evaluate_row_without_success_is_named_with_its_hook():
-    from seqreward.training.run import check_metrics_row
+    from seqreward.training.contract import check_metrics_row
 
     class Probe:
         metric_fields = ("step", "success", "distance")
@@ -380,8 +380,8 @@ def test_methods_help_says_what_it_lists(capsys):
 @pytest.mark.parametrize(
     "imports",
     [
-        "import seqreward.envs.metaworld; import metaworld",
-        "import metaworld, seqreward.envs.metaworld",
+        "import seqreward.envs.metaworld.env; import metaworld",
+        "import metaworld, seqreward.envs.metaworld.env",
     ],
     ids=["seqreward-first", "metaworld-first"],
 )
@@ -389,7 +389,7 @@ def test_metaworld_builds_its_own_envs_in_a_process_that_imported_seqreward_envs
     imports,
 ):
     """metaworld 3.1.1 alone raises its weld-row broadcast error under MuJoCo 4; importing
-    seqreward.envs.metaworld (before or after metaworld) leaves gym.make working."""
+    seqreward.envs.metaworld.env (before or after metaworld) leaves gym.make working."""
     pytest.importorskip("metaworld")
     code = (
         f"{imports}\nimport gymnasium as gym\n"
@@ -403,7 +403,7 @@ def test_metaworld_builds_its_own_envs_in_a_process_that_imported_seqreward_envs
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "(39,)"
     alone = subprocess.run(
-        [sys.executable, "-c", code.replace("seqreward.envs.metaworld", "sys")],
+        [sys.executable, "-c", code.replace("seqreward.envs.metaworld.env", "sys")],
         env=env,
         capture_output=True,
         text=True,
@@ -566,7 +566,8 @@ def test_env_reward_weight_adds_the_envs_reward_at_that_weight(weight):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from seqreward.integration import EpisodeRewardVecEnv
-    from seqreward.training.run import RunConfig, apply_env_reward
+    from seqreward.training.contract import apply_env_reward
+    from seqreward.training.run import RunConfig
 
     @dataclass
     class Config(RunConfig):

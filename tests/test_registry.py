@@ -16,7 +16,8 @@ from seqreward.registry import EnvSpec, env_names, get_env, register
 
 
 def test_the_toy_env_is_registered_beside_the_built_ins():
-    assert env_names()[:2] == ["nav", "humanoid"] and "toy" in env_names()
+    names = env_names()  # the installed envs (seqreward's entry points) first, then the rest
+    assert set(names[:3]) == {"nav", "humanoid", "metaworld"} and names.index("toy") >= 3
     assert get_env("toy").module == "toy_env"
     with pytest.raises(ValueError, match="unknown env 'nope'"):
         get_env("nope")
@@ -320,9 +321,9 @@ def test_a_record_without_its_env_is_read_as_the_built_in_env_it_predates():
     them, so the toy env (registered first here, with the same task field) never claims one."""
     import dataclasses
 
+    from seqreward.envs.humanoid.run import HumanoidConfig
+    from seqreward.envs.nav.run import NavConfig
     from seqreward.registry import find_env_for_config
-    from seqreward.training.humanoid import HumanoidConfig
-    from seqreward.training.nav import NavConfig
 
     assert get_env("toy").task_field == "task" == get_env("humanoid").task_field
     humanoid = {"config": dataclasses.asdict(HumanoidConfig(task="left-arm-out"))}

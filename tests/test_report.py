@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 import scipy.stats
 
+from seqreward.envs.humanoid.run import HumanoidConfig
+from seqreward.envs.nav.run import NavConfig
 from seqreward.evaluation.statistics import (
     bootstrap_mean_ci,
     curve_band,
@@ -23,8 +25,6 @@ from seqreward.evaluation.statistics import (
     probability_of_improvement,
 )
 from seqreward.experiments.report import discover_runs, write_report
-from seqreward.training.humanoid import HumanoidConfig
-from seqreward.training.nav import NavConfig
 
 TASKS = ["both-arms-out", "left-arm-out", "left-arm-up"]
 # Known final successes, (seeds, tasks) per method.
@@ -603,8 +603,8 @@ def test_score_axes_fit_counts_and_keep_the_unit_range_for_fractions(tmp_path, m
 def test_each_env_names_the_shared_scores_in_its_own_report(tmp_path):
     """Meta-World's "success" is a success at some step, not the humanoid's ordered success:
     its report says so, and the humanoid's report keeps its name."""
+    from seqreward.envs.metaworld.run import MetaWorldConfig
     from seqreward.experiments.report import score_table
-    from seqreward.training.metaworld import MetaWorldConfig
 
     humanoid_tree(tmp_path / "humanoid", seeds=range(2))
     for seed in range(2):
@@ -671,8 +671,8 @@ def test_the_report_states_each_runs_updates_counted_or_for_an_older_record_its_
     ``gradient_steps`` 120 per rollout of 8 x 120 steps in its config) gets what its config
     made: 120 updates after each rollout (960 steps) that ends past learning_starts 5,000; of
     the ten rollouts of 9,600 steps those ending at 5,760 .. 9,600, five: 600 updates."""
+    from seqreward.envs.humanoid.run import HumanoidConfig
     from seqreward.experiments.report import discover_runs
-    from seqreward.training.humanoid import HumanoidConfig
 
     new, old = tmp_path / "runs" / "new", tmp_path / "runs" / "old"
     fake_run(new, HumanoidConfig(task="left-arm-out", reward="ot", seed=0, steps=9600), 0.5, 9600)

@@ -1335,8 +1335,8 @@ def test_tuning_rows_pick_each_methods_best_value_of_its_own_grid(tmp_path):
 
 
 def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):
+    from seqreward.envs.metaworld.policy_audit import write_audit
     from seqreward.evaluation.audit import PolicyReturnRow
-    from seqreward.experiments.policy_audit import write_audit
 
     def row(reward, policy, value, rank):
         return PolicyReturnRow(reward, policy, 2, value, 0.0, 0.0, rank)
@@ -1357,8 +1357,8 @@ def test_policy_audit_rows_put_each_tasks_expert_rank_side_by_side(tmp_path):
 
 
 def test_policy_return_rows_give_each_policys_rank_and_scaled_return_per_reward(tmp_path):
+    from seqreward.envs.metaworld.policy_audit import write_audit
     from seqreward.evaluation.audit import PolicyReturnRow
-    from seqreward.experiments.policy_audit import write_audit
 
     def row(reward, policy, value, rank, success=0.0):
         return PolicyReturnRow(reward, policy, 2, value, 0.0, success, rank)

@@ -134,11 +134,12 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, alg
     # reward plus the SDTW+ reward of its episode's geoms (mutation tried: the episode rewards
     # written one step late into the buffer fails here; the sign-and-mean check it replaces
     # passed)
-    from seqreward.training.humanoid import resume_config
+    from seqreward.envs.humanoid import HumanoidRun
+    from seqreward.training.resume import resume_config
 
     stored = pickle.loads((tmp_path / "whole" / "checkpoint" / "replay_buffer.pkl").read_bytes())
     assert stored.full and stored.labelled.all()
-    expected = recomputed_rewards(stored, resume_config(tmp_path / "whole"))
+    expected = recomputed_rewards(stored, resume_config(HumanoidRun, tmp_path / "whole"))
     # within 1e-4 of rewards near 1 (one of 960 differed by 3e-5 in a CrossQ run; the late
     # mutation moves them by up to 0.08)
     np.testing.assert_allclose(stored.rewards, expected, rtol=0, atol=1e-4)

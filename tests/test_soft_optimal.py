@@ -6,15 +6,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from seqreward.envs.gridnav import ACTIONS, DEMOS, GridNavEnv
-from seqreward.evaluation.audit import (
+from seqreward.envs.nav.audit import (
     action_sequences,
     all_paths,
     audit,
     soft_backup,
     soft_optimal_audit,
 )
-from seqreward.training.nav import NavConfig, sequence_reward_fn
+from seqreward.envs.nav.env import ACTIONS, DEMOS, GridNavEnv
+from seqreward.envs.nav.run import NavConfig, sequence_reward_fn
 
 CLOCKWISE = "0,0 0,1 0,2 0,3 0,4 1,4 2,4 2,3"
 

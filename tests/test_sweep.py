@@ -201,7 +201,7 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         assert {**config, "reward": "-"} == {**common[0], "reward": "-", "tau_reward": 0.1}
     cpu = load_sweep(REPO / "experiments" / "humanoid-cpu.yaml")
     assert cpu.algos == ("crossq",) and cpu.options["crossq_critic_width"] == 256
-    from seqreward.envs.humanoid import load_tasks
+    from seqreward.envs.humanoid.env import load_tasks
 
     assert set(cpu.tasks) == set(load_tasks()) and len(cpu.seeds) == 3  # all six tasks
     assert cpu.rewards == ("sdtw+", "sdtw", "dtw+", "ot") and cpu.steps == 100_000
@@ -440,7 +440,7 @@ def test_a_killed_driver_takes_its_pool_workers_with_it(tmp_path):
 
 
 def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
-    from seqreward.experiments.figure6 import paper_dir, run_figure6
+    from seqreward.envs.nav.figure6 import paper_dir, run_figure6
     from seqreward.experiments.report import write_report
 
     sweep, out, _ = local_sweep
@@ -480,7 +480,7 @@ def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
 @pytest.mark.slow
 def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     """A humanoid run stopped after its first checkpoint continues from it, not from zero."""
-    from seqreward.training.humanoid import train_humanoid
+    from seqreward.envs.humanoid.run import train_humanoid
 
     spec = {
         "env": "humanoid",

@@ -14,16 +14,10 @@ import torch
 from seqreward.distance import encoding_confidence, pose_distance, uncertainty, visual_distance
 from seqreward.distance.pose import ARM_GEOMS
 from seqreward.distance.visual import split_encoding
+from seqreward.envs.humanoid.collect import FALLEN_HEIGHT, CollectConfig, collect, kept_steps
 from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.visual.backbones import build_backbone, load_pretrained
-from seqreward.visual.dataset import (
-    FALLEN_HEIGHT,
-    SPLITS,
-    CollectConfig,
-    collect,
-    kept_steps,
-    load_dataset,
-)
+from seqreward.visual.dataset import SPLITS, load_dataset
 from seqreward.visual.encoder import VisualEncoder
 from seqreward.visual.train import (
     EncoderTrainConfig,
@@ -188,7 +182,7 @@ def test_collect_is_deterministic_and_resumes(tiny_dataset, tmp_path):
 
 
 def test_dataset_labels_are_the_rendered_pose(tiny_dataset):
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     data = load_dataset(tiny_dataset)
     assert data["images"].shape[1:] == (48, 48, 3) and data["geom_xpos"].shape[1:] == (18, 3)
@@ -296,7 +290,7 @@ def test_geom_error_is_mean_euclidean_in_cm():
 
 
 def test_error_splits_into_the_cameras_depth_and_its_image_plane():
-    from seqreward.envs.humanoid import camera_forward
+    from seqreward.visual.rendering import camera_forward
 
     forward = camera_forward()
     # azimuth 180, elevation -10: the camera looks along -x, tilted down by 10 degrees
@@ -314,8 +308,8 @@ def test_error_splits_into_the_cameras_depth_and_its_image_plane():
 
 
 def test_oracle_takes_one_part_of_the_error_out_of_the_encodings():
-    from seqreward.envs.humanoid import camera_forward
-    from seqreward.experiments.fidelity import without_error_part
+    from seqreward.envs.humanoid.fidelity import without_error_part
+    from seqreward.visual.rendering import camera_forward
 
     forward = camera_forward()
     rng = np.random.default_rng(0)
@@ -375,7 +369,7 @@ def test_video_similarity_reward_is_a_final_cosine():
 
 
 def test_env_frame_in_info_is_the_render():
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     env = HumanoidSequenceEnv(render_mode="rgb_array", width=40, height=40, frame_in_info=True)
     env.reset(seed=0)
@@ -389,8 +383,8 @@ def test_env_frame_in_info_is_the_render():
 
 @pytest.mark.parametrize(("name", "arm_cm"), [(None, 3.0), ("front", 6.0)])
 def test_shipped_encoder_reads_the_shipped_demonstrations(name, arm_cm):
-    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
-    from seqreward.envs.humanoid import RenderSpec
+    from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
+    from seqreward.visual.rendering import RenderSpec
 
     fp32 = VisualEncoder.load(name, bf16=False)
     bf16 = VisualEncoder.load(name, bf16=True)
@@ -415,7 +409,7 @@ def test_shipped_encoder_reads_the_shipped_demonstrations(name, arm_cm):
 def test_narrowed_view_renders_the_centre_crop():
     """A camera with ``view`` 0.75 at 96 px sees what the central 96 pixels of the full 128-px
     view see (pinhole geometry: the pixel centres coincide)."""
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     frames = {}
     for size, view in ((128, 1.0), (96, 0.75)):
@@ -429,7 +423,8 @@ def test_narrowed_view_renders_the_centre_crop():
 
 
 def test_fast_scene_drops_the_reflection_and_skybox():
-    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
+    from seqreward.visual.rendering import RenderSpec
 
     images = {}
     for scene in ("fast", "reflective"):
@@ -450,8 +445,8 @@ def test_fast_scene_floor_is_one_quad_and_looks_like_the_grid(monkeypatch):
     the frames match the grid floor's within 1/255, and the env's physics model is untouched."""
     import mujoco
 
-    from seqreward.envs import humanoid
-    from seqreward.envs.humanoid import FrameRenderer, HumanoidSequenceEnv
+    from seqreward.envs.humanoid import env as humanoid
+    from seqreward.envs.humanoid.env import FrameRenderer, HumanoidSequenceEnv
 
     env = HumanoidSequenceEnv()
     model, data = env.unwrapped.model, env.unwrapped.data
@@ -505,8 +500,8 @@ def test_arm_weights_give_arms_their_share_of_the_loss():
 def test_posture_rollouts_crouch_and_stand_on_the_floor():
     import mujoco
 
-    from seqreward.envs.humanoid import HumanoidSequenceEnv
-    from seqreward.visual.dataset import KINDS, collect_shard
+    from seqreward.envs.humanoid.collect import KINDS, collect_shard
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
 
     config = CollectConfig(samples=1, size=32, rollouts_per_shard=6, kind_weights=(0, 0, 0, 1))
     shard = collect_shard(config, 0)
@@ -536,7 +531,8 @@ def test_posture_rollouts_crouch_and_stand_on_the_floor():
 
 
 def test_a_frame_holds_its_views_side_by_side():
-    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
+    from seqreward.visual.rendering import RenderSpec
 
     def render(cameras, qpos=None):
         env = HumanoidSequenceEnv(
@@ -567,7 +563,7 @@ def test_a_frame_holds_its_views_side_by_side():
 
 
 def test_camera_axes_by_hand():
-    from seqreward.envs.humanoid import camera_forward
+    from seqreward.visual.rendering import camera_forward
 
     # the release's camera: azimuth 180 (looking back along -x at the humanoid), 10 deg down
     down = np.radians(10.0)
@@ -575,7 +571,7 @@ def test_camera_axes_by_hand():
     np.testing.assert_allclose(camera_forward("top"), [0.0, 0.0, -1.0], atol=1e-12)
     # the top camera's image plane holds the front camera's depth axis
     assert abs(camera_forward("top") @ camera_forward()) < 0.2
-    from seqreward.envs.humanoid import FrameRenderer, HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import FrameRenderer, HumanoidSequenceEnv
 
     env = HumanoidSequenceEnv()
     env.reset(seed=0)
@@ -636,8 +632,8 @@ def test_two_view_dataset_holds_the_same_poses_and_trains(tiny_dataset, tmp_path
 
 
 def test_two_view_demo_round_trips(tmp_path):
-    from seqreward.envs.demos import load_demo_frames, stored_render, write_demo
-    from seqreward.envs.humanoid import RenderSpec
+    from seqreward.envs.humanoid.demos import load_demo_frames, stored_render, write_demo
+    from seqreward.visual.rendering import RenderSpec
 
     render = RenderSpec(32, 0.75, "fast", ("front", "top"))
     write_demo("left-arm-out", tmp_path, render=render)
@@ -676,7 +672,7 @@ class LookupEncoder:
     def __init__(self, render, frames, geoms, depth_error: float = 0.0):
         from types import SimpleNamespace
 
-        from seqreward.envs.humanoid import camera_forward
+        from seqreward.visual.rendering import camera_forward
 
         self.spec = SimpleNamespace(render_spec=lambda: render)
         self.table = {f.tobytes(): g for f, g in zip(frames, geoms, strict=True)}
@@ -698,9 +694,9 @@ def test_reward_fidelity_is_one_for_a_perfect_encoder_and_the_depth_oracle_resto
     distance the state distance, so every rollout's visual and state reward sequences are
     equal and their Spearman correlation is 1. An encoder wrong only in depth falls below 1,
     and ``oracle="depth"`` takes exactly that error out: 1 again; ``image-plane`` does not."""
-    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
-    from seqreward.envs.humanoid import RenderSpec
-    from seqreward.experiments.fidelity import heldout_rollouts, reward_fidelity
+    from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
+    from seqreward.envs.humanoid.fidelity import heldout_rollouts, reward_fidelity
+    from seqreward.visual.rendering import RenderSpec
 
     render = RenderSpec(size=32, cameras=("front",))
     task, seed = "left-arm-up", 777

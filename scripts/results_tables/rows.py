@@ -543,7 +543,7 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
     to the reward's range over the policies (1: the best-paid policy, 0: the worst); the
     policy's success steps beside its name. Policies in the first reward's rank order; none
     before the audit is written."""
-    from seqreward.experiments.policy_audit import scaled_returns
+    from seqreward.envs.metaworld.policy_audit import scaled_returns
 
     path = Path(audit) / "audit.csv"
     if not path.is_file():
@@ -586,7 +586,7 @@ def miss_kind_rows(
     optimum the diagnosis saw. Neither (the audit has no learned policy of the reward's own):
     "not audited", instead of a guess.
     """
-    from seqreward.experiments.policy_audit import scaled_returns
+    from seqreward.envs.metaworld.policy_audit import scaled_returns
 
     folders = {entry["task"]: Path(entry["audit"]) for entry in audits}
     rows = []

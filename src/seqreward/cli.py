@@ -33,14 +33,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     """``seqreward train ENV``: a config from the flags (or ``--resume RUN_DIR``), one run."""
     from seqreward.config_cli import config_from_args, given_fields
     from seqreward.registry import get_env
-    from seqreward.training.run import resume_config
+    from seqreward.training.resume import resume_config
 
     spec = get_env(args.env)
     if args.resume:
         steps = given_fields(spec.config_class, args).get("steps")
         if steps is None:  # continue to the budget the run was started with
             steps = _saved_steps(args.resume)
-        config = resume_config(spec.name, args.resume, steps)
+        config = resume_config(spec.run_class, args.resume, steps)
         out = args.resume
     else:
         preset = spec.presets.get(args.preset) if args.preset else None
@@ -64,7 +64,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 def _saved_steps(run_dir: str) -> int:
     """The step budget a run directory was started with (``--resume`` without ``--steps``)."""
-    from seqreward.training.run import read_run
+    from seqreward.experiments.run_files import read_run
 
     return int(read_run(run_dir).config.get("steps", 0))
 

@@ -1,7 +1,7 @@
 """Command-line flags derived from a config dataclass, and the config built back from them.
 
 :func:`add_config_arguments` gives a parser one ``--field-name`` flag per field of a dataclass
-such as :class:`~seqreward.training.nav.NavConfig`, typed by the field's hint and documented by
+such as :class:`~seqreward.envs.nav.run.NavConfig`, typed by the field's hint and documented by
 its entry in the class docstring's ``Attributes:`` section, plus ``--set FIELD=VALUE``.
 :func:`config_from_args` parses every given value with :func:`parse_value` (bad input: one-line
 :class:`~seqreward.errors.UsageError`) and builds the config. The flags write no defaults: a

@@ -10,12 +10,13 @@ subclass and calls :func:`register` (``examples/custom_env.py`` is a complete on
 
     register(EnvSpec(name="toy", summary="...", config_class=ToyConfig, run_class=ToyRun))
 
-The built-in environments (:data:`BUILTIN_MODULES`) register when first asked for; a package
-registers its own through the ``seqreward.envs`` entry-point group (``name = "pkg.module"``), a
-script by importing its module, and the command line also imports the modules named in
-``SEQREWARD_ENV_MODULES`` (comma-separated). Run directories record the registering module
-(``config.json``'s ``env_module``), so a spawned sweep worker or a later ``seqreward report``
-finds the env again.
+Every env is found the same way. A package names its env modules in the ``seqreward.envs``
+entry-point group (``name = "pkg.module"``; seqreward's own nav, humanoid and Meta-World are
+found so, from its ``pyproject.toml``), a script imports its module, and the command line also
+imports the modules named in ``SEQREWARD_ENV_MODULES`` (comma-separated). Run directories
+record the registering module (``config.json``'s ``env_module``), so a spawned sweep worker or
+a later ``seqreward report`` finds the env again; an env that an entry point registers is found
+by name, whatever module an older record names.
 """
 
 from __future__ import annotations
@@ -37,12 +38,6 @@ class RegistrationError(TypeError):
     message names the env, what is missing and where the list of what is needed lives."""
 
 
-# The modules that register the built-in environments, imported on first use.
-BUILTIN_MODULES = (
-    "seqreward.training.nav",
-    "seqreward.training.humanoid",
-    "seqreward.training.metaworld",
-)
 ENTRY_POINT_GROUP = "seqreward.envs"
 # Comma-separated modules that register envs, imported with the built-ins (for the CLI).
 ENV_MODULES_VARIABLE = "SEQREWARD_ENV_MODULES"
@@ -224,11 +219,11 @@ class EnvSpec:
         self, config: Any, out: str | Path, resume: bool = False, progress: bool = True
     ) -> dict[str, Any]:
         """Train (``resume``: continue from the last checkpoint in ``out``) one run."""
-        return self.run_class(config, out, progress=progress).run(resume=resume)
+        return self.run_class(config, out, progress=progress, spec=self).run(resume=resume)
 
 
 _REGISTRY: dict[str, EnvSpec] = {}
-_loaded_builtins = False
+_loaded_envs = False
 
 
 def check_contract(spec: EnvSpec) -> None:
@@ -287,6 +282,7 @@ def register(spec: EnvSpec, *, replace: bool = False) -> EnvSpec:
             "pass replace=True."
         )
     check_contract(spec)
+    spec.run_class.spec = spec  # the run reads its task and algorithm through it
     _REGISTRY[spec.name] = spec
     return spec
 
@@ -302,16 +298,29 @@ _BROKEN: dict[str, str] = {}
 _REFUSED: dict[str, str] = {}
 
 
-def _load_builtins() -> None:
-    global _loaded_builtins
-    if _loaded_builtins:
+def installed_env_modules() -> list[str]:
+    """The modules of the ``seqreward.envs`` entry points, in their distributions' order."""
+    from importlib.metadata import entry_points
+
+    return [point.value for point in entry_points(group=ENTRY_POINT_GROUP)]
+
+
+def _load_envs() -> None:
+    global _loaded_envs
+    if _loaded_envs:
         return
-    _loaded_builtins = True
+    _loaded_envs = True
     import os
 
+    for module in installed_env_modules():
+        try:
+            importlib.import_module(module)
+        except Exception as error:  # a broken plugin must not break the other envs
+            import warnings
+
+            message = f"seqreward env module {module!r} (an entry point) failed to load: {error}"
+            warnings.warn(message, stacklevel=2)
     extra = [m.strip() for m in os.environ.get(ENV_MODULES_VARIABLE, "").split(",") if m.strip()]
-    for module in BUILTIN_MODULES:
-        importlib.import_module(module)
     for module in extra:  # a broken one is named when its env is asked for (env_error)
         try:
             importlib.import_module(module)
@@ -319,16 +328,6 @@ def _load_builtins() -> None:
             _BROKEN[module] = f"{type(error).__name__}: {error}"
         except RegistrationError as error:  # named by the command that asks for its env
             _REFUSED[module] = str(error)
-    from importlib.metadata import entry_points
-
-    for point in entry_points(group=ENTRY_POINT_GROUP):
-        try:
-            point.load()
-        except Exception as error:  # a broken plugin must not break the built-in envs
-            import warnings
-
-            message = f"seqreward env plugin {point.name!r} failed to load: {error}"
-            warnings.warn(message, stacklevel=2)
 
 
 def _import_fix(module: str) -> str:
@@ -344,7 +343,7 @@ def unknown_env_message(name: str) -> str:
     """Why env ``name`` is not registered, and the fix: a module of
     ``SEQREWARD_ENV_MODULES`` that failed to import (named with its import error), else the
     registered envs and how a new one registers."""
-    _load_builtins()
+    _load_envs()
     if _REFUSED:
         module, why = next(iter(_REFUSED.items()))
         return f"env {name!r} is not registered: {ENV_MODULES_VARIABLE}'s {module!r} failed: {why}"
@@ -363,13 +362,20 @@ def unknown_env_message(name: str) -> str:
     )
 
 
+def _installed_rank(spec: EnvSpec) -> int:
+    """An env's place among the entry points' modules (after them: not installed so)."""
+    modules = installed_env_modules()
+    package = spec.module.rsplit(".", 1)[0]
+    for k, module in enumerate(modules):
+        if spec.module == module or package == module or spec.module.startswith(module + "."):
+            return k
+    return len(modules)
+
+
 def env_names() -> list[str]:
-    """The registered env names, built-ins first."""
-    _load_builtins()
-    builtin = [s.name for s in _REGISTRY.values() if s.module in BUILTIN_MODULES]
-    order = {m: k for k, m in enumerate(BUILTIN_MODULES)}
-    builtin.sort(key=lambda name: order[_REGISTRY[name].module])
-    return builtin + [name for name in _REGISTRY if name not in builtin]
+    """The registered env names: the installed ones (entry points) first, in their order."""
+    _load_envs()
+    return sorted(_REGISTRY, key=lambda name: _installed_rank(_REGISTRY[name]))
 
 
 def get_env(name: str, module: str | None = None) -> EnvSpec:
@@ -381,7 +387,7 @@ def get_env(name: str, module: str | None = None) -> EnvSpec:
             error and the fix, or (no such module) the registered envs and how to add one.
     """
     if name not in _REGISTRY:
-        _load_builtins()
+        _load_envs()
     if name not in _REGISTRY and module and module not in ("__main__", "__mp_main__"):
         try:
             importlib.import_module(module)
@@ -406,16 +412,12 @@ def find_env_for_config(record: dict[str, Any]) -> EnvSpec | None:
     field, the first env whose task field the config has (None: no env has it)."""
     if "env" in record:  # an env that cannot be found is an error naming the module
         return get_env(record["env"], record.get("env_module"))
-    _load_builtins()
+    _load_envs()
     config = record.get("config", {})
 
-    # such records predate the registry: nav and humanoid wrote them, so the built-ins come
+    # such records predate the registry: nav and humanoid wrote them, so the installed envs come
     # first in their own order, whatever was registered (or imported) before them
-    def rank(spec: EnvSpec) -> int:
-        module = spec.module
-        return BUILTIN_MODULES.index(module) if module in BUILTIN_MODULES else len(BUILTIN_MODULES)
-
-    candidates = sorted(_REGISTRY.values(), key=rank)
+    candidates = sorted(_REGISTRY.values(), key=_installed_rank)
     return next((s for s in candidates if s.task_field in config), None)
 
 
@@ -426,7 +428,7 @@ def envs_by_frame_shape(shape: Sequence[int]) -> list[EnvSpec]:
         UsageError: a module of ``SEQREWARD_ENV_MODULES`` cannot be imported (its env could be
             the one that compares such frames), naming it, its import error and the fix.
     """
-    _load_builtins()
+    _load_envs()
     if _BROKEN:
         module, error = next(iter(_BROKEN.items()))
         raise UsageError(

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seqreward.envs.misalign import misaligned_indices
+from seqreward.matching.misalign import misaligned_indices
 
 __all__ = ["ROLES", "Reference", "demo_references", "progress_curves", "time_warp"]
 

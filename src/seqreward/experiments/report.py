@@ -44,10 +44,10 @@ from seqreward.evaluation.statistics import (
     iqm_estimates,
 )
 from seqreward.experiments.plots import plot_intervals, plot_success_bands
+from seqreward.experiments.run_files import read_metrics, read_run
 from seqreward.experiments.sweep import nearest_sweep_file, slug, sweep_from_mapping
 from seqreward.io import write_csv, write_text
 from seqreward.registry import find_env_for_config, get_env
-from seqreward.training.run import read_metrics, read_run
 
 FIGURES = "report_figures"
 # Config fields that identify a run within a setting rather than define the setting.

@@ -561,7 +561,7 @@ def _ray_backend(address: str | None, workers: int | None, cpus: float, gpus: fl
                 "--backend ray needs Ray: pip install 'seqreward[cluster]' (or pip install ray)."
             ) from error
 
-        from seqreward.training.run import ALLOW_VERSION_CHANGE
+        from seqreward.training.resume import ALLOW_VERSION_CHANGE
 
         started = not ray.is_initialized()
         if started and address:  # a cluster's workers get only what the driver passes on

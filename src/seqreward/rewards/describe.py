@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from seqreward.rewards.sequence import METHODS
+
 
 def describe_methods(names: Sequence[str]) -> str:
     """Each method of :data:`seqreward.METHODS` with every option it accepts, its default and
     one line of meaning, read from the registry itself (so the listing cannot drift)."""
-    from seqreward import METHODS
-
     lines = []
     for name in names:
         method = METHODS[name]

@@ -19,16 +19,14 @@ episodes there, whether the run goes on or is resumed later, so a resumed run tr
 the transitions an uninterrupted one does (the RNG states of numpy, Python, torch, the model's
 action space and SBX's JAX key travel with the checkpoint). An env
 subclasses :class:`Run` with what differs: its vector env, its model, its evaluation and media.
-:func:`read_run` is the one reader of run directories.
+The checks of an env's hooks are in :mod:`seqreward.training.contract`, resuming in
+:mod:`seqreward.training.resume`.
 """
 
 from __future__ import annotations
 
 import abc
-import json
-import os
 import pickle
-import random
 import shutil
 import time
 from collections.abc import Sequence
@@ -36,17 +34,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
-import numpy as np
-
-from seqreward.errors import UsageError, note
-from seqreward.io import read_csv_rows, remove_partial_writes, write_csv, write_json
+from seqreward.errors import note
+from seqreward.io import remove_partial_writes, write_csv, write_json
 from seqreward.training.common import (
-    ENV_REWARD,
     configure_threads,
     gradient_updates,
     run_record,
-    versions,
 )
+from seqreward.training.contract import apply_env_reward, check_metrics_row, check_model, check_venv
+from seqreward.training.resume import check_resume_versions, restore_rng_state, rng_state
 
 
 def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
@@ -89,33 +85,6 @@ def score_summary(
             summary[f"best_{name}"] = min(values) if name in lower_is_better else max(values)
             summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
     return summary
-
-
-def _rng_state(model) -> dict[str, Any]:
-    import torch
-
-    return {
-        "numpy": np.random.get_state(),
-        "python": random.getstate(),
-        "torch": torch.get_rng_state(),
-        "action_space": model.action_space.np_random.bit_generator.state,  # warm-up actions
-        # SBX keeps its JAX key on the model, and loading a model reseeds it from ``seed``
-        "jax_key": np.asarray(model.key) if hasattr(model, "key") else None,
-    }
-
-
-def _set_rng_state(state: dict[str, Any], model) -> None:
-    import torch
-
-    np.random.set_state(state["numpy"])
-    random.setstate(state["python"])
-    torch.set_rng_state(state["torch"])
-    if "action_space" in state:
-        model.action_space.np_random.bit_generator.state = state["action_space"]
-    if state.get("jax_key") is not None:
-        import jax.numpy as jnp
-
-        model.key = jnp.asarray(state["jax_key"])
 
 
 def _pinned_budget(total: int):
@@ -170,81 +139,15 @@ class RunConfig:
         raise NotImplementedError(f"{type(self).__name__} must define rollout_steps")
 
 
-def check_metrics_row(run_class: type, row: Any) -> None:
-    """Raise a TypeError naming ``run_class.evaluate`` when its row lacks ``step`` or
-    ``success``, or has a key that is not in ``metric_fields``."""
-    where = f"{run_class.__name__}.evaluate"
-    if not isinstance(row, dict):
-        raise TypeError(f"{where} must return a dict (a metrics row), got {type(row).__name__}.")
-    missing = [k for k in ("step", "success") if k not in row]
-    if missing:
-        raise TypeError(
-            f"{where} returned a row without {' and '.join(repr(k) for k in missing)}; a row "
-            "holds the step it was given and the env's success (a float the report analyses)."
-        )
-    extra = sorted(set(row) - set(run_class.metric_fields))
-    if extra:
-        raise TypeError(
-            f"{where} returned {', '.join(map(repr, extra))}, not in {run_class.__name__}"
-            f".metric_fields {tuple(run_class.metric_fields)}; add them there (metrics.csv's "
-            "columns)."
-        )
-
-
-def check_venv(run_class: type, venv: Any) -> None:
-    """Raise a TypeError naming ``run_class.make_venv`` and the fix unless ``venv`` is an
-    :class:`~seqreward.integration.EpisodeRewardVecEnv` (the run reads its ledger)."""
-    from seqreward.integration import EpisodeRewardVecEnv
-
-    if not isinstance(venv, EpisodeRewardVecEnv):
-        raise TypeError(
-            f"{run_class.__name__}.make_venv returned {type(venv).__name__}, not an "
-            "EpisodeRewardVecEnv: wrap the training VecEnv, EpisodeRewardVecEnv(venv, "
-            "self.reward_fn), so that each finished episode is scored and its rewards reach "
-            "the buffer."
-        )
-
-
-def apply_env_reward(config: Any, venv: Any) -> None:
-    """The env's own reward in the reward ``venv`` (an EpisodeRewardVecEnv) trains on, one rule
-    for every env: ``reward="env"`` is that reward alone (no sequence reward, weight 1);
-    otherwise it is added to the sequence reward at the config's ``env_reward_weight`` (a
-    config without the field keeps the wrapper's weight)."""
-    if config.reward == ENV_REWARD:
-        venv.reward_fn, venv.env_reward_weight = None, 1.0
-    elif hasattr(config, "env_reward_weight"):
-        if not float(config.env_reward_weight) >= 0:
-            raise UsageError(
-                f"env_reward_weight must be >= 0 (0: pure imitation), got "
-                f"{config.env_reward_weight!r}."
-            )
-        venv.env_reward_weight = float(config.env_reward_weight)
-
-
-def check_model(run_class: type, model: Any) -> None:
-    """Raise a TypeError naming ``run_class.new_model`` and the fix unless the model's buffer
-    is a sequence buffer: any other trains on the env's reward alone and leaves every
-    episode's sequence reward unclaimed in the ledger."""
-    from seqreward.integration import SequenceReplayBuffer, SequenceRolloutBuffer
-
-    buffer = getattr(model, "replay_buffer", None) or getattr(model, "rollout_buffer", None)
-    if not isinstance(buffer, SequenceReplayBuffer | SequenceRolloutBuffer):
-        raise TypeError(
-            f"{run_class.__name__}.new_model built a model whose buffer is "
-            f"{type(buffer).__name__}, not a sequence buffer, so it would train on the env's "
-            "reward alone; pass replay_buffer_class=SequenceReplayBuffer (SAC, TD3, CrossQ) or "
-            "rollout_buffer_class=SequenceRolloutBuffer (PPO) with "
-            "{'episode_rewards': venv.ledger} as its kwargs."
-        )
-
-
 class Run(abc.ABC):
     """One training run, resumable: ``run()`` trains to ``config.steps`` and writes the run
     directory. The one place that says what an env's subclass defines.
 
     Class attributes:
-        env: the env's name; :func:`~seqreward.registry.register` sets it from the
-            :class:`~seqreward.registry.EnvSpec` (give the name once, there).
+        env, spec: the env's name and its :class:`~seqreward.registry.EnvSpec`;
+            :func:`~seqreward.registry.register` sets both (give the name once, there). The
+            run reads its task and algorithm through the spec (``EnvSpec.train`` hands it its
+            spec too), so a run never looks itself up by name.
         metric_fields: the columns of ``metrics.csv``, the keys :meth:`evaluate` may return;
             they include ``step`` and ``success``.
         summary_scores: the ``metrics.csv`` columns ``summary.json`` summarises as
@@ -285,11 +188,15 @@ class Run(abc.ABC):
     """
 
     env: ClassVar[str]
+    spec: ClassVar[Any] = None
     metric_fields: ClassVar[Sequence[str]]
     summary_scores: ClassVar[Sequence[str]] = ("success",)
     lower_is_better: ClassVar[Sequence[str]] = ()
 
-    def __init__(self, config: Any, out: str | Path, progress: bool = True) -> None:
+    def __init__(
+        self, config: Any, out: str | Path, progress: bool = True, spec: Any = None
+    ) -> None:
+        self.spec = spec or type(self).spec  # None: unregistered (task and algo unknown)
         self.config = config
         self.out = Path(out)
         self.progress = progress
@@ -303,9 +210,7 @@ class Run(abc.ABC):
 
     @property
     def task(self) -> str:
-        from seqreward.registry import get_env
-
-        return get_env(self.env).task_of(self.config)
+        return self._spec().task_of(self.config)
 
     @abc.abstractmethod
     def setup(self) -> None:
@@ -388,7 +293,7 @@ class Run(abc.ABC):
         if getattr(model, "replay_buffer", None) is not None:
             model.save_replay_buffer(tmp / "replay_buffer.pkl")
         state = {
-            "rng": _rng_state(model),
+            "rng": rng_state(model),
             "rows": self.rows,
             "elapsed": self.elapsed_before + time.perf_counter() - self.started,
             "reward_seconds": self.ledger.seconds,
@@ -424,7 +329,7 @@ class Run(abc.ABC):
         switch = self.switch_step()
         if switch is not None and state["num_timesteps"] >= switch:  # past the switch already
             self._use_final_reward(venv)
-        _set_rng_state(state["rng"], model)
+        restore_rng_state(state["rng"], model)
         self.rows = state["rows"]
         self.elapsed_before = state["elapsed"]
         venv.ledger.seconds = state["reward_seconds"]
@@ -550,175 +455,12 @@ class Run(abc.ABC):
 
     @property
     def algo(self) -> str:
-        from seqreward.registry import get_env
+        return self._spec().algo_of(self.config)
 
-        return get_env(self.env).algo_of(self.config)
-
-
-# -- reading run directories -------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RunFiles:
-    """A run directory as read by :func:`read_run`.
-
-    Attributes:
-        path: the run directory.
-        record: ``config.json`` (``env``, ``env_module``, ``config``, ``argv``, ``versions``).
-        summary: ``summary.json`` (None while the run has not finished); records written
-            before the one schema get ``task`` from their config.
-        metrics: ``metrics.csv`` as rows of strings (empty without one).
-    """
-
-    path: Path
-    record: dict[str, Any]
-    summary: dict[str, Any] | None
-    metrics: list[dict[str, str]]
-
-    @property
-    def config(self) -> dict[str, Any]:
-        return self.record.get("config", {})
-
-    def columns(self) -> dict[str, list[float]]:
-        """The numeric columns of ``metrics.csv`` (``{name: values}``; others skipped)."""
-        return metric_columns(self.metrics)
-
-
-def metric_columns(rows: Sequence[dict[str, str]]) -> dict[str, list[float]]:
-    """Numeric columns of metrics rows: ``{name: values}`` (non-numeric columns skipped)."""
-    columns: dict[str, list[float]] = {}
-    for key in rows[0] if rows else []:
-        try:
-            columns[key] = [float(row[key]) for row in rows]
-        except (TypeError, ValueError):
-            continue
-    return columns
-
-
-def read_metrics(run_dir: str | Path) -> dict[str, list[float]]:
-    """The numeric columns of a run's ``metrics.csv``."""
-    return metric_columns(read_csv_rows(Path(run_dir) / "metrics.csv"))
-
-
-def read_run(path: str | Path) -> RunFiles:
-    """Read a run directory (``config.json``, ``summary.json``, ``metrics.csv``).
-
-    Raises:
-        UsageError: ``path`` has no readable ``config.json``.
-    """
-    path = Path(path)
-    config_path = path / "config.json"
-    if not config_path.is_file():
-        raise UsageError(
-            f"{path} is not a run directory (no config.json); runs are written by "
-            "`seqreward train ENV --out DIR` or `seqreward sweep`."
-        )
-    try:
-        record = json.loads(config_path.read_text())
-        if not isinstance(record["config"], dict):
-            raise TypeError("its 'config' is not a mapping")
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise UsageError(f"{config_path} is not a run's config ({error}).") from error
-    summary_path = path / "summary.json"
-    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
-    if summary is not None and "task" not in summary:
-        from seqreward.registry import find_env_for_config
-
-        spec = find_env_for_config(record)
-        if spec is not None and spec.task_field in record["config"]:
-            summary = {"task": record["config"][spec.task_field], **summary}
-    metrics_path = path / "metrics.csv"
-    metrics = read_csv_rows(metrics_path) if metrics_path.is_file() else []
-    return RunFiles(path, record, summary, metrics)
-
-
-#: Set to 1 to resume a checkpoint under other package versions than the run started with.
-ALLOW_VERSION_CHANGE = "SEQREWARD_ALLOW_VERSION_CHANGE"
-
-
-def check_resume_versions(run_dir: str | Path) -> None:
-    """Refuse to resume ``run_dir`` under other versions of the packages its numbers depend on
-    than its ``config.json`` records (seqreward's own commit aside: code changes are ours to
-    judge). A resumed run is meant to equal an uninterrupted one; trained half under one
-    MuJoCo and half under another it equals neither (MuJoCo 4.2.0 moves Meta-World's contacts).
-    Packages a record predates, or that were not installed when the run started (it did not
-    use them), are not compared. With ``SEQREWARD_ALLOW_VERSION_CHANGE=1`` (in the environment
-    of the process that trains: a Ray cluster's workers need it in theirs) the run resumes and
-    ``config.json`` gains a ``resumed_with`` entry naming the versions that differed.
-
-    Raises:
-        UsageError: naming each package that differs, both versions, and the ways out.
-    """
-    path = Path(run_dir) / "config.json"
-    if not path.is_file():
-        return
-    record = json.loads(path.read_text())
-    recorded = record.get("versions") or {}
-    now = versions()
-    changed = {
-        name: (was, now[name])
-        for name, was in recorded.items()
-        if name not in ("seqreward", "seqreward_commit")
-        and name in now
-        and was is not None
-        and now[name] != was
-    }
-    if not changed:
-        return
-    listed = ", ".join(
-        f"{n} {a} (now {b or 'not installed'})" for n, (a, b) in sorted(changed.items())
-    )
-    if os.environ.get(ALLOW_VERSION_CHANGE) == "1":
-        record.setdefault("resumed_with", []).append({n: b for n, (_, b) in changed.items()})
-        write_json(path, record)
-        note(f"resuming {run_dir} with {listed}")
-        return
-    # pip pins for packages (a local build tag such as torch's +cpu is dropped); Python by name
-    pins = [f"{n.replace('_', '-')}=={a.split('+')[0]}" for n, (a, _) in sorted(changed.items())]
-    pins = [pin for pin in pins if not pin.startswith("python==")]
-    ways = [f"pip install {' '.join(pins)}"] if pins else []
-    if "python" in changed:
-        ways.append(f"use Python {changed['python'][0]}")
-    raise UsageError(
-        f"cannot resume {run_dir}: its checkpoint was trained with {listed}; a resumed run "
-        f"would mix both and equal no uninterrupted one. Restore the recorded versions "
-        f"({' and '.join(ways)}), or delete {run_dir} to train it again, or set "
-        f"{ALLOW_VERSION_CHANGE}=1 to resume anyway (recorded in its config.json)."
-    )
-
-
-def resume_config(spec_name: str, run_dir: str | Path, steps: int | None = None) -> Any:
-    """The config of the run in ``run_dir`` (its ``config.json``) with a new step budget
-    (``None``: its own, e.g. to load its final model)."""
-    import dataclasses
-
-    from seqreward.registry import get_env
-
-    spec = get_env(spec_name)
-    path = Path(run_dir) / "config.json"
-    if not path.is_file():
-        raise UsageError(
-            f"{run_dir} is not a {spec_name} run directory (no config.json); --resume takes a "
-            f"directory written by `seqreward train {spec_name} --out DIR`."
-        )
-    try:
-        record = json.loads(path.read_text())
-        saved = record["config"]
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise UsageError(f"{path} is not a run's config ({error}); start a new run.") from error
-    if record.get("env", spec_name) != spec_name:
-        raise UsageError(
-            f"{run_dir} is a {record['env']} run; resume it with `seqreward train "
-            f"{record['env']} --resume {run_dir}`."
-        )
-    upgrade = getattr(spec.config_class, "upgrade_saved", None)
-    if upgrade is not None:  # a record written before one of the config's fields was renamed
-        saved = upgrade(saved)
-    known = {f.name for f in dataclasses.fields(spec.config_class)}
-    unknown = sorted(set(saved) - known)
-    if unknown:
-        raise UsageError(
-            f"{path} has settings this version does not know ({', '.join(unknown)}); "
-            "resume it with the seqreward version that started it."
-        )
-    return spec.config_class(**{**saved, "steps": saved["steps"] if steps is None else steps})
+    def _spec(self) -> Any:
+        if self.spec is None:
+            raise TypeError(
+                f"{type(self).__name__} is not registered: seqreward.registry.register("
+                f"EnvSpec(..., run_class={type(self).__name__})) first, or pass spec=."
+            )
+        return self.spec

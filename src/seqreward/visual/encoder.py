@@ -25,6 +25,7 @@ from seqreward.distance.visual import ENCODING_DIM, N_GEOMS, uncertainty
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_json
 from seqreward.visual.backbones import build_backbone, check_backbone
+from seqreward.visual.rendering import RenderSpec
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -44,7 +45,7 @@ class EncoderSpec:
         frame_size: side of the rendered frames the model was trained on (the dataset's; the
             env renders learner frames at this size).
         view, scene, cameras: the field of view, the scene and the views of those frames (the
-            dataset's :class:`~seqreward.envs.humanoid.RenderSpec`; learner and demo frames are
+            dataset's :class:`~seqreward.visual.rendering.RenderSpec`; learner and demo frames are
             rendered the same way). With several cameras each view goes through the backbone
             on its own and the head reads their features side by side.
         k_sigma, epsilon: the uncertainty's spread and floor (2 and 1).
@@ -79,9 +80,8 @@ class EncoderSpec:
         return len(self.cameras)
 
     def render_spec(self):
-        """How frames for this model are rendered (:class:`~seqreward.envs.humanoid.RenderSpec`)."""
-        from seqreward.envs.humanoid import RenderSpec
-
+        """How frames for this model are rendered: a
+        :class:`~seqreward.visual.rendering.RenderSpec`."""
         return RenderSpec(self.frame_size, self.view, self.scene, self.cameras)
 
 

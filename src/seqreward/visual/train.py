@@ -160,7 +160,7 @@ def depth_and_image_plane_error(
 
     Args:
         pred, true: (..., 3) positions in metres.
-        forward: (3,) unit viewing direction (:func:`seqreward.envs.humanoid.camera_forward`).
+        forward: (3,) unit viewing direction (:func:`seqreward.visual.rendering.camera_forward`).
 
     Returns:
         Two (..., 3) arrays.
@@ -412,7 +412,7 @@ def evaluate_encoder(encoder: VisualEncoder, data: str | Path) -> dict[str, Any]
     """Held-out error (test split: unseen poses; the arms' also split into the camera's depth
     axis and its image plane) with 95% CIs over the test rollouts, OOD AUROC (test vs fallen
     frames), speed."""
-    from seqreward.envs.humanoid import camera_forward
+    from seqreward.visual.rendering import camera_forward
 
     test = load_dataset(data, ("test",))
     fallen = load_dataset(data, ("fallen",))

@@ -23,12 +23,12 @@ from seqreward.io import save_figure, write_csv, write_json
 
 def heldout_rollouts(n_rollouts: int, render, seed: int = 10_000) -> dict[str, np.ndarray]:
     """(R, T, ...) arrays of ``n_rollouts`` play rollouts with every step rendered as ``render``
-    (a :class:`~seqreward.envs.humanoid.RenderSpec`) says.
+    (a :class:`~seqreward.visual.rendering.RenderSpec`) says.
 
     Returns ``images`` (R, 120, size, size * views, 3), ``geom_xpos`` (R, 120, 18, 3),
     ``torso_height`` (R, 120) and ``kind`` (R,).
     """
-    from seqreward.visual.dataset import CollectConfig, collect_shard
+    from seqreward.envs.humanoid.collect import CollectConfig, collect_shard
 
     config = CollectConfig(
         samples=1,
@@ -66,7 +66,7 @@ def without_error_part(encodings: np.ndarray, true_geoms: np.ndarray, part: str)
         true_geoms: (..., 18, 3) the frames' true torso-relative geom positions.
     """
     from seqreward.distance.visual import split_encoding
-    from seqreward.envs.humanoid import camera_forward
+    from seqreward.visual.rendering import camera_forward
     from seqreward.visual.train import depth_and_image_plane_error
 
     if part not in ORACLES:
@@ -97,11 +97,11 @@ def reward_fidelity(
 
     from seqreward.distance import ARM_GEOMS, encoding_confidence, pose_distance, visual_distance
     from seqreward.distance.visual import split_encoding
-    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
-    from seqreward.envs.humanoid import load_tasks
+    from seqreward.envs.humanoid.collect import FALLEN_HEIGHT, KINDS
+    from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
+    from seqreward.envs.humanoid.env import load_tasks
+    from seqreward.envs.humanoid.run import HumanoidConfig, reward_options
     from seqreward.integration import SequenceReward
-    from seqreward.training.humanoid import HumanoidConfig, reward_options
-    from seqreward.visual.dataset import FALLEN_HEIGHT, KINDS
 
     tasks = tasks or list(load_tasks())
     if n_rollouts < 1:
@@ -185,7 +185,7 @@ def _plot(path: Path, data, learner, curves, task: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from seqreward.visual.dataset import FALLEN_HEIGHT
+    from seqreward.envs.humanoid.collect import FALLEN_HEIGHT
 
     fell = data["torso_height"].min(axis=1) < FALLEN_HEIGHT
     picks = [("standing", int(np.argmin(fell))), ("falling", int(np.argmax(fell)))]

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from seqreward.envs.humanoid import RenderSpec
 from seqreward.io import atomic_write, write_json
+from seqreward.visual.rendering import RenderSpec
 
 SHIPPED = "data/demos"
 
@@ -66,7 +66,7 @@ def write_demo(
     """
     import imageio.v3 as iio
 
-    from seqreward.envs.humanoid import get_task, make_demo
+    from seqreward.envs.humanoid.env import get_task, make_demo
 
     task = get_task(task_name, tasks_file)
     render = render or RenderSpec()
@@ -99,7 +99,7 @@ def _demo_file(task_or_dir: str | Path, name: str):
     local = Path(task_or_dir) / name
     if local.is_file():
         return local
-    shipped = resources.files("seqreward.envs").joinpath(f"{SHIPPED}/{task_or_dir}/{name}")
+    shipped = resources.files("seqreward.envs.humanoid").joinpath(f"{SHIPPED}/{task_or_dir}/{name}")
     return shipped if shipped.is_file() else None
 
 
@@ -138,6 +138,6 @@ def load_demo_frames(task_or_dir: str | Path, render: RenderSpec) -> np.ndarray:
     if file is not None and stored_render(task_or_dir) == render:
         with file.open("rb") as handle:
             return np.load(handle)["frames"]
-    from seqreward.envs.humanoid import get_task, make_demo
+    from seqreward.envs.humanoid.env import get_task, make_demo
 
     return make_demo(get_task(str(task_or_dir)), render=render)[1]

@@ -39,8 +39,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede th
 import gymnasium as gym
 import numpy as np
 
-from seqreward.envs.misalign import misaligned_indices
 from seqreward.errors import UsageError
+from seqreward.matching.misalign import misaligned_indices
 
 # The ten tasks of ORCA's Meta-World comparison: simulator steps per episode, and the camera
 # its renders use (for our videos).
@@ -66,7 +66,7 @@ def _task_table() -> list[dict[str, str]]:
     import csv
     from importlib import resources
 
-    path = resources.files("seqreward.envs").joinpath(TASK_TABLE)
+    path = resources.files("seqreward.envs.metaworld").joinpath(TASK_TABLE)
     if not path.is_file():
         return []
     with path.open(newline="") as handle:
@@ -399,7 +399,7 @@ EXPERT = "scripted expert"
 
 
 def policy_name(hold_after: int | None = None, random_actions: bool = False) -> str:
-    """The label of a reference policy (:func:`seqreward.envs.metaworld.policy_episode`)."""
+    """The label of a reference policy (:func:`seqreward.envs.metaworld.env.policy_episode`)."""
     if random_actions:
         return "random actions"
     if hold_after is None:
@@ -635,7 +635,7 @@ def write_demo(config: MetaWorldDemoConfig, out: str | Path) -> Path:
     return out
 
 
-SHIPPED = "data/metaworld"
+SHIPPED = "data/demos"
 SHIPPED_SEED = 0
 
 
@@ -644,7 +644,9 @@ def shipped_demo_dir(task: str) -> Path:
     ``seqreward demo metaworld --task TASK --render-size 64``)."""
     from importlib import resources
 
-    return Path(str(resources.files("seqreward.envs").joinpath(SHIPPED, check_task(task))))
+    return Path(
+        str(resources.files("seqreward.envs.metaworld").joinpath(SHIPPED, check_task(task)))
+    )
 
 
 def aligned_demo(task: str, seed: int = SHIPPED_SEED) -> tuple[np.ndarray, np.ndarray]:

@@ -12,7 +12,7 @@ from seqreward.errors import user_input
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from seqreward.training.humanoid import replay_final_policy
+    from seqreward.envs.humanoid.run import replay_final_policy
 
     out = replay_final_policy(args.run)
     names = "policy.gif, rollout.gif, rollout_geom_xpos.npy"
@@ -23,7 +23,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 
 def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
-    from seqreward.visual.dataset import CollectConfig, collect
+    from seqreward.envs.humanoid.collect import CollectConfig, collect
 
     config = user_input(
         CollectConfig,
@@ -77,7 +77,7 @@ def _cmd_encoder_eval(args: argparse.Namespace) -> int:
 
 
 def _cmd_encoder_fidelity(args: argparse.Namespace) -> int:
-    from seqreward.experiments.fidelity import reward_fidelity
+    from seqreward.envs.humanoid.fidelity import reward_fidelity
     from seqreward.visual.encoder import VisualEncoder
 
     encoder = VisualEncoder.load(args.model, threads=args.threads)

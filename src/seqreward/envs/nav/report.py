@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from seqreward.experiments.plots import plot_nav_trajectories
+from seqreward.envs.nav.plots import plot_nav_trajectories
 from seqreward.experiments.report import FIGURES
 from seqreward.experiments.sweep import slug
 

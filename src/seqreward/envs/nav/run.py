@@ -25,7 +25,8 @@ import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, save_figure
-from seqreward.training.run import Run, resume_config
+from seqreward.training.resume import resume_config
+from seqreward.training.run import Run
 
 METRIC_FIELDS = ["step", "success", "sequence_return", "cells"]
 
@@ -67,7 +68,7 @@ class NavConfig:
         reward_options: further :func:`seqreward.sequence_reward` options (e.g. ``gamma``).
         block_revisits: the release's rule that blocks moves into visited cells.
         observation: the policy's observation, ``onehot`` (cell and time step one-hot),
-            ``coords`` or ``release`` (see :class:`~seqreward.envs.gridnav.GridNavEnv`).
+            ``coords`` or ``release`` (see :class:`~seqreward.envs.nav.env.GridNavEnv`).
         first_episode_scale: None (default: off) or the ORCA / TemporalOT releases' target
             (10): the first episode's return fixes the factor every reward is multiplied by
             (:class:`~seqreward.integration.SequenceReward`).
@@ -118,7 +119,7 @@ class NavConfig:
         return tuple(METHODS)
 
     def __post_init__(self) -> None:
-        from seqreward.envs.gridnav import OBSERVATIONS, parse_demo
+        from seqreward.envs.nav.env import OBSERVATIONS, parse_demo
         from seqreward.training.common import check_reward_name
 
         parse_demo(self.demo)  # raises UsageError naming the fix
@@ -176,7 +177,7 @@ class NavConfig:
 
 def sequence_reward_fn(config: NavConfig):
     """The run's :class:`~seqreward.integration.SequenceReward` over grid cells."""
-    from seqreward.envs.gridnav import grid_distance, parse_demo
+    from seqreward.envs.nav.env import grid_distance, parse_demo
     from seqreward.integration import SequenceReward
     from seqreward.rewards import METHODS
 
@@ -228,14 +229,14 @@ class NavRun(Run):
     metric_fields = METRIC_FIELDS
 
     def setup(self) -> None:
-        from seqreward.envs.gridnav import parse_demo
+        from seqreward.envs.nav.env import parse_demo
 
         self.demo = parse_demo(self.config.demo)
         self.reward_fn = sequence_reward_fn(self.config)
         self.eval_env = self._make_env()
 
     def _make_env(self):
-        from seqreward.envs.gridnav import GridNavEnv
+        from seqreward.envs.nav.env import GridNavEnv
 
         c = self.config
         return GridNavEnv(c.episode_length, c.block_revisits, self.demo, observation=c.observation)
@@ -320,7 +321,7 @@ class NavRun(Run):
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """One deterministic episode: ordered success (every demo cell visited in order)."""
-        from seqreward.envs.gridnav import visited_in_order
+        from seqreward.envs.nav.env import visited_in_order
 
         obs, _ = self.eval_env.reset()
         cells = []
@@ -352,7 +353,7 @@ def train_nav(
     """Train one policy (PPO or DQN) into the run directory ``out`` (``resume``: continue from
     its last checkpoint, with only ``config.steps`` taken from ``config``). Returns the summary."""
     if resume:
-        config = resume_config("nav", out, config.steps)
+        config = resume_config(NavRun, out, config.steps)
     return NavRun(config, out, progress).run(resume=resume)
 
 
@@ -366,7 +367,7 @@ def write_trajectory_media(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from seqreward.envs.gridnav import START, render_grid
+    from seqreward.envs.nav.env import START, render_grid
 
     path = [START, *cells]
     fig, ax = plt.subplots(figsize=(4, 2.8))
@@ -383,7 +384,7 @@ def write_trajectory_media(
 def load_metrics(run_dir: str | Path) -> list[dict[str, Any]]:
     """The rows of a run's ``metrics.csv``: ``step`` an int, ``success`` and
     ``sequence_return`` floats, ``cells`` the path (``"r,c r,c ..."``)."""
-    from seqreward.training.run import read_run
+    from seqreward.experiments.run_files import read_run
 
     rows = [dict(row) for row in read_run(run_dir).metrics]
     for row in rows:
@@ -400,10 +401,10 @@ def load_summary(run_dir: str | Path) -> dict[str, Any] | None:
 
 def _shortest_path(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]]:
     """The cells after each move of a shortest path from ``start`` to ``goal`` (goal included,
-    start not), moves tried in :data:`~seqreward.envs.gridnav.ACTIONS` order."""
+    start not), moves tried in :data:`~seqreward.envs.nav.env.ACTIONS` order."""
     from collections import deque
 
-    from seqreward.envs.gridnav import ACTIONS, N_COLS, N_ROWS, free_cells
+    from seqreward.envs.nav.env import ACTIONS, N_COLS, N_ROWS, free_cells
 
     free = free_cells()
     came: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
@@ -444,7 +445,7 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
     grid has no placements; learned policies are not scored here)."""
     from seqreward.diagnosis import EnvDiagnosis, Reference
     from seqreward.diagnosis.core import config_rewards
-    from seqreward.envs.gridnav import START
+    from seqreward.envs.nav.env import START
 
     reward = sequence_reward_fn(config)
     demo = [tuple(int(v) for v in cell) for cell in reward.demo]
@@ -476,40 +477,3 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
         options=options,
         variants=variants,
     )
-
-
-def _register() -> None:
-    from seqreward.envs.gridnav import parse_demo
-    from seqreward.registry import EnvSpec, ReportSpec, register
-
-    register(
-        EnvSpec(
-            name="nav",
-            summary="PPO (or DQN) on 2D-Navigation",
-            config_class=NavConfig,
-            run_class=NavRun,
-            task_field="demo",
-            algos=("ppo",),  # a sweep trains PPO; DQN is the config's ``algo`` option
-            algo_field=None,
-            check_task=parse_demo,
-            diagnosis=diagnosis_setup,
-            presets={"paper": PAPER_SETTINGS},
-            commands="seqreward.experiments.nav_commands:add_commands",
-            report=ReportSpec(
-                metric="ordered success: the demo's cells visited in order",
-                scores={
-                    "final_success": ("success", "ordered success (final evaluation)"),
-                    "last3_success": (
-                        "success, last 3",
-                        "ordered success (mean of the last 3 evaluations)",
-                    ),
-                },
-                curves={"success": "ordered success"},
-                curve_title="Learning curves (Fig. 6)",
-                parts="seqreward.experiments.nav_report:nav_report_parts",
-            ),
-        )
-    )
-
-
-_register()

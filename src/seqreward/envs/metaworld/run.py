@@ -11,33 +11,28 @@ every evaluation and for every run) and records ORCA's metric and two success ra
     env_return      Meta-World's own dense reward's episode return, mean
 
 The setting differs from the release's in two ways: the
-reward compares hand and object positions (:func:`seqreward.envs.metaworld.learner_frame`),
+reward compares hand and object positions (:func:`seqreward.envs.metaworld.env.learner_frame`),
 not ResNet50 features of renders, and the learner is CrossQ (or SAC), not DrQ-v2's DDPG.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.training.common import (
+from seqreward.training.common import ENV_REWARD, check_reward_name, exploration_schedule
+from seqreward.training.off_policy import (
     DDPG_ALGO,
-    DEFAULT_UPDATES_PER_STEP,
-    ENV_REWARD,
     OFF_POLICY_ALGOS,
-    OffPolicyUpdates,
-    check_reward_name,
-    check_updates_per_step,
-    exploration_schedule,
-    off_policy_class,
-    off_policy_model,
+    OffPolicyConfig,
+    OffPolicyRun,
+    play_episodes,
 )
-from seqreward.training.run import Run
 
 METRIC_FIELDS = [
     "step",
@@ -53,12 +48,12 @@ EVAL_SEED = 10_000
 
 
 @dataclass
-class MetaWorldConfig(OffPolicyUpdates):
+class MetaWorldConfig(OffPolicyConfig):
     """Everything that defines a Meta-World run.
 
     Attributes:
         task: a Meta-World MT1 task (``button-press``, ...; the 48 of metaworld 3.1.1's fifty
-            whose scripted policy succeeds: :data:`~seqreward.envs.metaworld.TASKS`; ORCA's ten
+            whose scripted policy succeeds: :data:`~seqreward.envs.metaworld.env.TASKS`; ORCA's ten
             at the release's episode lengths).
         reward: a :data:`seqreward.METHODS` name, or ``env``: Meta-World v3's own dense reward
             for the task (the learner's ceiling; no sequence reward, no scaling: the field
@@ -120,34 +115,19 @@ class MetaWorldConfig(OffPolicyUpdates):
     """
 
     task: str = "button-press"
-    reward: str = "sdtw+"
     misalign: str = "medium"
     demo: str | None = None
     demo_seed: int = 0
     sections: int = 1
     misalign_seed: int = 0
     algo: str = "crossq"
-    crossq_critic_width: int = 256
     steps: int = 200_000
-    seed: int = 0
-    n_envs: int = 8
-    learning_rate: float = 1e-3
-    batch_size: int = 256
-    gamma: float = 0.99
-    tau: float = 0.005
-    net_arch: list[int] = field(default_factory=lambda: [256, 256])
     learning_starts: int = 4_000
-    updates_per_step: float = DEFAULT_UPDATES_PER_STEP
-    buffer_size: int | None = None
     eval_every: int = 10_000
     eval_episodes: int = 10
-    late_evals: int = 0
-    checkpoint_every: int = 10_000
     transform: str = "exp"
     tau_reward: float = 0.1
-    env_reward_weight: float = 0.0
     first_episode_scale: float | None = 10.0
-    reward_options: dict[str, Any] = field(default_factory=dict)
     n_step_returns: int = 1
     exploration_noise: float = 0.4
     exploration_noise_final: float = 0.0
@@ -157,8 +137,17 @@ class MetaWorldConfig(OffPolicyUpdates):
     switch_critic_updates: int = 0
     pretrain_reward: str | None = None
     pretrain_steps: int = 0
-    threads: int = 1
-    device: str = "cpu"
+
+    ALGOS = ALGOS
+    POSITIVE = (*OffPolicyConfig.POSITIVE, "n_step_returns")
+    NON_NEGATIVE = (
+        *OffPolicyConfig.NON_NEGATIVE,
+        "exploration_noise",
+        "exploration_noise_final",
+        "target_noise",
+        "target_noise_clip",
+        "switch_critic_updates",
+    )
 
     @classmethod
     def valid_rewards(cls) -> tuple[str, ...]:
@@ -168,36 +157,15 @@ class MetaWorldConfig(OffPolicyUpdates):
         return (*METHODS, ENV_REWARD)
 
     def __post_init__(self) -> None:
-        from seqreward.envs.metaworld import check_task
+        from seqreward.envs.metaworld.env import check_task
         from seqreward.rewards import METHODS
 
         self.task = check_task(self.task)
-        check_reward_name(self.reward, self.valid_rewards())
-        if self.algo not in ALGOS:
-            raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
+        super().__post_init__()
         if self.misalign not in ("none", "medium", "fast", "slow"):
             raise UsageError(f"misalign must be none, medium, fast or slow, got {self.misalign!r}.")
-        for name in (
-            "steps",
-            "n_envs",
-            "eval_every",
-            "eval_episodes",
-            "batch_size",
-            "n_step_returns",
-        ):
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        non_negative = ("learning_starts", "late_evals", "exploration_noise")
-        non_negative += ("exploration_noise_final", "target_noise", "target_noise_clip")
-        non_negative += ("switch_critic_updates",)
-        for name in non_negative:
-            if getattr(self, name) < 0:
-                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
-        if self.env_reward_weight < 0:
-            raise UsageError(f"env_reward_weight must be >= 0, got {self.env_reward_weight}.")
-        for name in ("learning_rate", "tau_reward"):
-            if not getattr(self, name) > 0:
-                raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
+        if not self.tau_reward > 0:
+            raise UsageError(f"tau_reward must be > 0, got {self.tau_reward}.")
         if self.trunk_width is not None and (self.algo != DDPG_ALGO or self.trunk_width < 1):
             raise UsageError(
                 f"trunk_width is DDPG's LayerNorm trunk: set it (>= 1) with algo ddpg only, or "
@@ -209,22 +177,12 @@ class MetaWorldConfig(OffPolicyUpdates):
                 f"set them with algo ddpg and pretrain_reward, or leave them 0; got algo "
                 f"{self.algo} and pretrain_reward {self.pretrain_reward}."
             )
-        if self.first_episode_scale is not None and not self.first_episode_scale > 0:
-            raise UsageError(
-                f"first_episode_scale must be None or > 0, got {self.first_episode_scale!r}."
-            )
         if self.pretrain_reward is not None:
             self._check_pretraining(METHODS)
         if self.demo is not None:
-            from seqreward.envs.metaworld import load_demo
+            from seqreward.envs.metaworld.env import load_demo
 
             load_demo(self.demo)  # a missing demo directory fails before training starts
-        check_updates_per_step(self.updates_per_step, self.rollout_steps)
-        if self.replay_capacity < self.rollout_steps:
-            raise UsageError(
-                f"the replay buffer ({self.replay_capacity}) is smaller than one rollout "
-                f"({self.rollout_steps} = n_envs x episode length); raise --steps."
-            )
 
     def _check_pretraining(self, methods) -> None:
         check_reward_name(self.pretrain_reward, methods, "pretrain_reward")
@@ -243,7 +201,7 @@ class MetaWorldConfig(OffPolicyUpdates):
 
     @property
     def episode_length(self) -> int:
-        from seqreward.envs.metaworld import agent_steps
+        from seqreward.envs.metaworld.env import agent_steps
 
         return agent_steps(self.task)
 
@@ -251,13 +209,9 @@ class MetaWorldConfig(OffPolicyUpdates):
     def rollout_steps(self) -> int:
         return self.n_envs * self.episode_length
 
-    @property
-    def replay_capacity(self) -> int:
-        return int(self.buffer_size or min(1_000_000, self.steps))
-
     @classmethod
     def rollout_of(cls, saved: dict[str, Any]) -> int:
-        from seqreward.envs.metaworld import agent_steps
+        from seqreward.envs.metaworld.env import agent_steps
 
         return int(saved["n_envs"]) * agent_steps(saved["task"])
 
@@ -268,7 +222,7 @@ class MetaWorldConfig(OffPolicyUpdates):
 
 def demonstration(config: MetaWorldConfig) -> np.ndarray:
     """The run's (M, 9) demonstration frames."""
-    from seqreward.envs.metaworld import aligned_demo, demo_indices, learner_frame, load_demo
+    from seqreward.envs.metaworld.env import aligned_demo, demo_indices, learner_frame, load_demo
 
     if config.demo is not None:
         return load_demo(config.demo)
@@ -327,7 +281,7 @@ def diagnosis_setup(
     """
     from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
     from seqreward.distance import euclidean_distance
-    from seqreward.envs.metaworld import EXPERT, policy_name, reference_episodes
+    from seqreward.envs.metaworld.env import EXPERT, policy_name, reference_episodes
     from seqreward.rewards import METHODS
 
     learned = learned_policies(policy_runs, config.task)
@@ -362,12 +316,12 @@ def learned_policies(
     """Label -> the deterministic final policy of each finished Meta-World run of ``task``
     (its ``model.zip``), as (40,) observation -> (4,) action. Labels: ``learned: <reward>
     seed <s>`` (with the run's reward options when it has any)."""
-    from seqreward.training.common import off_policy_class
-    from seqreward.training.run import resume_config
+    from seqreward.training.off_policy import off_policy_class
+    from seqreward.training.resume import resume_config
 
     policies = {}
     for run_dir in map(Path, run_dirs):
-        config = resume_config("metaworld", run_dir)  # no config.json: a UsageError
+        config = resume_config(MetaWorldRun, run_dir)  # no config.json: a UsageError
         if config.task != task:
             raise UsageError(
                 f"--policy-runs: {run_dir} is a {config.task} run; the audit is of {task}."
@@ -391,7 +345,7 @@ def learned_policies(
     return policies
 
 
-class MetaWorldRun(Run):
+class MetaWorldRun(OffPolicyRun):
     """One Meta-World run, resumable (:class:`~seqreward.training.run.Run`)."""
 
     metric_fields = METRIC_FIELDS
@@ -420,23 +374,15 @@ class MetaWorldRun(Run):
         if self.config.switch_critic_updates:
             model.critic_only_updates = int(self.config.switch_critic_updates)
 
-    def _make_env(self, seed: int):
-        from seqreward.envs.metaworld import MetaWorldSequenceEnv
-
-        task = self.config.task
-        return lambda: MetaWorldSequenceEnv(task, seed=seed)
-
-    def make_venv(self):
-        from stable_baselines3.common.vec_env import DummyVecEnv
-
-        from seqreward.integration import EpisodeRewardVecEnv
+    def env_fns(self):
+        from seqreward.envs.metaworld.env import MetaWorldSequenceEnv
 
         c = self.config
-        venv = DummyVecEnv([self._make_env(c.seed * 1000 + k) for k in range(c.n_envs)])
-        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key="frame")
 
-    def algorithm(self):
-        return off_policy_class(self.config.algo)
+        def make(seed: int):
+            return lambda: MetaWorldSequenceEnv(c.task, seed=seed)
+
+        return [make(c.seed * 1000 + k) for k in range(c.n_envs)]
 
     def callbacks(self) -> list:
         c = self.config
@@ -447,20 +393,6 @@ class MetaWorldRun(Run):
         else:  # exploration restarts with the final reward
             phases = [(0, c.pretrain_steps), (c.pretrain_steps, c.steps - c.pretrain_steps)]
         return [exploration_schedule(c.exploration_noise, c.exploration_noise_final, phases)]
-
-    def replay_capacity(self) -> int:
-        return self.config.replay_capacity
-
-    def new_model(self, venv):
-        c = self.config
-        return off_policy_model(
-            c,
-            venv,
-            buffer_size=c.replay_capacity,
-            episode_length=c.episode_length,
-            gradient_steps=c.updates_per_rollout,
-            tensorboard_log=str(self.out / "tb"),
-        )
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """``eval_episodes`` deterministic episodes from fixed placements."""
@@ -486,32 +418,22 @@ class MetaWorldRun(Run):
             ``frames`` (n, T, 9), ``success`` (n, T) bool, ``env_rewards`` (n, T) (Meta-World's
             own reward), ``images`` (n, T, H, W, 3) with ``render``.
         """
-        from seqreward.envs.metaworld import MetaWorldSequenceEnv
+        from seqreward.envs.metaworld.env import MetaWorldSequenceEnv
 
         c = self.config
         mode = "rgb_array" if render else None
-        envs = [
-            MetaWorldSequenceEnv(c.task, seed=EVAL_SEED + k, render_mode=mode) for k in range(n)
-        ]
-        obs = np.stack([env.reset(seed=EVAL_SEED + k)[0] for k, env in enumerate(envs)])
-        length = c.episode_length
-        frames = np.zeros((n, length, 9))
-        success = np.zeros((n, length), dtype=bool)
-        env_rewards = np.zeros((n, length))
-        images = []
-        for t in range(length):
-            actions, _ = model.predict(obs, deterministic=True)
-            for k, env in enumerate(envs):
-                obs[k], env_rewards[k, t], _, _, info = env.step(actions[k])
-                frames[k, t] = info["frame"]
-                success[k, t] = info["success"]
-            if render:
-                images.append(np.stack([env.render() for env in envs]))
-        for env in envs:
-            env.close()
-        result = {"frames": frames, "success": success, "env_rewards": env_rewards}
+        seeds = [EVAL_SEED + k for k in range(n)]
+        envs = [MetaWorldSequenceEnv(c.task, seed=seed, render_mode=mode) for seed in seeds]
+        episodes = play_episodes(
+            model, envs, seeds, c.episode_length, ("frame", "success"), render=render
+        )
+        result = {
+            "frames": episodes["frame"].astype(float),
+            "success": episodes["success"].astype(bool),
+            "env_rewards": episodes["rewards"],
+        }
         if render:
-            result["images"] = np.stack(images, axis=1)
+            result["images"] = episodes["images"]
         return result
 
     def summary_extra(self, model) -> dict[str, Any]:
@@ -534,55 +456,7 @@ def train_metaworld(
 ) -> dict[str, Any]:
     """Train (``resume``: continue) one run into ``out``; returns its summary."""
     if resume:
-        from seqreward.training.run import resume_config
+        from seqreward.training.resume import resume_config
 
-        config = resume_config("metaworld", out, config.steps)
+        config = resume_config(MetaWorldRun, out, config.steps)
     return MetaWorldRun(config, out, progress).run(resume=resume)
-
-
-def _register() -> None:
-    from seqreward.envs.metaworld import MetaWorldDemoConfig, check_task, write_demo
-    from seqreward.registry import DemoSpec, EnvSpec, ReportSpec, register
-
-    register(
-        EnvSpec(
-            name="metaworld",
-            summary="CrossQ / SAC / DDPG on Meta-World v3 (MT1 tasks, state distance)",
-            config_class=MetaWorldConfig,
-            run_class=MetaWorldRun,
-            task_field="task",
-            algos=ALGOS,
-            algo_field="algo",
-            check_task=check_task,
-            demo=DemoSpec(MetaWorldDemoConfig, write_demo),
-            diagnosis=diagnosis_setup,
-            commands="seqreward.experiments.metaworld_commands:add_commands",
-            report=ReportSpec(
-                metric="episodes successful at some step; success steps per episode (ORCA's "
-                "metric)",
-                scores={
-                    "final_success": ("success", "episodes with a success at some step (final)"),
-                    "last3_success": (
-                        "success, last 3",
-                        "episodes with a success at some step (mean of the last 3 evaluations)",
-                    ),
-                    "final_success_steps": ("success steps", "success steps per episode (final)"),
-                    "last3_success_steps": (
-                        "success steps, last 3",
-                        "success steps per episode (mean of the last 3 evaluations)",
-                    ),
-                    "final_last_success": (
-                        "at the end",
-                        "episodes successful at their last step",
-                    ),
-                },
-                curves={
-                    "success": "episodes with a success at some step",
-                    "success_steps": "success steps per episode",
-                },
-            ),
-        )
-    )
-
-
-_register()

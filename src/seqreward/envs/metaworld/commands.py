@@ -20,9 +20,9 @@ from seqreward.errors import UsageError, user_input
 
 def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
     from seqreward.config_cli import config_from_args
-    from seqreward.experiments.policy_audit import audit_metaworld, summary_rows, write_audit
+    from seqreward.envs.metaworld.policy_audit import audit_metaworld, summary_rows, write_audit
+    from seqreward.envs.metaworld.run import MetaWorldConfig
     from seqreward.rewards import METHODS
-    from seqreward.training.metaworld import MetaWorldConfig
 
     seeds = parse_value(args.seeds, list[int], name="--seeds")  # every argument before any work
     holds = parse_value(args.holds, list[int], name="--holds") if args.holds else []
@@ -86,7 +86,7 @@ def add_commands(groups) -> None:
     from seqreward.config_cli import add_config_arguments
 
     audit_sub = groups.group("audit", AUDIT_HELP, dest="env")
-    from seqreward.training.metaworld import MetaWorldConfig
+    from seqreward.envs.metaworld.run import MetaWorldConfig
 
     p = audit_sub.add_parser(
         "metaworld",

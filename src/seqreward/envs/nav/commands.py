@@ -23,10 +23,10 @@ from seqreward.errors import UsageError
 def _cmd_audit_nav(args: argparse.Namespace) -> int:
     from seqreward import METHODS
     from seqreward.config_cli import config_from_args
-    from seqreward.envs.gridnav import ACTION_NAMES, ACTIONS, parse_demo
-    from seqreward.evaluation.audit import audit, soft_optimal_audit
+    from seqreward.envs.nav.audit import audit, soft_optimal_audit
+    from seqreward.envs.nav.env import ACTION_NAMES, ACTIONS, parse_demo
+    from seqreward.envs.nav.run import PAPER_SETTINGS, NavConfig, sequence_reward_fn
     from seqreward.io import write_csv
-    from seqreward.training.nav import PAPER_SETTINGS, NavConfig, sequence_reward_fn
 
     # every argument before any work
     alphas = tuple(parse_value(args.alphas, list[float], name="--alphas"))
@@ -94,7 +94,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
     if args.out:
         from dataclasses import asdict
 
-        from seqreward.experiments.plots import plot_soft_optimal
+        from seqreward.envs.nav.plots import plot_soft_optimal
 
         write_csv(f"{args.out}/audit.csv", [asdict(r) for r in rows], list(asdict(rows[0])))
         soft_rows = []
@@ -130,7 +130,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
 
 
 def _cmd_main(args: argparse.Namespace) -> int:
-    from seqreward.experiments.figure6 import run_figure6
+    from seqreward.envs.nav.figure6 import run_figure6
 
     seeds = parse_value(args.seeds, list[int], name="--seeds")
     run_figure6(
@@ -149,7 +149,7 @@ def _cmd_main(args: argparse.Namespace) -> int:
 def add_commands(groups) -> None:
     """``main`` and ``audit nav`` (``groups``: :class:`seqreward.cli.CommandGroups`)."""
     from seqreward.config_cli import add_config_arguments
-    from seqreward.training.nav import NavConfig
+    from seqreward.envs.nav.run import NavConfig
 
     p = groups.top.add_parser(
         "main",

@@ -10,26 +10,19 @@ episode per env, so a checkpoint never splits an episode.
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write
-from seqreward.training.common import (
-    DEFAULT_UPDATES_PER_STEP,
-    OffPolicyUpdates,
-    check_reward_name,
-    check_updates_per_step,
-    configure_threads,
-    off_policy_class,
-    off_policy_model,
-)
-from seqreward.training.run import Run, evaluation_schedule
+from seqreward.training.common import configure_threads
+from seqreward.training.off_policy import OffPolicyConfig, OffPolicyRun, play_episodes
+from seqreward.training.resume import resume_config
+from seqreward.training.run import evaluation_schedule
 
 ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
@@ -57,7 +50,7 @@ METRIC_FIELDS = [
 
 
 @dataclass
-class HumanoidConfig(OffPolicyUpdates):
+class HumanoidConfig(OffPolicyConfig):
     """Everything that defines a humanoid run (the release's SAC settings by default:
     sources.md in the documentation, "Humanoid: the learner").
 
@@ -116,26 +109,12 @@ class HumanoidConfig(OffPolicyUpdates):
     """
 
     task: str = "left-arm-out"
-    reward: str = "sdtw+"
-    algo: str = "sac"
-    crossq_critic_width: int = 256
     steps: int = 2_000_000
     seed: int = 9
-    n_envs: int = 8
     episode_length: int = 120
-    learning_rate: float = 1e-3
-    batch_size: int = 256
-    tau: float = 0.005
-    gamma: float = 0.99
-    net_arch: list[int] = field(default_factory=lambda: [256, 256])
-    learning_starts: int = 5_000
-    updates_per_step: float = DEFAULT_UPDATES_PER_STEP
-    buffer_size: int | None = None
     eval_every: int = 20_000
-    eval_episodes: int = 8
     eval_varied_episodes: int = 8
     eval_varied_noise: float = 0.1
-    late_evals: int = 0
     checkpoint_every: int = 20_000
     transform: str = "exp"
     bonus_normalize: bool = True
@@ -144,11 +123,11 @@ class HumanoidConfig(OffPolicyUpdates):
     encoder: str | None = None
     uncertainty: str = "distance"
     reward_scale: float = 1.0
-    first_episode_scale: float | None = None
-    reward_options: dict[str, Any] = field(default_factory=dict)
-    threads: int = 1
     env_reward_weight: float = 1.0
-    device: str = "cpu"
+
+    ALGOS = ALGOS
+    POSITIVE = (*OffPolicyConfig.POSITIVE, "episode_length")
+    NON_NEGATIVE = (*OffPolicyConfig.NON_NEGATIVE, "eval_varied_episodes", "eval_varied_noise")
 
     @classmethod
     def valid_rewards(cls) -> tuple[str, ...]:
@@ -158,8 +137,7 @@ class HumanoidConfig(OffPolicyUpdates):
         return (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
 
     def __post_init__(self) -> None:
-
-        check_reward_name(self.reward, self.valid_rewards())
+        super().__post_init__()
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
@@ -172,36 +150,13 @@ class HumanoidConfig(OffPolicyUpdates):
             raise UsageError(
                 f"uncertainty must be 'distance', 'reward' or 'none', got {self.uncertainty!r}."
             )
-        if self.algo not in ALGOS:
-            raise UsageError(f"algo must be one of {', '.join(ALGOS)}, got {self.algo!r}.")
         if self.geoms not in ("arms", "all"):
             raise UsageError(f"geoms must be 'arms' or 'all', got {self.geoms!r}.")
-        if not re.fullmatch(r"cpu|auto|mps|cuda(:\d+)?", str(self.device)):
-            raise UsageError(f"device must be cpu, cuda, cuda:N, mps or auto, got {self.device!r}.")
-        names = ("steps", "n_envs", "episode_length", "eval_every", "eval_episodes", "batch_size")
-        for name in (*names, "crossq_critic_width"):
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        for name in ("eval_varied_episodes", "late_evals", "eval_varied_noise", "learning_starts"):
-            if getattr(self, name) < 0:
-                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
-        if not self.learning_rate > 0:
-            raise UsageError(f"learning_rate must be > 0, got {self.learning_rate}.")
-        check_updates_per_step(self.updates_per_step, self.rollout_steps)
-        if replay_capacity(self) < self.rollout_steps:
-            raise UsageError(
-                f"the replay buffer ({replay_capacity(self)}: buffer_size, or min(1e6, steps)) "
-                f"is smaller than one rollout (n_envs * episode_length = {self.rollout_steps}); "
-                "raise --steps."
-            )
-        if self.first_episode_scale is not None:
-            if not self.first_episode_scale > 0:
-                raise UsageError(
-                    "first_episode_scale must be None (off) or a positive target (10 in the "
-                    f"releases), got {self.first_episode_scale!r}."
-                )
-            if self.reward in (*VIDEO_REWARDS, *CONTROL_REWARDS):
-                raise UsageError(f"first_episode_scale is for matching rewards, not {self.reward}.")
+        if self.first_episode_scale is not None and self.reward in (
+            *VIDEO_REWARDS,
+            *CONTROL_REWARDS,
+        ):
+            raise UsageError(f"first_episode_scale is for matching rewards, not {self.reward}.")
         try:  # a shipped task or a demo directory
             load_demo_geoms(self.task)
         except ValueError as error:
@@ -219,11 +174,6 @@ class HumanoidConfig(OffPolicyUpdates):
     @classmethod
     def rollout_of(cls, saved: dict[str, Any]) -> int:
         return int(saved["n_envs"]) * int(saved["episode_length"])
-
-
-def replay_capacity(config: HumanoidConfig) -> int:
-    """Replay buffer size: ``buffer_size``, or min(1e6, steps) (resumed runs grow to it)."""
-    return int(config.buffer_size or min(1_000_000, config.steps))
 
 
 def _demo(config: HumanoidConfig) -> np.ndarray:
@@ -307,7 +257,8 @@ def _make_env(config: HumanoidConfig, render: Any = None, **options: Any):
     """An env factory; with the visual distance each step's frame is rendered into the info,
     as ``render`` (the encoder's ``RenderSpec``) says.
     ``options``: further :class:`HumanoidSequenceEnv` arguments (``reset_noise_scale``)."""
-    from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec
+    from seqreward.envs.humanoid.env import HumanoidSequenceEnv
+    from seqreward.visual.rendering import RenderSpec
 
     frames = config.distance == "visual"
 
@@ -323,14 +274,16 @@ def _make_env(config: HumanoidConfig, render: Any = None, **options: Any):
     return make
 
 
-class HumanoidRun(Run):
+class HumanoidRun(OffPolicyRun):
     """One humanoid run, resumable (:class:`~seqreward.training.run.Run`)."""
 
     metric_fields = METRIC_FIELDS
     summary_scores = SUMMARY_SCORES
 
-    def __init__(self, config: HumanoidConfig, out: str | Path, progress: bool = True) -> None:
-        super().__init__(config, out, progress)
+    def __init__(
+        self, config: HumanoidConfig, out: str | Path, progress: bool = True, spec: Any = None
+    ) -> None:
+        super().__init__(config, out, progress, spec)
         self.render_spec = None  # the encoder's RenderSpec (visual distance)
 
     def setup(self) -> None:
@@ -340,32 +293,12 @@ class HumanoidRun(Run):
         self.render_spec = encoder.spec.render_spec() if encoder else None
         self.reward_fn = sequence_reward_fn(c, encoder)
 
-    def make_venv(self):
-        from stable_baselines3.common.vec_env import DummyVecEnv
+    @property
+    def frame_key(self) -> str:
+        return "frame" if self.config.distance == "visual" else "geom_xpos"
 
-        from seqreward.integration import EpisodeRewardVecEnv
-
-        c = self.config
-        venv = DummyVecEnv([_make_env(c, render=self.render_spec)] * c.n_envs)
-        key = "frame" if c.distance == "visual" else "geom_xpos"
-        return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=key)
-
-    def algorithm(self):
-        return off_policy_class(self.config.algo)
-
-    def replay_capacity(self) -> int:
-        return replay_capacity(self.config)
-
-    def new_model(self, venv):
-        c = self.config
-        return off_policy_model(
-            c,
-            venv,
-            buffer_size=replay_capacity(c),
-            episode_length=c.episode_length,
-            gradient_steps=c.updates_per_rollout,
-            tensorboard_log=str(self.out / "tb"),
-        )
+    def env_fns(self):
+        return [_make_env(self.config, render=self.render_spec)] * self.config.n_envs
 
     def evaluate(self, model, step: int) -> dict[str, Any]:
         """The paper's deterministic episodes, then those from varied initial states: ordered
@@ -410,28 +343,13 @@ class HumanoidRun(Run):
 
         c = self.config
         envs = [_make_env(c, render=self.render_spec, **env_options)() for _ in range(n)]
-        obs = np.stack([e.reset(seed=first_seed + k)[0] for k, e in enumerate(envs)])
-        geoms = np.zeros((n, c.episode_length, 18, 3))
-        frames = []  # what the reward sees: geoms, or rendered frames for a visual distance
-        heights = np.zeros((n, c.episode_length))
-        stability = np.zeros(n)
-        for t in range(c.episode_length):
-            actions, _ = model.predict(obs, deterministic=True)
-            for k, env in enumerate(envs):
-                obs[k], reward, _, _, info = env.step(actions[k])
-                geoms[k, t] = info["geom_xpos"]
-                heights[k, t] = info["torso_height"]
-                stability[k] += reward
-                if "frame" in info:
-                    frames.append(info["frame"])
-        if frames:
-            size = frames[0].shape
-            frames = np.stack(frames).reshape(c.episode_length, n, *size)
-            sequence = self.reward_fn(frames.swapaxes(0, 1)).sum(axis=1)
-        else:
-            sequence = self.reward_fn(geoms).sum(axis=1)
-        for env in envs:
-            env.close()
+        seeds = [first_seed + k for k in range(n)]
+        keys = ("geom_xpos", "torso_height", "frame")
+        episodes = play_episodes(model, envs, seeds, c.episode_length, keys)
+        geoms, heights = episodes["geom_xpos"], episodes["torso_height"]
+        # what the reward sees: geoms, or rendered frames for a visual distance
+        sequence = self.reward_fn(episodes.get("frame", geoms)).sum(axis=1)
+        stability = episodes["rewards"].sum(axis=1)
         scores = [score_episode(geoms[k], self.demo, heights[k]) for k in range(n)]
         return scores, heights, stability + sequence, sequence
 
@@ -459,7 +377,8 @@ class HumanoidRun(Run):
         what ``seqreward inspect --rollout`` reads."""
         import imageio.v3 as iio
 
-        from seqreward.envs.humanoid import HumanoidSequenceEnv, RenderSpec, shared_renderer
+        from seqreward.envs.humanoid.env import HumanoidSequenceEnv, shared_renderer
+        from seqreward.visual.rendering import RenderSpec
 
         c = self.config
         render = RenderSpec(size, view=1.0, cameras=("front",))  # for people: the release's view
@@ -502,7 +421,7 @@ def inspect_demo(task: str, video: bool, render: Any = None) -> np.ndarray:
     """``seqreward inspect --demo TASK``: a shipped task's (10, 18, 3) geom positions, or its
     frames (``video``) rendered as ``render`` (a ``RenderSpec``; default the shipped encoder's).
     Raises ValueError for a task with no shipped demo."""
-    from seqreward.envs.demos import load_demo_frames, load_demo_geoms
+    from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
 
     geoms = load_demo_geoms(task)
     if not video:
@@ -517,7 +436,7 @@ def inspect_demo(task: str, video: bool, render: Any = None) -> np.ndarray:
 def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
     """Ordered success of a humanoid that holds its initial pose, upright, for a whole episode:
     the score no policy needs to learn anything for (the first demo frames are near that pose)."""
-    from seqreward.envs.humanoid import SPAWN_HEIGHT, HumanoidSequenceEnv
+    from seqreward.envs.humanoid.env import SPAWN_HEIGHT, HumanoidSequenceEnv
     from seqreward.evaluation import ordered_success
 
     env = HumanoidSequenceEnv(episode_length)
@@ -534,7 +453,7 @@ def train_humanoid(
     """Train (or, with ``resume``, continue) one run into ``out``; returns its summary. With
     ``resume`` only ``config.steps`` is used: the rest comes from ``out/config.json``."""
     if resume:
-        config = resume_config(out, config.steps)
+        config = resume_config(HumanoidRun, out, config.steps)
     return HumanoidRun(config, out, progress).run(resume=resume)
 
 
@@ -543,7 +462,9 @@ def replay_final_policy(run_dir: str | Path) -> Path:
     training ends: :meth:`HumanoidRun.write_video`), e.g. ``rollout_frames.npz`` for a run
     made before it was written. Returns the run directory."""
     run_dir = Path(run_dir)
-    config = resume_config(run_dir)  # a missing or bad config.json is a UsageError here
+    config = resume_config(
+        HumanoidRun, run_dir
+    )  # a missing or bad config.json is a UsageError here
     if not (run_dir / "model.zip").is_file():
         raise UsageError(f"{run_dir} has no model.zip: the run has not finished; resume it first.")
     run = HumanoidRun(config, run_dir, progress=False)
@@ -553,14 +474,6 @@ def replay_final_policy(run_dir: str | Path) -> Path:
     model = run.algorithm().load(run_dir / "model.zip", device=config.device)
     run.write_video(model)
     return run_dir
-
-
-def resume_config(run_dir: str | Path, steps: int | None = None) -> HumanoidConfig:
-    """The config of the humanoid run in ``run_dir`` (its ``config.json``) with a new budget
-    (``None``: its own)."""
-    from seqreward.training.run import resume_config as resume
-
-    return resume("humanoid", run_dir, steps)
 
 
 def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: bool = False):
@@ -588,75 +501,3 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
         options=options,
         variants=variants,
     )
-
-
-def _register() -> None:
-    from seqreward.distance import pose_distance
-    from seqreward.envs.demos import HumanoidDemoConfig, write_demo_from_config
-    from seqreward.registry import DemoSpec, EnvSpec, InspectSpec, ReportSpec, register
-
-    register(
-        EnvSpec(
-            name="humanoid",
-            summary="SAC / CrossQ on humanoid sequence following (state or visual distance)",
-            config_class=HumanoidConfig,
-            run_class=HumanoidRun,
-            task_field="task",
-            algos=ALGOS,
-            algo_field="algo",
-            check_task=load_demo_geoms,
-            demo=DemoSpec(HumanoidDemoConfig, write_demo_from_config),
-            inspect=InspectSpec(  # geom positions
-                frame_shape=(18, 3), cost=pose_distance, task_demo=inspect_demo
-            ),
-            commands="seqreward.experiments.humanoid_commands:add_commands",
-            diagnosis=diagnosis_setup,
-            report=ReportSpec(
-                metric="ordered success (Sec. 5.2): demo frames matched in order while standing",
-                # the standing-aware scores count the ordered success only for episodes that
-                # end with the torso above STANDING_HEIGHT; the varied ones come from episodes
-                # with varied initial states
-                scores={
-                    "final_success": ("success", "ordered success (final evaluation)"),
-                    "last3_success": (
-                        "success, last 3",
-                        "ordered success (mean of the last 3 evaluations)",
-                    ),
-                    "final_standing_success": (
-                        "standing",
-                        "standing ordered success (final evaluation)",
-                    ),
-                    "last3_standing_success": (
-                        "standing, last 3",
-                        "standing ordered success (mean of the last 3 evaluations)",
-                    ),
-                    "final_varied_success": (
-                        "varied",
-                        "ordered success from varied starts (final evaluation)",
-                    ),
-                    "final_varied_standing_success": (
-                        "varied standing",
-                        "standing ordered success from varied starts (final evaluation)",
-                    ),
-                    "final_standing_fraction": (
-                        "steps standing",
-                        "fraction of evaluation steps with the torso above 1.1 (final evaluation)",
-                    ),
-                    "final_ends_standing": (
-                        "ends standing",
-                        "evaluation episodes that end with the torso above 1.1 (final evaluation)",
-                    ),
-                },
-                curves={
-                    "success": "ordered success",
-                    "standing_success": "standing ordered success",
-                    "varied_success": "ordered success, varied starts",
-                },
-                curve_title="Learning curves (Fig. 8)",
-                floor=("still_standing_floor", "the still-standing floor"),
-            ),
-        )
-    )
-
-
-_register()

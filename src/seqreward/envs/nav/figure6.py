@@ -3,7 +3,7 @@
 ``run_figure6`` trains every (demo, method, seed) run that has no ``summary.json`` yet, so an
 interrupted job picks up where it stopped, then writes into ``out``::
 
-    runs/<demo>/<method>/seed<k>/   one run directory each (see seqreward.training.nav), with
+    runs/<demo>/<method>/seed<k>/   one run directory each (see seqreward.envs.nav.run), with
                                     the default settings (one-hot observation)
     learning_curves.png             ordered success over steps, one panel per demo (Fig. 6);
                                     paper-settings runs dashed
@@ -12,7 +12,7 @@ interrupted job picks up where it stopped, then writes into ``out``::
     results_table.csv               the table of results.md (what the README renders)
 
 The runs of ``paper_methods`` with the paper's literal settings
-(:data:`seqreward.training.nav.PAPER_SETTINGS`) go to the sibling ``<out>-paper-settings/``, so
+(:data:`seqreward.envs.nav.run.PAPER_SETTINGS`) go to the sibling ``<out>-paper-settings/``, so
 that ``seqreward report`` on either directory never mixes the two settings.
 """
 
@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.envs.gridnav import DEMOS
-from seqreward.experiments.plots import plot_nav_trajectories
+from seqreward.envs.nav.env import DEMOS
+from seqreward.envs.nav.plots import plot_nav_trajectories
+from seqreward.envs.nav.run import PAPER_SETTINGS, load_metrics
 from seqreward.experiments.sweep import Sweep, run_path, run_sweep
 from seqreward.io import save_figure, write_csv, write_text
-from seqreward.training.nav import PAPER_SETTINGS, load_metrics
 
 # The seven rewards of the paper's Figure 6 (later additions to METHODS are not in it).
 FIGURE6_METHODS = ("ot", "dtw", "sdtw", "dtw+", "sdtw+", "temporal-ot", "orca")

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.envs.metaworld import EXPERT
+from seqreward.envs.metaworld.env import EXPERT
 from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
 from seqreward.io import save_figure, write_csv
 
@@ -73,7 +73,7 @@ def audit_metaworld(
     """Rank the reference policies under each reward variant on ``config``'s task and demo.
 
     Args:
-        config: a :class:`~seqreward.training.metaworld.MetaWorldConfig` (task, demonstration,
+        config: a :class:`~seqreward.envs.metaworld.run.MetaWorldConfig` (task, demonstration,
             transform and temperature; its ``reward`` is replaced by each method).
         methods: :data:`seqreward.METHODS` names.
         options: per method, option -> values to try (see :func:`reward_variants`).
@@ -83,8 +83,8 @@ def audit_metaworld(
         policy_runs: finished runs of the task whose final policies join the references
             (:func:`learned_policies`).
     """
-    from seqreward.envs.metaworld import reference_episodes
-    from seqreward.training.metaworld import demonstration, learned_policies, sequence_reward_fn
+    from seqreward.envs.metaworld.env import reference_episodes
+    from seqreward.envs.metaworld.run import demonstration, learned_policies, sequence_reward_fn
 
     variants = reward_variants(methods, options or {})
     found = reference_episodes(
