@@ -21,7 +21,7 @@ OUT = REPO / "docs" / "diagnosis" / "auto_temperatures.csv"
 def rows() -> list[dict]:
     from seqreward.distance import demo_cost_scale
     from seqreward.envs.metaworld import ORCA_TASKS as TASKS  # the comparison's ten
-    from seqreward.rewards.sequence import AUTO_FACTORS
+    from seqreward.rewards.methods import AUTO_FACTORS
     from seqreward.training import humanoid, metaworld, nav
 
     found = []

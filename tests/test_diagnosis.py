@@ -11,7 +11,7 @@ import pytest
 from seqreward import diagnose, sequence_reward
 from seqreward.diagnosis import Reference, RewardVariant, demo_references, time_warp
 from seqreward.distance import demo_cost_scale, euclidean_distance
-from seqreward.rewards.sequence import AUTO_FACTORS
+from seqreward.rewards.methods import AUTO_FACTORS
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -40,7 +40,7 @@ import numpy as np
 from seqreward.diagnosis.references import Reference, demo_references
 from seqreward.distance import demo_cost_scale
 from seqreward.rewards import METHODS, sequence_reward
-from seqreward.rewards.sequence import AUTO_FACTORS, temperature_name
+from seqreward.rewards.methods import AUTO_FACTORS, temperature_name
 
 __all__ = [
     "FACTORS",
@@ -95,7 +95,7 @@ def temperature_grid(
     options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[RewardVariant]:
     """Every method at every factor x ``cost_scale`` of its temperature
-    (:func:`seqreward.rewards.sequence.temperature_name`: ``gamma`` for soft-DTW, ``eps`` for
+    (:func:`seqreward.rewards.methods.temperature_name`: ``gamma`` for soft-DTW, ``eps`` for
     TemporalOT, the exp transform's ``tau`` otherwise; soft-DTW's ``tau`` at its auto value).
 
     Args:
