@@ -1,0 +1,131 @@
+"""The sweep driver: :func:`run_sweep` trains every unfinished run of a sweep on a backend,
+records each failed run's error in its directory, and reports every run's result."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from seqreward.errors import UsageError
+from seqreward.experiments.sweep.backends import BACKENDS, local_backend, ray_backend
+from seqreward.experiments.sweep.locking import sweep_lock
+from seqreward.experiments.sweep.schema import RunSpec, Sweep
+from seqreward.experiments.sweep.status import plan_sweep, read_json_if_present
+from seqreward.io import remove_partial_writes, write_json, write_text
+
+# A failed run's directory holds its error here until a rerun finishes it.
+FAILED_FILE = "failed.txt"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a sweep did with one run: ``skipped`` (already finished), ``trained``, ``resumed``
+    (continued from a checkpoint) or ``failed`` (``error`` says why)."""
+
+    run: RunSpec
+    status: str
+    summary: dict[str, Any] | None = None
+    error: str = ""
+
+
+class SweepFailed(RuntimeError):
+    """Some runs of a sweep failed; the others finished. ``results`` holds every run's result."""
+
+    def __init__(self, results: list[RunResult]) -> None:
+        self.results = results
+        failed = [r for r in results if r.status == "failed"]
+        lines = [f"  {r.run.path}: {r.error.strip().splitlines()[-1]}" for r in failed]
+        super().__init__(
+            f"{len(failed)} of {len(results)} runs failed:\n"
+            + "\n".join(lines)
+            + "\nFix the cause and rerun the same command: finished runs are skipped."
+        )
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+) -> list[RunResult]:
+    """Train every unfinished run of ``sweep`` into ``out``; returns one result per run.
+
+    Args:
+        sweep: the validated sweep.
+        out: the sweep directory (created); ``out/sweep.json`` records the sweep.
+        backend: ``local`` (spawn process pool) or ``ray``.
+        workers: runs at once on the local backend (default ``cores // cpus_per_run``); with a
+            new local Ray instance, its CPU count is ``workers * cpus_per_run``.
+        address: an existing Ray cluster (``ray``: ``auto`` or ``HOST:PORT``); None starts a
+            local instance.
+        progress: a tqdm bar over runs.
+
+    Raises:
+        ValueError: an invalid config, a run directory holding another config, or another sweep
+            running on ``out`` -- before anything is trained.
+        SweepFailed: after every other run finished, when some runs failed (each failed run's
+            error is also in its directory's ``failed.txt``, removed when a rerun finishes it).
+    """
+    from tqdm.auto import tqdm
+
+    if backend not in BACKENDS:
+        raise UsageError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
+    if workers is not None and workers < 1:
+        raise UsageError(f"workers must be >= 1, got {workers}.")
+    if address and backend != "ray":
+        raise UsageError("--address is for --backend ray; add --backend ray or drop --address.")
+    out = Path(out)
+    plan = plan_sweep(sweep, out)
+    with sweep_lock(out):
+        remove_partial_writes(out)  # a killed sweep's half-written sweep.json (runs: their own)
+        write_json(out / "sweep.json", sweep.to_dict())
+        results = {
+            run.path: RunResult(
+                run, "skipped", summary=read_json_if_present(run.path / "summary.json")
+            )
+            for run, status in plan
+            if status == "done"
+        }
+        todo = [(run, status) for run, status in plan if status != "done"]
+        from seqreward.errors import note
+        from seqreward.training.run import rounding_note
+
+        for message in dict.fromkeys(rounding_note(run.config) for run, _ in todo):
+            if message is not None:  # here once, not in each worker
+                note(message)
+        if todo:
+            cores = os.cpu_count() or 1
+            n_workers = workers or max(1, int(cores // sweep.cpus_per_run))
+            if backend == "local":
+                submit = local_backend(n_workers)
+            else:
+                submit = ray_backend(address, workers, sweep.cpus_per_run, sweep.gpus_per_run)
+            bar = tqdm(
+                total=len(plan),
+                initial=len(plan) - len(todo),
+                desc=f"sweep {out.name}",
+                unit="run",
+                disable=not progress,
+            )
+            for run, status, value in submit(todo):
+                if isinstance(value, BaseException):
+                    message = f"{type(value).__name__}: {value}"
+                    results[run.path] = RunResult(run, "failed", error=message)
+                    run.path.mkdir(parents=True, exist_ok=True)
+                    write_text(run.path / FAILED_FILE, message + "\n")  # the run's own record
+                    bar.set_postfix_str(f"{run.label}: FAILED")
+                else:
+                    (run.path / FAILED_FILE).unlink(missing_ok=True)
+                    done = "resumed" if status == "resume" else "trained"
+                    results[run.path] = RunResult(run, done, summary=value)
+                    bar.set_postfix_str(f"{run.label}: {value['final_success']:.2f}")
+                bar.update()
+            bar.close()
+    ordered = [results[run.path] for run, _ in plan]
+    if any(r.status == "failed" for r in ordered):
+        raise SweepFailed(ordered)
+    return ordered

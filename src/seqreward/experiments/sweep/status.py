@@ -1,0 +1,52 @@
+"""The status of a sweep's runs before it trains them: ``done``, ``resume`` or ``new``, and a
+run directory that holds another config refused."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from seqreward.errors import UsageError
+from seqreward.experiments.sweep.schema import RunSpec, Sweep
+
+
+def read_json_if_present(path: Path) -> dict[str, Any] | None:
+    """The JSON object in ``path``, or None when there is no such file."""
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def run_status(run: RunSpec) -> str:
+    """``done`` (summary reaches the steps), ``resume`` (a checkpoint to continue from) or
+    ``new`` (train from scratch). Raises ValueError when the directory holds another config."""
+    saved = read_json_if_present(run.path / "config.json")
+    if saved is not None:
+        wanted = json.loads(json.dumps(dataclasses.asdict(run.config), default=str))
+        for key, value in wanted.items():
+            if key != "steps" and key in saved["config"] and saved["config"][key] != value:
+                raise UsageError(
+                    f"{run.path} holds a run with {key}={saved['config'][key]!r}, but the sweep "
+                    f"asks for {key}={value!r}; give the sweep another --out or delete that run."
+                )
+    summary = read_json_if_present(run.path / "summary.json")
+    if summary is not None and summary.get("steps", 0) >= run.config.steps:
+        return "done"
+    if (run.path / "checkpoint" / "state.pkl").is_file():
+        return "resume"
+    return "new"
+
+
+def plan_sweep(sweep: Sweep, out: str | Path) -> list[tuple[RunSpec, str]]:
+    """Every run with its status (``done``, ``resume``, ``new``); validates everything first."""
+    return [(run, run_status(run)) for run in sweep.runs(out)]
+
+
+def describe_plan(plan: Sequence[tuple[RunSpec, str]]) -> str:
+    """One line per status: how many runs are done, to resume, to train."""
+    counts = {s: sum(1 for _, status in plan if status == s) for s in ("done", "resume", "new")}
+    return (
+        f"{len(plan)} runs: {counts['done']} finished (skipped), {counts['resume']} to resume "
+        f"from a checkpoint, {counts['new']} to train"
+    )
