@@ -15,11 +15,15 @@ from seqreward.experiments.sweep.worker import die_with_driver, execute_run
 
 BACKENDS = ("local", "ray")
 
-
+# A backend: the runs to train with their statuses in, each run's summary (or the exception it
+# raised) out, in the order runs finish.
 Submit = Callable[[list[tuple[RunSpec, str]]], Iterator[tuple[RunSpec, str, Any]]]
 
 
 def local_backend(workers: int) -> Submit:
+    """A spawn-started pool of ``workers`` processes on this machine (fewer for fewer runs),
+    each killed with the driver (:func:`~seqreward.experiments.sweep.worker.die_with_driver`)."""
+
     def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -44,6 +48,10 @@ def local_backend(workers: int) -> Submit:
 
 
 def ray_backend(address: str | None, workers: int | None, cpus: float, gpus: float) -> Submit:
+    """One Ray task per run, declaring ``cpus`` and ``gpus`` and retried twice if its worker
+    dies: on the cluster at ``address``, or on a new local instance of ``workers * cpus`` CPUs
+    (all cores without ``workers``), shut down after the sweep."""
+
     def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         try:
