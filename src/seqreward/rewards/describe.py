@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from seqreward.rewards.sequence import METHODS
+from seqreward.rewards.methods import METHODS
 
 
 def describe_methods(names: Sequence[str]) -> str:
