@@ -17,8 +17,11 @@ import time
 import numpy as np
 from rliable import metrics
 
-from seqreward.evaluation.statistics import interquartile_mean, probability_of_improvement
-from seqreward.experiments.report import _rliable_intervals
+from seqreward.evaluation.statistics import (
+    _rliable_intervals,
+    interquartile_mean,
+    probability_of_improvement,
+)
 
 
 def timed(score_dict, func, reps: int) -> tuple[float, dict]:

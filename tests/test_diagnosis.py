@@ -216,11 +216,11 @@ def test_sequence_reward_resolves_auto_temperatures_from_its_demo():
 
 def test_nearest_is_in_the_audit_and_has_a_colour_of_its_own():
     from seqreward.experiments.policy_audit import reward_variants
-    from seqreward.experiments.report import _method_colors
+    from seqreward.experiments.report import method_colors
     from seqreward.rewards import METHODS
 
     assert "nearest" in reward_variants(["nearest", "orca"], {})
-    colours = _method_colors(list(METHODS))
+    colours = method_colors(list(METHODS))
     assert len(set(colours.values())) == len(METHODS)  # eight methods, eight colours
 
 

@@ -501,7 +501,9 @@ def test_training_imports_nothing_from_experiments_and_the_report_names_no_env()
     assert [
         p.name for p in (package / "training").glob("*.py") if upward.search(p.read_text())
     ] == []
-    report = (package / "experiments" / "report.py").read_text().lower()
+    report = "".join(
+        p.read_text().lower() for p in sorted((package / "experiments" / "report").glob("*.py"))
+    )
     names = [n for n in env_names() if registry.get_env(n).module in BUILTIN_MODULES]
     for word in (*names, "humanoid", "torso", "standing", "fig. ", "fig7", "meta-world"):
         assert word not in report, word
