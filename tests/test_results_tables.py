@@ -31,25 +31,29 @@ from results_tables import (  # noqa: E402
     stale_tables,
     write_derived,
 )
-from results_tables.claims import claim_rows  # noqa: E402
-from results_tables.rows import (  # noqa: E402
-    budget_rows,
-    encoder_rows,
-    fidelity_rows,
+from results_tables.audits import (  # noqa: E402
     inspect_return_rows,
-    json_column_rows,
-    method_rows,
     miss_kind_rows,
     policy_audit_rows,
     policy_return_rows,
+)
+from results_tables.budget import budget_rows  # noqa: E402
+from results_tables.claims import claim_rows  # noqa: E402
+from results_tables.records import (  # noqa: E402
+    encoder_rows,
+    fidelity_rows,
+    json_column_rows,
     record_curve_rows,
     run_record_rows,
+)
+from results_tables.sweep_rows import (  # noqa: E402
+    method_rows,
     score_rows,
     seed_budget_rows,
     sweep_cell_rows,
     task_rows,
-    tuning_rows,
 )
+from results_tables.tuning import tuning_rows  # noqa: E402
 
 PER_TASK = "setting,score,task,method,n_seeds,seeds,mean,ci_low,ci_high,floor,steps\n"
 AGGREGATE = (

@@ -2,9 +2,13 @@
 
 Not part of the installed package: what renders the repository's own pages (README.md and
 docs/*.md, from docs/tables.yaml, by scripts/render-results.py) lives beside them, in
-``scripts/results_tables/`` (this module: the Markdown markers and the table file;
-:mod:`results_tables.rows`: the row builders and the file conventions of the records they
-read; :mod:`results_tables.claims`: published claims checked on a sweep). It reads what the
+``scripts/results_tables/`` (this module: the Markdown markers and the table file; the row
+builders by what they read: :mod:`results_tables.reported` (a reported sweep's files, read
+back), :mod:`results_tables.sweep_rows` (one or several sweeps' tables),
+:mod:`results_tables.budget` (budgets), :mod:`results_tables.tuning` (a tuning sweep's
+choice), :mod:`results_tables.audits` (reward audits), :mod:`results_tables.records`
+(single-run records, encoder evaluations, fidelity) and :mod:`results_tables.claims`
+(published claims checked on a sweep)). It reads what the
 installed ``seqreward`` writes (sweeps, reports, run records) and uses its statistics. Import it
 with ``scripts/`` on ``sys.path`` (the script puts it there; so do the tests).
 
@@ -48,27 +52,19 @@ import yaml
 
 from seqreward.io import write_text
 
-from .budget import budget_study_rows, learner_budget_rows
+from .audits import inspect_return_rows, miss_kind_rows, policy_audit_rows, policy_return_rows
+from .budget import budget_rows, budget_study_rows, learner_budget_rows
 from .claims import claim_rows
-from .rows import (
-    Row,
-    budget_rows,
+from .records import (
     encoder_rows,
     fidelity_rows,
-    inspect_return_rows,
     json_column_rows,
-    method_rows,
-    miss_kind_rows,
-    policy_audit_rows,
-    policy_return_rows,
     record_curve_rows,
     run_record_rows,
-    score_rows,
-    seed_budget_rows,
-    sweep_cell_rows,
-    task_rows,
-    tuning_rows,
 )
+from .reported import Row
+from .sweep_rows import method_rows, score_rows, seed_budget_rows, sweep_cell_rows, task_rows
+from .tuning import tuning_rows
 
 MARKER = re.compile(
     r"^<!-- results-table: (?P<path>\S+)(?: columns=(?P<columns>\S+))? -->\n"

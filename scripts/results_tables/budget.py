@@ -1,5 +1,6 @@
-"""Row builders of the learner's budget: what each comparison's learner was given (agent steps
-and gradient updates) beside what the authors' was, and the budget study's cells.
+"""Row builders of budgets: what each comparison's learner was given (agent steps and gradient
+updates) beside what the authors' was, the budget study's cells, and each method's aggregates
+over the same tasks of sweeps at several budgets (computed here from the runs' summaries).
 
 They read what ``seqreward report`` writes into a sweep folder (``summary.csv``: one row per
 run with its ``steps`` and ``updates``; ``per_task.csv``: each cell's mean and CI) and, for
@@ -16,7 +17,7 @@ from typing import Any
 
 from seqreward.io import read_csv_rows
 
-from .rows import Row, interval
+from .reported import Row, SummaryRun, interval, read_sweep
 
 
 def _thousands(value: float) -> str:
@@ -187,3 +188,95 @@ def budget_study_rows(
         key=lambda r: (order.get(r["demo"], 2), r["task"], r["reward"], r["updates per step"])
     )
     return rows
+
+
+def budget_rows(
+    sweeps: Sequence[Mapping[str, Any]],
+    tasks: Sequence[str],
+    scores: Mapping[str, str],
+    reference: str = "sdtw+",
+    methods: Sequence[str] | None = None,
+    reps: int = 2000,
+    label_column: str = "steps",
+    by_setting: bool = False,
+) -> list[Row]:
+    """One row per (budget, method): the same tasks of several sweeps (e.g. one at 100k steps,
+    one at 500k, or one on misaligned demos and one on aligned), each method's IQM over
+    ``tasks`` x seeds of every ``scores`` key (a run summary's score -> its column) and
+    P(``reference`` > method) on the first score, with rliable's stratified-bootstrap 95% CIs,
+    computed here from the runs' summaries (no CI where a method, or the reference for P, has
+    one seed per task: "(1 seed)").
+
+    ``sweeps``: one mapping per budget, in row order: ``sweep`` (a reported directory, or a
+    list of them pooled, e.g. a comparison and its control; unreported ones are left out) and
+    ``label`` (the row's first cell, e.g. ``100k``, in the column named ``label_column``), and
+    optionally its own ``tasks`` (the same sweep on four tasks and on ten, say). A
+    method is listed where it has a run on every task; per task its first ``k`` seeds count,
+    ``k`` its smallest seed count. ``methods``: only these, in this order (default: all, in
+    the order the runs list them). ``by_setting``: a run's method is its reward and, where its
+    report setting is more than the algorithm, what the setting adds (``orca (tau_reward=1.0)``),
+    so the values of a sweep's ``grid`` are rows of their own beside the rewards of another sweep
+    pooled with it.
+    """
+    import numpy as np
+
+    from seqreward.evaluation.statistics import improvement_estimates, iqm_estimates
+    from seqreward.experiments.report import score_matrices
+
+    def method_of(run: Row) -> str:
+        setting, algo = run.get("setting", ""), run.get("algo", "")
+        if not by_setting or setting in ("", algo):
+            return run["reward"]
+        return f"{run['reward']} {setting.removeprefix(algo).strip()}"
+
+    def fmt(estimate: tuple[float, float, float]) -> str:
+        point, low, high = estimate
+        return f"{point:.2f}" + (f" [{low:.2f}, {high:.2f}]" if np.isfinite(low) else " (1 seed)")
+
+    rows = []
+    for entry in sweeps:
+        paths = entry["sweep"] if isinstance(entry["sweep"], list) else [entry["sweep"]]
+        reports = [r for r in map(read_sweep, paths) if r is not None]
+        if not reports:
+            continue
+        entry_tasks = entry.get("tasks", tasks)
+        runs = [
+            SummaryRun(method_of(r), r)
+            for report in reports
+            for r in report.runs
+            if r["task"] in entry_tasks
+        ]
+        found = dict.fromkeys(run.reward for run in runs)
+        listed = [m for m in methods if m in found] if methods is not None else list(found)
+        ran = {(run.reward, run.task) for run in runs}
+        complete = [m for m in listed if all((m, t) in ran for t in entry_tasks)]
+        matrices = {
+            score: score_matrices(runs, complete, score, entry_tasks)[0] for score in scores
+        }
+        first = next(iter(scores))
+        iqm = {score: iqm_estimates(matrices[score], reps=reps) for score in scores}
+        better = (
+            improvement_estimates(matrices[first], reference, reps=reps)
+            if reference in matrices[first]
+            else {}
+        )
+        for method in matrices[first]:
+            row = {
+                label_column: entry["label"],
+                "method": method,
+                "seeds per task": str(matrices[first][method].shape[0]),
+            }
+            for score, column in scores.items():
+                row[column] = fmt(iqm[score][method])
+            if method not in better:
+                row[f"P({reference} > method)"] = "-"
+            elif min(len(matrices[first][m]) for m in (method, reference)) < 2:
+                # a bootstrap of one run is that run: no interval, whatever the other side has
+                row[f"P({reference} > method)"] = f"{better[method][0]:.2f} (1 seed)"
+            else:
+                row[f"P({reference} > method)"] = fmt(better[method])
+            rows.append(row)
+    return rows
+
+
+__all__ = ["budget_rows", "budget_study_rows", "learner_budget_rows"]

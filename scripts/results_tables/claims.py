@@ -15,14 +15,14 @@ from typing import Any
 
 from seqreward.io import read_csv_rows
 
-from .rows import Row, Sweep, p_better, read_sweep
+from .reported import ReportedSweep, Row, SummaryRun, p_better, read_sweep
 
 
 @dataclass
 class _Claims:
     """What the claim checks read: one sweep's final-score cells and aggregates."""
 
-    report: Sweep
+    report: ReportedSweep
     score: str
     reference: str
     cells: dict[tuple[str, str], Row]
@@ -313,22 +313,21 @@ CLAIM_CHECKS: dict[str, Callable[..., None]] = {
 
 
 def _aggregate_against(
-    report: Sweep, score: str, reference: str, methods: Sequence[str]
+    report: ReportedSweep, score: str, reference: str, methods: Sequence[str]
 ) -> dict[str, Row]:
     """aggregate.csv's rows for another reference than the report's: IQM over tasks x seeds and
     P(``reference`` > method) with rliable's CIs, from the runs' summaries, on the tasks where
     every method ran (its first ``k`` seeds each; no CI where ``k`` is 1)."""
     from seqreward.evaluation.statistics import improvement_estimates, iqm_estimates
+    from seqreward.experiments.report import score_matrices
 
-    from .rows import score_matrices
-
-    runs = [(r["reward"], r) for r in report.runs if r["reward"] in methods]
+    runs = [SummaryRun(r["reward"], r) for r in report.runs if r["reward"] in methods]
     ran = [
         t
         for t in report.tasks
-        if all(any(m == x and r["task"] == t for x, r in runs) for m in methods)
+        if all(any((x.reward, x.task) == (m, t) for x in runs) for m in methods)
     ]
-    matrices = score_matrices(runs, ran, [score], methods)[score]
+    matrices, _, _ = score_matrices(runs, methods, score, ran)
     if reference not in matrices:
         return {}
     iqm = iqm_estimates(matrices)
