@@ -20,11 +20,11 @@ OUT = REPO / "docs" / "diagnosis" / "auto_temperatures.csv"
 
 def rows() -> list[dict]:
     from seqreward.distance import demo_cost_scale
-    from seqreward.envs.metaworld.env import ORCA_TASKS as TASKS  # the comparison's ten
-    from seqreward.rewards.methods import AUTO_FACTORS
     from seqreward.envs.humanoid import run as humanoid
     from seqreward.envs.metaworld import run as metaworld
+    from seqreward.envs.metaworld.env import ORCA_TASKS as TASKS  # the comparison's ten
     from seqreward.envs.nav import run as nav
+    from seqreward.rewards.methods import AUTO_FACTORS
 
     found = []
 
