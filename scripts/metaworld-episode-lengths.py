@@ -35,7 +35,7 @@ MIN_SUCCESSES = 3  # of the five placements; and the demo's (seed 0) among them
 
 def first_success(task: str, seed: int) -> int | None:
     """The simulator step (1-based) of the scripted policy's first success, or None."""
-    env = mw._make_task_env(task, seed, checked=False)
+    env = mw.make_task_env(task, seed, checked=False)
     env.seed(seed)
     state, _ = env.reset()
     policy = mw.scripted_policy(task, checked=False)

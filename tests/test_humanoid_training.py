@@ -20,7 +20,7 @@ def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale
     import numpy as np
 
     from seqreward.cli import main
-    from seqreward.envs.humanoid.run import HumanoidConfig, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, HumanoidRun
 
     run = tmp_path / "run"
     config = HumanoidConfig(
@@ -35,7 +35,7 @@ def test_resume_with_a_larger_budget_grows_the_buffer_and_keeps_the_reward_scale
         checkpoint_every=240,
         first_episode_scale=10.0,
     )
-    train_humanoid(config, run, progress=False)
+    HumanoidRun(config, run, progress=False).run()
     first = replay_buffer(run)
     assert first.buffer_size * first.n_envs == 960  # min(1e6, steps) of the first budget
     assert first.full and first.labelled.all()
@@ -116,7 +116,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
 
     import numpy as np
 
-    from seqreward.envs.humanoid.run import HumanoidConfig, replay_final_policy, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, HumanoidRun, replay_final_policy
 
     config = HumanoidConfig(
         reward=reward,
@@ -131,7 +131,7 @@ def test_training_from_pixels(tmp_path, reward, uncertainty):
         eval_episodes=1,  # the evaluation's episode is the one write_video replays (seed 10,000)
         checkpoint_every=80,
     )
-    summary = train_humanoid(config, tmp_path / reward, progress=False)
+    summary = HumanoidRun(config, tmp_path / reward, progress=False).run()
     assert summary["steps"] == 80 and summary["reward_seconds"] > 0
     assert summary["reward_seconds"] <= summary["wall_seconds"]
     run = tmp_path / reward
@@ -180,7 +180,7 @@ def test_video_rewards_need_the_visual_distance():
 def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
     import numpy as np
 
-    from seqreward.envs.humanoid.run import HumanoidConfig, sequence_reward_fn, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, HumanoidRun, sequence_reward_fn
 
     config = HumanoidConfig(
         reward="none",
@@ -197,7 +197,7 @@ def test_standing_control_trains_on_the_stability_reward_alone(tmp_path):
     )
     geoms = np.random.default_rng(0).normal(size=(3, 60, 18, 3))
     np.testing.assert_array_equal(sequence_reward_fn(config)(geoms), np.zeros((3, 60)))
-    summary = train_humanoid(config, tmp_path / "control", progress=False)
+    summary = HumanoidRun(config, tmp_path / "control", progress=False).run()
     assert summary["reward"] == "none" and summary["steps"] == 240
     rows = list(csv.DictReader((tmp_path / "control" / "metrics.csv").open()))
     assert [float(r["sequence_return"]) for r in rows] == [0.0]
@@ -218,7 +218,7 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
     fails here, where tests/test_resume.py's sign-and-mean check passed."""
     import numpy as np
 
-    from seqreward.envs.humanoid.run import HumanoidConfig, train_humanoid
+    from seqreward.envs.humanoid.run import HumanoidConfig, HumanoidRun
 
     config = HumanoidConfig(
         task="left-arm-up",
@@ -232,7 +232,7 @@ def test_every_stored_reward_is_the_stability_reward_plus_its_episodes_sdtw_rewa
         eval_varied_episodes=0,
         checkpoint_every=240,
     )
-    train_humanoid(config, tmp_path / "run", progress=False)
+    HumanoidRun(config, tmp_path / "run", progress=False).run()
     buffer = replay_buffer(tmp_path / "run")
     assert buffer.full and buffer.labelled.all() and buffer.rewards.shape == (120, 2)
     expected = recomputed_rewards(buffer, config)

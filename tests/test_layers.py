@@ -158,3 +158,36 @@ def test_the_scan_sees_lazy_imports_and_module_strings(tmp_path, bad):
     source.write_text(f"def hook():\n    {bad}\n")
     assert existing(next(iter(references(source)))) == "seqreward.cli"
     assert layer_of("seqreward.cli") > layer_of("seqreward.training.run")
+
+
+def test_the_report_names_no_env():
+    report = "".join(
+        p.read_text().lower() for p in (PACKAGE / "experiments" / "report").glob("*.py")
+    )
+    for word in (
+        "nav",
+        "humanoid",
+        "metaworld",
+        "meta-world",
+        "torso",
+        "standing",
+        "fig. ",
+        "fig7",
+    ):
+        assert word not in report, word
+
+
+def test_files_hold_one_concern_each():
+    """No file in src/ or scripts/ over 500 lines (the command line's: 400); each shared check
+    and reader is defined once; no docstring cites a file outside the repository."""
+    root = PACKAGE.parents[1]
+    files = [*PACKAGE.rglob("*.py"), *(root / "scripts").rglob("*.py")]
+    long = {
+        str(p.relative_to(root)): n for p in files if (n := len(p.read_text().splitlines())) > 500
+    }
+    assert long == {}
+    assert len((PACKAGE / "cli.py").read_text().splitlines()) <= 400
+    sources = {p: p.read_text() for p in PACKAGE.rglob("*.py")}
+    assert sum(text.count("valid rewards are") for text in sources.values()) == 1
+    assert sum(text.count("def read_csv_rows(") for text in sources.values()) == 1
+    assert [p.name for p, text in sources.items() if "REFERENCE-FACTS" in text] == []

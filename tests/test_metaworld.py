@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from seqreward.envs.metaworld import demos as mw_demos
 from seqreward.envs.metaworld import env as mw  # metaworld is installed by scripts/ensure-venv.sh
 
 
@@ -17,7 +18,7 @@ def test_episodes_follow_orcas_setting():
     obs, info = env.reset(seed=7)
     assert obs.shape == (40,) and obs[-1] == 0.0
     np.testing.assert_array_equal(obs[:39], info["state"].astype(np.float32))
-    raw = mw._make_task_env("lever-pull", 0)  # the same task unwrapped: the reward's truth
+    raw = mw.make_task_env("lever-pull", 0)  # the same task unwrapped: the reward's truth
     raw.seed(7)
     raw.reset()
     actions = np.random.default_rng(0).uniform(-1, 1, (88, 4))
@@ -46,29 +47,29 @@ def test_episodes_follow_orcas_setting():
 
 
 def test_orcas_misaligned_indices_and_the_random_procedure():
-    assert mw.demo_indices("button-press", 63, "medium") == [*range(15), 31, 43, 44]
-    assert len(mw.demo_indices("door-lock", 63, "medium")) == 25
-    assert len(mw.demo_indices("window-open", 63, "medium")) == 20
-    assert mw.demo_indices("push", 63, "none") == list(range(63))
+    assert mw_demos.demo_indices("button-press", 63, "medium") == [*range(15), 31, 43, 44]
+    assert len(mw_demos.demo_indices("door-lock", 63, "medium")) == 25
+    assert len(mw_demos.demo_indices("window-open", 63, "medium")) == 20
+    assert mw_demos.demo_indices("push", 63, "none") == list(range(63))
     success = np.zeros(63, dtype=bool)
     success[40:] = True  # successful from frame 40: the cut comes 7 frames (10%) later
-    fast = mw.demo_indices("push", 63, "fast", sections=5, seed=0, success=success)
+    fast = mw_demos.demo_indices("push", 63, "fast", sections=5, seed=0, success=success)
     assert max(fast) < 47 and fast == sorted(fast) and len(fast) < 47
-    slow = mw.demo_indices("push", 63, "slow", sections=5, seed=0, success=success)
+    slow = mw_demos.demo_indices("push", 63, "slow", sections=5, seed=0, success=success)
     assert sorted(set(slow)) == list(range(47)) and len(slow) >= 2 * 47  # every frame repeated
-    one = mw.demo_indices("push", 63, "slow", sections=1, seed=3, success=success)
+    one = mw_demos.demo_indices("push", 63, "slow", sections=1, seed=3, success=success)
     counts = np.bincount(one)
     assert set(range(47)) == set(one) and 10 >= (counts > 1).sum() >= 9  # one section of five
     with pytest.raises(ValueError, match="sections"):
-        mw.demo_indices("push", 63, "fast", sections=6, success=success)
+        mw_demos.demo_indices("push", 63, "fast", sections=6, success=success)
 
 
 def test_the_shipped_demos_are_the_scripted_rollouts():
-    states, success = mw.aligned_demo("door-close")
-    rollout = mw.scripted_rollout("door-close", seed=0, render_size=None)
+    states, success = mw_demos.aligned_demo("door-close")
+    rollout = mw_demos.scripted_rollout("door-close", seed=0, render_size=None)
     np.testing.assert_allclose(states, rollout["states"][::2], atol=1e-9)
     np.testing.assert_array_equal(success, rollout["success"][::2])
-    info = json.loads((mw.shipped_demo_dir("door-close") / "demo.json").read_text())
+    info = json.loads((mw_demos.shipped_demo_dir("door-close") / "demo.json").read_text())
     assert info["frames"] == 63 and info["first_success"] == int(np.argmax(success))
 
 
@@ -284,17 +285,19 @@ def test_reference_policies_are_the_expert_its_stopped_copies_and_a_still_hand()
         mw.policy_episode("button-press", 3, hold_after=-1)
     # reference_episodes simulates each scripted, stopped or random episode once per process
     # (the audit and its diagnosis share them): what it returns is a fresh simulation's
-    found = mw.reference_episodes("button-press", [3, 4], holds=(0, 12))
-    again = mw.reference_episodes("button-press", [3, 4], holds=(12,))
+    found = mw_demos.reference_episodes("button-press", [3, 4], holds=(0, 12))
+    again = mw_demos.reference_episodes("button-press", [3, 4], holds=(12,))
     held_4, _ = mw.policy_episode("button-press", 4, hold_after=12)
-    np.testing.assert_array_equal(found[mw.policy_name(12)][0], np.stack([held, held_4]))
-    np.testing.assert_array_equal(found[mw.policy_name(0)][0][0], still)
-    np.testing.assert_array_equal(found[mw.policy_name()][0], again[mw.policy_name()][0])
-    random = found[mw.policy_name(random_actions=True)][0][1]
+    np.testing.assert_array_equal(found[mw_demos.policy_name(12)][0], np.stack([held, held_4]))
+    np.testing.assert_array_equal(found[mw_demos.policy_name(0)][0][0], still)
+    np.testing.assert_array_equal(
+        found[mw_demos.policy_name()][0], again[mw_demos.policy_name()][0]
+    )
+    random = found[mw_demos.policy_name(random_actions=True)][0][1]
     np.testing.assert_array_equal(
         random, mw.policy_episode("button-press", 4, random_actions=True)[0]
     )
-    assert list(found[mw.policy_name()][1]) == [
+    assert list(found[mw_demos.policy_name()][1]) == [
         expert_steps,
         mw.policy_episode("button-press", 4)[1],
     ]
@@ -423,16 +426,16 @@ def test_every_tasks_medium_indices_are_the_releases_and_fit_its_episode():
     file before); the four listed tasks exactly, every task strictly increasing below its
     episode length, starting with a normal-speed stretch of consecutive frames."""
     for task, indices in FACTS_MEDIUM.items():
-        assert mw.demo_indices(task, 63, "medium") == indices, task
+        assert mw_demos.demo_indices(task, 63, "medium") == indices, task
     for task in mw.ORCA_TASKS:
         length = mw.agent_steps(task)
-        indices = mw.demo_indices(task, length, "medium")
+        indices = mw_demos.demo_indices(task, length, "medium")
         assert all(0 <= i < length for i in indices) and 17 <= len(indices) <= 25, task
         assert all(np.diff(indices) > 0), task
         stretch = next(k for k in range(1, len(indices)) if indices[k] != indices[k - 1] + 1)
         assert stretch >= 5 and max(np.diff(indices)) >= 5, task  # normal speed, then skips
     with pytest.raises(Exception, match="ORCA's indices need more"):
-        mw.demo_indices("door-lock", 62, "medium")
+        mw_demos.demo_indices("door-lock", 62, "medium")
 
 
 def _sections(indices, bounds):
@@ -453,8 +456,8 @@ def test_fast_and_slow_warp_exactly_the_drawn_sections_by_orcas_factors(sections
     success = np.zeros(63, dtype=bool)
     success[40:] = True
     bounds = [0, 9, 19, 28, 38, 47]
-    fast = mw.demo_indices("push", 63, "fast", sections=sections, seed=seed, success=success)
-    slow = mw.demo_indices("push", 63, "slow", sections=sections, seed=seed, success=success)
+    fast = mw_demos.demo_indices("push", 63, "fast", sections=sections, seed=seed, success=success)
+    slow = mw_demos.demo_indices("push", 63, "slow", sections=sections, seed=seed, success=success)
     warped_fast = warped_slow = 0
     for k, (part_f, part_s) in enumerate(
         zip(_sections(fast, bounds), _sections(slow, bounds), strict=True)
@@ -518,7 +521,7 @@ def test_the_mujoco_4_patch_on_each_task_welds_zeroes_and_succeeds_on_time(task)
         env.step(np.ones(4))  # the next reset starts from a moved hand
     env.close()
     for seed, expected_step in enumerate(FIRST_SUCCESS[task]):
-        rollout = mw.scripted_rollout(task, seed=seed, render_size=None)
+        rollout = mw_demos.scripted_rollout(task, seed=seed, render_size=None)
         assert rollout["states"].shape == (mw.TASKS[task][0], 39)
         success = rollout["success"]
         first = int(np.argmax(success)) + 1 if success.any() else None
@@ -671,7 +674,7 @@ def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(mon
     the success steps alone."""
     import seqreward.envs.metaworld.env as envs_metaworld
     import seqreward.envs.metaworld.run as training_metaworld
-    from seqreward.envs.metaworld.env import EXPERT
+    from seqreward.envs.metaworld.demos import EXPERT
 
     monkeypatch.setattr(
         training_metaworld, "learned_policies", lambda runs, task: {"fails": 0, "succeeds": 0}
@@ -748,9 +751,9 @@ def test_every_mt1_task_is_usable_or_named_with_its_reason():
 
 
 def test_a_task_orca_picked_no_indices_for_is_misaligned_by_its_random_fast_warp():
-    states, success = mw.aligned_demo("coffee-button")
-    medium = mw.demo_indices("coffee-button", len(states), "medium", success=success)
-    fast = mw.demo_indices("coffee-button", len(states), "fast", 3, 0, success)
+    states, success = mw_demos.aligned_demo("coffee-button")
+    medium = mw_demos.demo_indices("coffee-button", len(states), "medium", success=success)
+    fast = mw_demos.demo_indices("coffee-button", len(states), "fast", 3, 0, success)
     assert medium == fast and len(medium) < len(states)
 
 
@@ -760,7 +763,7 @@ def test_every_usable_tasks_scripted_policy_succeeds_within_its_episode():
     scripted policy succeeds before its episode ends on each of the 48 tasks (about 40 s)."""
     late = {}
     for task in mw.TASKS:
-        success = mw.scripted_rollout(task, 0, render_size=None)["success"]
+        success = mw_demos.scripted_rollout(task, 0, render_size=None)["success"]
         if not success.any():
             late[task] = "never"
     assert late == {}

@@ -491,25 +491,6 @@ def test_inspect_gives_each_method_its_own_reward_axis_and_draws_2d_states(tmp_p
 # -- the house's boundaries -----------------------------------------------------------------
 
 
-def test_training_imports_nothing_from_experiments_and_the_report_names_no_env():
-    import re
-
-    from seqreward.registry import BUILTIN_MODULES, env_names
-
-    package = ROOT / "src" / "seqreward"
-    upward = re.compile(r"^\s*(from|import) seqreward\.experiments\b", re.M)
-    assert [
-        p.name for p in (package / "training").glob("*.py") if upward.search(p.read_text())
-    ] == []
-    report = "".join(
-        p.read_text().lower() for p in sorted((package / "experiments" / "report").glob("*.py"))
-    )
-    names = [n for n in env_names() if registry.get_env(n).module in BUILTIN_MODULES]
-    for word in (*names, "humanoid", "torso", "standing", "fig. ", "fig7", "meta-world"):
-        assert word not in report, word
-    assert len((package / "cli.py").read_text().splitlines()) <= 400
-
-
 def test_an_env_module_the_registry_refuses_breaks_only_the_command_that_uses_it(tmp_path):
     """A user's config without ``algo``: ``--help`` and the other commands work, and ``train``
     of that env answers in one line naming the missing field and where the list lives."""

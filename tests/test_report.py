@@ -42,9 +42,9 @@ def fake_run(
     gif: bool = False,
     standing: float | None = None,
 ) -> None:
-    """A run directory as train_nav / train_humanoid write it, with a known final success
+    """A run directory as a nav or humanoid run writes it, with a known final success
     (four evaluations rising linearly from 0) and, given ``standing``, a known final standing
-    ordered success with its ``last3`` mean in the summary, as train_humanoid writes them."""
+    ordered success with its ``last3`` mean in the summary, as a humanoid run writes them."""
     path.mkdir(parents=True)
     (path / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config)}))
     grid = np.linspace(steps / 4, steps, 4).astype(int)

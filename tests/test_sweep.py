@@ -480,7 +480,7 @@ def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
 @pytest.mark.slow
 def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
     """A humanoid run stopped after its first checkpoint continues from it, not from zero."""
-    from seqreward.envs.humanoid.run import train_humanoid
+    from seqreward.envs.humanoid import HumanoidRun
 
     spec = {
         "env": "humanoid",
@@ -500,7 +500,7 @@ def test_humanoid_sweep_resumes_from_the_checkpoint(tmp_path):
 
     assert run.config.eval_steps() == [960, 1920]
 
-    train_humanoid(replace(run.config, steps=960), run.path, progress=False)
+    HumanoidRun(replace(run.config, steps=960), run.path, progress=False).run()
     first = (run.path / "metrics.csv").read_text().splitlines()[1]
     (run.path / "summary.json").unlink()  # as if killed after the checkpoint at 960 steps
 

@@ -447,16 +447,6 @@ def still_standing_floor(demo: np.ndarray, episode_length: int = 120) -> float:
     return ordered_success(still, demo, np.full(episode_length, SPAWN_HEIGHT))
 
 
-def train_humanoid(
-    config: HumanoidConfig, out: str | Path, resume: bool = False, progress: bool = True
-) -> dict[str, Any]:
-    """Train (or, with ``resume``, continue) one run into ``out``; returns its summary. With
-    ``resume`` only ``config.steps`` is used: the rest comes from ``out/config.json``."""
-    if resume:
-        config = resume_config(HumanoidRun, out, config.steps)
-    return HumanoidRun(config, out, progress).run(resume=resume)
-
-
 def replay_final_policy(run_dir: str | Path) -> Path:
     """Rewrite a finished run's videos from its ``model.zip`` (one deterministic episode, as
     training ends: :meth:`HumanoidRun.write_video`), e.g. ``rollout_frames.npz`` for a run

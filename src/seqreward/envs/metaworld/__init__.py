@@ -6,7 +6,8 @@ metaworld``, ``commands`` its own commands and ``policy_audit`` the trained poli
 Importing the package registers the env (the ``seqreward.envs`` entry point names it).
 """
 
-from seqreward.envs.metaworld.env import MetaWorldDemoConfig, check_task, write_demo
+from seqreward.envs.metaworld.demos import MetaWorldDemoConfig, write_demo
+from seqreward.envs.metaworld.env import check_task
 from seqreward.envs.metaworld.run import ALGOS, MetaWorldConfig, MetaWorldRun, diagnosis_setup
 from seqreward.registry import DemoSpec, EnvSpec, ReportSpec, register
 

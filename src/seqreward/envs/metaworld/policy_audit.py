@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.envs.metaworld.env import EXPERT
+from seqreward.envs.metaworld.demos import EXPERT
 from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
 from seqreward.io import save_figure, write_csv
 
@@ -83,7 +83,7 @@ def audit_metaworld(
         policy_runs: finished runs of the task whose final policies join the references
             (:func:`learned_policies`).
     """
-    from seqreward.envs.metaworld.env import reference_episodes
+    from seqreward.envs.metaworld.demos import reference_episodes
     from seqreward.envs.metaworld.run import demonstration, learned_policies, sequence_reward_fn
 
     variants = reward_variants(methods, options or {})

@@ -180,7 +180,7 @@ class MetaWorldConfig(OffPolicyConfig):
         if self.pretrain_reward is not None:
             self._check_pretraining(METHODS)
         if self.demo is not None:
-            from seqreward.envs.metaworld.env import load_demo
+            from seqreward.envs.metaworld.demos import load_demo
 
             load_demo(self.demo)  # a missing demo directory fails before training starts
 
@@ -222,7 +222,8 @@ class MetaWorldConfig(OffPolicyConfig):
 
 def demonstration(config: MetaWorldConfig) -> np.ndarray:
     """The run's (M, 9) demonstration frames."""
-    from seqreward.envs.metaworld.env import aligned_demo, demo_indices, learner_frame, load_demo
+    from seqreward.envs.metaworld.demos import aligned_demo, demo_indices, load_demo
+    from seqreward.envs.metaworld.env import learner_frame
 
     if config.demo is not None:
         return load_demo(config.demo)
@@ -281,7 +282,7 @@ def diagnosis_setup(
     """
     from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
     from seqreward.distance import euclidean_distance
-    from seqreward.envs.metaworld.env import EXPERT, policy_name, reference_episodes
+    from seqreward.envs.metaworld.demos import EXPERT, policy_name, reference_episodes
     from seqreward.rewards import METHODS
 
     learned = learned_policies(policy_runs, config.task)
