@@ -331,8 +331,8 @@ def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monke
 
     import numpy as np
 
+    from seqreward.envs.nav import run as nav
     from seqreward.envs.nav.run import NavConfig, train_nav
-    from seqreward.training import nav
 
     calls = []
     original = nav.sequence_reward_fn

@@ -191,3 +191,18 @@ def test_a_nav_evaluation_scores_the_policys_path_in_order(tmp_path, actions, pa
     assert row["success"] == pytest.approx(expected)
     assert row["success"] == visited_in_order(path, DEMOS["variable-pace"])
     assert row["sequence_return"] == pytest.approx(float(run.reward_fn(np.array([path]))[0].sum()))
+
+
+def test_shortest_path_goes_around_a_wall_and_breaks_ties_by_move_order():
+    """Hand-computed: a wall across the middle row but its right end; on an open 2x2 grid the
+    path takes the first move tried."""
+    from seqreward.distance.grid import shortest_path
+
+    walled = np.array([[1, 1, 1], [0, 0, 1], [1, 1, 1]], dtype=bool)
+    assert shortest_path(walled, (0, 0), (2, 0)) == [(0, 1), (0, 2), (1, 2), (2, 2), (2, 1), (2, 0)]
+    assert shortest_path(walled, (0, 0), (0, 0)) == []
+    open_grid = np.ones((2, 2), dtype=bool)
+    assert shortest_path(open_grid, (0, 0), (1, 1), ((1, 0), (0, 1))) == [(1, 0), (1, 1)]
+    assert shortest_path(open_grid, (0, 0), (1, 1), ((0, 1), (1, 0))) == [(0, 1), (1, 1)]
+    with pytest.raises(ValueError, match="cannot be reached"):
+        shortest_path(np.array([[1, 0, 1]], dtype=bool), (0, 0), (0, 2))

@@ -9,7 +9,7 @@ import pytest
 from gymnasium import spaces
 
 from seqreward import cli
-from seqreward.envs.humanoid.run import HumanoidConfig, replay_capacity
+from seqreward.envs.humanoid.run import HumanoidConfig
 from seqreward.envs.nav.run import NavConfig
 from seqreward.errors import UsageError
 from seqreward.experiments.report import discover_runs
@@ -42,8 +42,8 @@ def test_grown_replay_buffer_keeps_every_transition_in_order():
     np.testing.assert_array_equal(buffer.rewards[:4, 0], [30, 20, 40, 60])
     buffer.grow(4)  # never shrinks
     assert buffer.buffer_size == 10
-    assert replay_capacity(HumanoidConfig(steps=300_000)) == 300_000
-    assert replay_capacity(HumanoidConfig(steps=3_000_000)) == 1_000_000
+    assert HumanoidConfig(steps=300_000).replay_capacity == 300_000
+    assert HumanoidConfig(steps=3_000_000).replay_capacity == 1_000_000
 
 
 def test_report_reads_the_env_from_config_json(tmp_path):

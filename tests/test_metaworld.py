@@ -672,7 +672,7 @@ def test_a_learned_policy_is_a_failing_reference_only_when_it_never_succeeds(mon
     ranked with the failing references, one that succeeds on any placement is shown, not
     ranked (it does the task at its own pace). The episodes are stand-ins: the roles depend on
     the success steps alone."""
-    import seqreward.envs.metaworld.env as envs_metaworld
+    import seqreward.envs.metaworld.demos as envs_metaworld
     import seqreward.envs.metaworld.run as training_metaworld
     from seqreward.envs.metaworld.demos import EXPERT
 

@@ -86,7 +86,7 @@ def test_the_example_env_trains_sweeps_and_reports_and_the_cli_finds_it_again(tm
 def broken_env_modules(monkeypatch):
     """SEQREWARD_ENV_MODULES naming a module that does not exist, read afresh."""
     monkeypatch.setenv(registry.ENV_MODULES_VARIABLE, MISSING)
-    monkeypatch.setattr(registry, "_loaded_builtins", False)
+    monkeypatch.setattr(registry, "_loaded_envs", False)
     monkeypatch.setattr(registry, "_BROKEN", {})
 
 
@@ -537,6 +537,21 @@ def test_a_run_whose_venv_has_no_ledger_or_whose_buffer_is_plain_is_refused_with
         TypeError, match=r"PlainBuffer.new_model built a model whose buffer is RolloutBuffer, not"
     ):
         PlainBuffer(config, tmp_path / "b", progress=False).run()
+
+
+def test_an_off_policy_model_with_a_plain_replay_buffer_is_refused_with_the_fix():
+    """SB3's own ReplayBuffer would train SAC on the env reward alone: refused, naming the fix."""
+    from stable_baselines3 import SAC
+
+    from seqreward.training.contract import check_model
+
+    model = SAC("MlpPolicy", "Pendulum-v1", buffer_size=100, device="cpu")
+    with pytest.raises(
+        TypeError,
+        match=r"buffer is ReplayBuffer, not a sequence buffer.*"
+        r"replay_buffer_class=SequenceReplayBuffer",
+    ):
+        check_model(type("MyRun", (), {}), model)
 
 
 @pytest.mark.parametrize("weight", [0.0, 0.5])

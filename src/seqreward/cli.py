@@ -229,16 +229,11 @@ class CommandGroups:
 
 def _add_owned_commands(sub) -> None:
     """Each registered env's own commands (``EnvSpec.commands``)."""
-    import importlib
-
-    from seqreward.registry import env_names, get_env
+    from seqreward.registry import env_names, get_env, resolve_hook
 
     groups = CommandGroups(sub)
     for name in env_names():
-        add = get_env(name).commands
-        if isinstance(add, str):  # "module:function", imported to build the parser
-            module, _, attr = add.partition(":")
-            add = getattr(importlib.import_module(module), attr)
+        add = resolve_hook(get_env(name).commands)
         if add is not None:
             add(groups)
 

@@ -226,6 +226,16 @@ _REGISTRY: dict[str, EnvSpec] = {}
 _loaded_envs = False
 
 
+def resolve_hook(hook: Callable[..., Any] | str | None) -> Callable[..., Any] | None:
+    """An :class:`EnvSpec` or :class:`ReportSpec` hook: the callable itself, or a
+    ``"module:function"`` name imported now (so an env's module need not import the code its
+    commands and report blocks use until they are asked for)."""
+    if not isinstance(hook, str):
+        return hook
+    module, _, name = hook.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
 def check_contract(spec: EnvSpec) -> None:
     """Raise a TypeError naming what ``spec``'s config or run class lacks: the
     :class:`~seqreward.training.run.RunConfig` fields and ``rollout_steps``, the

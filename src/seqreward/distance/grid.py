@@ -10,6 +10,56 @@ import numpy as np
 MOVES = ((1, 0), (0, 1), (-1, 0), (0, -1))
 
 
+def breadth_first(
+    free: np.ndarray, start: tuple[int, int], moves: Sequence[tuple[int, int]] = MOVES
+) -> dict[tuple[int, int], tuple[tuple[int, int] | None, int]]:
+    """Breadth-first search of a 4-connected grid from ``start``, moves tried in ``moves`` order.
+
+    Args:
+        free: (R, C) boolean array, True where a cell can be entered.
+        start: the (row, col) cell the search starts from.
+        moves: the (row, col) steps tried from each cell, in order.
+
+    Returns:
+        ``{cell: (the cell it was first reached from, its path length)}`` for every cell
+        reachable from ``start`` (``start`` itself: ``(None, 0)``), in the order reached.
+    """
+    n_rows, n_cols = free.shape
+    reached: dict[tuple[int, int], tuple[tuple[int, int] | None, int]] = {start: (None, 0)}
+    queue = deque([start])
+    while queue:
+        cell = queue.popleft()
+        length = reached[cell][1]
+        for dr, dc in moves:
+            nxt = (cell[0] + dr, cell[1] + dc)
+            inside = 0 <= nxt[0] < n_rows and 0 <= nxt[1] < n_cols
+            if inside and free[nxt] and nxt not in reached:
+                reached[nxt] = (cell, length + 1)
+                queue.append(nxt)
+    return reached
+
+
+def shortest_path(
+    free: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    moves: Sequence[tuple[int, int]] = MOVES,
+) -> list[tuple[int, int]]:
+    """The cells after each move of a shortest path from ``start`` to ``goal`` (``goal``
+    included, ``start`` not; empty when they are the same cell), ties broken by ``moves``
+    order as :func:`breadth_first` reaches cells. Raises ValueError when ``goal`` cannot be
+    reached."""
+    reached = breadth_first(free, start, moves)
+    if goal not in reached:
+        raise ValueError(f"cell {goal} cannot be reached from {start}.")
+    path = []
+    cell: tuple[int, int] | None = goal
+    while cell is not None and cell != start:
+        path.append(cell)
+        cell = reached[cell][0]
+    return path[::-1]
+
+
 def shortest_path_lengths(free: np.ndarray) -> np.ndarray:
     """All-pairs shortest-path lengths on a 4-connected grid, by breadth-first search.
 
@@ -23,21 +73,9 @@ def shortest_path_lengths(free: np.ndarray) -> np.ndarray:
     n_rows, n_cols = free.shape
     lengths = np.full((n_rows, n_cols, n_rows, n_cols), np.inf)
     for start in zip(*np.nonzero(free), strict=True):
-        table = lengths[start]
-        table[start] = 0.0
-        queue = deque([start])
-        while queue:
-            r, c = queue.popleft()
-            for dr, dc in MOVES:
-                nr, nc = r + dr, c + dc
-                if (
-                    0 <= nr < n_rows
-                    and 0 <= nc < n_cols
-                    and free[nr, nc]
-                    and np.isinf(table[nr, nc])
-                ):
-                    table[nr, nc] = table[r, c] + 1.0
-                    queue.append((nr, nc))
+        start = (int(start[0]), int(start[1]))
+        for cell, (_, length) in breadth_first(free, start).items():
+            lengths[start][cell] = float(length)
     return lengths
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from seqreward.envs.metaworld.demos import EXPERT
 from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
 from seqreward.io import save_figure, write_csv
+from seqreward.training.common import check_reward_name
 
 
 def reward_variants(
@@ -47,8 +48,7 @@ def reward_variants(
             )
     variants = {}
     for method in methods:
-        if method not in METHODS:
-            raise ValueError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
+        check_reward_name(method, list(METHODS))
         given = options.get(method, {})
         names = list(given)
         for values in itertools.product(*(given[n] for n in names)):

@@ -18,6 +18,7 @@ from seqreward.diagnosis.command import (
     print_diagnosis,
 )
 from seqreward.errors import UsageError
+from seqreward.training.common import check_reward_name
 
 
 def _cmd_audit_nav(args: argparse.Namespace) -> int:
@@ -34,8 +35,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
         raise UsageError(f"--alphas must be >= 0, got {args.alphas!r}.")
     methods = args.methods or list(METHODS)
     for method in methods:
-        if method not in METHODS:
-            raise UsageError(f"unknown reward {method!r}; valid rewards are {', '.join(METHODS)}.")
+        check_reward_name(method, list(METHODS))
     check_arguments(methods, list(FACTORS), args.discount)
     preset = PAPER_SETTINGS if args.preset == "paper" else None
     base = config_from_args(NavConfig, args, defaults=preset)

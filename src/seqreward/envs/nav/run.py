@@ -399,36 +399,16 @@ def load_summary(run_dir: str | Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _shortest_path(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]]:
-    """The cells after each move of a shortest path from ``start`` to ``goal`` (goal included,
-    start not), moves tried in :data:`~seqreward.envs.nav.env.ACTIONS` order."""
-    from collections import deque
-
-    from seqreward.envs.nav.env import ACTIONS, N_COLS, N_ROWS, free_cells
+def _through(cells, start) -> list[tuple[int, int]]:
+    """Shortest paths through ``cells`` in order from ``start``, moves tried in
+    :data:`~seqreward.envs.nav.env.ACTIONS` order: the cell after each move."""
+    from seqreward.distance.grid import shortest_path
+    from seqreward.envs.nav.env import ACTIONS, free_cells
 
     free = free_cells()
-    came: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        cell = queue.popleft()
-        if cell == goal:
-            break
-        for dr, dc in ACTIONS[:4]:
-            nxt = (cell[0] + dr, cell[1] + dc)
-            inside = 0 <= nxt[0] < N_ROWS and 0 <= nxt[1] < N_COLS
-            if inside and free[nxt] and nxt not in came:
-                came[nxt] = cell
-                queue.append(nxt)
-    path = [goal]
-    while came[path[-1]] != start and path[-1] != start:
-        path.append(came[path[-1]])
-    return [] if goal == start else path[::-1]
-
-
-def _through(cells, start) -> list[tuple[int, int]]:
     path, here = [], start
     for cell in cells:
-        path += _shortest_path(here, tuple(cell))
+        path += shortest_path(free, here, tuple(cell), ACTIONS[:4])
         here = tuple(cell)
     return path
 
@@ -465,7 +445,7 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
     refs.append(episode(_through(demo[::-1], START), "reversed", "fails", "reversed"))
     if len(demo) >= 2:
         before = _through(demo[:-1], START)
-        last_move = _shortest_path(demo[-2], demo[-1])[:1]
+        last_move = _through([demo[-1]], demo[-2])[:1]
         stall = (before + [before[-1]] * steps)[: steps - 1] + last_move
         refs.append(episode(stall, "stalls before the end", "fails", "stalls"))
         refs.append(episode(_through(demo[-1:], START), "skips to the last cell", "fails"))

@@ -24,7 +24,7 @@ from seqreward.experiments.report.render import Block, html_page, markdown_page
 from seqreward.experiments.report.scores import curve_table, score_table
 from seqreward.experiments.report.tables import aggregate_part, compute_section, per_task_part
 from seqreward.io import write_csv, write_text
-from seqreward.registry import get_env
+from seqreward.registry import get_env, resolve_hook
 
 
 def _analyse_setting(
@@ -57,12 +57,7 @@ def _analyse_setting(
     blocks += aggregate
     for column in curve_table():
         blocks += curves_part(out, setting, env, cells, methods, reps, seed, column)
-    parts = get_env(env).report.parts
-    if isinstance(parts, str):  # "module:function", imported when a report needs it
-        import importlib
-
-        module, _, name = parts.partition(":")
-        parts = getattr(importlib.import_module(module), name)
+    parts = resolve_hook(get_env(env).report.parts)
     if parts is not None:
         blocks += parts(out, setting, records, tasks, methods)
     blocks += gifs_part(cells, gif_budget)
