@@ -5,13 +5,10 @@ warps) and the shipped demos (``seqreward demo metaworld``)."""
 from __future__ import annotations
 
 import functools
-import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede the mujoco import
 
 import numpy as np
 
@@ -31,20 +28,6 @@ from seqreward.envs.metaworld.env import (
 from seqreward.errors import UsageError
 from seqreward.matching.misalign import misaligned_indices
 
-# The ten tasks of ORCA's Meta-World comparison: simulator steps per episode, and the camera
-# its renders use (for our videos).
-ORCA_TASKS: dict[str, tuple[int, str]] = {
-    "button-press": (125, "corner"),
-    "door-close": (125, "corner"),
-    "door-open": (125, "corner3"),
-    "window-open": (125, "corner3"),
-    "lever-pull": (175, "corner3"),
-    "hand-insert": (125, "corner3"),
-    "push": (125, "corner3"),
-    "basketball": (175, "corner"),
-    "stick-push": (125, "corner"),
-    "door-lock": (125, "corner"),
-}
 EXPERT = "scripted expert"
 
 
