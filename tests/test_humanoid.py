@@ -152,7 +152,7 @@ def test_still_standing_floor_is_well_above_zero():
 
 
 def test_standing_aware_scores_of_replays_that_end_standing_or_fallen():
-    from seqreward.evaluation.ordered import score_episode
+    from seqreward.envs.humanoid.scores import score_episode
 
     demo = load_demo_geoms("left-arm-out")  # (10, 18, 3)
     geoms, _ = replay(demo)  # 30 steps, every frame held 3 steps, standing

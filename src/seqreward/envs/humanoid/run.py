@@ -339,7 +339,7 @@ class HumanoidRun(OffPolicyRun):
             ``(scores, heights (n, T), returns (n,), sequence returns (n,))``; ``scores`` holds
             one :class:`EpisodeScore` per episode.
         """
-        from seqreward.evaluation.ordered import score_episode
+        from seqreward.envs.humanoid.scores import score_episode
 
         c = self.config
         envs = [_make_env(c, render=self.render_spec, **env_options)() for _ in range(n)]
