@@ -10,6 +10,7 @@ import pytest
 
 from seqreward import diagnose, sequence_reward
 from seqreward.diagnosis import Reference, RewardVariant, demo_references, time_warp
+from seqreward.diagnosis.references import NEAR_STEPS, demo_step, near_demo_references
 from seqreward.distance import demo_cost_scale, euclidean_distance
 from seqreward.rewards.methods import AUTO_FACTORS
 
@@ -162,7 +163,8 @@ def test_diagnose_command_writes_its_tables_and_refuses_a_nan_demo(tmp_path, cap
     with open(out / "diagnosis.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert {"method", "temperature", "reference", "return", "rank", "flags"} <= set(rows[0])
-    assert len(rows) == 2 * 2 * len(demo_references(demo, 30))
+    near = len(NEAR_STEPS)  # the near-demo references diagnose adds
+    assert len(rows) == 2 * 2 * (len(demo_references(demo, 30)) + near)
     assert {r["flags"] for r in rows if r["method"] == "ot"} == {"order-blind"}
     assert (out / "diagnosis.png").stat().st_size > 10_000
     demo[4, 1] = np.nan
@@ -274,3 +276,49 @@ def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_n
     assert "holds (nearly) still for 37 of its 49 steps" in still
     diagnosis = diagnose(np.cumsum(steps, axis=0), euclidean_distance, episode_length=60)
     assert diagnosis.warnings == [still]
+
+
+def test_near_demo_references_are_the_true_episode_a_step_or_half_a_step_off():
+    """Hand-checkable: noise whose RMS norm per frame is 0.5 and 1 demo step, an offset of
+    exactly half a step; grid cells get none."""
+    demo = np.stack([np.linspace(0, 1, 11), np.zeros(11)], axis=1)  # steps of 0.1 along x
+    assert demo_step(demo) == pytest.approx(0.1)
+    true = demo_references(demo, 200)[0]
+    near = near_demo_references(true, demo_step(demo), seed=0)
+    assert [r.kind for r in near] == ["near"] * 3 and {r.role for r in near} == {"neutral"}
+    offsets = [np.linalg.norm(r.frames - true.frames, axis=-1) for r in near]
+    # the noise's root-mean-square norm per frame is the size asked (200 frames: within 10%)
+    assert np.sqrt(np.mean(offsets[0] ** 2)) == pytest.approx(0.05, rel=0.1)
+    assert np.sqrt(np.mean(offsets[1] ** 2)) == pytest.approx(0.1, rel=0.1)
+    np.testing.assert_allclose(offsets[2], 0.05)
+    cells = Reference("true", np.zeros((1, 5, 2), dtype=np.intp), "true")
+    assert near_demo_references(cells, 1.0) == []
+
+
+def test_a_temperature_that_pays_only_the_exact_demo_is_flagged_and_not_recommended():
+    """ORCA's coverage product at a tenth of the cost scale pays a learner half a step off the
+    demo next to nothing: flagged pays-only-exact. Its margin over exact edits of the demo is
+    the widest, so without the near-demo references it would be the recommendation."""
+    t = np.linspace(0, 1, 20)
+    demo = np.stack([np.cos(3 * t), np.sin(3 * t)], axis=1)
+    kwargs = dict(episode_length=40, methods=["orca"], factors=(0.1, 3.0))
+    with_near = diagnose(demo, euclidean_distance, **kwargs)
+    sharp, mild = with_near.summary
+    assert "pays-only-exact" in sharp["flags"] and sharp["near_share"] < 0.1
+    assert "pays-only-exact" not in mild["flags"] and mild["near_share"] > 0.1
+    assert with_near.recommendation is mild
+    without = diagnose(demo, euclidean_distance, near=False, **kwargs)
+    assert "pays-only-exact" not in without.summary[0]["flags"]
+    assert without.summary[0]["near_share"] == ""
+
+
+def test_margins_within_the_tie_go_to_the_reward_that_pays_near_demo_episodes_most():
+    from seqreward.diagnosis.core import MARGIN_TIE, _recommend
+
+    base = {"rank": 1, "flags": ""}
+    sharp = {**base, "margin": 0.90, "near_share": 0.2}
+    mild = {**base, "margin": 0.90 - MARGIN_TIE / 2, "near_share": 0.8}
+    far = {**base, "margin": 0.90 - 2 * MARGIN_TIE, "near_share": 0.99}
+    assert _recommend([sharp, mild, far]) is mild
+    assert _recommend([sharp, far]) is sharp
+    assert _recommend([{**sharp, "flags": "pays-only-exact"}]) is None

@@ -21,12 +21,20 @@ off, per reward:
   - ``vanishing-return``: the true episode's, or every partly-done episode's, return is below
     the releases' first-episode scaling guard (1e-5): the reward is effectively zero short of
     near-perfect imitation, and no scaling lifts it into a range a learner can follow (ORCA's
-    coverage product over many frames at a low temperature).
+    coverage product over many frames at a low temperature);
+  - ``pays-only-exact``: the near-demo references (the true episode with noise of half a demo
+    step and of one, and offset by half a step:
+    :func:`~seqreward.diagnosis.references.near_demo_references`) are paid, on average, less
+    than :data:`NEAR_SHARE` of the way from the worst failing reference to the true one (their
+    ``near_share``): a learner a step off the demo is paid like one that fails, and has nothing
+    to climb (a temperature too sharp for anything but an exact replay).
 
-The **recommendation** is the reward with the true reference first by the widest margin and
-no flag. Temperatures are multiples of the demo's own cost scale
-(:func:`seqreward.rewards.demo_cost_scale`), so the same factors mean the same thing for costs
-in cells, metres or feature units.
+The **recommendation** is the reward with the true reference first and no flag, by the widest
+margin; rewards within :data:`MARGIN_TIE` of that margin are tied, and the tie goes to the one
+that pays the near-demo references most (so the sharpest temperature, whose margin over exact
+edits of the demo is always widest, is not preferred for it). Temperatures are multiples of
+the demo's own cost scale (:func:`seqreward.distance.demo_cost_scale`), so the same factors
+mean the same thing for costs in cells, metres or feature units.
 """
 
 from __future__ import annotations
@@ -37,7 +45,12 @@ from typing import Any
 
 import numpy as np
 
-from seqreward.diagnosis.references import Reference, demo_references
+from seqreward.diagnosis.references import (
+    Reference,
+    demo_references,
+    demo_step,
+    near_demo_references,
+)
 from seqreward.distance import demo_cost_scale
 from seqreward.rewards import METHODS, sequence_reward
 from seqreward.rewards.methods import AUTO_FACTORS, temperature_name
@@ -45,6 +58,8 @@ from seqreward.rewards.methods import AUTO_FACTORS, temperature_name
 __all__ = [
     "FACTORS",
     "FLAGS",
+    "MARGIN_TIE",
+    "NEAR_SHARE",
     "ORDER_BLIND_SHARE",
     "Diagnosis",
     "EnvDiagnosis",
@@ -57,8 +72,10 @@ Distance = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 #: Temperatures swept, as multiples of the demo's cost scale.
 FACTORS = (0.1, 0.3, 1.0, 3.0, 10.0)
-FLAGS = ("pays-stopping", "order-blind", "pays-stalling", "vanishing-return")
+FLAGS = ("pays-stopping", "order-blind", "pays-stalling", "vanishing-return", "pays-only-exact")
 ORDER_BLIND_SHARE = 0.05
+NEAR_SHARE = 0.1  # pays-only-exact: near-demo episodes paid below this share of the way up
+MARGIN_TIE = 0.05  # margins this close are tied; the tie goes to the larger near_share
 VANISHING = 1e-5  # the releases' guard in 10 / (|first episode's return| + 1e-5)
 
 
@@ -86,6 +103,15 @@ class RewardVariant:
     @property
     def label(self) -> str:
         return f"{self.method} ({self.temperature})"
+
+    @property
+    def described_options(self) -> str:
+        """Every option of the variant, ``name=value`` joined by ``, `` (numbers to 3 digits)."""
+        shown = (
+            f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}"
+            for k, v in sorted(self.options.items())
+        )
+        return ", ".join(shown)
 
 
 def temperature_grid(
@@ -194,12 +220,14 @@ class Diagnosis:
 
     Attributes:
         rows: one per variant x reference: ``method``, ``temperature``, ``factor``,
-            ``reference``, ``role``, ``return`` (mean discounted), ``undiscounted``, ``rank``
-            (among true and failing references; empty for neutral ones), ``flags`` (the
-            variant's, ``;``-separated).
-        summary: one per variant: ``method``, ``temperature``, ``factor``, ``true_return``,
-            ``rank``, ``ranked`` (how many references were ranked), ``best_other``,
-            ``margin``, ``flags``, ``recommended``.
+            ``options``, ``reference``, ``role``, ``return`` (mean discounted),
+            ``undiscounted``, ``rank`` (among true and failing references; empty for neutral
+            ones), ``flags`` (the variant's, ``;``-separated).
+        summary: one per variant: ``method``, ``temperature``, ``factor``, ``options`` (every
+            option, ``name=value, ...``), ``true_return``, ``rank``, ``ranked`` (how many
+            references were ranked), ``best_other``, ``margin``, ``near_share`` (the near-demo
+            references' share of the way from the worst failure to the true one; empty
+            without them), ``flags``, ``recommended``.
         recommendation: the recommended summary row, or None when no variant ranks the true
             reference first without a flag.
         cost_scale: the demo's cost scale the factors multiply.
@@ -218,6 +246,20 @@ def _returns(rewards: np.ndarray, discount: float) -> tuple[np.ndarray, np.ndarr
     """(S, T) rewards -> mean discounted and mean undiscounted return over the S episodes."""
     weights = discount ** np.arange(rewards.shape[1])
     return rewards @ weights, rewards.sum(axis=1)
+
+
+def near_share(refs: Sequence[Reference], returns: np.ndarray, true: int) -> float | None:
+    """The near-demo references' mean return as a share of the way from the worst ranked
+    failing reference (0) to the true one (1); None without near-demo references, or when no
+    failing reference is paid less than the true one."""
+    near = [i for i, r in enumerate(refs) if r.kind == "near"]
+    failing = [i for i, r in enumerate(refs) if r.role == "fails"]
+    if not near or not failing:
+        return None
+    floor = min(returns[i] for i in failing)
+    if not returns[true] > floor:
+        return None
+    return float((np.mean(returns[near]) - floor) / (returns[true] - floor))
 
 
 def _flags(
@@ -240,7 +282,21 @@ def _flags(
     partial = [abs(totals[i]) for i in by_kind["stops"]]
     if abs(totals[true]) < VANISHING or (partial and max(partial) < VANISHING):
         flags.append("vanishing-return")
+    share = near_share(refs, returns, true)
+    if share is not None and share < NEAR_SHARE:
+        flags.append("pays-only-exact")
     return flags
+
+
+def _recommend(summary: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
+    """The unflagged reward with the true reference first by the widest margin, a tie (within
+    :data:`MARGIN_TIE`) going to the one that pays the near-demo references most."""
+    fine = [s for s in summary if s["rank"] == 1 and not s["flags"]]
+    if not fine:
+        return None
+    widest = max(s["margin"] for s in fine)
+    tied = [s for s in fine if s["margin"] >= widest - MARGIN_TIE]
+    return max(tied, key=lambda s: (s["near_share"] or 0.0, s["margin"]))
 
 
 def diagnose(
@@ -256,6 +312,7 @@ def diagnose(
     discount: float = 0.99,
     seed: int = 0,
     progress: bool = False,
+    near: bool = True,
 ) -> Diagnosis:
     """Score reference episodes with every reward and recommend one.
 
@@ -272,7 +329,8 @@ def diagnose(
         options: per-method options of every grid variant (e.g. ``{"ot": {"transform":
             "linear", "max_cost": 6}}``).
         discount: the learner's discount of the returns.
-        seed: draws the misaligned reference.
+        seed: draws the misaligned reference and the near-demo references' noise.
+        near: add the near-demo references (float frames only) to ``references``.
 
     Returns:
         A :class:`Diagnosis`.
@@ -297,6 +355,8 @@ def diagnose(
             f"task), got {len(trues)}: {[refs[i].name for i in trues]}."
         )
     true = trues[0]
+    if near and not any(r.kind == "near" for r in refs):
+        refs += near_demo_references(refs[true], demo_step(demo), seed)
     scale = demo_cost_scale(demo, distance)
     if variants is None:
         variants = temperature_grid(methods or list(METHODS), scale, factors, options)
@@ -330,7 +390,9 @@ def diagnose(
             "method": variant.method,
             "temperature": variant.temperature,
             "factor": "" if variant.factor is None else variant.factor,
+            "options": variant.described_options,
         }
+        share = near_share(refs, returns, true)
         for i, ref in enumerate(refs):
             rows.append(
                 {
@@ -351,12 +413,12 @@ def diagnose(
                 "ranked": len(ranked),
                 "best_other": "" if best is None else refs[best].name,
                 "margin": float(margin),
+                "near_share": "" if share is None else share,
                 "flags": ";".join(flags),
                 "recommended": False,
             }
         )
-    fine = [s for s in summary if s["rank"] == 1 and not s["flags"]]
-    recommendation = max(fine, key=lambda s: s["margin"]) if fine else None
+    recommendation = _recommend(summary)
     if recommendation is not None:
         recommendation["recommended"] = True
     return Diagnosis(rows, summary, recommendation, scale, demo_warnings(demo, distance))

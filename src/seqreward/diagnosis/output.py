@@ -17,6 +17,7 @@ ROW_FIELDS = [
     "method",
     "temperature",
     "factor",
+    "options",
     "reference",
     "role",
     "return",
@@ -28,11 +29,13 @@ SUMMARY_FIELDS = [
     "method",
     "temperature",
     "factor",
+    "options",
     "true_return",
     "rank",
     "ranked",
     "best_other",
     "margin",
+    "near_share",
     "flags",
     "recommended",
 ]
@@ -42,14 +45,15 @@ def format_table(diagnosis: Diagnosis) -> str:
     """The rewards from the best to the worst (unflagged first, then by the true reference's
     rank and margin), one line each, and the recommendation."""
     order = sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
-    header = ["method", "temperature", "x scale", "rank", "margin", "best other", "flags"]
+    header = ["method", "options", "x scale", "rank", "margin", "near", "best other", "flags"]
     lines = [
         [
             s["method"],
-            s["temperature"],
+            s.get("options") or s["temperature"],
             "" if s["factor"] == "" else f"{s['factor']:g}",
             f"{s['rank']} of {s['ranked']}",
             f"{s['margin']:+.2f}",
+            "-" if s.get("near_share", "") == "" else f"{s['near_share']:.2f}",
             s["best_other"],
             s["flags"].replace(";", ", ") or "-",
         ]

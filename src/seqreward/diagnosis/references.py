@@ -28,8 +28,12 @@ reference                     role      progress curve
 ============================  ========  =====================================================
 
 Neutral references do the task at another pace: they are reported, never ranked against the
-true one. Float frames are interpolated between neighbouring demo frames; integer frames (grid
-cells) take the nearest demo frame, so every reference stays in the distance's domain.
+true one. :func:`near_demo_references` adds the episodes a learner visits before it imitates
+well: the true reference with noise of half a demo step and of a whole one, and a copy offset
+by half a step (kind ``near``, neutral: :func:`seqreward.diagnose` flags a temperature that
+pays them next to nothing). Float frames are interpolated between neighbouring demo frames;
+integer frames (grid cells) take the nearest demo frame, so every reference stays in the
+distance's domain.
 """
 
 from __future__ import annotations
@@ -40,9 +44,20 @@ import numpy as np
 
 from seqreward.matching.misalign import misaligned_indices
 
-__all__ = ["ROLES", "Reference", "demo_references", "progress_curves", "time_warp"]
+__all__ = [
+    "NEAR_STEPS",
+    "ROLES",
+    "Reference",
+    "demo_references",
+    "demo_step",
+    "near_demo_references",
+    "progress_curves",
+    "time_warp",
+]
 
 ROLES = ("true", "fails", "neutral", "probe")
+#: The near-demo references: (name, kind of perturbation, its size in demo steps).
+NEAR_STEPS = (("noise", 0.5), ("noise", 1.0), ("offset", 0.5))
 
 
 @dataclass(frozen=True)
@@ -159,4 +174,41 @@ def demo_references(
         refs.append(
             Reference(f"misaligned ({mode})", time_warp(demo, even[order])[None], "neutral")
         )
+    return refs
+
+
+def demo_step(demo: np.ndarray) -> float:
+    """The demo's typical step in frame space: the median norm of its (nonzero) frame-to-frame
+    differences (for a Euclidean distance, the cost scale). 0 for a demo that never moves."""
+    flat = np.asarray(demo, dtype=np.float64).reshape(len(demo), -1)
+    steps = np.linalg.norm(np.diff(flat, axis=0), axis=1)
+    moving = steps[steps > 0]
+    return float(np.median(moving)) if moving.size else 0.0
+
+
+def near_demo_references(true: Reference, step: float, seed: int = 0) -> list[Reference]:
+    """Episodes a learner visits on its way to imitating: ``true``'s frames with Gaussian noise
+    whose root-mean-square norm per frame is 0.5 and 1 ``step``, and offset by a fixed vector
+    of norm 0.5 ``step`` (:data:`NEAR_STEPS`); role ``neutral``, kind ``near``. Integer frames (grid
+    cells) and a ``step`` of 0 have no such neighbours: none are made.
+
+    Args:
+        true: the reference that does the task, frames (S, T, ...).
+        step: the demo's step in frame units (:func:`demo_step`).
+        seed: draws the noise and the offset's direction.
+    """
+    frames = np.asarray(true.frames)
+    if not np.issubdtype(frames.dtype, np.floating) or not step > 0:
+        return []
+    rng = np.random.default_rng(seed)
+    size = int(np.prod(frames.shape[2:]))
+    refs = []
+    for kind, steps in NEAR_STEPS:
+        if kind == "noise":
+            shift = rng.normal(0.0, steps * step / np.sqrt(size), frames.shape)
+        else:
+            direction = rng.normal(size=frames.shape[2:])
+            shift = steps * step * direction / np.linalg.norm(direction)
+        name = f"near: {kind} {steps:g} step" + ("" if steps == 1 else "s")
+        refs.append(Reference(name, frames + shift, "neutral", "near"))
     return refs
