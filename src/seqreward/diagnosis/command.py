@@ -165,8 +165,7 @@ def diagnose_env(
     """
     from dataclasses import replace
 
-    from seqreward.diagnosis.core import diagnose, temperature_grid
-    from seqreward.distance import demo_cost_scale
+    from seqreward.diagnosis.core import diagnose_env_setup
     from seqreward.registry import get_env
     from seqreward.rewards import METHODS
 
@@ -176,18 +175,7 @@ def diagnose_env(
         raise UsageError(f"env {env!r} has no diagnosis hook; diagnose its demo with --demo.")
     check_arguments(methods, list(factors), discount)
     setup = spec.diagnosis(config, seeds, policy_runs, progress)
-    methods = methods or list(METHODS)
-    scale = demo_cost_scale(setup.demo, setup.distance)
-    variants = [v for v in setup.variants if v.method in methods]
-    variants += temperature_grid(methods, scale, factors, setup.options)
-    diagnosis = diagnose(
-        setup.demo,
-        setup.distance,
-        setup.references,
-        variants=variants,
-        discount=discount,
-        progress=progress,
-    )
+    diagnosis = diagnose_env_setup(setup, methods, factors, discount, progress)
     task = getattr(config, spec.task_field)
     episodes = len(setup.references[0].frames)
     title = (

@@ -165,6 +165,38 @@ class EnvDiagnosis:
     variants: list[RewardVariant]
 
 
+def diagnose_env_setup(
+    setup: EnvDiagnosis,
+    methods: Sequence[str] | None = None,
+    factors: Sequence[float] = FACTORS,
+    discount: float = 0.99,
+    progress: bool = False,
+) -> Diagnosis:
+    """An env's references (its ``diagnosis`` hook's :class:`EnvDiagnosis`) scored by its own
+    configured rewards, then every method of ``methods`` (default: all) at ``factors`` x the
+    demo's cost scale with the env's options."""
+    methods = list(methods or METHODS)
+    scale = demo_cost_scale(setup.demo, setup.distance)
+    variants = [v for v in setup.variants if v.method in methods]
+    variants += temperature_grid(methods, scale, factors, setup.options)
+    return diagnose(
+        setup.demo,
+        setup.distance,
+        setup.references,
+        variants=variants,
+        discount=discount,
+        progress=progress,
+    )
+
+
+def recommended_variant(diagnosis: Diagnosis) -> RewardVariant | None:
+    """The :class:`RewardVariant` of the diagnosis's recommendation (None: none)."""
+    best = diagnosis.recommendation
+    if best is None:
+        return None
+    return diagnosis.variants[diagnosis.summary.index(best)]
+
+
 def config_rewards(
     config: Any, reward_fn: Callable[[Any], Any]
 ) -> tuple[dict[str, dict[str, Any]], list[RewardVariant]]:
@@ -233,6 +265,7 @@ class Diagnosis:
         cost_scale: the demo's cost scale the factors multiply.
         warnings: what about the demo makes the temperatures suspect
             (:func:`demo_warnings`), one line each.
+        variants: the rewards scored, one per ``summary`` row, in its order.
     """
 
     rows: list[dict[str, Any]]
@@ -240,6 +273,7 @@ class Diagnosis:
     recommendation: dict[str, Any] | None
     cost_scale: float
     warnings: list[str] = field(default_factory=list)
+    variants: list[RewardVariant] = field(default_factory=list)
 
 
 def _returns(rewards: np.ndarray, discount: float) -> tuple[np.ndarray, np.ndarray]:
@@ -421,4 +455,5 @@ def diagnose(
     recommendation = _recommend(summary)
     if recommendation is not None:
         recommendation["recommended"] = True
-    return Diagnosis(rows, summary, recommendation, scale, demo_warnings(demo, distance))
+    warnings = demo_warnings(demo, distance)
+    return Diagnosis(rows, summary, recommendation, scale, warnings, list(variants))

@@ -131,6 +131,10 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
 #: ``--reward env``: the env's own reward alone (no sequence reward), for an env whose
 #: :class:`~seqreward.registry.EnvSpec` declares one (``env_reward``): the learner's ceiling.
 ENV_REWARD = "env"
+#: ``reward="auto"``: the run diagnoses its own demo first and trains the recommended reward at
+#: the recommended temperature (:meth:`seqreward.training.run.Run.run`); an env with a
+#: ``diagnosis`` hook accepts it.
+AUTO_REWARD = "auto"
 
 
 def check_reward_name(reward: Any, valid: Sequence[str], field: str = "reward") -> None:

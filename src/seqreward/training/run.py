@@ -36,7 +36,9 @@ from typing import Any, ClassVar
 
 from seqreward.errors import note
 from seqreward.io import remove_partial_writes, write_csv, write_json
+from seqreward.training.auto_reward import chosen_reward
 from seqreward.training.common import (
+    AUTO_REWARD,
     configure_threads,
     gradient_updates,
     run_record,
@@ -354,10 +356,12 @@ class Run(abc.ABC):
         from stable_baselines3.common.utils import set_random_seed
         from tqdm.auto import tqdm
 
-        c = self.config
-        configure_threads(c.threads)
+        configure_threads(self.config.threads)
         self.out.mkdir(parents=True, exist_ok=True)
         remove_partial_writes(self.out)  # a killed process's half-written metrics.csv and such
+        if self.config.reward == AUTO_REWARD:
+            self.config = chosen_reward(self, resume)
+        c = self.config
         self.setup()
         venv = self.make_venv()
         check_venv(type(self), venv)

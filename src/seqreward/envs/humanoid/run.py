@@ -19,7 +19,7 @@ import numpy as np
 from seqreward.envs.humanoid.demos import load_demo_frames, load_demo_geoms
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write
-from seqreward.training.common import configure_threads
+from seqreward.training.common import AUTO_REWARD, configure_threads
 from seqreward.training.off_policy import OffPolicyConfig, OffPolicyRun, play_episodes
 from seqreward.training.resume import resume_config
 from seqreward.training.run import evaluation_schedule
@@ -134,7 +134,7 @@ class HumanoidConfig(OffPolicyConfig):
         """The names ``reward`` takes."""
         from seqreward.rewards import METHODS
 
-        return (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS)
+        return (*METHODS, *VIDEO_REWARDS, *CONTROL_REWARDS, AUTO_REWARD)
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -25,7 +25,12 @@ from typing import Any
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.training.common import ENV_REWARD, check_reward_name, exploration_schedule
+from seqreward.training.common import (
+    AUTO_REWARD,
+    ENV_REWARD,
+    check_reward_name,
+    exploration_schedule,
+)
 from seqreward.training.off_policy import (
     DDPG_ALGO,
     OFF_POLICY_ALGOS,
@@ -154,7 +159,7 @@ class MetaWorldConfig(OffPolicyConfig):
         """The names ``reward`` takes."""
         from seqreward.rewards import METHODS
 
-        return (*METHODS, ENV_REWARD)
+        return (*METHODS, ENV_REWARD, AUTO_REWARD)
 
     def __post_init__(self) -> None:
         from seqreward.envs.metaworld.env import check_task

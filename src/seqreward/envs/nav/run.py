@@ -25,6 +25,7 @@ import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, save_figure
+from seqreward.training.common import AUTO_REWARD
 from seqreward.training.resume import resume_config
 from seqreward.training.run import Run
 
@@ -116,7 +117,7 @@ class NavConfig:
         """The names ``reward`` takes."""
         from seqreward.rewards import METHODS
 
-        return tuple(METHODS)
+        return (*METHODS, AUTO_REWARD)
 
     def __post_init__(self) -> None:
         from seqreward.envs.nav.env import OBSERVATIONS, parse_demo

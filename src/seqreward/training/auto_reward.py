@@ -1,0 +1,58 @@
+"""``reward="auto"``: a run that diagnoses its own demo and trains the recommended reward."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from typing import Any
+
+from seqreward.errors import UsageError, note
+from seqreward.io import write_json
+
+
+def chosen_reward(run: Any, resume: bool) -> Any:
+    """``reward="auto"`` for ``run`` (a :class:`~seqreward.training.run.Run`): its config with
+    the reward the env's diagnosis recommends for its demo, at the recommended options
+    (temperature included, in ``reward_options``). The diagnosis (``summary.csv``,
+    ``diagnosis.csv``, the heatmap) and the choice (``choice.json``) go to ``diagnosis/`` in
+    the run directory; a resumed run reads the choice back from its ``config.json``.
+
+    Raises:
+        UsageError: the env has no diagnosis hook, or no reward is recommended.
+    """
+    saved = run.out / "config.json"
+    if resume and saved.is_file():
+        chosen = json.loads(saved.read_text())["config"]
+        return dataclasses.replace(
+            run.config, reward=chosen["reward"], reward_options=chosen["reward_options"]
+        )
+    from seqreward.diagnosis.core import diagnose_env_setup, recommended_variant
+    from seqreward.diagnosis.output import write_diagnosis
+    from seqreward.rewards import METHODS
+
+    spec = run._spec()
+    if spec.diagnosis is None:
+        raise UsageError(
+            f"--reward auto needs the env's diagnosis hook; env {spec.name!r} has none: "
+            "name a reward, or diagnose the demo with `seqreward diagnose --demo`."
+        )
+    scored = dataclasses.replace(run.config, reward=next(iter(METHODS)), reward_options={})
+    setup = spec.diagnosis(scored, (1, 2, 3, 4, 5), (), run.progress)
+    diagnosis = diagnose_env_setup(setup, progress=run.progress)
+    folder = run.out / "diagnosis"
+    write_diagnosis(diagnosis, folder, title=f"--reward auto: {run.task}")
+    variant = recommended_variant(diagnosis)
+    if variant is None:
+        raise UsageError(
+            f"--reward auto: the diagnosis of {run.task}'s demo recommends no reward (each "
+            f"ranks a failing episode first or is flagged; {folder / 'summary.csv'}); name "
+            "a reward yourrun."
+        )
+    best = diagnosis.recommendation
+    choice = {"reward": variant.method, "options": dict(variant.options)}
+    choice.update({k: best[k] for k in ("temperature", "margin", "near_share")})
+    write_json(folder / "choice.json", choice)
+    note(f"--reward auto: {variant.method} ({variant.described_options}) for {run.task}")
+    return dataclasses.replace(
+        run.config, reward=variant.method, reward_options=dict(variant.options)
+    )
