@@ -15,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from seqreward.envs.nav.run import NavConfig, load_metrics, load_summary, train_nav
+from seqreward.envs.nav.run import NavConfig, NavRun, load_metrics, load_summary
 from seqreward.io import write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -133,7 +133,7 @@ def main() -> int:
             )
             if load_summary(run) is None or not same:
                 print(f"training {name} seed {seed}", flush=True)
-                train_nav(config, run, progress=sys.stderr.isatty())
+                NavRun(config, run, progress=sys.stderr.isatty()).run()
             summary = load_summary(run)
             finals.append(summary["final_success"])
             bests.append(max(r["success"] for r in load_metrics(run)))

@@ -20,7 +20,7 @@ import json
 import sys
 from pathlib import Path
 
-from seqreward.envs.humanoid.run import HumanoidConfig, train_humanoid
+from seqreward.training.humanoid import HumanoidConfig, train_humanoid  # 755fd7c's layout
 
 WALL = {"wall_seconds", "steps_per_second"}
 

@@ -267,7 +267,7 @@ def test_nav_first_episode_scale_fixes_the_factor_and_is_recorded(tmp_path):
 
     import numpy as np
 
-    from seqreward.envs.nav.run import NavConfig, sequence_reward_fn, train_nav
+    from seqreward.envs.nav.run import NavConfig, NavRun, sequence_reward_fn
 
     config = NavConfig(reward="orca", steps=64, n_envs=8, eval_every=64, first_episode_scale=10.0)
     plain = sequence_reward_fn(replace(config, first_episode_scale=None))
@@ -279,7 +279,7 @@ def test_nav_first_episode_scale_fixes_the_factor_and_is_recorded(tmp_path):
     np.testing.assert_allclose(scaled(later), factor * plain(later))  # fixed after episode 1
     assert abs(scaled(first).sum()) == pytest.approx(10.0, rel=1e-5)
 
-    train_nav(config, tmp_path / "run", progress=False)
+    NavRun(config, tmp_path / "run", progress=False).run()
     saved = json.loads((tmp_path / "run" / "config.json").read_text())
     assert saved["env"] == "nav" and saved["config"]["first_episode_scale"] == 10.0
     with pytest.raises(ValueError, match="first_episode_scale"):
@@ -332,7 +332,7 @@ def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monke
     import numpy as np
 
     from seqreward.envs.nav import run as nav
-    from seqreward.envs.nav.run import NavConfig, train_nav
+    from seqreward.envs.nav.run import NavConfig, NavRun
 
     calls = []
     original = nav.sequence_reward_fn
@@ -351,7 +351,7 @@ def test_a_nav_run_trains_on_rewards_scaled_by_its_first_episode(tmp_path, monke
 
     monkeypatch.setattr(nav, "sequence_reward_fn", recorded)
     config = NavConfig(reward="orca", steps=64, n_envs=8, eval_every=64, first_episode_scale=10.0)
-    train_nav(config, tmp_path / "run", progress=False)
+    NavRun(config, tmp_path / "run", progress=False).run()
     plain = original(replace(config, first_episode_scale=None))
     assert len(calls) >= 2  # the training rollout's episodes, then the evaluation's
     factor = 10.0 / (abs(plain(calls[0][0])[0].sum()) + 1e-5)

@@ -116,7 +116,7 @@ def test_entropy_schedule_sets_ppos_weight_at_each_rollout(tmp_path, monkeypatch
     with 0.3 and the last two with 0.05 (fractions 0, 1/4 < 1/2; 1/2, 3/4 >= 1/2), by hand."""
     from stable_baselines3 import PPO
 
-    from seqreward.envs.nav.run import NavConfig, train_nav
+    from seqreward.envs.nav.run import NavConfig, NavRun
 
     seen = []
     original = PPO.train
@@ -129,7 +129,7 @@ def test_entropy_schedule_sets_ppos_weight_at_each_rollout(tmp_path, monkeypatch
     config = NavConfig(
         steps=4 * 16, n_envs=2, eval_every=64, ent_coef_schedule=[[0, 0.3], [0.5, 0.05]]
     )
-    train_nav(config, tmp_path / "run", progress=False)
+    NavRun(config, tmp_path / "run", progress=False).run()
     assert seen == [0.3, 0.3, 0.05, 0.05]
 
 
@@ -140,12 +140,12 @@ def test_dqn_stores_each_transition_with_its_own_episodes_sequence_reward(tmp_pa
     import pickle
 
     from seqreward.envs.nav.env import N_COLS, N_ROWS
-    from seqreward.envs.nav.run import NavConfig, sequence_reward_fn, train_nav
+    from seqreward.envs.nav.run import NavConfig, NavRun, sequence_reward_fn
 
     config = NavConfig(
         algo="dqn", steps=160, n_envs=2, eval_every=160, dqn_learning_starts=32, batch_size=16
     )
-    summary = train_nav(config, tmp_path / "run", progress=False)
+    summary = NavRun(config, tmp_path / "run", progress=False).run()
     assert summary["algo"] == "dqn" and summary["steps"] == 160
     buffer = pickle.loads((tmp_path / "run" / "checkpoint" / "replay_buffer.pkl").read_bytes())
     assert buffer.full and buffer.rewards.shape == (80, 2)

@@ -114,10 +114,10 @@ def test_pretraining_switches_the_reward_and_starts_a_fresh_buffer(tmp_path):
     import pickle
 
     from seqreward.envs.metaworld.env import learner_frame
-    from seqreward.envs.metaworld.run import demonstration, sequence_reward_fn, train_metaworld
+    from seqreward.envs.metaworld.run import MetaWorldRun, demonstration, sequence_reward_fn
 
     config = _pretrain_config()
-    train_metaworld(config, tmp_path / "run", progress=False)
+    MetaWorldRun(config, tmp_path / "run", progress=False).run()
     checkpoint = tmp_path / "run" / "checkpoint"
     buffer = pickle.loads((checkpoint / "replay_buffer.pkl").read_bytes())
     assert not buffer.full and buffer.pos == 126 and buffer.labelled[:126].all()
@@ -144,11 +144,11 @@ def test_a_run_resumed_past_the_switch_keeps_the_final_reward(tmp_path):
     scale, would change both)."""
     import pickle
 
-    from seqreward.envs.metaworld.run import train_metaworld
+    from seqreward.envs.metaworld.run import MetaWorldRun
 
-    train_metaworld(_pretrain_config(), tmp_path / "whole", progress=False)
-    train_metaworld(_pretrain_config(steps=378), tmp_path / "cut", progress=False)
-    train_metaworld(_pretrain_config(steps=504), tmp_path / "cut", progress=False, resume=True)
+    MetaWorldRun(_pretrain_config(), tmp_path / "whole", progress=False).run()
+    MetaWorldRun(_pretrain_config(steps=378), tmp_path / "cut", progress=False).run()
+    MetaWorldRun(_pretrain_config(steps=504), tmp_path / "cut", progress=False).run(resume=True)
 
     def rows(run):
         lines = (run / "metrics.csv").read_text().splitlines()
@@ -188,7 +188,7 @@ def test_ddpg_is_orcas_learner_with_n_step_returns_and_a_decaying_exploration(tm
 
     from stable_baselines3 import TD3
 
-    from seqreward.envs.metaworld.run import train_metaworld
+    from seqreward.envs.metaworld.run import MetaWorldRun
     from seqreward.training.ddpg import LayerNormTrunk
 
     config = _pretrain_config(
@@ -203,7 +203,7 @@ def test_ddpg_is_orcas_learner_with_n_step_returns_and_a_decaying_exploration(tm
         net_arch=[64, 64],
         eval_every=378,
     )
-    summary = train_metaworld(config, tmp_path / "run", progress=False)
+    summary = MetaWorldRun(config, tmp_path / "run", progress=False).run()
     assert summary["algo"] == "ddpg" and summary["steps"] == 378
     model = TD3.load(tmp_path / "run" / "model.zip", device="cpu")
     assert model.policy_delay == 1 and len(model.critic.q_networks) == 2
@@ -248,14 +248,14 @@ def test_ddpg_trains_its_critics_alone_after_the_switch_and_a_resume_finishes_th
     import torch
     from stable_baselines3 import TD3
 
-    from seqreward.envs.metaworld.run import train_metaworld
+    from seqreward.envs.metaworld.run import MetaWorldRun
 
     settings = {"algo": "ddpg", "net_arch": [32, 32], "switch_critic_updates": 6}
     run = tmp_path / "run"
-    train_metaworld(_pretrain_config(steps=378, **settings), run, progress=False)
+    MetaWorldRun(_pretrain_config(steps=378, **settings), run, progress=False).run()
     before = TD3.load(run / "model.zip", device="cpu")  # updated at 252, then the warm-up
     assert before.critic_only_updates == 6
-    train_metaworld(_pretrain_config(steps=504, **settings), run, progress=False, resume=True)
+    MetaWorldRun(_pretrain_config(steps=504, **settings), run, progress=False).run(resume=True)
     after = TD3.load(run / "model.zip", device="cpu")
     assert after.critic_only_updates == 2 and after._n_updates == before._n_updates + 4
 

@@ -455,14 +455,3 @@ class MetaWorldRun(OffPolicyRun):
         atomic_write(
             self.out / "policy.gif", lambda tmp: iio.imwrite(tmp, images, duration=50, loop=0)
         )
-
-
-def train_metaworld(
-    config: MetaWorldConfig, out: str | Path, resume: bool = False, progress: bool = True
-) -> dict[str, Any]:
-    """Train (``resume``: continue) one run into ``out``; returns its summary."""
-    if resume:
-        from seqreward.training.resume import resume_config
-
-        config = resume_config(MetaWorldRun, out, config.steps)
-    return MetaWorldRun(config, out, progress).run(resume=resume)

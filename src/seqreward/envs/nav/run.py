@@ -9,7 +9,7 @@ A run directory holds everything needed to read, reproduce and plot the run::
     trajectory.png   the final deterministic trajectory on the grid
     policy.gif       the same trajectory, step by step
     summary.json     final/best/last3 success, the final path, wall time, reward share
-    checkpoint/      model, DQN's replay buffer, RNG states: ``train_nav(..., resume=True)``
+    checkpoint/      model, DQN's replay buffer, RNG states: ``NavRun(...).run(resume=True)``
 
 (:class:`~seqreward.training.run.Run`'s lifecycle, shared with every env).
 """
@@ -26,7 +26,6 @@ import numpy as np
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, save_figure
 from seqreward.training.common import AUTO_REWARD
-from seqreward.training.resume import resume_config
 from seqreward.training.run import Run
 
 METRIC_FIELDS = ["step", "success", "sequence_return", "cells"]
@@ -346,16 +345,6 @@ class NavRun(Run):
         cells = [tuple(int(v) for v in c.split(",")) for c in self.rows[-1]["cells"].split()]
         c = self.config
         write_trajectory_media(self.out, cells, self.demo, title=f"{c.reward} on {c.demo}")
-
-
-def train_nav(
-    config: NavConfig, out: str | Path, progress: bool = True, resume: bool = False
-) -> dict[str, Any]:
-    """Train one policy (PPO or DQN) into the run directory ``out`` (``resume``: continue from
-    its last checkpoint, with only ``config.steps`` taken from ``config``). Returns the summary."""
-    if resume:
-        config = resume_config(NavRun, out, config.steps)
-    return NavRun(config, out, progress).run(resume=resume)
 
 
 def write_trajectory_media(
