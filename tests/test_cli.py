@@ -416,7 +416,7 @@ def test_the_reward_flags_help_lists_the_valid_names_and_each_default_once():
     train = parser._subparsers._group_actions[0].choices["train"]
     metaworld = train._subparsers._group_actions[0].choices["metaworld"]
     help_text = " ".join(metaworld.format_help().split())
-    assert "One of: ot, dtw, sdtw, dtw+, sdtw+, temporal-ot, orca, nearest, env." in help_text
+    assert "One of: ot, dtw, sdtw, dtw+, sdtw+, temporal-ot, orca, nearest, env, auto." in help_text
     diagnose = parser._subparsers._group_actions[0].choices["diagnose"]
     text = " ".join(diagnose.format_help().split())
     assert "(default: every method)" in text and "(default: every method). (default" not in text
@@ -430,8 +430,8 @@ def test_the_reward_flags_help_lists_the_valid_names_and_each_default_once():
     ],
 )
 def test_a_demo_that_is_not_an_npy_array_is_named_for_what_it_is(tmp_path, content, message):
-    from seqreward.diagnosis.command import load_demo_array
     from seqreward.errors import UsageError
+    from seqreward.experiments.diagnose import load_demo_array
 
     path = tmp_path / "demo.npy"
     path.write_bytes(content)

@@ -20,7 +20,6 @@ LAYERS = (
     ("seqreward.registry",),
     (
         "seqreward.experiments",
-        "seqreward.diagnosis.command",
         "seqreward.config_cli",
         "seqreward.cli_checks",
         "seqreward.showcase",

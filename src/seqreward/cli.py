@@ -326,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_env_commands(sub)
     _add_owned_commands(sub)
-    from seqreward.diagnosis.command import add_diagnose_command
+    from seqreward.experiments.diagnose import add_diagnose_command
 
     add_diagnose_command(sub)
 

@@ -7,7 +7,8 @@ import argparse
 from typing import Any
 
 from seqreward.config_cli import parse_pairs, parse_value
-from seqreward.diagnosis.command import (
+from seqreward.errors import UsageError, user_input
+from seqreward.experiments.diagnose import (
     AUDIT_HELP,
     DIAGNOSIS_HEADING,
     FACTORS,
@@ -15,7 +16,6 @@ from seqreward.diagnosis.command import (
     diagnose_env,
     print_diagnosis,
 )
-from seqreward.errors import UsageError, user_input
 
 
 def _cmd_audit_metaworld(args: argparse.Namespace) -> int:

@@ -9,7 +9,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from seqreward.config_cli import parse_value
-from seqreward.diagnosis.command import (
+from seqreward.errors import UsageError
+from seqreward.experiments.diagnose import (
     AUDIT_HELP,
     DIAGNOSIS_HEADING,
     FACTORS,
@@ -17,7 +18,6 @@ from seqreward.diagnosis.command import (
     diagnose_env,
     print_diagnosis,
 )
-from seqreward.errors import UsageError
 from seqreward.training.common import check_reward_name
 
 
