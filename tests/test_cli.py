@@ -437,3 +437,73 @@ def test_a_demo_that_is_not_an_npy_array_is_named_for_what_it_is(tmp_path, conte
     path.write_bytes(content)
     with pytest.raises(UsageError, match="--demo: .*" + re.escape(message)):
         load_demo_array(path)
+
+
+def _train_config(*args):
+    from seqreward.cli import _train_config, build_parser
+    from seqreward.registry import get_env
+
+    args = build_parser().parse_args(["train", "metaworld", *args])
+    return _train_config(get_env("metaworld"), args)
+
+
+def test_train_takes_each_rewards_tuned_defaults_where_no_flag_sets_them():
+    """``train metaworld --reward R`` runs R at its tuned temperature, not the config's one tau
+    (ORCA at the CLI's old 0.1 paid door-open's learner ~1e-13 a return); a flag still wins and
+    a given ``reward_options`` adds to the tuned one, key by key; ``--help`` says so."""
+    assert _train_config("--reward", "orca").tau_reward == 0.3
+    assert _train_config("--reward", "orca", "--tau-reward", "0.1").tau_reward == 0.1
+    assert _train_config("--reward", "ot").tau_reward == 0.1  # tied at the config's default
+    sdtw = _train_config("--reward", "sdtw+", "--set", "reward_options=open_end=true")
+    assert sdtw.reward_options == {"gamma": 0.1, "open_end": True}
+    assert _train_config().reward_options == {"gamma": 0.1}  # the config's default reward, sdtw+
+    assert _train_config("--reward", "temporal-ot").reward_options == {"eps": 0.03}
+    from seqreward.cli import build_parser
+
+    train = build_parser()._subparsers._group_actions[0].choices["train"]
+    metaworld = train._subparsers._group_actions[0].choices["metaworld"]
+    assert "orca: tau_reward=0.3; sdtw+: gamma=0.1" in " ".join(metaworld.format_help().split())
+
+
+def test_the_cli_defaults_are_tuned_and_never_a_flag_another_value_avoids():
+    """Each Meta-World reward's CLI default temperature (its ``reward_defaults``, else the
+    config's or the method's own) is one of the values that trained best in the tuning sweep
+    (docs/metaworld/tuning.csv), and the committed diagnosis of that demo
+    (docs/diagnosis/scores.csv) raises no flag on it that another tried value avoids."""
+    from seqreward.envs.metaworld.run import MetaWorldConfig
+    from seqreward.registry import get_env
+    from seqreward.rewards import METHODS
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    tuning = list(csv.DictReader((docs / "metaworld" / "tuning.csv").open()))
+    diagnosed = [
+        r
+        for r in csv.DictReader((docs / "diagnosis" / "scores.csv").open())
+        if r["sweep"].startswith("metaworld-tuning")
+    ]
+    tuned = get_env("metaworld").reward_defaults
+    checked = set()
+    for method, field in sorted({(r["method"], r["tuned"]) for r in tuning}):
+        config = MetaWorldConfig(reward=method, **tuned.get(method, {}))
+        rows = [r for r in tuning if (r["method"], r["tuned"]) == (method, field)]
+        if field == "reward_options":  # "gamma=0.1": the option's name, then the default's value
+            option = rows[0]["value"].split("=")[0]
+            value = config.reward_options.get(option, METHODS[method].params.get(option))
+            shown = f"{option}={value:g}"
+        else:
+            option, shown = field, f"{field}={getattr(config, field):g}"
+        success = {f"{option}={float(r['value'].split('=')[-1]):g}": r for r in rows}
+        best = max(float(r["final_success_steps"]) for r in rows)
+        assert float(success[shown]["final_success_steps"]) == best, (method, shown)
+        flags = {
+            part: set(filter(None, r["flags"].split(";")))
+            for r in diagnosed
+            if r["method"] == method
+            for part in r["temperature"].split(", ")[:1]
+            if part.startswith(f"{option}=")
+        }
+        assert shown in flags, (method, shown, sorted(flags))
+        avoided = [value for value, raised in flags.items() if raised < flags[shown]]
+        assert not avoided, (method, shown, flags)
+        checked.add(method)
+    assert checked == {"orca", "ot", "dtw", "nearest", "temporal-ot", "sdtw+"}

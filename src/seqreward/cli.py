@@ -31,7 +31,7 @@ def _cmd_showcase(args: argparse.Namespace) -> int:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     """``seqreward train ENV``: a config from the flags (or ``--resume RUN_DIR``), one run."""
-    from seqreward.config_cli import config_from_args, given_fields
+    from seqreward.config_cli import given_fields
     from seqreward.registry import get_env
     from seqreward.training.resume import resume_config
 
@@ -43,8 +43,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         config = resume_config(spec.run_class, args.resume, steps)
         out = args.resume
     else:
-        preset = spec.presets.get(args.preset) if args.preset else None
-        config = config_from_args(spec.config_class, args, defaults=preset)
+        config = _train_config(spec, args)
         from seqreward.experiments.sweep import run_name
 
         task, algo = spec.task_of(config), spec.algo_of(config)
@@ -60,6 +59,15 @@ def _cmd_train(args: argparse.Namespace) -> int:
     written = sorted(p.name + ("/" if p.is_dir() else "") for p in Path(out).iterdir())
     print(f"wrote {out}/ ({', '.join(written)})")
     return 0
+
+
+def _train_config(spec: Any, args: argparse.Namespace) -> Any:
+    """``train ENV``'s config: the flags, else ``--preset``, else the reward's tuned defaults."""
+    from seqreward.config_cli import config_from_args, given_fields
+
+    preset = spec.presets.get(args.preset, {}) if args.preset else {}
+    defaults = spec.train_defaults(given_fields(spec.config_class, args).get("reward"), preset)
+    return config_from_args(spec.config_class, args, defaults=defaults)
 
 
 def _saved_steps(run_dir: str) -> int:
@@ -185,7 +193,9 @@ def _add_env_commands(sub) -> None:
     demo_sub = demo.add_subparsers(dest="env", required=True, metavar="ENV")
     for name in env_names():
         spec = get_env(name)
-        p = train_sub.add_parser(name, help=spec.summary, description=spec.summary)
+        p = train_sub.add_parser(
+            name, help=spec.summary, description=spec.summary, epilog=spec.reward_defaults_help()
+        )
         title = f"{spec.config_class.__name__} fields (default: the dataclass's)"
         add_config_arguments(p, spec.config_class, group_title=title)
         if spec.presets:

@@ -411,7 +411,8 @@ def config_from_args(
     """The config of a namespace parsed by a parser given :func:`add_config_arguments`.
 
     Each field is, by precedence: ``fixed`` (the command's own values; the command line may not
-    set them), the command line, ``defaults`` (e.g. a preset), the dataclass default. Every given
+    set them), the command line, ``defaults`` (e.g. a preset), the dataclass default; a dict the
+    command line gives is merged over the default's dict. Every given
     value is parsed before the config is built; bad input (a value, a field name, a missing
     required field, the dataclass's own ``__post_init__`` check) is a one-line UsageError.
     """
@@ -421,6 +422,9 @@ def config_from_args(
         if unknown := set(extra) - set(fields):
             raise ValueError(f"no field of {config_class.__name__}: {sorted(unknown)}")
     values = {**(defaults or {}), **given, **(fixed or {})}
+    for name, value in given.items():  # a given dict adds to a default one, key by key
+        if isinstance(value, dict) and isinstance((defaults or {}).get(name), dict):
+            values[name] = {**defaults[name], **value}
     for name, (field, _) in fields.items():
         if name not in values and _default(field) is dataclasses.MISSING:
             raise UsageError(f"--{name.replace('_', '-')} is required")

@@ -124,6 +124,11 @@ class EnvSpec:
         check_task: raises ValueError when a task id names no demonstration (called before a
             sweep starts); None: the config's own validation is the check.
         presets: named groups of config values (``seqreward train NAME --preset KEY``).
+        reward_defaults: per reward, the config values ``seqreward train NAME --reward R``
+            takes where neither the command line nor a preset sets them: each reward's tuned
+            temperature, so the CLI's default is never a value the tuning ruled out. A dict
+            field (``reward_options``) is merged key by key. Sweep files state their own
+            (``per_reward``), so a committed sweep means what it meant.
         report: how ``seqreward report`` presents the runs (:class:`ReportSpec`).
         demo: ``seqreward demo NAME`` (:class:`DemoSpec`; None: no such command).
         inspect: ``seqreward inspect``'s frame shape and distance (:class:`InspectSpec`; None:
@@ -146,6 +151,7 @@ class EnvSpec:
     algo_field: str | None = "algo"
     check_task: Callable[[str], Any] | None = None
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    reward_defaults: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     report: ReportSpec = field(default_factory=ReportSpec)
     demo: DemoSpec | None = None
     inspect: InspectSpec | None = None
@@ -173,6 +179,12 @@ class EnvSpec:
             )
         if not self.algos:
             raise RegistrationError(f"env {self.name!r}: algos must name at least one algorithm.")
+        for reward, values in self.reward_defaults.items():
+            if unknown := sorted(set(values) - names):
+                raise RegistrationError(
+                    f"env {self.name!r}: reward_defaults[{reward!r}] sets {', '.join(unknown)}, "
+                    f"which {self.config_class.__name__} does not have."
+                )
 
     @property
     def module(self) -> str:
@@ -192,6 +204,33 @@ class EnvSpec:
             for f in dataclasses.fields(self.config_class)
             if f.name not in self.fixed_fields
         }
+
+    def train_defaults(
+        self, reward: str | None, preset: Mapping[str, Any] | None = None
+    ) -> dict[str, Any]:
+        """The defaults of ``seqreward train NAME --reward REWARD [--preset KEY]`` under its
+        flags: ``preset``'s values, else the reward's :attr:`reward_defaults` (``reward``
+        None: the preset's, else the config's default reward)."""
+        preset = dict(preset or {})
+        if reward is None:
+            reward = preset.get("reward", self.config_defaults().get("reward"))
+        return {**self.reward_defaults.get(reward, {}), **preset}
+
+    def reward_defaults_help(self) -> str | None:
+        """One line for ``train NAME --help``: each reward's own defaults (None: there are none)."""
+        if not self.reward_defaults:
+            return None
+
+        def shown(values: Mapping[str, Any]) -> str:
+            return ", ".join(
+                ", ".join(f"{k}={v}" for k, v in value.items())
+                if isinstance(value, Mapping)
+                else f"{name}={value}"
+                for name, value in values.items()
+            )
+
+        rewards = "; ".join(f"{r}: {shown(v)}" for r, v in self.reward_defaults.items())
+        return f"Each reward's tuned defaults, used where no flag sets them: {rewards}."
 
     def config_defaults(self) -> dict[str, Any]:
         """``{field: default}`` of the config (as JSON would hold them)."""

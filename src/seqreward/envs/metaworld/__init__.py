@@ -8,7 +8,13 @@ Importing the package registers the env (the ``seqreward.envs`` entry point name
 
 from seqreward.envs.metaworld.demos import MetaWorldDemoConfig, write_demo
 from seqreward.envs.metaworld.env import check_task
-from seqreward.envs.metaworld.run import ALGOS, MetaWorldConfig, MetaWorldRun, diagnosis_setup
+from seqreward.envs.metaworld.run import (
+    ALGOS,
+    TUNED_REWARD_DEFAULTS,
+    MetaWorldConfig,
+    MetaWorldRun,
+    diagnosis_setup,
+)
 from seqreward.registry import DemoSpec, EnvSpec, ReportSpec, register
 
 __all__ = ["MetaWorldConfig", "MetaWorldRun"]
@@ -23,6 +29,7 @@ register(
         algos=ALGOS,
         algo_field="algo",
         check_task=check_task,
+        reward_defaults=TUNED_REWARD_DEFAULTS,
         demo=DemoSpec(MetaWorldDemoConfig, write_demo),
         diagnosis=diagnosis_setup,
         commands="seqreward.envs.metaworld.commands:add_commands",

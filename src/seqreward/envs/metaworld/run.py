@@ -239,6 +239,19 @@ def demonstration(config: MetaWorldConfig) -> np.ndarray:
     return learner_frame(states[indices])
 
 
+#: Each reward's CLI default temperature, from the Meta-World tuning sweep on button-press (a
+#: test checks this table against its records and diagnosis): ``seqreward train metaworld
+#: --reward R`` takes them where no flag sets them. ORCA: the best tau; SDTW+: the gamma named for
+#: it among tied ones. TemporalOT's three eps tied at 0 and only 0.01 (the comparison's) is also
+#: flagged order-blind on the demo, so the default is the smoother of the two others, 0.03.
+#: OT, DTW and nearest tied at the config's tau 0.1.
+TUNED_REWARD_DEFAULTS: dict[str, dict[str, Any]] = {
+    "orca": {"tau_reward": 0.3},
+    "sdtw+": {"reward_options": {"gamma": 0.1}},
+    "temporal-ot": {"reward_options": {"eps": 0.03}},
+}
+
+
 def reward_options(config: MetaWorldConfig, reward: str) -> dict[str, Any]:
     """The :func:`seqreward.sequence_reward` options of ``reward`` in a run of ``config``:
     the config's ``reward_options`` (for its own reward), its transform (methods without a
