@@ -12,7 +12,7 @@ folder of the private temp dir):
   working directory; torch's inductor cache (``TORCHINDUCTOR_CACHE_DIR``), which otherwise
   makes ``torchinductor_<user>`` in the system temp directory; JAX's persistent compilation
   cache (``JAX_COMPILATION_CACHE_DIR``), off by default, on here to spare each CrossQ process
-  its compilation.
+  its compilation, and XLA's unoptimised CPU backend (``XLA_FLAGS``) for the compiles left.
 
 When the session ends, the private temp directory must hold nothing but pytest's own folder
 (``pytest-of-<user>``), the real temp directory no new folder of a library we redirect
@@ -86,6 +86,12 @@ def _redirect_caches(config: pytest.Config) -> None:
     os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", _cache_dir(config, "jax"))
     os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
     os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES", "0")
+    # and compiled with XLA's cheap CPU backend: the suite's nets are tiny, so the optimiser's
+    # passes cost far more than they save (a cold CrossQ process: ~40 -> ~30 s of CPU); every
+    # process of the suite compiles the same way, so kill-and-resume stays bit for bit
+    os.environ.setdefault(
+        "XLA_FLAGS", "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+    )
     from hypothesis.configuration import set_hypothesis_home_dir
 
     set_hypothesis_home_dir(_cache_dir(config, "hypothesis"))  # per process: no env var

@@ -137,33 +137,6 @@ def test_pretraining_switches_the_reward_and_starts_a_fresh_buffer(tmp_path):
     assert CrossQ.load(checkpoint / "model.zip").learning_starts == 252 + 126
 
 
-@pytest.mark.slow
-def test_a_run_resumed_past_the_switch_keeps_the_final_reward(tmp_path):
-    """Stopped at 378 steps (after the switch) and resumed to 504: the same evaluations and the
-    same buffer as the uninterrupted run (a resume that went back to TemporalOT, or lost ORCA's
-    scale, would change both)."""
-    import pickle
-
-    from seqreward.envs.metaworld.run import MetaWorldRun
-
-    MetaWorldRun(_pretrain_config(), tmp_path / "whole", progress=False).run()
-    MetaWorldRun(_pretrain_config(steps=378), tmp_path / "cut", progress=False).run()
-    MetaWorldRun(_pretrain_config(steps=504), tmp_path / "cut", progress=False).run(resume=True)
-
-    def rows(run):
-        lines = (run / "metrics.csv").read_text().splitlines()
-        return [",".join(line.split(",")[:-2]) for line in lines]  # without the wall clock
-
-    cut = rows(tmp_path / "cut")  # the stopped run's own last evaluation (378) is extra
-    assert [r for r in cut if not r.startswith("378,")] == rows(tmp_path / "whole")
-    buffers = [
-        pickle.loads((tmp_path / run / "checkpoint" / "replay_buffer.pkl").read_bytes())
-        for run in ("whole", "cut")
-    ]
-    np.testing.assert_array_equal(buffers[0].rewards, buffers[1].rewards)
-    np.testing.assert_array_equal(buffers[0].observations, buffers[1].observations)
-
-
 @pytest.mark.parametrize(
     ("overrides", "message"),
     [

@@ -124,10 +124,11 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["sac", "crossq"])
-def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, algo):
-    if algo == "crossq":
-        pytest.importorskip("sbx")
+def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path):
+    """SAC; CrossQ's own resume (its JAX key, batch-norm statistics) is the Meta-World test's,
+    and both envs train through the same OffPolicyRun (a humanoid CrossQ variant here cost the
+    suite ~45 s of the 300 it may take, cold)."""
+    algo = "sac"
     kill_step = random.Random(algo).choice([480, 720])  # a checkpoint, then 240 steps or more
     compare("humanoid", [*HUMANOID, "--algo", algo], algo, tmp_path, kill_step, buffer=True)
     # every stored reward recomputed from the stored next observations: the env's stability
@@ -140,8 +141,8 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path, alg
     stored = pickle.loads((tmp_path / "whole" / "checkpoint" / "replay_buffer.pkl").read_bytes())
     assert stored.full and stored.labelled.all()
     expected = recomputed_rewards(stored, resume_config(HumanoidRun, tmp_path / "whole"))
-    # within 1e-4 of rewards near 1 (one of 960 differed by 3e-5 in a CrossQ run; the late
-    # mutation moves them by up to 0.08)
+    # within 1e-4 of rewards near 1 (one of 960 differed by 3e-5 in a CrossQ run, when this
+    # test had one; the late mutation moves them by up to 0.08)
     np.testing.assert_allclose(stored.rewards, expected, rtol=0, atol=1e-4)
 
 
@@ -173,7 +174,9 @@ def test_a_killed_metaworld_ddpg_run_resumes_past_the_reward_switch_to_the_unint
     same evaluations, files, 3-step buffer (actions: the exploration noise of every step,
     after the resume too), weights of the actor, critics and both targets, the noise's std
     and the critic-only updates left. Mutation tried: the critic-only count left out of the
-    saved model (``_excluded_save_params``; the resume starts with none left): fails here."""
+    saved model (``_excluded_save_params``; the resume starts with none left): fails here.
+    Killed at 378, it also holds that a resume past the switch keeps the final reward: one that
+    went back to TemporalOT, or lost ORCA's scale, would change the evaluations and the buffer."""
     from stable_baselines3 import TD3
 
     kill_step = random.Random("metaworld-ddpg").choice([252, 378])

@@ -8,12 +8,10 @@ from __future__ import annotations
 from typing import Any
 
 from seqreward.errors import UsageError
-from seqreward.integration import (
-    EpisodeRewardVecEnv,
-    SequenceReplayBuffer,
-    SequenceRolloutBuffer,
-)
 from seqreward.training.common import ENV_REWARD
+
+# seqreward.integration (Stable-Baselines3, torch) is imported where a check needs it: the
+# registry imports this module, and `seqreward --help`, `report` or a sweep's driver train nothing
 
 
 def check_metrics_row(run_class: type, row: Any) -> None:
@@ -40,6 +38,8 @@ def check_metrics_row(run_class: type, row: Any) -> None:
 def check_venv(run_class: type, venv: Any) -> None:
     """Raise a TypeError naming ``run_class.make_venv`` and the fix unless ``venv`` is an
     :class:`~seqreward.integration.EpisodeRewardVecEnv` (the run reads its ledger)."""
+    from seqreward.integration import EpisodeRewardVecEnv
+
     if not isinstance(venv, EpisodeRewardVecEnv):
         raise TypeError(
             f"{run_class.__name__}.make_venv returned {type(venv).__name__}, not an "
@@ -69,6 +69,8 @@ def check_model(run_class: type, model: Any) -> None:
     """Raise a TypeError naming ``run_class.new_model`` and the fix unless the model's buffer
     is a sequence buffer: any other trains on the env's reward alone and leaves every
     episode's sequence reward unclaimed in the ledger."""
+    from seqreward.integration import SequenceReplayBuffer, SequenceRolloutBuffer
+
     buffer = getattr(model, "replay_buffer", None) or getattr(model, "rollout_buffer", None)
     if not isinstance(buffer, SequenceReplayBuffer | SequenceRolloutBuffer):
         raise TypeError(

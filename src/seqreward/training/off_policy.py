@@ -13,12 +13,11 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from seqreward.errors import UsageError
-from seqreward.integration import EpisodeRewardVecEnv, SequenceReplayBuffer
 from seqreward.training.common import (
     DEFAULT_UPDATES_PER_STEP,
     check_reward_name,
@@ -29,6 +28,9 @@ from seqreward.training.common import (
     updates_per_rollout,
 )
 from seqreward.training.run import Run, RunConfig
+
+if TYPE_CHECKING:
+    from seqreward.integration import EpisodeRewardVecEnv
 
 
 @dataclass
@@ -190,6 +192,8 @@ class OffPolicyRun(Run):
     def make_venv(self) -> EpisodeRewardVecEnv:
         from stable_baselines3.common.vec_env import DummyVecEnv
 
+        from seqreward.integration import EpisodeRewardVecEnv
+
         venv = DummyVecEnv(self.env_fns())
         return EpisodeRewardVecEnv(venv, self.reward_fn, frame_key=self.frame_key)
 
@@ -297,6 +301,7 @@ def off_policy_model(
     ``target_noise_clip`` and ``trunk_width`` (None, or DrQ-v2's LayerNorm trunk of that width
     before each network).
     """
+    from seqreward.integration import SequenceReplayBuffer
 
     c = config
     kwargs: dict[str, Any] = {
