@@ -702,3 +702,18 @@ tables:
       push: {orca: 0.50, temporal-ot: 0.33}
       basketball: {orca: 3.17, temporal-ot: 0.37}
       stick-push: {orca: 12.43, temporal-ot: 9.77}
+
+  docs/metaworld/budget_decision.csv:
+    # Issue 44's decision rule (docs/metaworld/budget-study.md), applied to the records: per
+    # ratio, ORCA's IQM [95% CI] of the final success steps on the tasks it ran, 0.125's on the
+    # same tasks, whether it qualifies, its IQM on the four unreproduced tasks; then the decision
+    # and the cost of rerunning the ten-task comparison (150 runs, two at a time) at that ratio
+    rows: budget-decision
+    four: [door-lock, basketball, door-open, lever-pull]
+    sources:
+      - {sweep: results/metaworld-cpu, ratio: 0.125,
+         tasks: [door-lock, basketball, door-open, lever-pull, window-open, push]}
+      - {sweep: results/metaworld-budget/ratio-0.5, ratio: 0.5,
+         tasks: [door-lock, basketball, door-open, lever-pull, window-open, push]}
+      - {sweep: results/metaworld-budget/ratio-1.0, ratio: 1.0,
+         tasks: [door-lock, basketball, door-open, lever-pull]}

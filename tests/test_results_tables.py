@@ -1506,3 +1506,71 @@ def test_a_budget_study_cell_learns_on_two_of_three_seeds_above_zero(tmp_path):
     write_csv(sweep / "summary.csv", two_seeds, list(runs[0]))
     rows = {r["reward"]: r for r in budget_study_rows(sources)}
     assert rows["orca"]["learns"] == "pending" and rows["env"]["learns"] == "no"
+
+
+def test_the_budget_decision_applies_the_rule_written_before_the_study(tmp_path):
+    """docs/metaworld/budget-study.md's rule on hand-made records: a ratio qualifies when its
+    ORCA IQM's CI lies above 0.125's; of those whose CI on the four tasks overlaps the best's,
+    the smallest is chosen, and the rerun's cost is 150 runs x its median wall / 2 workers;
+    with none qualifying the comparison stays at 0.125; a ratio short of runs is pending."""
+    from results_tables.budget import budget_decision_rows
+
+    tasks = ["door-lock", "basketball"]
+
+    def sweep(name, values, wall):
+        runs = [
+            {"task": t, "reward": "orca", "seed": s, "final_success_steps": v, "wall_seconds": wall}
+            for t, vs in zip(tasks, values, strict=True)
+            for s, v in enumerate(vs)
+        ]
+        folder = tmp_path / name
+        folder.mkdir()
+        write_csv(folder / "summary.csv", runs, list(runs[0]))
+        return {"sweep": folder, "ratio": name, "tasks": tasks}
+
+    zeros = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    learned = [[5.0, 6.0, 7.0], [4.0, 5.0, 6.0]]
+    base = sweep("0.125", zeros, 200)
+    rows = budget_decision_rows(
+        [base, sweep("0.5", learned, 1000), sweep("1.0", learned, 2000)], four=tasks, reps=200
+    )
+    by_ratio = {r["updates per step"]: r for r in rows}
+    assert by_ratio["0.5"]["qualifies"] == by_ratio["1.0"]["qualifies"] == "yes"
+    assert by_ratio["0.5"]["orca IQM [95% CI]"].startswith("5.50 [")  # trimmed: 5, 5, 6, 6
+    assert by_ratio["0.5"]["0.125 on the same tasks"] == "0.00 [0.00, 0.00]"
+    decision = by_ratio["decision"]
+    assert decision["tasks"] == "0.5" and decision["median wall s"] == "1000"
+    assert decision["note"] == "rerunning the comparison: 150 runs, ~21 h with 2"  # 150 x 1000 / 2
+
+    for folder in ("0.5", "1.0"):
+        (tmp_path / folder / "summary.csv").unlink()
+        (tmp_path / folder).rmdir()
+    rows = budget_decision_rows(
+        [base, sweep("0.5", zeros, 1000), sweep("1.0", learned, 2000)], four=tasks, reps=200
+    )
+    by_ratio = {r["updates per step"]: r for r in rows}
+    assert by_ratio["0.5"]["qualifies"] == "no" and by_ratio["decision"]["tasks"] == "1.0"
+
+    (tmp_path / "1.0" / "summary.csv").unlink()
+    rows = budget_decision_rows(
+        [
+            base,
+            {"sweep": tmp_path / "0.5", "ratio": "0.5", "tasks": tasks},
+            {"sweep": tmp_path / "1.0", "ratio": "1.0", "tasks": tasks},
+        ],
+        four=tasks,
+        reps=200,
+    )
+    by_ratio = {r["updates per step"]: r for r in rows}
+    assert by_ratio["1.0"] == {
+        "updates per step": "1.0",
+        "tasks": ", ".join(tasks),
+        "qualifies": "pending",
+        "note": "0 of 6 runs",
+    }
+    assert by_ratio["decision"]["qualifies"] == "pending"
+    rows = budget_decision_rows(
+        [base, {"sweep": tmp_path / "0.5", "ratio": "0.5", "tasks": tasks}], four=tasks, reps=200
+    )
+    decision = {r["updates per step"]: r for r in rows}["decision"]
+    assert decision["tasks"] == "0.125" and decision["qualifies"].startswith("no ratio qualifies")

@@ -279,4 +279,110 @@ def budget_rows(
     return rows
 
 
-__all__ = ["budget_rows", "budget_study_rows", "learner_budget_rows"]
+def budget_decision_rows(
+    sources: Sequence[Mapping[str, Any]],
+    four: Sequence[str],
+    baseline: str = "0.125",
+    reward: str = "orca",
+    score: str = "final_success_steps",
+    seeds: int = 3,
+    rerun_runs: int = 150,
+    workers: int = 2,
+    reps: int = 2000,
+) -> list[Row]:
+    """The budget study's decision rule (docs/metaworld/budget-study.md), applied to the
+    records: one row per ratio other than ``baseline`` with ``reward``'s IQM [95% CI] on the
+    tasks it was run on, the baseline's on the same tasks, whether it qualifies (its CI above
+    the baseline's), its IQM on the ``four`` tasks every ratio was run on, its median wall time
+    per run; then one row with the decision and what rerunning the comparison (``rerun_runs``
+    runs, ``workers`` at a time) costs at the chosen ratio. While a ratio lacks runs
+    (``seeds`` x its tasks), it and the decision read ``pending``.
+
+    ``sources``: ``{"sweep": folder, "ratio": text, "tasks": [...]}``; the baseline's may be
+    several folders (one entry each).
+    """
+    import numpy as np
+
+    from seqreward.evaluation.statistics import iqm_estimates
+
+    runs: dict[str, list[Row]] = {}
+    tasks_of: dict[str, list[str]] = {}
+    for source in sources:
+        ratio, tasks = str(source["ratio"]), list(source["tasks"])
+        tasks_of.setdefault(ratio, [])
+        tasks_of[ratio] += [t for t in tasks if t not in tasks_of[ratio]]
+        summary = Path(source["sweep"]) / "summary.csv"
+        if summary.is_file():
+            runs.setdefault(ratio, [])
+            runs[ratio] += [
+                r for r in read_csv_rows(summary) if r["reward"] == reward and r["task"] in tasks
+            ]
+
+    def complete(ratio: str, tasks: Sequence[str]) -> bool:
+        found = {(r["task"], r["seed"]) for r in runs.get(ratio, []) if r["task"] in tasks}
+        return len(found) >= seeds * len(tasks)
+
+    def estimate(ratio: str, tasks: Sequence[str]) -> tuple[float, float, float]:
+        by_task = {t: [r for r in runs[ratio] if r["task"] == t] for t in tasks}
+        by_task = {t: sorted(rs, key=lambda r: int(r["seed"]))[:seeds] for t, rs in by_task.items()}
+        matrix = np.array([[float(r[score]) for r in by_task[t]] for t in tasks]).T
+        return iqm_estimates({reward: matrix}, reps=reps)[reward]
+
+    def fmt(value: tuple[float, float, float]) -> str:
+        return f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
+
+    rows, decided = [], {}
+    for ratio in sorted((r for r in tasks_of if r != baseline), key=float):
+        tasks = tasks_of[ratio]
+        row = {"updates per step": ratio, "tasks": ", ".join(tasks)}
+        if not complete(ratio, tasks) or not complete(baseline, tasks):
+            done = len({(r["task"], r["seed"]) for r in runs.get(ratio, [])})
+            row.update({"qualifies": "pending", "note": f"{done} of {seeds * len(tasks)} runs"})
+            rows.append(row)
+            decided[ratio] = None
+            continue
+        mine, base, on_four = (
+            estimate(ratio, tasks),
+            estimate(baseline, tasks),
+            estimate(ratio, four),
+        )
+        walls = [float(r["wall_seconds"]) for r in runs[ratio]]
+        qualifies = mine[1] > base[2]
+        row.update(
+            {
+                f"{reward} IQM [95% CI]": fmt(mine),
+                f"{baseline} on the same tasks": fmt(base),
+                "qualifies": "yes" if qualifies else "no",
+                "IQM on the four": fmt(on_four),
+                "median wall s": f"{statistics.median(walls):.0f}",
+            }
+        )
+        rows.append(row)
+        decided[ratio] = (qualifies, on_four, statistics.median(walls))
+    if any(v is None for v in decided.values()) or not decided:
+        rows.append({"updates per step": "decision", "qualifies": "pending"})
+        return rows
+    qualifying = {r: v for r, v in decided.items() if v[0]}
+    if not qualifying:
+        chosen, why = baseline, "no ratio qualifies: the misses are not the learner's budget"
+        wall = statistics.median(float(r["wall_seconds"]) for r in runs[baseline])
+    else:
+        best = max(qualifying, key=lambda r: qualifying[r][1][0])
+        overlapping = [r for r, v in qualifying.items() if v[1][2] >= qualifying[best][1][1]]
+        chosen = min(overlapping, key=lambda r: (float(r), qualifying[r][2]))
+        why = f"the smallest qualifying ratio whose CI on the four overlaps the best's ({best})"
+        wall = qualifying[chosen][2]
+    hours = rerun_runs * wall / workers / 3600
+    rows.append(
+        {
+            "updates per step": "decision",
+            "tasks": chosen,
+            "qualifies": why,
+            "median wall s": f"{wall:.0f}",
+            "note": f"rerunning the comparison: {rerun_runs} runs, ~{hours:.0f} h with {workers}",
+        }
+    )
+    return rows
+
+
+__all__ = ["budget_decision_rows", "budget_rows", "budget_study_rows", "learner_budget_rows"]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from seqreward.diagnosis.calibration import Calibration
 from seqreward.diagnosis.core import Diagnosis
 from seqreward.io import save_figure, write_csv
 
@@ -41,11 +42,16 @@ SUMMARY_FIELDS = [
 ]
 
 
-def format_table(diagnosis: Diagnosis) -> str:
+def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -> str:
     """The rewards from the best to the worst (unflagged first, then by the true reference's
-    rank and margin), one line each, and the recommendation."""
+    rank and margin), one line each, and the recommendation; with a ``calibration``, each
+    reward's chance of training (column ``trains``) and the recommendation's in words."""
     order = sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
     header = ["method", "options", "x scale", "rank", "margin", "near", "best other", "flags"]
+
+    def evidence(s: dict) -> tuple[int, float, list[str]]:
+        return s["rank"], s["margin"], [f for f in s["flags"].split(";") if f]
+
     lines = [
         [
             s["method"],
@@ -59,6 +65,10 @@ def format_table(diagnosis: Diagnosis) -> str:
         ]
         for s in order
     ]
+    if calibration is not None:
+        header.append("trains")
+        for line, s in zip(lines, order, strict=True):
+            line.append(f"~{calibration.chance(*evidence(s))[0]:.2f}")
     widths = [max(len(h), *(len(row[k]) for row in lines)) for k, h in enumerate(header)]
     text = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
     text += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in lines]
@@ -73,6 +83,13 @@ def format_table(diagnosis: Diagnosis) -> str:
             f"recommendation: {best['method']} at {best['temperature']} (the true episode first "
             f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
             f"{diagnosis.cost_scale:.3g}"
+        )
+    if calibration is not None:
+        chosen = best or order[0]
+        which = "it" if best is not None else f"the best-ranked reward ({chosen['method']})"
+        text.append(
+            f"will {which} train? {calibration.describe(*evidence(chosen))}, at "
+            f"{calibration.budget}"
         )
     text += [f"warning: {line}" for line in diagnosis.warnings]
     return "\n".join(text)

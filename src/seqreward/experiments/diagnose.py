@@ -185,13 +185,15 @@ def diagnose_env(
     return diagnosis, title
 
 
-def print_diagnosis(diagnosis, title: str, out: str | None) -> None:
-    """The ranked table and the recommendation; with ``out``, also ``diagnosis.csv``,
-    ``summary.csv`` and ``diagnosis.png`` there."""
+def print_diagnosis(diagnosis, title: str, out: str | None, env: str | None = None) -> None:
+    """The ranked table and the recommendation, with the chance of training of the
+    calibration shipped for ``env`` (None: a demo alone; the pooled one) where there is one;
+    with ``out``, also ``diagnosis.csv``, ``summary.csv`` and ``diagnosis.png`` there."""
+    from seqreward.diagnosis.calibration import load_calibration
     from seqreward.diagnosis.output import format_table, write_diagnosis
 
     print(title)
-    print(format_table(diagnosis))
+    print(format_table(diagnosis, load_calibration(env)))
     if out:
         paths = write_diagnosis(diagnosis, out, title=title)
         print("wrote " + ", ".join(str(p) for p in paths))
@@ -214,7 +216,7 @@ def _cmd_diagnose_env(args: argparse.Namespace) -> int:
         args.discount,
         progress=not args.no_progress,
     )
-    print_diagnosis(diagnosis, title, args.out)
+    print_diagnosis(diagnosis, title, args.out, args.env)
     return 0
 
 

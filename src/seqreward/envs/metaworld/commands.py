@@ -77,7 +77,7 @@ def _cmd_audit_metaworld(args: argparse.Namespace) -> int:
         discount=args.discount,
         progress=not args.no_progress,
     )
-    print_diagnosis(diagnosis, title, args.out)
+    print_diagnosis(diagnosis, title, args.out, "metaworld")
     return 0
 
 

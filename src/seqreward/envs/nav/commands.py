@@ -125,7 +125,7 @@ def _cmd_audit_nav(args: argparse.Namespace) -> int:
         )
     print(DIAGNOSIS_HEADING.format(env="nav"))
     diagnosis, title = diagnose_env("nav", base, methods=methods, discount=args.discount)
-    print_diagnosis(diagnosis, title, args.out)
+    print_diagnosis(diagnosis, title, args.out, "nav")
     return 0
 
 

@@ -1,0 +1,175 @@
+"""The calibrated "will it train" chance: bins, shrinkage, leave-one-task-out and the
+comparison with trivial predictors, each against a hand-computed case."""
+
+import numpy as np
+import pytest
+
+from seqreward.diagnosis.calibration import (
+    POOLED,
+    Calibration,
+    Cell,
+    compare_predictors,
+    evidence_bin,
+    fit,
+    leave_one_task_out,
+    load_calibration,
+    save_calibrations,
+)
+
+
+def cell(task, trained, rank=1, margin=0.8, flags=(), method="orca", env="metaworld"):
+    return Cell(env, task, method, rank, margin, tuple(flags), trained)
+
+
+def test_each_row_falls_in_the_first_bin_its_evidence_fits():
+    assert evidence_bin(1, 0.9, ["pays-stopping"]) == "flagged"  # a flag outranks a margin
+    assert evidence_bin(3, -0.2, []) == "not first"
+    assert evidence_bin(1, 0.49, []) == "first, narrow"
+    assert evidence_bin(1, 0.5, []) == "first, wide"
+
+
+def test_a_bins_chance_is_its_rate_shrunk_toward_the_base_rate():
+    # 10 cells, 3 trained (base rate 0.3); "first, wide": 3 cells, 2 trained
+    cells = [cell("a", True), cell("b", True), cell("c", False)]
+    cells += [cell("d", True, margin=0.1), cell("e", False, margin=0.1)]
+    cells += [cell(t, False, flags=["order-blind"]) for t in "fghij"]
+    calibration = fit(cells, budget="150k steps")
+    assert (calibration.cells, calibration.trained, calibration.base_rate) == (10, 3, 0.3)
+    # wide (2 + 2 x 0.3) / (3 + 2) = 0.52; narrow (1 + 0.6) / 4 = 0.4; flagged 0.6 / 7; none: 0.3
+    assert calibration.chance(1, 0.9, []) == (pytest.approx(0.52), 3)
+    assert calibration.chance(1, 0.2, []) == (pytest.approx(0.4), 2)
+    assert calibration.chance(1, 0.9, ["order-blind"])[0] == pytest.approx(0.6 / 7, abs=1e-4)
+    assert calibration.chance(2, 0.3, []) == (pytest.approx(0.3), 0)
+    text = calibration.describe(1, 0.9, [])
+    assert text == "trains in ~0.52 of such cells (3 cells; base rate 0.30)"
+
+
+def test_leave_one_task_out_predicts_each_task_from_the_others():
+    cells = [cell("a", True), cell("a", True), cell("b", False), cell("c", True)]
+
+    def base_rate(train):
+        rate = np.mean([c.trained for c in train])
+        return lambda c: rate
+
+    # a: fitted on b, c (1 of 2); b: on a, a, c (3 of 3); c: on a, a, b (2 of 3)
+    chances = leave_one_task_out(cells, base_rate)
+    np.testing.assert_allclose(chances, [0.5, 0.5, 1.0, 2 / 3])
+    with pytest.raises(ValueError, match="at least two tasks"):
+        leave_one_task_out(cells[:2], base_rate)
+
+
+def test_the_calibration_beats_the_trivial_predictors_only_where_the_evidence_tells():
+    """Outcomes that follow the evidence (wide margins train, flagged rows do not, ORCA or
+    not): the binned chance wins on hit rate and Brier. Outcomes that ignore it (every other
+    task trains, whatever its evidence): it does not, and says so."""
+    informative = []
+    for k in range(12):
+        method = "orca" if k % 2 else "ot"
+        informative.append(cell(f"t{k}", True, margin=0.8, method=method))
+        informative.append(cell(f"t{k}", False, flags=["pays-stopping"], method=method))
+    rows = {r["predictor"]: r for r in compare_predictors(informative)}
+    assert rows["calibrated (binned)"]["beats_trivial"] is True
+    assert rows["calibrated (binned)"]["hit_rate"] == 1.0
+    assert rows["all-no"]["hit_rate"] == 0.5 and rows["all-no"]["brier"] == 0.5
+    assert rows["base rate"]["brier"] == pytest.approx(0.25, abs=0.01)
+    noise = [
+        cell(f"t{k}", k % 2 == 0, margin=0.8 if k % 4 < 2 else 0.1, flags=()) for k in range(24)
+    ]
+    rows = {r["predictor"]: r for r in compare_predictors(noise)}
+    assert rows["calibrated (binned)"]["beats_trivial"] is False
+    calibration = Calibration("b", 24, 12, fit(noise).bins, beats_trivial=False)
+    assert calibration.describe(1, 0.8, []).endswith(
+        "did not beat the trivial predictors out of sample"
+    )
+
+
+def test_a_saved_calibration_loads_per_env_else_pooled_and_none_is_none(tmp_path):
+    metaworld = fit([cell("a", True), cell("b", False, rank=2)], budget="150k, 0.125")
+    pooled = fit([cell("a", True), cell("c", True, env="nav")], budget="each env's")
+    path = save_calibrations({"metaworld": metaworld, POOLED: pooled}, tmp_path / "c.json")
+    assert load_calibration("metaworld", path) == metaworld
+    assert load_calibration("reacher", path) == pooled  # a user's env: the pooled fit
+    assert load_calibration("metaworld", tmp_path / "missing.json") is None
+
+
+def test_the_diagnosis_table_prints_each_rewards_chance_and_the_recommendations_in_words():
+    from seqreward.diagnosis import diagnose
+    from seqreward.diagnosis.output import format_table
+    from seqreward.distance import euclidean_distance
+
+    demo = np.linspace(0.0, 1.0, 12)[:, None] * np.ones((1, 2))
+    diagnosis = diagnose(demo, euclidean_distance, episode_length=12, methods=["sdtw+", "ot"])
+    cells = [cell("a", True), cell("b", False, flags=["order-blind"]), cell("c", True, rank=2)]
+    calibration = fit(cells, budget="150k agent steps, 0.125 updates per step")
+    plain, calibrated = format_table(diagnosis), format_table(diagnosis, calibration)
+    assert "trains" not in plain and "will it train" not in plain
+    best = diagnosis.recommendation
+    flags = [f for f in best["flags"].split(";") if f]
+    chance = calibration.chance(best["rank"], best["margin"], flags)[0]
+    assert f"~{chance:.2f}" in calibrated.splitlines()[1]  # the recommended row comes first
+    expected = calibration.describe(best["rank"], best["margin"], flags)
+    assert f"will it train? {expected}, at 150k agent steps, 0.125 updates per step" in calibrated
+
+
+def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_path, capsys):
+    """scripts/calibrate-diagnosis.py on a small validation file: a table row per scope and
+    predictor, the shipped JSON per scope (an env with too few cells has none of its own),
+    --check passing on what it wrote and failing on a changed cell; a missing budget refused."""
+    import csv
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "calibrate-diagnosis.py"
+    module_spec = importlib.util.spec_from_file_location("calibrate_diagnosis", script)
+    module = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(module)
+    fields = ["env", "task", "method", "rank", "margin", "flags", "learned"]
+    rows = [
+        {
+            "env": "metaworld",
+            "task": f"t{k}",
+            "method": "orca",
+            "rank": 1,
+            "margin": 0.8,
+            "flags": "",
+            "learned": "yes",
+        }
+        for k in range(3)
+    ] + [
+        {
+            "env": "nav",
+            "task": "p",
+            "method": "ot",
+            "rank": 2,
+            "margin": -0.1,
+            "flags": "order-blind;pays-stopping",
+            "learned": "no",
+        }
+    ]
+    cells = tmp_path / "validation.csv"
+    with cells.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    table, shipped = tmp_path / "calibration.csv", tmp_path / "calibration.json"
+    args = ["--cells", str(cells), "--table", str(table), "--shipped", str(shipped)]
+    args += ["--budget", "metaworld=150k steps", "--budget", "nav=2k steps", "--min-cells", "3"]
+    assert module.main(args) == 0
+    written = list(csv.DictReader(table.open()))
+    assert [(r["scope"], r["predictor"]) for r in written][:2] == [
+        ("metaworld", "calibrated (binned)"),
+        ("metaworld", "all-no"),
+    ]
+    assert {r["scope"] for r in written} == {"metaworld", POOLED}  # nav: 1 cell < 3
+    assert load_calibration("metaworld", shipped).budget == "150k steps"
+    assert load_calibration("nav", shipped).cells == 4  # the pooled fit
+    assert module.main([*args, "--check"]) == 0
+    rows[0]["learned"] = "no"
+    with cells.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    assert module.main([*args, "--check"]) == 1
+    with pytest.raises(SystemExit):
+        module.main(args[:6])
+    assert "--budget missing for metaworld, nav" in capsys.readouterr().err
