@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Bring the learner-budget study's finished runs from the worktree it runs in (default
+# ../budget, see docs/RESULTS.md) into this checkout, report each sweep, re-render the tables
+# and the curves, and commit the records:
+#   bash scripts/budget-sync.sh [WORKTREE]
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+worktree="$(cd "${1:-$repo/../budget}" && pwd)"
+cd "$repo"
+for sweep in "$worktree"/results/metaworld-budget/*/; do
+  name="$(basename "$sweep")"
+  .venv/bin/python scripts/copy-records.py "$sweep" "results/metaworld-budget/$name" | tail -1
+  if [ -f "results/metaworld-budget/$name/sweep.json" ]; then
+    .venv/bin/seqreward report "results/metaworld-budget/$name" > /dev/null
+  fi
+done
+.venv/bin/python scripts/render-results.py > /dev/null
+.venv/bin/python scripts/budget-curves.py
+n="$(find results/metaworld-budget -name summary.json | wc -l)"
+git add results/metaworld-budget docs/metaworld docs/RESULTS.md docs/learner_budgets.csv
+git commit -qm "Meta-World budget study: $n runs recorded" && echo "committed $n runs" || true
