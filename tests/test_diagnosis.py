@@ -322,3 +322,51 @@ def test_margins_within_the_tie_go_to_the_reward_that_pays_near_demo_episodes_mo
     assert _recommend([sharp, mild, far]) is mild
     assert _recommend([sharp, far]) is sharp
     assert _recommend([{**sharp, "flags": "pays-only-exact"}]) is None
+
+
+def _reacher_demo() -> np.ndarray:
+    """(50, 2) fingertip positions of a scripted Reacher-v5 episode (seed 0): joint targets by
+    inverse kinematics, a PD controller; it reaches the target in ~13 steps and holds."""
+    gym = pytest.importorskip("gymnasium")
+    env = gym.make("Reacher-v5")
+    obs, _ = env.reset(seed=0)
+    l1, l2 = 0.1, 0.11  # the arm's links
+    x, y = obs[4:6]
+    elbow = np.arccos(np.clip((x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1, 1))
+    shoulder = np.arctan2(y, x) - np.arctan2(l2 * np.sin(elbow), l1 + l2 * np.cos(elbow))
+    tips = []
+    for _ in range(50):
+        joints = np.array([np.arctan2(obs[2], obs[0]), np.arctan2(obs[3], obs[1])])
+        error = (np.array([shoulder, elbow]) - joints + np.pi) % (2 * np.pi) - np.pi
+        tips.append(obs[4:6] + obs[8:10])  # target + (fingertip - target)
+        obs, *_ = env.step(np.clip(2.0 * error - 0.15 * obs[6:8], -1, 1))
+    env.close()
+    assert np.linalg.norm(obs[8:10]) < 0.01  # the demo does the task
+    return np.array(tips)
+
+
+def test_a_reacher_demo_that_holds_still_is_warned_about_and_trimmed_gets_usable_advice():
+    """The newcomer's case (issue 45): gymnasium's Reacher with a scripted demo that holds
+    still for most of its length. As it is, the cost scale collapses: the diagnosis warns, and
+    its best margin is a tie with a failing reference, which the output calls weak. Trimmed as
+    the warning says, the recommendation pays the near-demo references a usable share and is
+    not its method's sharpest temperature."""
+    from seqreward.diagnosis.core import MARGIN_TIE, NEAR_SHARE
+    from seqreward.diagnosis.output import format_table
+    from seqreward.distance import euclidean_distance
+
+    demo = _reacher_demo()
+    methods = ["orca", "dtw", "sdtw+", "ot"]  # the recommendations below, and a foil
+    held = diagnose(demo, euclidean_distance, episode_length=50, methods=methods)
+    assert any("holds (nearly) still" in w for w in held.warnings)
+    assert held.recommendation["margin"] < MARGIN_TIE
+    assert "weak: a margin under 0.05" in format_table(held)
+    moving = np.linalg.norm(np.diff(demo, axis=0), axis=1) >= 1e-3
+    trimmed = demo[np.r_[True, moving]]
+    advice = diagnose(trimmed, euclidean_distance, episode_length=50, methods=methods)
+    assert not advice.warnings
+    best = advice.recommendation
+    assert best["margin"] >= MARGIN_TIE and best["near_share"] >= NEAR_SHARE
+    sharpest = min(s["factor"] for s in advice.summary if s["method"] == best["method"])
+    assert best["factor"] > sharpest
+    assert "weak:" not in format_table(advice)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from seqreward.diagnosis.calibration import Calibration
-from seqreward.diagnosis.core import Diagnosis
+from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis
 from seqreward.io import save_figure, write_csv
 
 __all__ = ["format_table", "plot_diagnosis", "write_diagnosis"]
@@ -84,6 +84,12 @@ def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -
             f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
             f"{diagnosis.cost_scale:.3g}"
         )
+        if best["margin"] < MARGIN_TIE:
+            text.append(
+                f"weak: a margin under {MARGIN_TIE} ties the true episode with a failing one; no "
+                "reward tells them apart at these temperatures (trim what a warning names, or "
+                "widen --factors)"
+            )
     if calibration is not None:
         chosen = best or order[0]
         which = "it" if best is not None else f"the best-ranked reward ({chosen['method']})"
