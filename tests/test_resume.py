@@ -1,6 +1,7 @@
 """Kill and resume equals uninterrupted: a run killed by a real SIGKILL at a random point after a
 checkpoint, then resumed, ends with the metrics, replay buffer and final policy of a run that was
-never stopped (same seed, same machine: bit for bit)."""
+never stopped (same seed, same machine: bit for bit). The off-policy envs here; nav's PPO is
+killed and resumed through its sweep (tests/test_sweep.py)."""
 
 import csv
 import os
@@ -22,7 +23,6 @@ HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
 # 4 updates per rollout (2 envs x 120 steps = 240; Meta-World 2 x 63 = 126)
 HUMANOID += ["--updates-per-step", "0.0167", "--eval-every", "480", "--eval-episodes", "1"]
 HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
-NAV = ["--steps", "1280", "--eval-every", "128", "--checkpoint-every", "128", "--no-progress"]
 # Meta-World: 2 envs x 63 steps = 126 a rollout, a checkpoint after each, 4 rollouts
 METAWORLD = ["--task", "button-press", "--reward", "orca", "--n-envs", "2", "--steps", "504"]
 METAWORLD += ["--learning-starts", "126", "--updates-per-step", "0.0318", "--batch-size", "32"]
@@ -98,9 +98,9 @@ def policy_arrays(run: Path, algo: str) -> list[np.ndarray]:
         policy = CrossQ.load(run / "model.zip", device="cpu").policy
         states = (policy.actor_state.params, policy.qf_state.params, policy.qf_state.batch_stats)
         return [np.asarray(leaf) for leaf in jax.tree_util.tree_leaves(states)]
-    from stable_baselines3 import PPO, SAC
+    from stable_baselines3 import SAC
 
-    model = (SAC if algo == "sac" else PPO).load(run / "model.zip", device="cpu")
+    model = SAC.load(run / "model.zip", device="cpu")
     return [t.detach().numpy() for t in model.policy.state_dict().values()]
 
 
@@ -144,12 +144,6 @@ def test_a_killed_humanoid_run_resumes_to_the_uninterrupted_result(tmp_path):
     # within 1e-4 of rewards near 1 (one of 960 differed by 3e-5 in a CrossQ run, when this
     # test had one; the late mutation moves them by up to 0.08)
     np.testing.assert_allclose(stored.rewards, expected, rtol=0, atol=1e-4)
-
-
-@pytest.mark.slow
-def test_a_killed_nav_run_resumes_to_the_uninterrupted_result(tmp_path):
-    kill_step = random.Random("nav").choice([256, 384, 512])
-    compare("nav", NAV, "ppo", tmp_path, kill_step, buffer=False)
 
 
 @pytest.mark.slow

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -338,7 +339,9 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(
     """SIGKILL to the sweep's whole process group (driver, workers; with Ray its local cluster
     too) once the first run is recorded and the second has checkpointed; the same command on
     the same backend skips the first, resumes the second, and both end as an uninterrupted
-    sweep of the local backend does (so Ray's runs equal the local backend's too)."""
+    sweep of the local backend does (so Ray's runs equal the local backend's too): the same
+    evaluations, files and final weights, bit for bit (this is the nav PPO kill-and-resume
+    test; tests/test_resume.py holds the off-policy envs')."""
     if backend == "ray":
         pytest.importorskip("ray")
     spec = KILLED
@@ -385,6 +388,23 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(
             summary["final_cells"] == json.loads((same / "summary.json").read_text())["final_cells"]
         )
         assert metrics_without_wall_time(run) == metrics_without_wall_time(same)
+        # the same artefacts and, bit for bit, the same final policy (PPO's weights and
+        # optimiser-free state dict): the resume lost nothing a finished run keeps
+        assert run_files(run) == run_files(same)
+        for x, y in zip(ppo_arrays(run), ppo_arrays(same), strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+def run_files(run: Path) -> list[str]:
+    """A run directory's files, TensorBoard's event files left out (their names hold times)."""
+    return sorted(str(p.relative_to(run)) for p in run.rglob("*") if "tb" not in p.parts)
+
+
+def ppo_arrays(run: Path) -> list[np.ndarray]:
+    from stable_baselines3 import PPO
+
+    model = PPO.load(run / "model.zip", device="cpu")
+    return [t.detach().numpy() for t in model.policy.state_dict().values()]
 
 
 def _children(pid: int) -> list[int]:
