@@ -2,13 +2,14 @@
 trivial predictors, and ship it.
 
 Reads the validation cells (``docs/diagnosis/validation.csv``, from ``validate-diagnosis.py
-validate``: each cell's rank, margin, flags and whether its runs learned); per env with at
-least ``--min-cells`` cells, and pooled over every env, scores each predictor of
-:data:`seqreward.diagnosis.calibration.PREDICTORS` by leave-one-task-out and fits the binned
-calibration on all of them. Writes ``docs/diagnosis/calibration.csv`` (one row per scope and
-predictor: hit rate and Brier score) and the package's
-``src/seqreward/diagnosis/data/calibration.json`` (per scope: bins, base rate, the budget it
-holds for, whether it beat the trivial predictors). ``--check`` compares instead of writing.
+validate``: each cell's rank, margin, flags and whether its runs learned). Per env with at
+least ``--min-cells`` cells, and pooled over every env, it scores each predictor of
+:data:`seqreward.diagnosis.calibration.PREDICTORS` by leave-one-task-out, and fits on all the
+cells the calibrated model (binned or logistic) with the better leave-one-task-out Brier.
+Writes ``docs/diagnosis/calibration.csv`` (one row per scope and predictor: hit rate and Brier
+score) and the package's ``src/seqreward/diagnosis/data/calibration.json`` (per scope: the
+model, bins, base rate, the budget it holds for, whether it beat the trivial predictors).
+``--check`` compares instead of writing.
 
     python scripts/calibrate-diagnosis.py --budget metaworld="150k agent steps, ..." [--check]
 """
@@ -27,6 +28,7 @@ from seqreward.diagnosis.calibration import (
     POOLED,
     SHIPPED,
     Cell,
+    best_model,
     compare_predictors,
     fit,
 )
@@ -65,8 +67,10 @@ def calibrate(cells: list[Cell], budgets: dict[str, str], min_cells: int):
         compared = compare_predictors(mine)
         rows += [{"scope": scope, **r} for r in compared]
         budget = budgets.get(scope) or "; ".join(f"{e}: {b}" for e, b in sorted(budgets.items()))
-        calibration = fit(mine, budget=budget, fitted_on=f"{len(mine)} cells of {CELLS.name}")
-        calibrations[scope] = replace(calibration, beats_trivial=compared[0]["beats_trivial"])
+        model = best_model(compared)  # the calibrated model that cross-validates best
+        calibration = fit(mine, budget, f"{len(mine)} cells of {CELLS.name}", model=model)
+        chosen = next(r for r in compared if r["predictor"] == f"calibrated ({model})")
+        calibrations[scope] = replace(calibration, beats_trivial=chosen["beats_trivial"])
     return rows, calibrations
 
 

@@ -8,9 +8,12 @@ from seqreward.diagnosis.calibration import (
     POOLED,
     Calibration,
     Cell,
+    best_model,
     compare_predictors,
     evidence_bin,
+    evidence_features,
     fit,
+    fit_logistic,
     leave_one_task_out,
     load_calibration,
     save_calibrations,
@@ -156,12 +159,14 @@ def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_pa
     args += ["--budget", "metaworld=150k steps", "--budget", "nav=2k steps", "--min-cells", "3"]
     assert module.main(args) == 0
     written = list(csv.DictReader(table.open()))
-    assert [(r["scope"], r["predictor"]) for r in written][:2] == [
+    assert [(r["scope"], r["predictor"]) for r in written][:3] == [
         ("metaworld", "calibrated (binned)"),
+        ("metaworld", "calibrated (logistic)"),
         ("metaworld", "all-no"),
     ]
     assert {r["scope"] for r in written} == {"metaworld", POOLED}  # nav: 1 cell < 3
     assert load_calibration("metaworld", shipped).budget == "150k steps"
+    assert load_calibration("metaworld", shipped).model == "binned"  # Brier 0 ties: the simpler
     assert load_calibration("nav", shipped).cells == 4  # the pooled fit
     assert module.main([*args, "--check"]) == 0
     rows[0]["learned"] = "no"
@@ -173,3 +178,50 @@ def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_pa
     with pytest.raises(SystemExit):
         module.main(args[:6])
     assert "--budget missing for metaworld, nav" in capsys.readouterr().err
+
+
+def test_the_logistic_fit_is_scikit_learns_ridge_logistic_regression():
+    """fit_logistic's weights equal scikit-learn's L2 logistic regression on the same features
+    (C = 1 / ridge, the intercept unpenalised), and a calibration with them gives the sigmoid
+    of the features as its chance."""
+    sklearn_linear = pytest.importorskip("sklearn.linear_model")
+    rng = np.random.default_rng(0)
+    cells = [
+        cell(
+            f"t{k}",
+            bool(rng.random() < 0.2 + 0.6 * (k % 3 == 0)),
+            rank=1 + (k % 4 == 1),
+            margin=float(rng.uniform(-0.5, 1.0)),
+            flags=("order-blind",) if k % 5 == 0 else (),
+        )
+        for k in range(40)
+    ]
+    weights = fit_logistic(cells, ridge=1.0)
+    x = np.array([evidence_features(c.rank, c.margin, c.flags) for c in cells])[:, 1:]
+    y = np.array([c.trained for c in cells])
+    peer = sklearn_linear.LogisticRegression(C=1.0, tol=1e-12, max_iter=10_000).fit(x, y)
+    np.testing.assert_allclose(weights, [peer.intercept_[0], *peer.coef_[0]], atol=1e-6)
+    calibration = fit(cells, model="logistic")
+    chance, _ = calibration.chance(1, 0.7, [])
+    z = evidence_features(1, 0.7, []) @ np.array(calibration.weights)
+    assert chance == pytest.approx(1 / (1 + np.exp(-z)), abs=1e-5)
+    with pytest.raises(ValueError, match="model must be one of binned, logistic"):
+        fit(cells, model="tree")
+
+
+def test_evidence_that_never_varies_gives_the_logistic_model_the_base_rate():
+    """With every cell's evidence the same, only the (unpenalised) intercept can explain the
+    outcomes: the chance is the base rate."""
+    cells = [cell(f"t{k}", k < 3) for k in range(10)]
+    calibration = fit(cells, model="logistic")
+    assert calibration.chance(1, 0.8, [])[0] == pytest.approx(0.3, abs=1e-6)
+
+
+def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():
+    rows = [
+        {"predictor": "calibrated (binned)", "brier": 0.2},
+        {"predictor": "calibrated (logistic)", "brier": 0.18},
+    ]
+    assert best_model(rows) == "logistic"
+    rows[1]["brier"] = 0.2  # a tie goes to the binned one, the simpler to read
+    assert best_model(rows) == "binned"
