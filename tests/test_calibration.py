@@ -109,7 +109,13 @@ def test_the_diagnosis_table_prints_each_rewards_chance_and_the_recommendations_
     best = diagnosis.recommendation
     flags = [f for f in best["flags"].split(";") if f]
     chance = calibration.chance(best["rank"], best["margin"], flags)[0]
-    assert f"~{chance:.2f}" in calibrated.splitlines()[1]  # the recommended row comes first
+    shown = best.get("options") or best["temperature"]
+    row = next(
+        line
+        for line in calibrated.splitlines()
+        if line.startswith(best["method"] + " ") and shown in line
+    )
+    assert row.rstrip().endswith(f"~{chance:.2f}")  # the trains column, last
     expected = calibration.describe(best["rank"], best["margin"], flags)
     assert f"will it train? {expected}, at 150k agent steps, 0.125 updates per step" in calibrated
 
