@@ -13,6 +13,7 @@ score (mean squared error of the chance; 0 is perfect, 0.25 is a coin). A calibr
 (``seqreward diagnose`` prints its chance) with the budget it holds for and whether it beat
 the trivial predictors; where it did not, the output says so.
 
+The bins, the features and the shrinkage were fixed before any fit on the project's cells.
 Bins, from the least to the most promising evidence (each cell falls in the first that fits):
 
 ==================  =================================================================
