@@ -358,18 +358,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-# POT registers a backend, at its import, for every array library it finds; JAX alone costs
-# seconds in each process. seqreward hands POT numpy arrays only.
-POT_BACKENDS_OFF = tuple(f"POT_BACKEND_DISABLE_{lib}" for lib in ("JAX", "TENSORFLOW", "CUPY"))
+# POT registers a backend, at its import, for every array library it finds: JAX and torch cost
+# seconds each in a process that would not import them otherwise (diagnose, report, a sweep's
+# driver). seqreward hands POT numpy arrays only.
+POT_BACKENDS_OFF = tuple(
+    f"POT_BACKEND_DISABLE_{lib}" for lib in ("JAX", "PYTORCH", "TENSORFLOW", "CUPY")
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a command; ``argv`` None: the process's own arguments (``seqreward ...``).
 
-    As a command (``argv`` None) it also turns POT's JAX, TensorFlow and CuPy backends off for
-    itself and the workers it starts (:data:`POT_BACKENDS_OFF`; a value the user set is kept):
-    ~4 s less per process that computes OT. Called with ``argv`` from Python it changes no
-    environment variable.
+    As a command (``argv`` None) it also turns POT's JAX, PyTorch, TensorFlow and CuPy backends
+    off for itself and the workers it starts (:data:`POT_BACKENDS_OFF`; a value the user set is
+    kept): ~4 s less per process that computes OT without training. Called with ``argv`` from
+    Python it changes no environment variable.
     """
     if argv is None:
         for key in POT_BACKENDS_OFF:

@@ -15,6 +15,8 @@ from pathlib import Path
 import torch
 from torch import nn
 
+from seqreward.visual.specs import BACKBONES, check_backbone
+
 
 def conv_stack(layers: list[tuple[int, int, int]]) -> nn.Sequential:
     """3x3 convolution, batch norm and ReLU per ``(c_in, c_out, stride)``, in one Sequential."""
@@ -182,20 +184,6 @@ class ResNet(nn.Module):
         x = self.maxpool(self.relu(self.bn1(self.conv1(x))))
         x = self.layer4(self.layer3(self.layer2(self.layer1(x))))
         return torch.flatten(self.avgpool(x), 1)
-
-
-BACKBONES = {
-    "cnn": {"input_size": 64, "head_width": 256},
-    "cnn-keypoints": {"input_size": 64, "head_width": 256},
-    "resnet18": {"input_size": 224, "head_width": 1024},
-    "resnet50": {"input_size": 224, "head_width": 1024},
-}
-
-
-def check_backbone(name: str) -> None:
-    """Raise ValueError naming the valid backbones when ``name`` is not one."""
-    if name not in BACKBONES:
-        raise ValueError(f"unknown backbone {name!r}; valid backbones are {', '.join(BACKBONES)}.")
 
 
 def build_backbone(name: str, input_size: int | None = None) -> nn.Module:

@@ -13,7 +13,7 @@ preprocessing, statistics).
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -24,65 +24,11 @@ from torch import nn
 from seqreward.distance.visual import ENCODING_DIM, N_GEOMS, uncertainty
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, write_json
-from seqreward.visual.backbones import build_backbone, check_backbone
-from seqreward.visual.rendering import RenderSpec
+from seqreward.visual.backbones import build_backbone
+from seqreward.visual.specs import EncoderSpec
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
-
-
-@dataclass
-class EncoderSpec:
-    """Architecture and preprocessing of a :class:`JointPredictor`.
-
-    Attributes:
-        backbone: ``cnn``, ``resnet18`` or ``resnet50``.
-        input_size: square network input in pixels (frames are centre-cropped, then resized).
-        crop: fraction of the frame side kept by the centre crop (the humanoid is centred by the
-            tracking camera; the paper keeps 224/256).
-        head_width: hidden width of the 3-layer head (1024 in the paper).
-        bottleneck: autoencoder code size (32).
-        frame_size: side of the rendered frames the model was trained on (the dataset's; the
-            env renders learner frames at this size).
-        view, scene, cameras: the field of view, the scene and the views of those frames (the
-            dataset's :class:`~seqreward.visual.rendering.RenderSpec`; learner and demo frames are
-            rendered the same way). With several cameras each view goes through the backbone
-            on its own and the head reads their features side by side.
-        k_sigma, epsilon: the uncertainty's spread and floor (2 and 1).
-        recon_mean, recon_std: offline reconstruction-loss statistics (set by training).
-    """
-
-    backbone: str = "cnn"
-    input_size: int = 64
-    crop: float = 0.75
-    head_width: int = 256
-    bottleneck: int = 32
-    frame_size: int = 128
-    view: float = 1.0
-    scene: str = "fast"
-    cameras: tuple[str, ...] = ("front",)
-    k_sigma: float = 2.0
-    epsilon: float = 1.0
-    recon_mean: float = 0.0
-    recon_std: float = 1.0
-
-    def __post_init__(self) -> None:
-        check_backbone(self.backbone)
-        if not 0.1 <= self.crop <= 1.0:
-            raise ValueError(f"crop must be in [0.1, 1], got {self.crop}.")
-        if self.k_sigma <= 0 or self.epsilon <= 0:
-            raise ValueError("k_sigma and epsilon must be > 0.")
-        self.cameras = self.render_spec().cameras  # validates frame_size, view and cameras
-
-    @property
-    def views(self) -> int:
-        """Views per frame (side by side)."""
-        return len(self.cameras)
-
-    def render_spec(self):
-        """How frames for this model are rendered: a
-        :class:`~seqreward.visual.rendering.RenderSpec`."""
-        return RenderSpec(self.frame_size, self.view, self.scene, self.cameras)
 
 
 class JointPredictor(nn.Module):

@@ -17,7 +17,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,68 +29,10 @@ from seqreward.distance.visual import split_encoding
 from seqreward.errors import UsageError
 from seqreward.evaluation.statistics import bootstrap_mean_ci
 from seqreward.io import atomic_write, write_csv, write_json
-from seqreward.visual.backbones import BACKBONES, check_backbone, load_pretrained
+from seqreward.visual.backbones import load_pretrained
 from seqreward.visual.dataset import load_dataset
-from seqreward.visual.encoder import EncoderSpec, JointPredictor, VisualEncoder
-
-
-@dataclass
-class EncoderTrainConfig:
-    """Everything that defines an encoder training run.
-
-    Attributes:
-        data: dataset directory (``seqreward collect humanoid``).
-        backbone: ``cnn`` (CPU default), ``resnet18`` or ``resnet50`` (the paper's).
-        input_size: network input side; None = the backbone's default (64 / 224).
-        crop: centre-crop fraction before resizing (1: none; datasets rendered with a narrowed
-            ``view`` already hold only what the encoder reads).
-        epochs: joint-predictor epochs (100 in the paper).
-        ae_epochs: autoencoder epochs on the frozen features.
-        batch_size, learning_rate, momentum: SGD settings (16, 0.008, 0.875).
-        pretrained: a torchvision state dict for the ResNet backbones (ImageNet weights).
-        shift: random-shift augmentation, in network-input pixels (0: none).
-        arm_weight: weight of the arm geoms' (12-17) squared errors relative to the others'.
-        seed: RNG seed.
-        threads: torch threads.
-    """
-
-    data: str
-    backbone: str = "cnn"
-    input_size: int | None = None
-    crop: float = 1.0
-    epochs: int = 30
-    ae_epochs: int = 20
-    batch_size: int = 16
-    learning_rate: float = 0.008
-    momentum: float = 0.875
-    pretrained: str | None = None
-    shift: int = 0
-    arm_weight: float = 1.0
-    seed: int = 0
-    threads: int = 2
-
-    def __post_init__(self) -> None:
-        check_backbone(self.backbone)
-        for name in ("epochs", "ae_epochs", "batch_size"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        if int(self.shift) < 0:
-            raise ValueError(f"shift must be >= 0 pixels, got {self.shift}.")
-        if not self.arm_weight > 0:
-            raise ValueError(f"arm_weight must be > 0, got {self.arm_weight}.")
-        if self.pretrained and not self.backbone.startswith("resnet"):
-            raise ValueError(
-                "--pretrained loads torchvision ResNet weights; use a resnet backbone."
-            )
-
-    def spec(self) -> EncoderSpec:
-        defaults = BACKBONES[self.backbone]
-        return EncoderSpec(
-            backbone=self.backbone,
-            input_size=self.input_size or defaults["input_size"],
-            crop=self.crop,
-            head_width=defaults["head_width"],
-        )
+from seqreward.visual.encoder import JointPredictor, VisualEncoder
+from seqreward.visual.specs import EncoderTrainConfig
 
 
 def _preprocessed(model: JointPredictor, images: np.ndarray, chunk: int = 512) -> torch.Tensor:

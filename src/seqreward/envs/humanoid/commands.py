@@ -41,7 +41,8 @@ def _cmd_collect_humanoid(args: argparse.Namespace) -> int:
 
 def _cmd_encoder_train(args: argparse.Namespace) -> int:
     from seqreward.config_cli import config_from_args
-    from seqreward.visual.train import EncoderTrainConfig, train_encoder
+    from seqreward.visual.specs import EncoderTrainConfig
+    from seqreward.visual.train import train_encoder
 
     config = config_from_args(EncoderTrainConfig, args)
     out = args.out or f"runs/encoders/{config.backbone}"
@@ -144,7 +145,7 @@ def add_commands(groups) -> None:
     encoder_sub = groups.group("encoder", "train or evaluate the visual encoder", dest="action")
     p = encoder_sub.add_parser("train", help="joint predictor, then autoencoder, on a dataset")
     from seqreward.config_cli import add_config_arguments
-    from seqreward.visual.train import EncoderTrainConfig
+    from seqreward.visual.specs import EncoderTrainConfig
 
     add_config_arguments(p, EncoderTrainConfig, group_title="EncoderTrainConfig fields")
     p.add_argument("--out", default=None, help="model directory (default runs/encoders/BACKBONE)")
