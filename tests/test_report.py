@@ -20,6 +20,7 @@ from seqreward.envs.nav.run import NavConfig
 from seqreward.evaluation.statistics import (
     bootstrap_mean_ci,
     curve_band,
+    improvement_estimates,
     interquartile_mean,
     iqm_estimates,
     probability_of_improvement,
@@ -327,6 +328,49 @@ def test_the_statistics_equal_rliables_bit_for_bit():
         probability_of_improvement(np.zeros((3, 2)), np.zeros((3, 4)))
     with pytest.raises(ValueError, match="must not hold NaN"):
         probability_of_improvement(np.full((2, 1), np.nan), np.zeros((2, 1)))
+
+
+def test_the_intervals_are_rliables_resample_for_resample():
+    """iqm_estimates and improvement_estimates give rliable's get_interval_estimates (its
+    stratified and stratified-independent bootstraps, percentile method, the global stream
+    seeded) to the last bit: the same draws in the same order, keys after keys, with rliable's
+    own statistics. Mutations tried: the pair's indices drawn matrix by matrix instead of
+    resample by resample, and a fresh stream per key: each fails here."""
+    import warnings
+
+    from rliable import library, metrics
+
+    def rliable_intervals(score_dict, statistic, reps, seed):
+        state = np.random.get_state()  # noqa: NPY002 (rliable draws from the global stream)
+        np.random.seed(seed)  # noqa: NPY002
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", FutureWarning)
+                points, intervals = library.get_interval_estimates(
+                    score_dict, statistic, reps=reps, random_state=np.random.RandomState(seed)
+                )
+        finally:
+            np.random.set_state(state)  # noqa: NPY002
+        return {k: (points[k][0], intervals[k][0, 0], intervals[k][1, 0]) for k in score_dict}
+
+    rng = np.random.default_rng(11)
+    for trial in range(12):
+        runs_x, runs_y, tasks = rng.integers(2, 7, 3)
+        x, y, z = (np.round(rng.random((r, tasks)), trial % 3) for r in (runs_x, runs_y, runs_y))
+        reps, seed = 200 + trial, trial
+        ours = iqm_estimates({"x": x, "z": z}, reps=reps, seed=seed)
+        theirs = rliable_intervals(
+            {"x": x, "z": z}, lambda m: np.array([metrics.aggregate_iqm(m)]), reps, seed
+        )
+        assert ours == theirs
+        ours = improvement_estimates({"x": x, "y": y, "z": z}, "x", reps=reps, seed=seed)
+        theirs = rliable_intervals(
+            {"y": [x, y], "z": [x, z]},
+            lambda a, b: np.array([metrics.probability_of_improvement(a, b)]),
+            reps,
+            seed,
+        )
+        assert ours == theirs
 
 
 def test_bootstrap_ci_agrees_with_scipy_and_is_undefined_for_one_seed():

@@ -1,10 +1,16 @@
 """Confidence intervals over seeds and over correlated samples (frames of one rollout), the
 interquartile mean and the probability of improvement with rliable's stratified-bootstrap CIs,
-and mean learning curves with pointwise bootstrap bands."""
+and mean learning curves with pointwise bootstrap bands.
+
+The stratified bootstrap is rliable's (``library.get_interval_estimates``, percentile method),
+resample for resample: the same run indices drawn from the same MT19937 stream in the same
+order, the same statistic, the same percentiles (tests/test_report.py holds the intervals
+equal to rliable's bit for bit). It is computed here because rliable calls the statistic once
+per resample through arch's bootstrap machinery; here all resamples are one array operation.
+"""
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -59,11 +65,17 @@ def interquartile_mean(scores: np.ndarray) -> float:
     """The 25%-trimmed mean of all of ``scores`` (runs x tasks), as rliable's ``aggregate_iqm``.
 
     The same arithmetic as scipy's ``trim_mean`` (one partition, the mean of the middle half),
-    bit for bit, without its per-call overhead: a stratified bootstrap calls it thousands of times.
+    bit for bit.
     """
-    flat = np.asarray(scores, dtype=float).ravel()
-    cut = int(0.25 * flat.size)
-    return float(np.partition(flat, (cut, flat.size - cut - 1))[cut : flat.size - cut].mean())
+    return float(_batched_iqm(np.asarray(scores, dtype=float)[None])[0])
+
+
+def _batched_iqm(samples: np.ndarray) -> np.ndarray:
+    """(reps, runs, tasks) -> (reps,) the IQM of each resample."""
+    flat = samples.reshape(samples.shape[0], -1)
+    n = flat.shape[1]
+    cut = int(0.25 * n)
+    return np.partition(flat, (cut, n - cut - 1), axis=1)[:, cut : n - cut].mean(axis=1)
 
 
 def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> float:
@@ -84,16 +96,18 @@ def probability_of_improvement(scores_x: np.ndarray, scores_y: np.ndarray) -> fl
         )
     if np.isnan(x).any() or np.isnan(y).any():
         raise UsageError("scores_x and scores_y must not hold NaN; drop the runs without scores.")
-    per_task = []
-    for task in range(x.shape[1]):
-        a, b = x[:, task], y[:, task]
-        if np.array_equal(a, b):
-            per_task.append(0.5)
-            continue
-        greater = np.count_nonzero(a[:, None] > b[None, :])
-        ties = np.count_nonzero(a[:, None] == b[None, :])
-        per_task.append((greater + 0.5 * ties) / (a.size * b.size))
-    return float(np.mean(per_task))
+    return float(_batched_improvement(x[None], y[None])[0])
+
+
+def _batched_improvement(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """(reps, runs_x, tasks) and (reps, runs_y, tasks) -> (reps,) P(X > Y) of each resample.
+
+    Equal columns need no special case: there the pairs above and below are as many, so the
+    count is exactly half of all pairs."""
+    greater = (x[:, :, None, :] > y[:, None, :, :]).sum(axis=(1, 2))  # (reps, tasks)
+    ties = (x[:, :, None, :] == y[:, None, :, :]).sum(axis=(1, 2))
+    per_task = (greater + 0.5 * ties) / (x.shape[1] * y.shape[1])
+    return per_task.mean(axis=1)
 
 
 def curve_band(
@@ -127,27 +141,47 @@ def curve_band(
     return grid, mean, low, high
 
 
-def _rliable_intervals(
-    score_dict: Mapping[str, Any], func: Any, reps: int, seed: int
+def _stratified_intervals(
+    score_dict: Mapping[str, np.ndarray | list[np.ndarray]],
+    statistic: Any,
+    reps: int,
+    seed: int,
+    confidence: float = 0.95,
 ) -> dict[str, tuple[float, float, float]]:
-    from rliable import library
+    """``{key: (point, low, high)}``: rliable's stratified-bootstrap percentile interval.
 
-    # rliable's StratifiedBootstrap draws its run indices from numpy's global RNG (it ignores
-    # random_state): seed that too, and put it back, so that a report is reproducible.
-    global_state = np.random.get_state()  # noqa: NPY002 (the global RNG rliable draws from)
-    np.random.seed(seed)  # noqa: NPY002
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)  # arch: random_state -> generator
-            points, intervals = library.get_interval_estimates(
-                score_dict, func, reps=reps, random_state=np.random.RandomState(seed)
-            )
-    finally:
-        np.random.set_state(global_state)  # noqa: NPY002
-    return {
-        k: (float(points[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
-        for k in score_dict
-    }
+    Args:
+        score_dict: per key one (runs, tasks) matrix, or a list of them resampled independently
+            (rliable's ``StratifiedIndependentBootstrap``).
+        statistic: (reps, runs_i, tasks) per matrix -> (reps,).
+        reps, seed, confidence: resamples, the MT19937 seed of the stream every key draws from
+            in turn (as rliable's ``np.random.seed(seed)``), the CI's coverage.
+    """
+    stream = np.random.RandomState(seed)  # legacy MT19937: the stream rliable draws from
+    alpha = (1.0 - confidence) / 2
+    percentiles = np.array([alpha, 1.0 - alpha]) * 100
+    estimates = {}
+    for key, scores in score_dict.items():
+        matrices = [scores] if isinstance(scores, np.ndarray) else list(scores)
+        matrices = [np.asarray(m, dtype=float) for m in matrices]
+        if len(matrices) == 1:  # one draw of every resample's run indices at once
+            runs, tasks = matrices[0].shape
+            picks = [stream.choice(runs, (reps, runs, tasks), replace=True)]
+        else:  # each resample draws its matrices' indices in turn
+            draws = [
+                [stream.choice(m.shape[0], m.shape, replace=True) for m in matrices]
+                for _ in range(reps)
+            ]
+            picks = [np.stack(per_matrix) for per_matrix in zip(*draws, strict=True)]
+        samples = [
+            np.take_along_axis(m[None].repeat(reps, axis=0), index, axis=1)
+            for m, index in zip(matrices, picks, strict=True)
+        ]
+        values = statistic(*samples)
+        low, high = np.percentile(values, list(percentiles))
+        point = statistic(*(m[None] for m in matrices))[0]
+        estimates[key] = (float(point), float(low), float(high))
+    return estimates
 
 
 def iqm_estimates(
@@ -162,9 +196,7 @@ def iqm_estimates(
         ``{method: (iqm, low, high)}``; low/high NaN when a method has one run per task (the
         bootstrap then has nothing to resample).
     """
-    estimates = _rliable_intervals(
-        dict(matrices), lambda x: np.array([interquartile_mean(x)]), reps, seed
-    )
+    estimates = _stratified_intervals(dict(matrices), _batched_iqm, reps, seed)
     return {m: _undefined_if_single(matrices[m], est) for m, est in estimates.items()}
 
 
@@ -187,9 +219,7 @@ def improvement_estimates(
     pairs = {m: [matrices[reference], x] for m, x in matrices.items() if m != reference}
     if not pairs:
         return {}
-    estimates = _rliable_intervals(
-        pairs, lambda x, y: np.array([probability_of_improvement(x, y)]), reps, seed
-    )
+    estimates = _stratified_intervals(pairs, _batched_improvement, reps, seed)
     single = matrices[reference].shape[0] < 2
     return {
         m: (est if not (single and matrices[m].shape[0] < 2) else (est[0], np.nan, np.nan))
