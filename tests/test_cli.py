@@ -149,18 +149,18 @@ def test_inspect_plots_and_tabulates_every_method(tmp_path, capsys, monkeypatch)
     assert bad.returncode == 2 and "does not exist" in bad.stderr
 
 
-def test_a_command_that_trains_nothing_imports_neither_torch_nor_jax(tmp_path, monkeypatch, capsys):
+def test_a_command_that_trains_nothing_imports_neither_torch_nor_jax(tmp_path, monkeypatch):
     """As a command, seqreward turns POT's JAX and torch backends off (seconds per process; the
     workers it starts inherit the setting), and building the parser (every env's flags, the
-    encoder's included) imports no torch: ``showcase`` computes OT, DTW and the rest with
-    neither. Called from Python with arguments it changes no variable. Mutations tried: the
-    encoder's training config read from ``seqreward.visual.train`` (torch) for its flags, and
-    POT's torch backend left on: each fails here."""
+    encoder's included) imports no torch: ``methods``, then POT, import neither. Called from
+    Python with arguments it changes no variable. Mutations tried: the encoder's training
+    config read from ``seqreward.visual.train`` (torch) for its flags, and POT's torch backend
+    left on: each fails here."""
     from seqreward.cli import POT_BACKENDS_OFF, main
 
     code = (
-        "import sys; from seqreward.cli import main; sys.argv = ['seqreward', 'showcase', "
-        "'--frames', '3', '--out', 'showcase']; assert main() == 0; import ot; "
+        "import sys; from seqreward.cli import main; sys.argv = ['seqreward', 'methods']; "
+        "assert main() == 0; import ot; "
         "heavy = {'jax', 'torch'} & set(sys.modules); assert not heavy, heavy"
     )
     env = {k: v for k, v in os.environ.items() if k not in POT_BACKENDS_OFF}

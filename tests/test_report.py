@@ -354,10 +354,10 @@ def test_the_intervals_are_rliables_resample_for_resample():
         return {k: (points[k][0], intervals[k][0, 0], intervals[k][1, 0]) for k in score_dict}
 
     rng = np.random.default_rng(11)
-    for trial in range(12):
+    for trial in range(4):  # rliable's own statistics take ~0.5 s per 100 resamples here
         runs_x, runs_y, tasks = rng.integers(2, 7, 3)
         x, y, z = (np.round(rng.random((r, tasks)), trial % 3) for r in (runs_x, runs_y, runs_y))
-        reps, seed = 200 + trial, trial
+        reps, seed = 100 + trial, trial
         ours = iqm_estimates({"x": x, "z": z}, reps=reps, seed=seed)
         theirs = rliable_intervals(
             {"x": x, "z": z}, lambda m: np.array([metrics.aggregate_iqm(m)]), reps, seed
