@@ -60,9 +60,10 @@ def test_bad_arguments_fail_with_a_message():
     assert result.returncode == 2 and "--frames must be >= 2" in result.stderr
 
 
-def test_train_nav_writes_a_complete_run_directory(tmp_path):
+def test_train_nav_writes_a_complete_run_directory(tmp_path, capsys):
     out = tmp_path / "run"
-    result = run_cli(
+    result = run_main(
+        capsys,
         "train",
         "nav",
         "--demo",

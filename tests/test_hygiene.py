@@ -28,7 +28,7 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("workers", [0, 2], ids=["serial", "xdist"])
+@pytest.mark.parametrize("workers", [0, 1], ids=["serial", "xdist"])  # 1: controller + a worker
 @pytest.mark.parametrize("case", list(CASES))
 def test_a_session_that_leaves_files_behind_fails(tmp_path: Path, case: str, workers: int) -> None:
     body, message = CASES[case]

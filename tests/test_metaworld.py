@@ -84,20 +84,43 @@ class ScriptedModel:
         return np.stack(actions), None
 
 
+# The one small CrossQ of every Meta-World test that trains one (here and tests/test_resume.py):
+# the same shapes and settings, so XLA compiles its steps once per suite (JAX's persistent
+# cache, tests/hygiene.py; a process reuses its own), and saving it is cheap (SB3 writes a repr
+# of every parameter into the model: ~1.5 s a save at the default 256 wide). 2 envs x 63 steps
+# = 126 a rollout, 4 updates a rollout.
+SMALL_LEARNER = {
+    "task": "button-press",
+    "n_envs": 2,
+    "batch_size": 32,
+    "net_arch": [32, 32],
+    "crossq_critic_width": 32,
+    "updates_per_step": 4 / 126,
+}
+
+
+def cli_flags(settings: dict) -> list[str]:
+    """``{"net_arch": [32, 32], ...}`` -> ``["--net-arch", "32", "32", ...]``."""
+    flags = []
+    for key, value in settings.items():
+        flags += [
+            f"--{key.replace('_', '-')}",
+            *map(str, value if isinstance(value, list) else [value]),
+        ]
+    return flags
+
+
 def _pretrain_config(**overrides):
     from seqreward.envs.metaworld.run import MetaWorldConfig
 
-    # rollouts of 2 envs x 63 steps = 126: TemporalOT for two rollouts, then ORCA for two
+    # TemporalOT for two rollouts, then ORCA for two
     settings = {
-        "task": "button-press",
+        **SMALL_LEARNER,
         "reward": "orca",
         "pretrain_reward": "temporal-ot",
         "pretrain_steps": 252,
         "steps": 504,
-        "n_envs": 2,
         "learning_starts": 126,
-        "updates_per_step": 4 / 126,
-        "batch_size": 32,
         "eval_every": 252,
         "eval_episodes": 1,
         "checkpoint_every": 126,
@@ -319,7 +342,7 @@ def test_audit_scores_a_trained_runs_policy_on_the_episodes_its_evaluation_plays
     from seqreward.training.off_policy import off_policy_class
 
     run_dir = tmp_path / "run"
-    argv = ["train", "metaworld", "--task", "button-press", "--reward", "orca", "--steps", "504"]
+    argv = ["train", "metaworld", *cli_flags(SMALL_LEARNER), "--reward", "orca", "--steps", "504"]
     argv += ["--learning-starts", "252", "--eval-episodes", "1", "--out", str(run_dir)]
     assert main([*argv, "--no-progress"]) == 0
     seeds = f"{EVAL_SEED},{EVAL_SEED + 1}"

@@ -17,16 +17,17 @@ import numpy as np
 import pytest
 
 from test_humanoid_training import recomputed_rewards
+from test_metaworld import SMALL_LEARNER, cli_flags
 
 WALL = ("wall_seconds", "steps_per_second")
 HUMANOID = ["--n-envs", "2", "--steps", "960", "--learning-starts", "240"]
 # 4 updates per rollout (2 envs x 120 steps = 240; Meta-World 2 x 63 = 126)
 HUMANOID += ["--updates-per-step", "0.0167", "--eval-every", "480", "--eval-episodes", "1"]
 HUMANOID += ["--eval-varied-episodes", "0", "--checkpoint-every", "240", "--no-progress"]
-# Meta-World: 2 envs x 63 steps = 126 a rollout, a checkpoint after each, 4 rollouts
-METAWORLD = ["--task", "button-press", "--reward", "orca", "--n-envs", "2", "--steps", "504"]
-METAWORLD += ["--learning-starts", "126", "--updates-per-step", "0.0318", "--batch-size", "32"]
-METAWORLD += ["--net-arch", "32", "32", "--eval-every", "252", "--eval-episodes", "1"]
+# Meta-World: the suite's small learner (126 steps a rollout), a checkpoint after each rollout,
+# 4 rollouts
+METAWORLD = [*cli_flags(SMALL_LEARNER), "--reward", "orca", "--steps", "504"]
+METAWORLD += ["--learning-starts", "126", "--eval-every", "252", "--eval-episodes", "1"]
 METAWORLD += ["--checkpoint-every", "126", "--no-progress"]
 
 
@@ -105,11 +106,14 @@ def policy_arrays(run: Path, algo: str) -> list[np.ndarray]:
 
 
 def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int, buffer: bool):
+    from seqreward.cli import main
+
     whole, killed = tmp_path / "whole", tmp_path / "killed"
-    # one after the other, not side by side: the later processes find the uninterrupted one's
-    # compiled CrossQ steps in JAX's persistent cache (tests/hygiene.py) instead of compiling
-    # them again on the same two cores
-    finish(start(env, whole, args, tmp_path))
+    # the uninterrupted run in this process (torch, SBX and the env are imported once per test
+    # process, CrossQ's steps compiled once: ~10 s of CPU less than a process of its own), and
+    # before the others, not beside them: they find its compiled CrossQ steps in JAX's
+    # persistent cache (tests/hygiene.py) instead of compiling them again on the same two cores
+    assert main(["train", env, "--out", str(whole), *args]) == 0
     process = start(env, killed, args, tmp_path)
     killed_at = kill_after(process, killed, kill_step)
     steps = int(args[args.index("--steps") + 1])
@@ -154,7 +158,7 @@ def test_a_killed_metaworld_crossq_run_resumes_to_the_uninterrupted_result(tmp_p
     resume (``_set_rng_state`` leaves ``model.key`` as loading reseeded it): fails here."""
     pytest.importorskip("sbx")
     kill_step = random.Random("metaworld-crossq").choice([126, 252])
-    args = [*METAWORLD, "--algo", "crossq", "--crossq-critic-width", "32"]
+    args = [*METAWORLD, "--algo", "crossq"]
     compare("metaworld", args, "crossq", tmp_path, kill_step, buffer=True)
 
 

@@ -52,10 +52,12 @@ def sweep_cli(*args, **kwargs):
 
 @pytest.fixture(scope="session")  # session: xdist interleaves modules, a module fixture reruns
 def local_sweep(tmp_path_factory):
-    """Two nav runs trained by the local (spawn) backend: (sweep, out, results)."""
+    """Two nav runs trained by the local (spawn) backend, one after the other in one worker
+    (each worker process starts torch, ~5 s of CPU; tests/test_registry.py trains side by
+    side): (sweep, out, results)."""
     out = tmp_path_factory.mktemp("local")
     sweep = sweep_from_mapping(TINY)
-    results = run_sweep(sweep, out, workers=2, progress=False)
+    results = run_sweep(sweep, out, workers=1, progress=False)
     return sweep, out, results
 
 
