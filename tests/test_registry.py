@@ -254,7 +254,7 @@ def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_onl
     sweep = Sweep(env="toy", tasks=("walk", "broken"), rewards=("ot",), seeds=(0,), steps=64)
     out = tmp_path / "sweep"
     with pytest.raises(SweepFailed, match=r"1 of 2 runs failed:\n.*broken/ot/seed0") as failed:
-        run_sweep(sweep, out, workers=2, progress=False)
+        run_sweep(sweep, out, workers=1, progress=False)  # the same worker goes on after it
     statuses = {r.run.task: r.status for r in failed.value.results}
     assert statuses == {"walk": "trained", "broken": "failed"}  # the other run finished
     broken = out / "runs" / "broken" / "ot" / "seed0"

@@ -327,9 +327,14 @@ KILLED = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
 
 @pytest.fixture(scope="session")
 def uninterrupted_sweep(tmp_path_factory) -> Path:
-    """The sweep the killed-sweep tests are killed in, run to its end without a stop (local)."""
+    """The runs of the sweep the killed-sweep tests are killed in, each trained to its end
+    without a stop by what a pool worker runs, in this process (a worker process of its own
+    costs ~5 s of CPU to start torch)."""
+    from seqreward.experiments.sweep.worker import execute_run
+
     out = tmp_path_factory.mktemp("uninterrupted")
-    run_sweep(sweep_from_mapping(KILLED), out, workers=1, progress=False)
+    for run in sweep_from_mapping(KILLED).runs(out):
+        execute_run(run)
     return out
 
 

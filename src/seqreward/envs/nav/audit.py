@@ -208,6 +208,19 @@ def soft_policy(values: list[np.ndarray], depth: int, alpha: float) -> np.ndarra
     return z / z.sum(axis=-1, keepdims=True)
 
 
+def _distinct_paths(sequences: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of ``sequences`` (L, T, 2) in lexicographic order, (P, T, 2), and
+    each row's index among them, (L,): ``np.unique(axis=0)``'s answer, from one integer per
+    path (its cells as the digits of a base-``N_ROWS * N_COLS`` number, fits in 64 bits for
+    the tree's ``T <= 10``), ~50x faster than comparing rows."""
+    cells = sequences[..., 0] * N_COLS + sequences[..., 1]  # (L, T) cell indices
+    key = np.zeros(len(cells), dtype=np.int64)
+    for column in cells.T:
+        key = key * (N_ROWS * N_COLS) + column
+    _, first, leaf_path = np.unique(key, return_index=True, return_inverse=True)
+    return sequences[first], leaf_path.reshape(-1)
+
+
 def soft_optimal_audit(
     reward_fn,
     demo: tuple[tuple[int, int], ...],
@@ -234,9 +247,7 @@ def soft_optimal_audit(
         One :class:`SoftOptimalRow` per (method, alpha), methods outer.
     """
     sequences = action_sequences(episode_length, block_revisits)
-    paths, leaf_path = np.unique(sequences.reshape(len(sequences), -1), axis=0, return_inverse=True)
-    paths = paths.reshape(len(paths), episode_length, 2)
-    leaf_path = leaf_path.reshape(-1)
+    paths, leaf_path = _distinct_paths(sequences)
     success = np.array([visited_in_order(map(tuple, p), demo) for p in paths])
     tree = (len(ACTIONS),) * episode_length
     leaf_success = success[leaf_path].reshape(tree)
