@@ -1,7 +1,7 @@
 """Kill and resume equals uninterrupted: a run killed by a real SIGKILL at a random point after a
-checkpoint, then resumed, ends with the metrics, replay buffer and final policy of a run that was
-never stopped (same seed, same machine: bit for bit). The off-policy envs here; nav's PPO is
-killed and resumed through its sweep (tests/test_sweep.py)."""
+checkpoint, then resumed from its files, ends with the metrics, replay buffer and final policy of
+a run that was never stopped (same seed, same machine: bit for bit). The off-policy envs here;
+nav's PPO is killed and resumed through its sweep (tests/test_sweep.py)."""
 
 import csv
 import os
@@ -64,11 +64,6 @@ def kill_after(process, run: Path, step: int) -> int:
     return checkpoint_steps(run)
 
 
-def finish(process) -> None:
-    _, err = process.communicate(timeout=900)
-    assert process.returncode == 0, err.decode()[-3000:]
-
-
 def metrics(run: Path) -> list[dict[str, str]]:
     with (run / "metrics.csv").open() as handle:
         return [{k: v for k, v in row.items() if k not in WALL} for row in csv.DictReader(handle)]
@@ -109,16 +104,17 @@ def compare(env: str, args: list[str], algo: str, tmp_path: Path, kill_step: int
     from seqreward.cli import main
 
     whole, killed = tmp_path / "whole", tmp_path / "killed"
-    # the uninterrupted run in this process (torch, SBX and the env are imported once per test
-    # process, CrossQ's steps compiled once: ~10 s of CPU less than a process of its own), and
-    # before the others, not beside them: they find its compiled CrossQ steps in JAX's
-    # persistent cache (tests/hygiene.py) instead of compiling them again on the same two cores
+    # Only the killed run has a process of its own: the uninterrupted run and the resume run in
+    # this one (torch, SBX and the env imported once per test process, CrossQ's steps compiled
+    # once: ~10 s of CPU less per process), the resume from nothing but the killed run's files.
+    # The uninterrupted run goes first, not beside the killed one: that finds its compiled
+    # CrossQ steps in JAX's persistent cache (tests/hygiene.py) instead of compiling them again.
     assert main(["train", env, "--out", str(whole), *args]) == 0
     process = start(env, killed, args, tmp_path)
     killed_at = kill_after(process, killed, kill_step)
     steps = int(args[args.index("--steps") + 1])
     assert kill_step <= killed_at < steps  # killed with training left, not only the summary
-    finish(start(env, killed, ["--resume", str(killed), "--no-progress"], tmp_path))
+    assert main(["train", env, "--out", str(killed), "--resume", str(killed), "--no-progress"]) == 0
     assert metrics(killed) == metrics(whole)  # every evaluation once, with the same numbers
     assert files(killed) == files(whole)  # the same artefacts (model, media, summary, ...)
     if buffer:

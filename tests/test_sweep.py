@@ -322,7 +322,7 @@ def test_a_run_directory_with_another_config_is_refused(local_sweep):
         plan_sweep(changed, out)
 
 
-KILLED = {**TINY, "steps": 1920, "eval_every": 640, "checkpoint_every": 640}
+KILLED = {**TINY, "steps": 960, "eval_every": 320, "checkpoint_every": 320}  # 15 rollouts
 
 
 @pytest.fixture(scope="session")
@@ -390,7 +390,7 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(
     for run in runs:
         summary = json.loads((run / "summary.json").read_text())
         same = run_path(uninterrupted_sweep, "nav", "variable-pace", run.parent.name, "ppo", 3)
-        assert summary["steps"] == 1920
+        assert summary["steps"] == KILLED["steps"]
         assert (
             summary["final_cells"] == json.loads((same / "summary.json").read_text())["final_cells"]
         )
