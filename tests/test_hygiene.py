@@ -28,8 +28,14 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("workers", [0, 1], ids=["serial", "xdist"])  # 1: controller + a worker
-@pytest.mark.parametrize("case", list(CASES))
+# every case serially; under pytest-xdist (a controller and one worker) a clean session and one
+# that leaves a file: the controller's check of what its worker left is the same for every case
+RUNS = [(case, 0) for case in CASES] + [("clean", 1), ("temp dir", 1)]
+
+
+@pytest.mark.parametrize(
+    ("case", "workers"), RUNS, ids=[f"{c}-{'xdist' if w else 'serial'}" for c, w in RUNS]
+)
 def test_a_session_that_leaves_files_behind_fails(tmp_path: Path, case: str, workers: int) -> None:
     body, message = CASES[case]
     repo = tmp_path / "repo"
