@@ -173,9 +173,9 @@ def _stratified_intervals(
                 for _ in range(reps)
             ]
             picks = [np.stack(per_matrix) for per_matrix in zip(*draws, strict=True)]
+        # resample r, run i, task t: the matrix's run index[r, i, t] of task t
         samples = [
-            np.take_along_axis(m[None].repeat(reps, axis=0), index, axis=1)
-            for m, index in zip(matrices, picks, strict=True)
+            m[index, np.arange(m.shape[1])] for m, index in zip(matrices, picks, strict=True)
         ]
         values = statistic(*samples)
         low, high = np.percentile(values, list(percentiles))
