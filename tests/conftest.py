@@ -25,8 +25,10 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
     folder in pytest's base temp dir (pytest keeps the last 3 runs'), made only if SB3 logs.
     Ray puts its sessions in ``$RAY_TMPDIR/ray``, else ``/tmp/ray``: a short folder, made by Ray
     only if a test starts it and removed at the end (not under pytest's temp dirs: Ray's Unix
-    sockets live below it, and their paths may not exceed 107 bytes). Subprocesses and spawned
-    workers inherit both variables.
+    sockets live below it, and their paths may not exceed 107 bytes). Ray's workers run at
+    niceness 15 (``RAY_worker_niceness``): beside the other xdist worker's training they got a
+    tenth of a core, and the Ray tests took minutes; here they run at the tests' own priority.
+    Subprocesses and spawned workers inherit these variables.
 
     The system temp directory itself, numba's cache and hypothesis' database are redirected
     before collection, and the session checked at its end, by the hooks of ``hygiene.py``.
@@ -35,6 +37,7 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("SB3_LOGDIR", str(tmp_path_factory.getbasetemp() / "sb3-logs"))
         patch.setenv("RAY_TMPDIR", str(ray_dir))
+        patch.setenv("RAY_worker_niceness", "0")
         yield
     shutil.rmtree(ray_dir, ignore_errors=True)
 
