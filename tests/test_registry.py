@@ -248,13 +248,22 @@ def test_retraining_a_runs_prefix_reproduces_its_evaluations_and_names_a_changed
     assert capsys.readouterr().out.splitlines()[-1] == "step 128: differs"
 
 
-def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_only_it(tmp_path):
+def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_only_it(
+    tmp_path, monkeypatch
+):
+    """With one worker the runs train in the sweep's process (the test's patch reaches them),
+    the failure passing to the next run; with two, in a pool (the patch does not)."""
     from seqreward.experiments.sweep import FAILED_FILE, Sweep, SweepFailed, run_sweep
+    from toy_env import ToyRun
 
+    trained_in = []
+    setup = ToyRun.setup
+    monkeypatch.setattr(ToyRun, "setup", lambda self: (trained_in.append(os.getpid()), setup(self)))
     sweep = Sweep(env="toy", tasks=("walk", "broken"), rewards=("ot",), seeds=(0,), steps=64)
     out = tmp_path / "sweep"
     with pytest.raises(SweepFailed, match=r"1 of 2 runs failed:\n.*broken/ot/seed0") as failed:
-        run_sweep(sweep, out, workers=1, progress=False)  # the same worker goes on after it
+        run_sweep(sweep, out, workers=1, progress=False)  # the sweep goes on after it
+    assert trained_in == [os.getpid()] * 2
     statuses = {r.run.task: r.status for r in failed.value.results}
     assert statuses == {"walk": "trained", "broken": "failed"}  # the other run finished
     broken = out / "runs" / "broken" / "ot" / "seed0"
@@ -265,10 +274,38 @@ def test_a_failing_run_fails_the_sweep_after_the_others_and_a_rerun_retrains_onl
     (broken / "fixed").write_text("")  # the cause fixed: the same command again
     results = run_sweep(sweep, out, workers=2, progress=False)
     assert {r.run.task: r.status for r in results} == {"walk": "skipped", "broken": "trained"}
+    assert len(trained_in) == 2  # the rerun trained in a pool's worker
     assert not (broken / FAILED_FILE).exists() and (broken / "summary.json").is_file()
     assert (
         out / "runs" / "walk" / "ot" / "seed0" / "summary.json"
     ).stat().st_mtime_ns == walk_mtime
+
+
+def test_a_run_that_fails_closes_its_envs(tmp_path, monkeypatch):
+    """A run that raises mid-training (fail-once: after its first checkpoint) closes its vector
+    env on the way out: a sweep of one worker trains its next run in the same process, and a
+    Meta-World run's env processes would otherwise outlive the failed run. (Mutation tried: the
+    close moved back after the summary: fails here.)"""
+    from toy_env import ToyConfig, ToyRun
+
+    closed = []
+    make_venv = ToyRun.make_venv
+
+    def recorded(self):
+        venv = make_venv(self)
+        close = venv.close
+        venv.close = lambda: (closed.append(True), close())[1]
+        return venv
+
+    monkeypatch.setattr(ToyRun, "make_venv", recorded)
+    run = ToyRun(ToyConfig(task="fail-once", reward="ot", steps=192), tmp_path, progress=False)
+    with pytest.raises(RuntimeError, match="fail-once task's run fails"):
+        run.run()
+    assert closed == [True]
+    ToyRun(ToyConfig(task="fail-once", reward="ot", steps=192), tmp_path, progress=False).run(
+        resume=True
+    )
+    assert closed == [True, True]  # once per run, finished or not
 
 
 def test_a_second_sweep_on_the_same_folder_is_refused_while_the_first_holds_its_lock(tmp_path):

@@ -52,9 +52,9 @@ def sweep_cli(*args, **kwargs):
 
 @pytest.fixture(scope="session")  # session: xdist interleaves modules, a module fixture reruns
 def local_sweep(tmp_path_factory):
-    """Two nav runs trained by the local (spawn) backend, one after the other in one worker
-    (each worker process starts torch, ~5 s of CPU; tests/test_registry.py trains side by
-    side): (sweep, out, results)."""
+    """Two nav runs trained by the local backend with one worker: one after the other, in this
+    process (a pool's process starts torch, ~5 s of CPU; tests/test_registry.py trains in a
+    pool of two): (sweep, out, results)."""
     out = tmp_path_factory.mktemp("local")
     sweep = sweep_from_mapping(TINY)
     results = run_sweep(sweep, out, workers=1, progress=False)
@@ -437,8 +437,8 @@ def test_a_killed_driver_takes_its_pool_workers_with_it(tmp_path):
     out = tmp_path / "out"
     run = run_path(out, "nav", "variable-pace", "ot", "ppo", 3)
     args = [sys.executable, "-m", "seqreward.cli", "sweep", str(path), "--out", str(out)]
-    process = subprocess.Popen(
-        [*args, "--workers", "1", "--no-progress"],
+    process = subprocess.Popen(  # one run: a pool of one (--workers 1 would train in-process)
+        [*args, "--workers", "2", "--no-progress"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )

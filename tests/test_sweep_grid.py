@@ -117,7 +117,7 @@ def test_failed_runs_through_the_sweep_command_a_rerun_and_the_report(tmp_path, 
     data.update(steps=128, eval_every=64, checkpoint_every=64)
     (tmp_path / "sweep.yaml").write_text(json.dumps(data))
     out = tmp_path / "sweep"
-    # one worker: the failures pass through a worker that goes on with the next run
+    # one worker (this process): each failure is recorded and the next run trains
     argv = ["sweep", str(tmp_path / "sweep.yaml"), "--out", str(out), "--workers", "1"]
     runs = {task: out / "runs" / task / "ot" / "seed0" for task in data["tasks"]}
     broken = "RuntimeError: the broken task's run fails"

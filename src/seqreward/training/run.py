@@ -353,17 +353,24 @@ class Run(abc.ABC):
     def run(self, resume: bool = False) -> dict[str, Any]:
         """Train to ``config.steps`` (``resume``: from the last checkpoint, when there is one)
         and write the run directory; returns the summary."""
-        from stable_baselines3.common.utils import set_random_seed
-        from tqdm.auto import tqdm
-
         configure_threads(self.config.threads)
         self.out.mkdir(parents=True, exist_ok=True)
         remove_partial_writes(self.out)  # a killed process's half-written metrics.csv and such
         if self.config.reward == AUTO_REWARD:
             self.config = chosen_reward(self, resume)
-        c = self.config
         self.setup()
         venv = self.make_venv()
+        try:  # a run that fails leaves no env processes behind (a sweep may train on after it)
+            return self._train(venv, resume)
+        finally:
+            venv.close()
+
+    def _train(self, venv, resume: bool) -> dict[str, Any]:
+        """:meth:`run`'s training, evaluations, checkpoints and records on ``venv``."""
+        from stable_baselines3.common.utils import set_random_seed
+        from tqdm.auto import tqdm
+
+        c = self.config
         check_venv(type(self), venv)
         apply_env_reward(c, venv)
         self.ledger = venv.ledger
@@ -448,7 +455,6 @@ class Run(abc.ABC):
             "reward_share": round(venv.ledger.seconds / wall, 4),
         }
         write_json(self.out / "summary.json", summary)
-        venv.close()
         return summary
 
     def _reseed(self, model, venv) -> None:

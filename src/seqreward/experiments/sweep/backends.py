@@ -1,7 +1,7 @@
-"""Where a sweep's runs train: ``local`` (a spawn-started process pool; fork breaks MuJoCo's EGL
-context) and ``ray`` (one Ray task per run, its CPUs and GPUs declared). A backend is a
-:data:`Submit` function: ``(run, status)`` pairs in, ``(run, status, summary or exception)``
-out as runs finish."""
+"""Where a sweep's runs train: ``local`` (a spawn-started process pool, fork breaks MuJoCo's EGL
+context; with one worker, this process) and ``ray`` (one Ray task per run, its CPUs and GPUs
+declared). A backend is a :data:`Submit` function: ``(run, status)`` pairs in, ``(run, status,
+summary or exception)`` out as runs finish."""
 
 from __future__ import annotations
 
@@ -22,7 +22,18 @@ Submit = Callable[[list[tuple[RunSpec, str]]], Iterator[tuple[RunSpec, str, Any]
 
 def local_backend(workers: int) -> Submit:
     """A spawn-started pool of ``workers`` processes on this machine (fewer for fewer runs),
-    each killed with the driver (:func:`~seqreward.experiments.sweep.worker.die_with_driver`)."""
+    each killed with the driver (:func:`~seqreward.experiments.sweep.worker.die_with_driver`).
+    One worker is no pool: the runs train one after another in this process, as ``train``
+    trains one (a debugger and a traceback see the run itself; no process start per sweep)."""
+
+    def in_process(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
+        for run, status in todo:
+            try:
+                summary = execute_run(run)
+            except Exception as error:  # the sweep goes on, as a pool's worker would
+                yield run, status, error
+            else:
+                yield run, status, summary
 
     def submit(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
         import multiprocessing
@@ -44,7 +55,7 @@ def local_backend(workers: int) -> Submit:
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
-    return submit
+    return in_process if workers == 1 else submit
 
 
 def ray_backend(address: str | None, workers: int | None, cpus: float, gpus: float) -> Submit:
