@@ -265,12 +265,8 @@ def _add_sweep_commands(sub) -> None:
         default=None,
         help="Ray cluster address (auto or HOST:PORT); default: start a local Ray instance",
     )
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help="runs at once (default: cores / cpus_per_run); 1 trains them in this process",
-    )
+    workers = "runs at once (default: cores / cpus_per_run); 1 trains them in this process"
+    p.add_argument("--workers", type=int, default=None, help=workers)
     p.add_argument("--dry-run", action="store_true", help="validate and list the runs only")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_sweep)
