@@ -46,7 +46,12 @@ def _library_dirs_for_the_session(tmp_path_factory: pytest.TempPathFactory) -> I
 def _sb3_logs_and_working_dir_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Each test's SB3 logs (see above) go to ``tmp_path / "sb3-logs"``, made only if SB3 logs,
     and each test runs from ``tmp_path``: a command's default output path (``runs/...``) lands
-    there, never in the repository (tests name repository files by absolute path)."""
+    there, never in the repository (tests name repository files by absolute path). The notes a
+    command run in the test's process printed are forgotten after it (each is printed once
+    per process, and a later test may look for one)."""
+    from seqreward.errors import NOTES_VARIABLE  # not at import: before hygiene's redirects
+
+    monkeypatch.delenv(NOTES_VARIABLE, raising=False)
     monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3-logs"))
     monkeypatch.chdir(tmp_path)
 

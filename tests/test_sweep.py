@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
+from seqreward.cli import main
 from seqreward.experiments.sweep import (
     Sweep,
     load_sweep,
@@ -341,11 +342,12 @@ def uninterrupted_sweep(tmp_path_factory) -> Path:
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["local", "ray"])
 def test_killed_sweep_resumes_without_repeating_finished_runs(
-    tmp_path, backend, uninterrupted_sweep
+    tmp_path, backend, uninterrupted_sweep, capsys
 ):
-    """SIGKILL to the sweep's whole process group (driver, workers; with Ray its local cluster
-    too) once the first run is recorded and the second has checkpointed; the same command on
-    the same backend skips the first, resumes the second, and both end as an uninterrupted
+    """SIGKILL to the sweep's whole process group (the driver, which trains with one worker;
+    with Ray its local cluster too) once the first run is recorded and the second has
+    checkpointed; the same command (in this process) on the same backend skips the first,
+    resumes the second, and both end as an uninterrupted
     sweep of the local backend does (so Ray's runs equal the local backend's too): the same
     evaluations, files and final weights, bit for bit (this is the nav PPO kill-and-resume
     test; tests/test_resume.py holds the off-policy envs')."""
@@ -377,14 +379,15 @@ def test_killed_sweep_resumes_without_repeating_finished_runs(
     assert not (runs[1] / "summary.json").exists()
     first = (runs[0] / "summary.json").stat().st_mtime_ns
 
-    result = sweep_cli(str(path), "--out", str(out), "--backend", backend, "--no-progress")
-    assert result.returncode == 0, result.stderr[-2000:]
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--out", str(out), "--backend", backend, "--no-progress"]) == 0
+    printed = capsys.readouterr().out
     if backend == "local":
-        assert "1 finished (skipped), 1 to resume from a checkpoint, 0 to train" in result.stdout
-        assert "1 skipped, 0 trained, 1 resumed" in result.stdout
+        assert "1 finished (skipped), 1 to resume from a checkpoint, 0 to train" in printed
+        assert "1 skipped, 0 trained, 1 resumed" in printed
     else:  # the killed driver's Ray task may have gone on with the second run (its lock says
         # so) and finished or not by the time the sweep is planned again
-        assert "0 to train" in result.stdout and "0 trained" in result.stdout
+        assert "0 to train" in printed and "0 trained" in printed
     assert (runs[0] / "summary.json").stat().st_mtime_ns == first
     # the killed and resumed sweep ends where an uninterrupted one does, run for run
     for run in runs:
