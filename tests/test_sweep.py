@@ -476,7 +476,13 @@ def test_figure6_and_the_report_reuse_the_sweep(local_sweep):
     sweep, out, _ = local_sweep
     mtimes = [(r.path / "summary.json").stat().st_mtime_ns for r in sweep.runs(out)]
     summaries = run_figure6(
-        out, ["variable-pace"], ["sdtw+", "ot"], [3], steps=320, options={"eval_every": 64}
+        out,
+        ["variable-pace"],
+        ["sdtw+", "ot"],
+        [3],
+        steps=320,
+        workers=1,
+        options={"eval_every": 64},
     )
     assert [(s["setting"], s["reward"]) for s in summaries] == [
         ("default", "sdtw+"),

@@ -22,6 +22,7 @@ by name, whatever module an older record names.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import typing
 from collections.abc import Callable, Mapping, Sequence
@@ -347,11 +348,14 @@ _BROKEN: dict[str, str] = {}
 _REFUSED: dict[str, str] = {}
 
 
-def installed_env_modules() -> list[str]:
-    """The modules of the ``seqreward.envs`` entry points, in their distributions' order."""
+@functools.cache
+def installed_env_modules() -> tuple[str, ...]:
+    """The modules of the ``seqreward.envs`` entry points, in their distributions' order.
+    Read once per process, as the envs are loaded once (the scan reads every installed
+    distribution's metadata: ~30 ms, and a report asks once per run record)."""
     from importlib.metadata import entry_points
 
-    return [point.value for point in entry_points(group=ENTRY_POINT_GROUP)]
+    return tuple(point.value for point in entry_points(group=ENTRY_POINT_GROUP))
 
 
 def _load_envs() -> None:
