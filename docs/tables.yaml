@@ -360,9 +360,22 @@ tables:
     # Issues 35 and 36: which kind each miss of the diagnosis on the misaligned comparison is,
     # read off the learned-policy audits (the missed reward's own seed-1 policy against the
     # expert, under that reward); tasks without such an audit are left out
+    # and, from issue 44's learner-budget study, each "learner missed" replaced by what was
+    # measured (docs/metaworld/budget-study.md's rule): the missed reward with more updates,
+    # the task's own reward at each ratio
     rows: miss-kinds
     validation: docs/diagnosis/validation.csv
-    sweep: metaworld-cpu
+    validation_sweep: metaworld-cpu
+    study:
+      - {sweep: results/metaworld-cpu, ratio: 0.125, demo: medium}
+      - {sweep: results/metaworld-budget/env-0.125, ratio: 0.125, demo: medium,
+         plan: experiments/metaworld-budget-env.yaml}
+      - {sweep: results/metaworld-budget/ratio-0.5, ratio: 0.5, demo: medium,
+         plan: experiments/metaworld-budget-0.5.yaml}
+      - {sweep: results/metaworld-budget/ratio-1.0, ratio: 1.0, demo: medium,
+         plan: experiments/metaworld-budget-1.0.yaml}
+      - {sweep: results/metaworld-budget/temporal-ot-0.5, ratio: 0.5, demo: medium,
+         plan: experiments/metaworld-budget-tot.yaml}
     audits:
       - {task: button-press, audit: docs/metaworld/audit-learned-button-press}
       - {task: door-close, audit: docs/metaworld/audit-learned-door-close}
@@ -686,10 +699,14 @@ tables:
          tasks: [stick-push, door-close]}
       - {sweep: results/metaworld-aligned, ratio: 0.125, demo: none, rewards: [orca, ot],
          tasks: [button-press, door-close]}
-      - {sweep: results/metaworld-budget/env-0.125, ratio: 0.125, demo: medium}
-      - {sweep: results/metaworld-budget/ratio-0.5, ratio: 0.5, demo: medium}
-      - {sweep: results/metaworld-budget/ratio-1.0, ratio: 1.0, demo: medium}
-      - {sweep: results/metaworld-budget/temporal-ot-0.5, ratio: 0.5, demo: medium}
+      - {sweep: results/metaworld-budget/env-0.125, ratio: 0.125, demo: medium,
+         plan: experiments/metaworld-budget-env.yaml}
+      - {sweep: results/metaworld-budget/ratio-0.5, ratio: 0.5, demo: medium,
+         plan: experiments/metaworld-budget-0.5.yaml}
+      - {sweep: results/metaworld-budget/ratio-1.0, ratio: 1.0, demo: medium,
+         plan: experiments/metaworld-budget-1.0.yaml}
+      - {sweep: results/metaworld-budget/temporal-ot-0.5, ratio: 0.5, demo: medium,
+         plan: experiments/metaworld-budget-tot.yaml}
       - {sweep: results/metaworld-budget/aligned-0.5, ratio: 0.5, demo: none}
     published:
       button-press: {orca: 14.30, temporal-ot: 3.20}

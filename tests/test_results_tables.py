@@ -1426,7 +1426,7 @@ def test_miss_kinds_name_each_miss_from_the_learned_policy_audit(tmp_path):
         for policy, (value, success) in policies.items():
             lines.append(f"{reward},{policy},5,{value},0,{success},0")
     audit = _write(tmp_path / "audit-a" / "audit.csv", "\n".join(lines) + "\n").parent
-    rows = miss_kind_rows(validation, [{"task": "a", "audit": audit}], sweep="cmp")
+    rows = miss_kind_rows(validation, [{"task": "a", "audit": audit}], validation_sweep="cmp")
     assert [(r["method"], r["kind"].split(":")[0]) for r in rows] == [
         ("ot", "diagnosis wrong"),
         ("orca", "learner missed"),
@@ -1440,6 +1440,36 @@ def test_miss_kinds_name_each_miss_from_the_learned_policy_audit(tmp_path):
     # orca: DTW's policy (20 success steps) is paid most, but it does the task: not failing
     assert orca["own learned policy (scaled, success steps)"] == "orca seed 1: 0.50, 0.0"
     assert orca["best-paid failing learned policy (scaled)"] == "orca seed 1: 0.50"
+
+
+def test_a_learner_missed_is_replaced_by_what_the_budget_study_measured():
+    """docs/metaworld/budget-study.md's rule, case by case by hand: the reward learning with
+    more updates is a starved learner (whatever env did, and while another ratio is pending);
+    not learning anywhere while env learns is the reward's failure; neither is the task beyond
+    the learner; any cell the answer still depends on being pending keeps it open; a reward
+    the study never reran keeps its class. Mutations that fail here: "yes" at 1.0 only
+    ignored, a pending env read as "no" (beyond instead of pending)."""
+    from results_tables.audits import LEARNER_MISSED, measured_kind
+
+    def cells(**learns):  # ratio "0_5" -> "0.5"
+        return {k.replace("_", "."): {"learns": v} for k, v in learns.items()}
+
+    assert measured_kind(cells(r0_5="no", r1_0="yes"), {}).startswith("starved learner")
+    assert "at r1.0 updates" in measured_kind(cells(r0_5="no", r1_0="yes"), {})
+    assert measured_kind(cells(r0_5="yes", r1_0="pending"), {}).startswith("starved learner")
+    assert measured_kind(cells(r0_5="no", r1_0="pending"), cells(r0_125="yes")).startswith(
+        "pending: the reward's"
+    )
+    fails = measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="yes"))
+    assert fails == "the reward fails: env learns the task (at r0.5), the reward at no ratio"
+    assert measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="pending")).startswith(
+        "pending: the env reward's"
+    )
+    assert measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="no")).startswith(
+        "the task is beyond this learner at this budget"
+    )
+    kept = measured_kind({}, cells(r0_125="yes"))
+    assert kept.startswith(LEARNER_MISSED) and "kept" in kept
 
 
 def _fake_sweep(folder: Path, runs: list[dict], cells: list[dict]) -> Path:

@@ -98,7 +98,7 @@ BUILDERS: dict[str, Builder] = {
     "tuning-choice": Builder(tuning_rows, frozenset({"sweep"})),
     "policy-audit": Builder(policy_audit_rows, frozenset({"audit"})),
     "policy-returns": Builder(policy_return_rows, frozenset({"audit"})),
-    "miss-kinds": Builder(miss_kind_rows, frozenset({"validation", "audit"})),
+    "miss-kinds": Builder(miss_kind_rows, frozenset({"validation", "audit", "sweep", "plan"})),
     "claims": Builder(claim_rows, frozenset({"sweep"})),
     "inspect-returns": Builder(inspect_return_rows, frozenset({"sweep", "inspect"})),
     "run-records": Builder(run_record_rows, frozenset({"records"})),

@@ -72,10 +72,13 @@ def policy_return_rows(audit: str | Path) -> list[Row]:
 
 
 def miss_kind_rows(
-    validation: str | Path, audits: Sequence[Mapping[str, Any]], sweep: str = "metaworld-cpu"
+    validation: str | Path,
+    audits: Sequence[Mapping[str, Any]],
+    validation_sweep: str = "metaworld-cpu",
+    study: Sequence[Mapping[str, Any]] | None = None,
 ) -> list[Row]:
     """Which kind each of the diagnosis's "predicted learnable, not learned" misses is, where
-    an audit with learned policies exists: one row per such miss of ``sweep`` in the
+    an audit with learned policies exists: one row per such miss of ``validation_sweep`` in the
     validation CSV (``scripts/validate-diagnosis.py validate``) whose task has an audit folder
     in ``audits`` (``{"task": ..., "audit": folder}`` each: a ``seqreward audit metaworld
     --policy-runs`` output, scored with the sweep's rewards and temperatures).
@@ -87,13 +90,21 @@ def miss_kind_rows(
     (``learned: <reward> ... seed N``) is paid less than the expert, *the learner missed* an
     optimum the diagnosis saw. Neither (the audit has no learned policy of the reward's own):
     "not audited", instead of a guess.
+
+    ``study``: the learner-budget study's sources (as :func:`budget_study_rows` takes them).
+    Each row then also says how the missed reward did on its task with more updates and how
+    the task's own reward (``env``) did at each ratio, and a "learner missed" is replaced by
+    what was measured (:func:`measured_kind`; the audit's kind kept in a column of its own).
     """
     from seqreward.envs.metaworld.policy_audit import scaled_returns
 
     folders = {entry["task"]: Path(entry["audit"]) for entry in audits}
     rows = []
     for cell in read_csv_rows(Path(validation)):
-        if cell["sweep"] != sweep or cell["verdict"] != "miss: predicted learnable, not learned":
+        if (
+            cell["sweep"] != validation_sweep
+            or cell["verdict"] != "miss: predicted learnable, not learned"
+        ):
             continue
         folder = folders.get(cell["task"])
         if folder is None or not (folder / "audit.csv").is_file():
@@ -143,11 +154,84 @@ def miss_kind_rows(
         if best_failing is not None and scaled[best_failing] >= expert:
             row["kind"] = "diagnosis wrong: a failing policy is paid as much as the expert or more"
         elif own is not None and scaled[own] < expert:
-            row["kind"] = "learner missed: the expert is paid more than the learner's policy"
+            row["kind"] = LEARNER_MISSED
         else:
             row["kind"] = "not audited (no learned policy of this reward's in the audit)"
         rows.append(row)
+    if study is None:
+        return rows
+    cells = _study_cells(study)
+    for row in rows:
+        more = {r: v for r, v in cells.get((row["task"], row["method"]), {}).items() if r != BASE}
+        env = cells.get((row["task"], "env"), {})
+        row["with more updates"] = _cell_text(more)
+        row["env reward"] = _cell_text(env)
+        row["audit's kind"] = row["kind"]
+        if row["kind"] == LEARNER_MISSED:
+            row["kind"] = measured_kind(more, env)
     return rows
+
+
+LEARNER_MISSED = "learner missed: the expert is paid more than the learner's policy"
+BASE = "0.125"  # the comparison's updates per agent step: the ratio the misses were made at
+
+
+def _study_cells(study: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], dict[str, Row]]:
+    """The study's misaligned-demo cells: ``{(task, reward): {ratio: its budget-study row}}``.
+    A source's ``plan`` (its sweep file) names the cells it will hold: one without a record
+    yet is ``pending``."""
+    import yaml
+
+    from .budget import budget_study_rows
+
+    cells: dict[tuple[str, str], dict[str, Row]] = {}
+    for source in study:
+        ratio = str(source["ratio"])
+        if "plan" in source:
+            plan = yaml.safe_load(Path(source["plan"]).read_text())
+            for task in plan["tasks"]:
+                for reward in plan["rewards"]:
+                    pending = {"learns": "pending", "seeds above 0": "0 of 0"}
+                    cells.setdefault((task, reward), {})[ratio] = pending
+        for cell in budget_study_rows([source]):
+            if cell["demo"] == "medium":
+                cells.setdefault((cell["task"], cell["reward"]), {})[ratio] = cell
+    return cells
+
+
+def _cell_text(by_ratio: Mapping[str, Row]) -> str:
+    """``0.5: no (0 of 3); 1.0: pending (1 of 2)``; ``-`` where the study ran none."""
+    if not by_ratio:
+        return "-"
+    return "; ".join(
+        f"{ratio}: {cell['learns']} ({cell['seeds above 0']})"
+        for ratio, cell in sorted(by_ratio.items(), key=lambda item: float(item[0]))
+    )
+
+
+def measured_kind(more: Mapping[str, Row], env: Mapping[str, Row]) -> str:
+    """What a "learner missed" is, by the rule written before the study
+    (docs/metaworld/budget-study.md), from the missed reward's cells at ratios above 0.125
+    (``more``) and the ``env`` reward's cells at every ratio (``{ratio: row}``, ``learns``
+    ``yes``, ``no`` or ``pending``): *starved learner* when the reward learns the task with more
+    updates; else *the reward fails* when ``env`` learns it at some ratio; else *beyond this
+    learner at this budget*. Undecided while a cell the answer depends on is pending; kept, and
+    said so, where the study did not run the reward with more updates."""
+    learns = {ratio: cell["learns"] for ratio, cell in more.items()}
+    env_learns = {ratio: cell["learns"] for ratio, cell in env.items()}
+    if not learns:
+        return f"{LEARNER_MISSED} (kept: the study did not run this reward with more updates)"
+    if "yes" in learns.values():
+        ratios = ", ".join(r for r, v in learns.items() if v == "yes")
+        return f"starved learner: the reward learns the task at {ratios} updates per step"
+    if "pending" in learns.values():
+        return "pending: the reward's runs with more updates are not all recorded"
+    if "yes" in env_learns.values():
+        ratios = ", ".join(r for r, v in env_learns.items() if v == "yes")
+        return f"the reward fails: env learns the task (at {ratios}), the reward at no ratio"
+    if "pending" in env_learns.values() or not env_learns:
+        return "pending: the env reward's runs on the task are not all recorded"
+    return "the task is beyond this learner at this budget: neither the reward nor env learns it"
 
 
 def inspect_return_rows(
@@ -197,4 +281,10 @@ def inspect_return_rows(
     return sorted(rows, key=lambda r: -float(r["final success"]))
 
 
-__all__ = ["inspect_return_rows", "miss_kind_rows", "policy_audit_rows", "policy_return_rows"]
+__all__ = [
+    "inspect_return_rows",
+    "measured_kind",
+    "miss_kind_rows",
+    "policy_audit_rows",
+    "policy_return_rows",
+]
