@@ -231,3 +231,45 @@ def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():
     assert best_model(rows) == "logistic"
     rows[1]["brier"] = 0.2  # a tie goes to the binned one, the simpler to read
     assert best_model(rows) == "binned"
+
+
+def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommendation(tmp_path):
+    """scripts/predict-fifty.py's rows from a hand-written diagnosis summary: ORCA, SDTW+ and
+    TemporalOT at their own rows (temperature ``default``, not the grid's), the recommended
+    reward added where it is none of them, each scored by the calibration's bin (chances by
+    hand: first and wide 0.8, flagged 0.1, not first 0.3) and called at 0.5."""
+    import importlib.util
+    from pathlib import Path
+
+    from seqreward.diagnosis.calibration import Calibration
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "predict-fifty.py"
+    module_spec = importlib.util.spec_from_file_location("predict_fifty", script)
+    module = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(module)
+    header = "method,temperature,factor,options,rank,ranked,margin,flags,recommended\n"
+    lines = [
+        "orca,default,,tau=0.3,1,8,0.9,,False",
+        "orca,tau=0.03,0.1,tau=0.03,1,8,0.2,,False",  # a grid row: not the reward's own
+        "sdtw+,default,,gamma=0.1,1,8,0.5,pays-stalling,False",
+        "temporal-ot,default,,eps=0.03,3,8,-0.2,,False",
+        "dtw,tau=0.5,3.0,tau=0.5,1,8,0.7,,True",
+    ]
+    summary = tmp_path / "summary.csv"
+    summary.write_text(header + "\n".join(lines) + "\n")
+    bins = {
+        "first, wide": {"cells": 10, "trained": 8, "chance": 0.8},
+        "first, narrow": {"cells": 4, "trained": 2, "chance": 0.5},
+        "not first": {"cells": 6, "trained": 2, "chance": 0.3},
+        "flagged": {"cells": 9, "trained": 1, "chance": 0.1},
+    }
+    calibration = Calibration(budget="test", cells=29, trained=13, bins=bins)
+    rows = module.prediction_rows({"a": summary}, calibration)
+    got = [(r["reward"], r["options"], r["chance"], r["call"], r["recommended"]) for r in rows]
+    assert got == [
+        ("orca", "tau=0.3", "0.80", "learns", ""),
+        ("sdtw+", "gamma=0.1", "0.10", "does not learn", ""),
+        ("temporal-ot", "eps=0.03", "0.30", "does not learn", ""),
+        ("dtw", "tau=0.5", "0.80", "learns", "yes"),
+    ]
+    assert {r["base_rate"] for r in rows} == {"0.45"}  # 13 of 29

@@ -198,6 +198,12 @@ def test_metaworld_diagnosis_reproduces_the_committed_audit_ranks():
     for label, summary in zip(audit, diagnosis.summary, strict=True):
         assert f"{summary['rank']} of {summary['ranked']}" == committed[label]["expert rank"]
         assert f"{summary['margin']:+.2f}" == committed[label]["expert margin"], label
+    # each reward's own row is at what `train metaworld --reward R` trains with (the test
+    # below): ORCA at its tuned tau, SDTW+ at its gamma, the grid's options untouched
+    configured = {v.method: dict(v.options) for v in setup.variants}
+    assert configured["orca"]["tau"] == 0.3 and configured["sdtw+"]["gamma"] == 0.1
+    assert configured["temporal-ot"]["eps"] == 0.03 and configured["ot"]["tau"] == 0.1
+    assert "gamma" not in setup.options["sdtw+"] and setup.options["orca"]["tau"] == 0.1
 
 
 def test_sequence_reward_resolves_auto_temperatures_from_its_demo():
@@ -370,3 +376,35 @@ def test_a_reacher_demo_that_holds_still_is_warned_about_and_trimmed_gets_usable
     sharpest = min(s["factor"] for s in advice.summary if s["method"] == best["method"])
     assert best["factor"] > sharpest
     assert "weak:" not in format_table(advice)
+
+
+def test_metaworlds_own_rows_are_at_the_values_its_train_command_trains_with():
+    """Each reward's configured row of ``diagnose metaworld`` is at what ``seqreward train
+    metaworld --reward R`` runs (the tuned defaults where no flag sets them; the CLI's parser
+    and config builder here, an independent path), and a value the config sets is kept.
+    Mutation tried: the configured rows left at the config's own values (ORCA at tau 0.1):
+    fails the committed-audit test above."""
+    import dataclasses
+
+    from seqreward.cli import _train_config, build_parser
+    from seqreward.envs.metaworld.run import (
+        TUNED_REWARD_DEFAULTS,
+        MetaWorldConfig,
+        reward_options,
+        trained_config,
+    )
+    from seqreward.registry import get_env
+
+    spec = get_env("metaworld")
+    config = MetaWorldConfig(task="button-press", reward="ot")
+    for reward in [*TUNED_REWARD_DEFAULTS, "dtw"]:
+        args = build_parser().parse_args(["train", "metaworld", "--reward", reward])
+        trained = _train_config(spec, args)
+        assert dataclasses.asdict(trained_config(config, reward)) == dataclasses.asdict(trained)
+    assert reward_options(trained_config(config, "orca"), "orca")["tau"] == 0.3
+    assert trained_config(config, "sdtw+").reward_options == {"gamma": 0.1}
+    set_by_user = dataclasses.replace(config, tau_reward=0.5)
+    assert trained_config(set_by_user, "orca").tau_reward == 0.5  # kept
+    own = MetaWorldConfig(task="button-press", reward="sdtw+", reward_options={"gamma": 2.0})
+    assert trained_config(own, "sdtw+").reward_options == {"gamma": 2.0}  # its own reward's
+    assert trained_config(own, "temporal-ot").reward_options == {"eps": 0.03}  # not another's

@@ -296,7 +296,8 @@ def diagnosis_setup(
     episodes succeeds, so a reward that pays the failure a learner found more than the expert
     does not rank the expert first, else neutral (shown, not ranked: they do the task, at their
     own pace); and the expert's own episodes reversed, a probe for the order-blind flag.
-    Rewards: the state distance and options of a run of ``config``.
+    Rewards: the state distance and options of a run of ``config``; each reward's own row at
+    the values ``train metaworld --reward R`` trains with (:func:`trained_config`).
     """
     from seqreward.diagnosis import EnvDiagnosis, Reference, RewardVariant
     from seqreward.distance import euclidean_distance
@@ -320,13 +321,22 @@ def diagnosis_setup(
     expert = found[EXPERT][0]
     refs.append(Reference("expert, reversed", expert[:, ::-1], "probe", "reversed"))
     options = {m: reward_options(config, m) for m in METHODS}
+    trained = {m: reward_options(trained_config(config, m), m) for m in METHODS}
     return EnvDiagnosis(
         demo=demonstration(config),
         distance=euclidean_distance,
         references=refs,
         options=options,
-        variants=[RewardVariant(m, options[m]) for m in METHODS],
+        variants=[RewardVariant(m, trained[m]) for m in METHODS],
     )
+
+
+def trained_config(config: MetaWorldConfig, reward: str) -> MetaWorldConfig:
+    """``config`` as ``seqreward train metaworld --reward REWARD`` would run it
+    (:func:`~seqreward.diagnosis.core.with_reward_defaults` of :data:`TUNED_REWARD_DEFAULTS`)."""
+    from seqreward.diagnosis.core import with_reward_defaults
+
+    return with_reward_defaults(config, reward, TUNED_REWARD_DEFAULTS)
 
 
 def learned_policies(
