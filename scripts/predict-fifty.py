@@ -12,8 +12,8 @@ summary is already written.
 
 ``predict`` writes one row per task and reward: ORCA, SDTW+, TemporalOT, and the recommended
 reward where it is none of these rows (another reward, or one of these at another
-temperature). Each of the three is its reward's own row of the diagnosis (temperature
-``default``: what ``train metaworld --reward R`` runs), with:
+temperature). Each of the three is its reward's own row of the diagnosis (the row without a
+factor: what ``train metaworld --reward R`` runs), with:
 - its rank, margin and flags;
 - the shipped calibration's chance that it trains (``load_calibration("metaworld")``), beside
   its bin's cell count and base rate;
@@ -88,7 +88,10 @@ def prediction_rows(summaries: dict[str, Path], calibration: Any) -> list[dict[s
     rows = []
     for task, path in summaries.items():
         summary = read_csv_rows(path)
-        own = {r["method"]: r for r in summary if r["temperature"] == "default"}
+        own: dict[str, dict[str, str]] = {}
+        for r in summary:  # the env's own rows have no factor (the grid's are x the cost scale)
+            if r["factor"] == "":
+                own.setdefault(r["method"], r)
         best = next((r for r in summary if r["recommended"] == "True"), None)
         chosen = [own[reward] for reward in REWARDS]
         if best is not None and best not in chosen:  # another reward, or another temperature

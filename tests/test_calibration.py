@@ -235,7 +235,7 @@ def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():
 
 def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommendation(tmp_path):
     """scripts/predict-fifty.py's rows from a hand-written diagnosis summary: ORCA, SDTW+ and
-    TemporalOT at their own rows (temperature ``default``, not the grid's), the recommended
+    TemporalOT at their own rows (no factor; not the grid's), the recommended
     reward added where it is none of them, each scored by the calibration's bin (chances by
     hand: first and wide 0.8, flagged 0.1, not first 0.3) and called at 0.5."""
     import importlib.util
@@ -249,10 +249,10 @@ def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommenda
     module_spec.loader.exec_module(module)
     header = "method,temperature,factor,options,rank,ranked,margin,flags,recommended\n"
     lines = [
-        "orca,default,,tau=0.3,1,8,0.9,,False",
+        "orca,tau=0.3,,tau=0.3,1,8,0.9,,False",
         "orca,tau=0.03,0.1,tau=0.03,1,8,0.2,,False",  # a grid row: not the reward's own
-        "sdtw+,default,,gamma=0.1,1,8,0.5,pays-stalling,False",
-        "temporal-ot,default,,eps=0.03,3,8,-0.2,,False",
+        "sdtw+,gamma=0.1,,gamma=0.1,1,8,0.5,pays-stalling,False",
+        "temporal-ot,eps=0.03,,eps=0.03,3,8,-0.2,,False",
         "dtw,tau=0.5,3.0,tau=0.5,1,8,0.7,,True",
     ]
     summary = tmp_path / "summary.csv"
