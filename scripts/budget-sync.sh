@@ -17,5 +17,7 @@ done
 .venv/bin/python scripts/render-results.py > /dev/null
 .venv/bin/python scripts/budget-curves.py
 n="$(find results/metaworld-budget -name summary.json | wc -l)"
-git add results/metaworld-budget docs/metaworld docs/RESULTS.md docs/learner_budgets.csv
+# the tables that read the study: its own, RESULTS, and the misses it reclassifies
+git add results/metaworld-budget docs/metaworld docs/RESULTS.md docs/learner_budgets.csv \
+  docs/diagnosis/miss_kinds.csv docs/diagnosis.md
 git commit -qm "Meta-World budget study: $n runs recorded" && echo "committed $n runs" || true
