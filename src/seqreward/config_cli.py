@@ -25,6 +25,7 @@ from collections.abc import Iterable, Mapping
 from typing import Any, Literal, NamedTuple, TypeVar, Union, get_args, get_origin, get_type_hints
 
 from seqreward.errors import UsageError
+from seqreward.training.common import field_default
 
 C = TypeVar("C")
 
@@ -297,12 +298,6 @@ def _fields(config_class: type) -> dict[str, tuple[dataclasses.Field, Any]]:
     return {f.name: (f, hints[f.name]) for f in dataclasses.fields(config_class) if f.init}
 
 
-def _default(field: dataclasses.Field) -> Any:
-    if field.default_factory is not dataclasses.MISSING:
-        return field.default_factory()
-    return field.default
-
-
 def add_config_arguments(
     parser: argparse.ArgumentParser,
     config_class: type,
@@ -328,7 +323,7 @@ def add_config_arguments(
         _describe(hint)  # unsupported hints fail now
         if name in excluded:
             continue
-        default = _default(field)
+        default = field_default(field)
         shown = "required" if default is dataclasses.MISSING else f"default: {_format(default)}"
         text = docs.get(name, "")
         if name == "reward" and hasattr(config_class, "valid_rewards"):
@@ -426,7 +421,7 @@ def config_from_args(
         if isinstance(value, dict) and isinstance((defaults or {}).get(name), dict):
             values[name] = {**defaults[name], **value}
     for name, (field, _) in fields.items():
-        if name not in values and _default(field) is dataclasses.MISSING:
+        if name not in values and field_default(field) is dataclasses.MISSING:
             raise UsageError(f"--{name.replace('_', '-')} is required")
     try:
         return config_class(**values)

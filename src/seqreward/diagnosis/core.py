@@ -214,30 +214,6 @@ def config_rewards(
     return options, [RewardVariant(m, options[m]) for m in METHODS]
 
 
-def with_reward_defaults(
-    config: Any, reward: str, reward_defaults: Mapping[str, Mapping[str, Any]]
-) -> Any:
-    """``config`` (a config dataclass) set to train ``reward``, with that reward's entry of
-    ``reward_defaults`` (an env spec's) for each field ``config`` leaves at its dataclass
-    default, as ``seqreward train NAME --reward REWARD`` takes them where no flag sets them.
-    The config's ``reward_options`` are its own reward's: another reward starts from none."""
-    import dataclasses
-
-    fields = {f.name: f for f in dataclasses.fields(config)}
-
-    def default(name: str) -> Any:
-        f = fields[name]
-        return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
-
-    changes: dict[str, Any] = {"reward": reward}
-    if reward != config.reward:
-        changes["reward_options"] = {}
-    for name, value in reward_defaults.get(reward, {}).items():
-        if changes.get(name, getattr(config, name)) == default(name):
-            changes[name] = value
-    return dataclasses.replace(config, **changes)
-
-
 STILL_FRACTION = 0.05  # a demo step below this share of a typical moving step barely moves
 
 

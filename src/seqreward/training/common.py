@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 
@@ -196,15 +196,34 @@ def legacy_updates_per_step(saved: dict[str, Any], rollout_steps: int, n_envs: i
     return float(gradient_steps) / rollout_steps
 
 
+def field_default(field: dataclasses.Field) -> Any:
+    """A dataclass field's default (its factory called), or ``dataclasses.MISSING``."""
+    if field.default_factory is not dataclasses.MISSING:
+        return field.default_factory()
+    return field.default
+
+
 def field_defaults(config_class: type) -> dict[str, Any]:
     """``{field: default}`` of a config dataclass (fields without a default left out)."""
-    defaults = {}
-    for f in dataclasses.fields(config_class):
-        if f.default is not dataclasses.MISSING:
-            defaults[f.name] = f.default
-        elif f.default_factory is not dataclasses.MISSING:
-            defaults[f.name] = f.default_factory()
-    return defaults
+    defaults = {f.name: field_default(f) for f in dataclasses.fields(config_class)}
+    return {name: value for name, value in defaults.items() if value is not dataclasses.MISSING}
+
+
+def with_reward_defaults(
+    config: Any, reward: str, reward_defaults: Mapping[str, Mapping[str, Any]]
+) -> Any:
+    """``config`` (a config dataclass) set to train ``reward``, with that reward's entry of
+    ``reward_defaults`` (an env spec's) for each field ``config`` leaves at its dataclass
+    default, as ``seqreward train NAME --reward REWARD`` takes them where no flag sets them.
+    The config's ``reward_options`` are its own reward's: another reward starts from none."""
+    defaults = field_defaults(type(config))
+    changes: dict[str, Any] = {"reward": reward}
+    if reward != config.reward:
+        changes["reward_options"] = {}
+    for name, value in reward_defaults.get(reward, {}).items():
+        if changes.get(name, getattr(config, name)) == defaults[name]:
+            changes[name] = value
+    return dataclasses.replace(config, **changes)
 
 
 def planned_updates(

@@ -30,6 +30,7 @@ from seqreward.training.common import (
     ENV_REWARD,
     check_reward_name,
     exploration_schedule,
+    with_reward_defaults,
 )
 from seqreward.training.off_policy import (
     DDPG_ALGO,
@@ -333,9 +334,7 @@ def diagnosis_setup(
 
 def trained_config(config: MetaWorldConfig, reward: str) -> MetaWorldConfig:
     """``config`` as ``seqreward train metaworld --reward REWARD`` would run it
-    (:func:`~seqreward.diagnosis.core.with_reward_defaults` of :data:`TUNED_REWARD_DEFAULTS`)."""
-    from seqreward.diagnosis.core import with_reward_defaults
-
+    (:func:`~seqreward.training.common.with_reward_defaults` of :data:`TUNED_REWARD_DEFAULTS`)."""
     return with_reward_defaults(config, reward, TUNED_REWARD_DEFAULTS)
 
 
