@@ -4,6 +4,7 @@ diagnosis and the predictions, committed together before any of their runs.
     python scripts/predict-fifty.py diagnose          # docs/diagnosis/fifty/<task>/
     python scripts/predict-fifty.py predict           # docs/diagnosis/predictions-fifty.csv
     python scripts/predict-fifty.py predict --check   # compare only; exit 1 when stale
+    python scripts/predict-fifty.py score [--check]   # the predictions against the runs
 
 ``diagnose`` runs ``seqreward diagnose metaworld`` on each task's demo: ORCA's random ``fast``
 warp, 3 sections, misalign seed 0 (ORCA's ``medium`` indices exist only for its ten tasks).
@@ -21,7 +22,20 @@ factor: what ``train metaworld --reward R`` runs), with:
 
 ``env``, the task's own reward, is the runs' ceiling. The diagnosis does not score it, so it
 has no row. ``predict`` refuses to write once a run is recorded under
-``results/metaworld-fifty/``: the predictions come before the runs.
+``results/metaworld-fifty/``: the predictions come before the runs. Each row's ``trained_as``
+names the runs that test it: the reward itself for its own row, ``auto`` (``train --reward
+auto``, which trains the recommendation) for the recommended row that is none of them.
+
+``score`` reads the runs under ``results/metaworld-fifty/runs/<task>/<trained_as>/`` and writes
+``docs/diagnosis/prospective-fifty.csv`` (per prediction: each seed's final success steps, the
+outcome, the verdict, and a miss's kind) and ``prospective-fifty-summary.csv`` (the calibrated
+chance against the trivial predictors on the decided rows: hit rate and Brier score; the
+recommendation against the task's trained best; each miss by name). A row **learned** when
+its final success steps per episode is above 0 on a majority of its seeds, here both of the
+two: the rule of the earlier prospective checks (2 of 3), written before these runs. A miss's
+kind: a row called ``learns`` that did not is **the reward fails** where ``env`` learns the
+task and **beyond this learner at this budget** where it does not; a row called ``does not
+learn`` that learned is **under-called**.
 """
 
 from __future__ import annotations
@@ -49,9 +63,11 @@ TASKS = (
 REWARDS = ("orca", "sdtw+", "temporal-ot")
 DEMO_FLAGS = ["--misalign", "fast", "--sections", "3", "--misalign-seed", "0"]
 LEARNS_AT = 0.5
+SCORE = "final_success_steps"  # a run's summary.json score, success steps per episode
 FIELDS = [
     "task",
     "reward",
+    "trained_as",
     "recommended",
     "options",
     "rank",
@@ -97,12 +113,14 @@ def prediction_rows(summaries: dict[str, Path], calibration: Any) -> list[dict[s
         if best is not None and best not in chosen:  # another reward, or another temperature
             chosen.append(best)
         for row in chosen:
+            is_own = any(row is own_row for own_row in chosen[: len(REWARDS)])
             flags = [f for f in row["flags"].split(";") if f]
             chance, cells = calibration.chance(int(row["rank"]), float(row["margin"]), flags)
             rows.append(
                 {
                     "task": task,
                     "reward": row["method"],
+                    "trained_as": row["method"] if is_own else "auto",
                     "recommended": "yes" if row is best else "",
                     "options": row["options"],
                     "rank": row["rank"],
@@ -144,16 +162,192 @@ def predict(check: bool) -> int:
     return 0
 
 
+SCORED = REPO / "docs" / "diagnosis" / "prospective-fifty.csv"
+SCORED_SUMMARY = REPO / "docs" / "diagnosis" / "prospective-fifty-summary.csv"
+
+
+def seed_scores(folder: Path) -> dict[int, float]:
+    """``{seed: final success steps}`` of the recorded runs in ``folder`` (``<algo>-seed<k>/``)."""
+    import json
+
+    found = {}
+    for summary in sorted(folder.glob("*seed*/summary.json")):
+        record = json.loads(summary.read_text())
+        found[int(record["seed"])] = float(record[SCORE])
+    return found
+
+
+def learned(scores: dict[int, float], seeds: int) -> str:
+    """``yes`` / ``no`` once all ``seeds`` are recorded (above 0 on a majority), else ``""``."""
+    if len(scores) < seeds:
+        return ""
+    return "yes" if sum(v > 0 for v in scores.values()) > seeds / 2 else "no"
+
+
+def check_auto_choice(folder: Path, row: dict[str, str]) -> None:
+    """Raise unless every ``auto`` run in ``folder`` trained the predicted row's reward and
+    options (the diagnosis is deterministic: a run that chose otherwise tests another row)."""
+    import json
+
+    from seqreward.diagnosis.core import RewardVariant
+
+    for saved in sorted(folder.glob("*seed*/config.json")):
+        config = json.loads(saved.read_text())["config"]
+        chose = RewardVariant(config["reward"], config["reward_options"])
+        if (chose.method, chose.described_options) != (row["reward"], row["options"]):
+            raise SystemExit(
+                f"{saved}: --reward auto trained {chose.method} ({chose.described_options}), "
+                f"not the predicted {row['reward']} ({row['options']}); its runs test another row"
+            )
+
+
+def score_rows(predictions: list[dict[str, str]], records: Path, seeds: int) -> list[dict]:
+    """Each prediction beside its runs (``records/runs/<task>/<trained_as>/``): every seed's
+    score, the outcome (their mean), ``learned``, the verdict, ``env``'s outcome on the task and
+    a miss's kind; empty where a run is missing."""
+    rows = []
+    for p in predictions:
+        folder = records / "runs" / p["task"] / p["trained_as"]
+        if p["trained_as"] == "auto":
+            check_auto_choice(folder, p)
+        scores = seed_scores(folder)
+        outcome = learned(scores, seeds)
+        env = learned(seed_scores(records / "runs" / p["task"] / "env"), seeds)
+        called = p["call"] == "learns"
+        verdict = "" if not outcome else "hit" if called == (outcome == "yes") else "miss"
+        kind = ""
+        if verdict == "miss" and not called:
+            kind = "under-called"
+        elif verdict == "miss":
+            kind = {
+                "yes": "the reward fails (env learns the task)",
+                "no": "beyond this learner at this budget (env does not learn it either)",
+                "": "pending: env's runs",
+            }[env]
+        rows.append(
+            {
+                "task": p["task"],
+                "reward": p["reward"],
+                "trained_as": p["trained_as"],
+                "options": p["options"],
+                "recommended": p["recommended"],
+                "chance": p["chance"],
+                "base_rate": p["base_rate"],
+                "call": p["call"],
+                "seeds": f"{len(scores)} of {seeds}",
+                "per_seed": ", ".join(
+                    f"{scores[k]:.1f}" if k in scores else "-" for k in range(seeds)
+                ),
+                "outcome": f"{sum(scores.values()) / len(scores):.3f}" if outcome else "",
+                "low": f"{min(scores.values()):.3f}" if outcome else "",
+                "high": f"{max(scores.values()):.3f}" if outcome else "",
+                "learned": outcome,
+                "env_learned": env,
+                "verdict": verdict,
+                "kind": kind,
+            }
+        )
+    return rows
+
+
+def score_summary(rows: list[dict]) -> list[dict]:
+    """One row per predictor on the decided rows (the calibrated chance, all-no, ORCA-only and
+    the calibration's base rate): hit rate (a chance of 0.5 or more read as "learns") and
+    Brier score; the last row counts the tasks whose recommendation is the trained best or
+    reaches the best row's lowest seed, and names each miss."""
+    done = [r for r in rows if r["verdict"]]
+    truth = [float(r["learned"] == "yes") for r in done]
+    chances = {
+        "calibrated": [float(r["chance"]) for r in done],
+        "all-no": [0.0 for _ in done],
+        "ORCA-only": [float(r["reward"] == "orca") for r in done],
+        "base rate": [float(r["base_rate"]) for r in done],
+    }
+    out = []
+    for name, chance in chances.items():
+        hits = sum((c >= LEARNS_AT) == bool(t) for c, t in zip(chance, truth, strict=True))
+        brier = sum((c - t) ** 2 for c, t in zip(chance, truth, strict=True))
+        out.append(
+            {
+                "predictor": name,
+                "rows": len(rows),
+                "decided": len(done),
+                "hits": hits,
+                "hit_rate": f"{hits / len(done):.3f}" if done else "",
+                "brier": f"{brier / len(done):.4f}" if done else "",
+                "detail": "",
+            }
+        )
+    tasks = sorted({r["task"] for r in rows})
+    decided_tasks, best_or_tied = 0, 0
+    for task in tasks:
+        mine = [r for r in rows if r["task"] == task]
+        chosen = [r for r in mine if r["recommended"] == "yes"]
+        if not chosen or not all(r["verdict"] for r in mine):
+            continue
+        decided_tasks += 1
+        best = max(mine, key=lambda r: float(r["outcome"]))
+        best_or_tied += float(chosen[0]["high"]) >= float(best["low"])
+    misses = [
+        f"{r['task']} {r['reward']} ({r['options']}; called {r['call']} at {r['chance']}, "
+        f"outcome {r['outcome']}: {r['kind']})"
+        for r in done
+        if r["verdict"] == "miss"
+    ]
+    out.append(
+        {
+            "predictor": "recommendation",
+            "rows": len(tasks),
+            "decided": decided_tasks,
+            "hits": best_or_tied,
+            "hit_rate": f"{best_or_tied / decided_tasks:.3f}" if decided_tasks else "",
+            "brier": "",
+            "detail": "misses: " + ("; ".join(misses) or "none"),
+        }
+    )
+    return out
+
+
+def score(check: bool, seeds: int = 2) -> int:
+    """Write (or, with ``check``, compare) the scored predictions and their summary."""
+    import tempfile
+
+    from seqreward.io import read_csv_rows, write_csv
+
+    if not PREDICTIONS.is_file():
+        raise SystemExit(f"no {PREDICTIONS.relative_to(REPO)}: run `predict-fifty.py predict`")
+    rows = score_rows(read_csv_rows(PREDICTIONS), RECORDS, seeds)
+    outputs = {SCORED: rows, SCORED_SUMMARY: score_summary(rows)}
+    stale = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for path, table in outputs.items():
+            fresh = write_csv(Path(tmp) / path.name, table, list(table[0])).read_bytes()
+            if not path.is_file() or path.read_bytes() != fresh:
+                stale.append(path)
+    if check:
+        for path in stale:
+            print(f"stale: {path.relative_to(REPO)} (run scripts/predict-fifty.py score)")
+        return 1 if stale else 0
+    for path, table in outputs.items():
+        write_csv(path, table, list(table[0]))
+        print(f"wrote {path.relative_to(REPO)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="step", required=True)
     sub.add_parser("diagnose", help="each task's diagnosis into docs/diagnosis/fifty/")
     p = sub.add_parser("predict", help="docs/diagnosis/predictions-fifty.csv")
     p.add_argument("--check", action="store_true", help="compare only; exit 1 when stale")
+    q = sub.add_parser("score", help="the predictions against results/metaworld-fifty/")
+    q.add_argument("--check", action="store_true", help="compare only; exit 1 when stale")
     args = parser.parse_args(argv)
     if args.step == "diagnose":
         diagnose()
         return 0
+    if args.step == "score":
+        return score(args.check)
     return predict(args.check)
 
 

@@ -1,6 +1,8 @@
 """The calibrated "will it train" chance: bins, shrinkage, leave-one-task-out and the
 comparison with trivial predictors, each against a hand-computed case."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -233,20 +235,25 @@ def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():
     assert best_model(rows) == "binned"
 
 
-def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommendation(tmp_path):
-    """scripts/predict-fifty.py's rows from a hand-written diagnosis summary: ORCA, SDTW+ and
-    TemporalOT at their own rows (no factor; not the grid's), the recommended
-    reward added where it is none of them, each scored by the calibration's bin (chances by
-    hand: first and wide 0.8, flagged 0.1, not first 0.3) and called at 0.5."""
+def _predict_fifty():
     import importlib.util
     from pathlib import Path
-
-    from seqreward.diagnosis.calibration import Calibration
 
     script = Path(__file__).resolve().parents[1] / "scripts" / "predict-fifty.py"
     module_spec = importlib.util.spec_from_file_location("predict_fifty", script)
     module = importlib.util.module_from_spec(module_spec)
     module_spec.loader.exec_module(module)
+    return module
+
+
+def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommendation(tmp_path):
+    """scripts/predict-fifty.py's rows from a hand-written diagnosis summary: ORCA, SDTW+ and
+    TemporalOT at their own rows (no factor; not the grid's), the recommended
+    reward added where it is none of them, each scored by the calibration's bin (chances by
+    hand: first and wide 0.8, flagged 0.1, not first 0.3) and called at 0.5."""
+    from seqreward.diagnosis.calibration import Calibration
+
+    module = _predict_fifty()
     header = "method,temperature,factor,options,rank,ranked,margin,flags,recommended\n"
     lines = [
         "orca,tau=0.3,,tau=0.3,1,8,0.9,,False",
@@ -265,11 +272,92 @@ def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommenda
     }
     calibration = Calibration(budget="test", cells=29, trained=13, bins=bins)
     rows = module.prediction_rows({"a": summary}, calibration)
-    got = [(r["reward"], r["options"], r["chance"], r["call"], r["recommended"]) for r in rows]
+    got = [
+        (r["reward"], r["trained_as"], r["options"], r["chance"], r["call"], r["recommended"])
+        for r in rows
+    ]
     assert got == [
-        ("orca", "tau=0.3", "0.80", "learns", ""),
-        ("sdtw+", "gamma=0.1", "0.10", "does not learn", ""),
-        ("temporal-ot", "eps=0.03", "0.30", "does not learn", ""),
-        ("dtw", "tau=0.5", "0.80", "learns", "yes"),
+        ("orca", "orca", "tau=0.3", "0.80", "learns", ""),
+        ("sdtw+", "sdtw+", "gamma=0.1", "0.10", "does not learn", ""),
+        ("temporal-ot", "temporal-ot", "eps=0.03", "0.30", "does not learn", ""),
+        ("dtw", "auto", "tau=0.5", "0.80", "learns", "yes"),  # trained by --reward auto
     ]
     assert {r["base_rate"] for r in rows} == {"0.45"}  # 13 of 29
+
+
+def _record(folder, seed, score, config=None):
+    run = folder / f"crossq-seed{seed}"
+    run.mkdir(parents=True)
+    (run / "summary.json").write_text(json.dumps({"seed": seed, "final_success_steps": score}))
+    if config is not None:
+        (run / "config.json").write_text(json.dumps({"config": config}))
+
+
+def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivial_predictors(
+    tmp_path,
+):
+    """scripts/predict-fifty.py's score, by hand on two tasks. Task a is decided: ORCA (called
+    learns) is above 0 on one seed of two, not a majority, and env learns the task, so the
+    reward fails; SDTW+ (called not) learns: under-called; TemporalOT a hit; the recommended
+    DTW, trained by --reward auto, a hit and the trained best. Task b has one seed: pending.
+    Hit rates and Brier scores by hand: calibrated 2/4, (0.64 + 0.81 + 0.09 + 0.04) / 4;
+    all-no 2/4, 2/4; ORCA-only 1/4, 3/4; base rate 0.45 2/4, (2 x 0.2025 + 2 x 0.3025) / 4."""
+    module = _predict_fifty()
+
+    def prediction(task, reward, trained_as, options, chance, recommended=""):
+        call = "learns" if chance >= 0.5 else "does not learn"
+        return {
+            "task": task,
+            "reward": reward,
+            "trained_as": trained_as,
+            "options": options,
+            "recommended": recommended,
+            "chance": f"{chance:.2f}",
+            "base_rate": "0.45",
+            "call": call,
+        }
+
+    predictions = [
+        prediction("a", "orca", "orca", "tau=0.3", 0.8),
+        prediction("a", "sdtw+", "sdtw+", "gamma=0.1", 0.1),
+        prediction("a", "temporal-ot", "temporal-ot", "eps=0.03", 0.3),
+        prediction("a", "dtw", "auto", "tau=0.5", 0.8, recommended="yes"),
+        prediction("b", "orca", "orca", "tau=0.3", 0.8, recommended="yes"),
+    ]
+    runs = tmp_path / "runs"
+    for seed, (orca, sdtw, tot, auto, env) in enumerate([(5, 1, 0, 4, 3), (0, 2, 0, 6, 2)]):
+        _record(runs / "a" / "orca", seed, orca)
+        _record(runs / "a" / "sdtw+", seed, sdtw)
+        _record(runs / "a" / "temporal-ot", seed, tot)
+        _record(runs / "a" / "auto", seed, auto, {"reward": "dtw", "reward_options": {"tau": 0.5}})
+        _record(runs / "a" / "env", seed, env)
+    _record(runs / "b" / "orca", 0, 7.0)
+    rows = module.score_rows(predictions, tmp_path, seeds=2)
+    got = [(r["reward"], r["learned"], r["verdict"], r["kind"]) for r in rows]
+    assert got == [
+        ("orca", "no", "miss", "the reward fails (env learns the task)"),
+        ("sdtw+", "yes", "miss", "under-called"),
+        ("temporal-ot", "no", "hit", ""),
+        ("dtw", "yes", "hit", ""),
+        ("orca", "", "", ""),
+    ]
+    assert rows[0]["per_seed"] == "5.0, 0.0" and rows[4]["per_seed"] == "7.0, -"
+    summary = {r["predictor"]: r for r in module.score_summary(rows)}
+    assert {k: (r["hits"], r["decided"]) for k, r in summary.items()} == {
+        "calibrated": (2, 4),
+        "all-no": (2, 4),
+        "ORCA-only": (1, 4),
+        "base rate": (2, 4),
+        "recommendation": (1, 1),  # task a: DTW the trained best; task b undecided
+    }
+    briers = {k: float(summary[k]["brier"]) for k in ("calibrated", "all-no", "ORCA-only")}
+    assert briers == pytest.approx({"calibrated": 0.395, "all-no": 0.5, "ORCA-only": 0.75})
+    assert float(summary["base rate"]["brier"]) == pytest.approx(0.2525, abs=1e-4)
+    assert "a orca (tau=0.3; called learns at 0.80" in summary["recommendation"]["detail"]
+    # an auto run that chose another reward tests another row: refused, not scored
+    other = tmp_path / "other"
+    _record(
+        other / "runs" / "a" / "auto", 0, 1.0, {"reward": "dtw", "reward_options": {"tau": 5.0}}
+    )
+    with pytest.raises(SystemExit, match="not the predicted dtw"):
+        module.score_rows(predictions[3:4], other, seeds=2)

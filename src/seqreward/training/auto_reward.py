@@ -46,7 +46,7 @@ def chosen_reward(run: Any, resume: bool) -> Any:
         raise UsageError(
             f"--reward auto: the diagnosis of {run.task}'s demo recommends no reward (each "
             f"ranks a failing episode first or is flagged; {folder / 'summary.csv'}); name "
-            "a reward yourrun."
+            "a reward yourself."
         )
     best = diagnosis.recommendation
     choice = {"reward": variant.method, "options": dict(variant.options)}
