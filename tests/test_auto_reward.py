@@ -58,3 +58,31 @@ def test_a_resumed_auto_run_keeps_its_choice_and_an_env_without_a_diagnosis_refu
     toy = get_env("toy").run_class(ToyConfig(task="walk", reward="sdtw+"), tmp_path / "toy")
     with pytest.raises(UsageError, match="--reward auto needs the env's diagnosis hook"):
         chosen_reward(toy, resume=False)
+
+
+def test_a_sweep_of_auto_runs_skips_them_when_rerun_and_reports_them_as_auto(tmp_path):
+    """A sweep's ``rewards: [auto]``: the run's config.json holds the reward its diagnosis
+    chose and ``requested_reward: auto``, so the same sweep finds it done (before, the chosen
+    reward differed from the sweep's ``auto`` and the rerun was refused); a sweep asking for the
+    chosen reward by name does not take the auto run as its own, and the report files it as
+    the method ``auto``, not pooled with hand-picked runs of the chosen reward."""
+    import dataclasses
+
+    from seqreward.errors import UsageError
+    from seqreward.experiments.report.records import discover_runs
+    from seqreward.experiments.sweep import plan_sweep, run_sweep, sweep_from_mapping
+    from seqreward.experiments.sweep.status import run_status
+
+    spec = {"env": "nav", "tasks": ["variable-pace"], "rewards": ["auto"], "seeds": [3]}
+    sweep = sweep_from_mapping({**spec, "steps": 256, "eval_every": 128})
+    run_sweep(sweep, tmp_path, workers=1, progress=False)
+    [(run, status)] = plan_sweep(sweep, tmp_path)
+    assert status == "done"
+    record = json.loads((run.path / "config.json").read_text())
+    chosen = record["config"]["reward"]
+    assert record["requested_reward"] == "auto" and chosen != "auto"
+    by_name = dataclasses.replace(run, config=dataclasses.replace(run.config, reward=chosen))
+    with pytest.raises(UsageError, match="holds a run of reward='auto'"):
+        run_status(by_name)
+    records, _ = discover_runs(tmp_path)
+    assert [r.reward for r in records] == ["auto"]

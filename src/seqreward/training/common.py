@@ -106,19 +106,21 @@ def machine() -> dict[str, Any]:
     return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform()}
 
 
-def run_record(env: str, config: Any) -> dict[str, Any]:
+def run_record(env: str, config: Any, requested_reward: str | None = None) -> dict[str, Any]:
     """The content of a run's ``config.json``.
 
     Args:
         env: the registered env's name.
         config: the run's resolved config dataclass.
+        requested_reward: the reward the run was asked for where it differs from the one it
+            trains (``auto``: the config holds the reward the diagnosis chose).
 
     Returns:
-        ``{"env", "env_module", "config", "argv", "versions", "machine"}``; ``env_module`` is
-        the module that defines the config (and registers the env), so a later reader finds the
-        env.
+        ``{"env", "env_module", "config", "argv", "versions", "machine"}``, and
+        ``"requested_reward"`` when given; ``env_module`` is the module that defines the config
+        (and registers the env), so a later reader finds the env.
     """
-    return {
+    record = {
         "env": env,
         "env_module": config_module(type(config)),
         "config": dataclasses.asdict(config),
@@ -126,6 +128,9 @@ def run_record(env: str, config: Any) -> dict[str, Any]:
         "versions": versions(),
         "machine": machine(),
     }
+    if requested_reward is not None and requested_reward != config.reward:
+        record["requested_reward"] = requested_reward
+    return record
 
 
 #: ``--reward env``: the env's own reward alone (no sequence reward), for an env whose

@@ -200,6 +200,7 @@ class Run(abc.ABC):
     ) -> None:
         self.spec = spec or type(self).spec  # None: unregistered (task and algo unknown)
         self.config = config
+        self.requested_reward: str = config.reward  # "auto" stays here; config gets the choice
         self.out = Path(out)
         self.progress = progress
         self.rows: list[dict[str, Any]] = []
@@ -386,7 +387,7 @@ class Run(abc.ABC):
             venv.seed(c.seed)
             model = self.new_model(venv)
             check_model(type(self), model)
-            write_json(self.out / "config.json", run_record(self.env, c))
+            write_json(self.out / "config.json", run_record(self.env, c, self.requested_reward))
         self.started = time.perf_counter()
         rollout = c.rollout_steps
         rounding = rounding_note(c)

@@ -150,7 +150,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "env": env,
         "algo": algo,
         "task": str(task),
-        "reward": str(config["reward"]),
+        "reward": str(record.get("requested_reward", config["reward"])),  # auto: its own method
         "seed": int(config["seed"]),
         "steps": steps,
         "updates": float(updates) if updates is not None else np.nan,

@@ -24,8 +24,18 @@ def run_status(run: RunSpec) -> str:
     saved = read_json_if_present(run.path / "config.json")
     if saved is not None:
         wanted = json.loads(json.dumps(dataclasses.asdict(run.config), default=str))
+        requested = saved.get("requested_reward")  # auto: the config holds what it chose
+        if requested is not None and requested != wanted.get("reward"):
+            raise UsageError(
+                f"{run.path} holds a run of reward={requested!r} (it trained "
+                f"{saved['config'].get('reward')!r}), but the sweep asks for "
+                f"reward={wanted.get('reward')!r}; give the sweep another --out or delete that run."
+            )
+        chosen = ("reward", "reward_options") if requested is not None else ()
         for key, value in wanted.items():
-            if key != "steps" and key in saved["config"] and saved["config"][key] != value:
+            if key == "steps" or key in chosen:
+                continue
+            if key in saved["config"] and saved["config"][key] != value:
                 raise UsageError(
                     f"{run.path} holds a run with {key}={saved['config'][key]!r}, but the sweep "
                     f"asks for {key}={value!r}; give the sweep another --out or delete that run."
