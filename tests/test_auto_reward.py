@@ -39,6 +39,8 @@ def test_auto_on_nav_variable_pace_trains_what_the_committed_validation_says_tra
         recommended = [r for r in csv.DictReader(f) if r["recommended"] == "True"]
     assert [r["method"] for r in recommended] == [choice["reward"]]
     assert "--reward auto:" in printed.err  # the choice is said
+    assert "--reward auto: recommendation: " in printed.err  # with the diagnosis's evidence
+    assert choice["warnings"] == []  # nav's demo moves at every step: nothing to warn about
 
 
 def test_a_resumed_auto_run_keeps_its_choice_and_an_env_without_a_diagnosis_refuses(tmp_path):
@@ -86,3 +88,23 @@ def test_a_sweep_of_auto_runs_skips_them_when_rerun_and_reports_them_as_auto(tmp
         run_status(by_name)
     records, _ = discover_runs(tmp_path)
     assert [r.reward for r in records] == ["auto"]
+
+
+def test_auto_refuses_options_it_would_drop_and_a_visual_humanoid_run(tmp_path, capsys):
+    """auto chooses the reward's options, so options given with it are refused, not dropped;
+    the humanoid's diagnosis is on the state distance (temperatures in metres), so auto with
+    --distance visual is refused, and so is `diagnose humanoid --distance visual`."""
+    from seqreward.cli import main
+    from seqreward.envs.nav import NavConfig, NavRun
+    from seqreward.errors import UsageError
+    from seqreward.training.auto_reward import chosen_reward
+
+    config = NavConfig(demo="variable-pace", reward="auto", reward_options={"tau": 0.5}, steps=64)
+    with pytest.raises(UsageError, match="--reward auto chooses the reward and its options"):
+        chosen_reward(NavRun(config, tmp_path / "run", progress=False), resume=False)
+    from seqreward.envs.humanoid.run import HumanoidConfig
+
+    with pytest.raises(UsageError, match="--reward auto diagnoses the state distance"):
+        HumanoidConfig(reward="auto", distance="visual")
+    assert main(["diagnose", "humanoid", "--distance", "visual", "--no-progress"]) == 2
+    assert "scores the state distance" in capsys.readouterr().err

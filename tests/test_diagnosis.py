@@ -408,3 +408,17 @@ def test_metaworlds_own_rows_are_at_the_values_its_train_command_trains_with():
     own = MetaWorldConfig(task="button-press", reward="sdtw+", reward_options={"gamma": 2.0})
     assert trained_config(own, "sdtw+").reward_options == {"gamma": 2.0}  # its own reward's
     assert trained_config(own, "temporal-ot").reward_options == {"eps": 0.03}  # not another's
+
+
+def test_diagnose_env_refuses_flags_given_before_env_and_takes_no_reward_options(capsys):
+    """`diagnose --factors 1 nav` put the demo-only diagnosis's flag where nav's command
+    never read it (and `--methods orca nav` took nav for a method): refused, naming the flags
+    and where they go. `diagnose nav` scores every method, each at its own options, so it has
+    no --reward-options (they went to a placeholder method only)."""
+    from seqreward.cli import main
+
+    assert main(["diagnose", "--factors", "1", "--methods", "orca", "nav"]) == 2
+    err = capsys.readouterr().err
+    assert "--factors, --methods given before nav" in err and "put them after nav" in err
+    assert main(["diagnose", "nav", "--reward-options", "tau=1"]) == 2
+    assert "has no flag --reward-options" in capsys.readouterr().err

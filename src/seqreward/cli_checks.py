@@ -53,16 +53,24 @@ def check_flags(parser: argparse.ArgumentParser, argv: list[str]) -> None:
 
     command = [parser.prog]
     tokens = iter(argv)
+    given: list[str] = []  # the flags given to the current command
     for token in tokens:
         if token == "--":
             return
         children = subcommands(parser)
         if not token.startswith("-") or token[1:2].isdigit():
             if token in children:
+                if given and len(command) > 1:  # `diagnose --factors 1 nav`: not nav's flags
+                    raise UsageError(
+                        f"{', '.join(given)} given before {token} belong to `{' '.join(command)}` "
+                        f"itself, not to `{' '.join(command)} {token}`: put them after {token}."
+                    )
                 parser = children[token]
                 command.append(token)
+                given = []
             continue
         flag = token.split("=", 1)[0]
+        given.append(flag)
         action = parser._option_string_actions.get(flag)
         if action is None:
             known = [f for f in parser._option_string_actions if f.startswith("--")]

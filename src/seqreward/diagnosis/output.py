@@ -12,7 +12,7 @@ from seqreward.diagnosis.calibration import Calibration
 from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis
 from seqreward.io import save_figure, write_csv
 
-__all__ = ["format_table", "plot_diagnosis", "write_diagnosis"]
+__all__ = ["format_table", "plot_diagnosis", "verdict_lines", "write_diagnosis"]
 
 ROW_FIELDS = [
     "method",
@@ -42,16 +42,21 @@ SUMMARY_FIELDS = [
 ]
 
 
+def _ranked(diagnosis: Diagnosis) -> list[dict]:
+    """The summary rows from the best to the worst: unflagged first, then by rank and margin."""
+    return sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
+
+
+def _evidence(s: dict) -> tuple[int, float, list[str]]:
+    return s["rank"], s["margin"], [f for f in s["flags"].split(";") if f]
+
+
 def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -> str:
     """The rewards from the best to the worst (unflagged first, then by the true reference's
-    rank and margin), one line each, and the recommendation; with a ``calibration``, each
-    reward's chance of training (column ``trains``) and the recommendation's in words."""
-    order = sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
+    rank and margin), one line each, and the verdict (:func:`verdict_lines`); with a
+    ``calibration``, each reward's chance of training (column ``trains``)."""
+    order = _ranked(diagnosis)
     header = ["method", "options", "x scale", "rank", "margin", "near", "best other", "flags"]
-
-    def evidence(s: dict) -> tuple[int, float, list[str]]:
-        return s["rank"], s["margin"], [f for f in s["flags"].split(";") if f]
-
     lines = [
         [
             s["method"],
@@ -68,10 +73,18 @@ def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -
     if calibration is not None:
         header.append("trains")
         for line, s in zip(lines, order, strict=True):
-            line.append(f"~{calibration.chance(*evidence(s))[0]:.2f}")
+            line.append(f"~{calibration.chance(*_evidence(s))[0]:.2f}")
     widths = [max(len(h), *(len(row[k]) for row in lines)) for k, h in enumerate(header)]
     text = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
     text += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in lines]
+    return "\n".join([*text, *verdict_lines(diagnosis, calibration)])
+
+
+def verdict_lines(diagnosis: Diagnosis, calibration: Calibration | None = None) -> list[str]:
+    """The recommendation, a weak margin's caveat, the chance that it trains (with a
+    ``calibration``) and the demo's warnings, one line each: what ``seqreward diagnose`` prints
+    under its table and ``--reward auto`` says before it trains."""
+    text = []
     best = diagnosis.recommendation
     if best is None:
         text.append(
@@ -91,14 +104,13 @@ def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -
                 "widen --factors)"
             )
     if calibration is not None:
-        chosen = best or order[0]
+        chosen = best or _ranked(diagnosis)[0]
         which = "it" if best is not None else f"the best-ranked reward ({chosen['method']})"
         text.append(
-            f"will {which} train? {calibration.describe(*evidence(chosen))}, at "
+            f"will {which} train? {calibration.describe(*_evidence(chosen))}, at "
             f"{calibration.budget}"
         )
-    text += [f"warning: {line}" for line in diagnosis.warnings]
-    return "\n".join(text)
+    return text + [f"warning: {line}" for line in diagnosis.warnings]
 
 
 def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Path:

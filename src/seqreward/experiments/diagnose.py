@@ -169,7 +169,7 @@ def diagnose_env(
     from seqreward.registry import get_env
     from seqreward.rewards import METHODS
 
-    config = replace(config, reward=next(iter(METHODS)))
+    config = replace(config, reward=next(iter(METHODS)), reward_options={})
     spec = get_env(env)
     if spec.diagnosis is None:
         raise UsageError(f"env {env!r} has no diagnosis hook; diagnose its demo with --demo.")
@@ -250,7 +250,8 @@ def add_diagnose_command(sub) -> None:
             "(:func:`diagnosis` of its registry entry).",
         )
         title = f"{spec.config_class.__name__} fields (the task and its demo)"
-        add_config_arguments(q, spec.config_class, exclude=("reward",), group_title=title)
+        exclude = ("reward", "reward_options")  # every method is scored, each at its own
+        add_config_arguments(q, spec.config_class, exclude=exclude, group_title=title)
         q.add_argument(
             "--seeds",
             type=int,

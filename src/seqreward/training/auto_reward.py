@@ -17,17 +17,31 @@ def chosen_reward(run: Any, resume: bool) -> Any:
     ``diagnosis.csv``, the heatmap) and the choice (``choice.json``) go to ``diagnosis/`` in
     the run directory; a resumed run reads the choice back from its ``config.json``.
 
+    What ``seqreward diagnose`` prints under its table (the recommendation, a weak margin, the
+    shipped calibration's chance, the demo's warnings) is said as notes before training, and the
+    warnings are kept in ``choice.json``. The diagnosis discounts returns by the run's own
+    ``gamma`` where its config has one.
+
     Raises:
-        UsageError: the env has no diagnosis hook, or no reward is recommended.
+        UsageError: options given for ``auto`` (it chooses them), the env has no diagnosis
+            hook, or no reward is recommended.
     """
+    given = getattr(run.config, "reward_options", None)
+    if given:
+        raise UsageError(
+            "--reward auto chooses the reward and its options (the temperature among them), so "
+            f"--reward-options {given} would be dropped: remove them, or "
+            "name the reward instead of auto."
+        )
     saved = run.out / "config.json"
     if resume and saved.is_file():
         chosen = json.loads(saved.read_text())["config"]
         return dataclasses.replace(
             run.config, reward=chosen["reward"], reward_options=chosen["reward_options"]
         )
+    from seqreward.diagnosis.calibration import load_calibration
     from seqreward.diagnosis.core import diagnose_env_setup, recommended_variant
-    from seqreward.diagnosis.output import write_diagnosis
+    from seqreward.diagnosis.output import verdict_lines, write_diagnosis
     from seqreward.rewards import METHODS
 
     spec = run._spec()
@@ -38,9 +52,12 @@ def chosen_reward(run: Any, resume: bool) -> Any:
         )
     scored = dataclasses.replace(run.config, reward=next(iter(METHODS)), reward_options={})
     setup = spec.diagnosis(scored, (1, 2, 3, 4, 5), (), run.progress)
-    diagnosis = diagnose_env_setup(setup, progress=run.progress)
+    discount = getattr(run.config, "gamma", 0.99)  # the learner's, as `diagnose --discount`
+    diagnosis = diagnose_env_setup(setup, discount=discount, progress=run.progress)
     folder = run.out / "diagnosis"
     write_diagnosis(diagnosis, folder, title=f"--reward auto: {run.task}")
+    for line in verdict_lines(diagnosis, load_calibration(spec.name)):
+        note(f"--reward auto: {line}")
     variant = recommended_variant(diagnosis)
     if variant is None:
         raise UsageError(
@@ -51,6 +68,7 @@ def chosen_reward(run: Any, resume: bool) -> Any:
     best = diagnosis.recommendation
     choice = {"reward": variant.method, "options": dict(variant.options)}
     choice.update({k: best[k] for k in ("temperature", "margin", "near_share")})
+    choice["warnings"] = list(diagnosis.warnings)
     write_json(folder / "choice.json", choice)
     note(f"--reward auto: {variant.method} ({variant.described_options}) for {run.task}")
     return dataclasses.replace(

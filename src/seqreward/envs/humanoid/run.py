@@ -140,6 +140,13 @@ class HumanoidConfig(OffPolicyConfig):
         super().__post_init__()
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
+        if self.reward == AUTO_REWARD and self.distance == "visual":
+            raise UsageError(
+                "--reward auto diagnoses the state distance, whose temperatures (in metres) do "
+                "not carry over to the encoder's --distance visual: name the reward `seqreward "
+                "diagnose humanoid` recommends, with a visual temperature, or drop --distance "
+                "visual."
+            )
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
             raise UsageError(f"--reward {self.reward} compares videos: add --distance visual.")
         if self.distance == "visual":
@@ -471,15 +478,21 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
     the demo-only references (:func:`~seqreward.diagnosis.demo_references`: the demo's geom
     poses replayed at the learner's ``episode_length``, stopped, reversed, stalled, ...) under
     the run's state distance and reward options. ``seeds`` draws the misaligned references
-    (its first entry); trained policies are not scored here. Visual runs are diagnosed on the
-    state distance their reward stands in for."""
+    (its first entry); trained policies are not scored here. The state distance only: a
+    visual config is refused, since its temperatures would be the state distance's."""
     import dataclasses
 
     from seqreward.diagnosis import EnvDiagnosis, demo_references
     from seqreward.diagnosis.core import config_rewards
     from seqreward.rewards import METHODS
 
-    state = dataclasses.replace(config, distance="state")
+    if config.distance != "state":
+        raise UsageError(
+            "seqreward diagnose humanoid scores the state distance, in metres: its temperatures "
+            "do not carry over to --distance visual. Drop --distance visual (the reward it "
+            "recommends carries over; tune the visual temperature on the encoder's costs)."
+        )
+    state = config
     if state.reward not in METHODS:
         state = dataclasses.replace(state, reward="sdtw+")
     reward = sequence_reward_fn(state)
