@@ -125,29 +125,30 @@ def test_the_diagnosis_table_prints_each_rewards_chance_and_the_recommendations_
 def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_path, capsys):
     """scripts/calibrate-diagnosis.py on a small validation file: a table row per scope and
     predictor, the shipped JSON per scope (an env with too few cells has none of its own),
-    --check passing on what it wrote and failing on a changed cell; a missing budget refused."""
+    --check passing on what it wrote and failing on a changed cell. Each env's budget is read
+    from its cells' sweep files (by hand: 150k steps at the default 0.125, CrossQ, 3 seeds), and
+    a cell of another budget (a 100k-step, one-seed tuning sweep) is left out and named."""
     import csv
-    import importlib.util
-    from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "scripts" / "calibrate-diagnosis.py"
-    module_spec = importlib.util.spec_from_file_location("calibrate_diagnosis", script)
-    module = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(module)
-    fields = ["env", "task", "method", "rank", "margin", "flags", "learned"]
-    rows = [
+    module = _script("calibrate-diagnosis.py")
+    experiments = tmp_path / "experiments"
+    experiments.mkdir()
+    sweeps = {
+        "mw": "env: metaworld\ntasks: [button-press]\nrewards: [orca]\nseeds: [0, 1, 2]\n"
+        "steps: 150000\n",
+        "mw-tuning": "env: metaworld\ntasks: [button-press]\nrewards: [orca]\nseeds: [0]\n"
+        "steps: 100000\n",
+        "nv": "env: nav\ntasks: [variable-pace]\nrewards: [ot]\nseeds: [1]\nsteps: 2000\n",
+    }
+    for name, text in sweeps.items():
+        (experiments / f"{name}.yaml").write_text(text)
+    fields = ["sweep", "env", "task", "method", "rank", "margin", "flags", "learned"]
+    orca = {"env": "metaworld", "method": "orca", "rank": 1, "margin": 0.8, "flags": ""}
+    rows = [{"sweep": "mw", "task": f"t{k}", **orca, "learned": "yes"} for k in range(3)]
+    rows.append({"sweep": "mw-tuning", "task": "t9", **orca, "learned": "no"})
+    rows.append(
         {
-            "env": "metaworld",
-            "task": f"t{k}",
-            "method": "orca",
-            "rank": 1,
-            "margin": 0.8,
-            "flags": "",
-            "learned": "yes",
-        }
-        for k in range(3)
-    ] + [
-        {
+            "sweep": "nv",
             "env": "nav",
             "task": "p",
             "method": "ot",
@@ -156,16 +157,22 @@ def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_pa
             "flags": "order-blind;pays-stopping",
             "learned": "no",
         }
-    ]
+    )
+
+    def write_cells():
+        with cells.open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fields)
+            writer.writeheader()
+            writer.writerows(rows)
+
     cells = tmp_path / "validation.csv"
-    with cells.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fields)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_cells()
     table, shipped = tmp_path / "calibration.csv", tmp_path / "calibration.json"
     args = ["--cells", str(cells), "--table", str(table), "--shipped", str(shipped)]
-    args += ["--budget", "metaworld=150k steps", "--budget", "nav=2k steps", "--min-cells", "3"]
+    args += ["--experiments", str(experiments), "--min-cells", "3"]
     assert module.main(args) == 0
+    err = capsys.readouterr().err
+    assert "metaworld: 1 cells of mw-tuning left out (100k agent steps" in err
     written = list(csv.DictReader(table.open()))
     assert [(r["scope"], r["predictor"]) for r in written][:3] == [
         ("metaworld", "calibrated (binned)"),
@@ -173,19 +180,16 @@ def test_the_calibration_script_writes_its_table_and_data_and_checks_them(tmp_pa
         ("metaworld", "all-no"),
     ]
     assert {r["scope"] for r in written} == {"metaworld", POOLED}  # nav: 1 cell < 3
-    assert load_calibration("metaworld", shipped).budget == "150k steps"
-    assert load_calibration("metaworld", shipped).model == "binned"  # Brier 0 ties: the simpler
+    metaworld = load_calibration("metaworld", shipped)
+    assert metaworld.budget == "150k agent steps, 0.125 updates per step, crossq, 3 seeds"
+    assert metaworld.cells == 3  # the tuning cell left out
+    assert metaworld.model == "binned"  # Brier 0 ties: the simpler
     assert load_calibration("nav", shipped).cells == 4  # the pooled fit
+    assert "nav: 2k agent steps, ppo, 1 seed" in load_calibration("nav", shipped).budget
     assert module.main([*args, "--check"]) == 0
     rows[0]["learned"] = "no"
-    with cells.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fields)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_cells()
     assert module.main([*args, "--check"]) == 1
-    with pytest.raises(SystemExit):
-        module.main(args[:6])
-    assert "--budget missing for metaworld, nav" in capsys.readouterr().err
 
 
 def test_the_logistic_fit_is_scikit_learns_ridge_logistic_regression():
@@ -235,15 +239,20 @@ def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():
     assert best_model(rows) == "binned"
 
 
-def _predict_fifty():
+def _script(name: str):
+    """A module of the repository's ``scripts/NAME`` (its file name has a hyphen)."""
     import importlib.util
     from pathlib import Path
 
-    script = Path(__file__).resolve().parents[1] / "scripts" / "predict-fifty.py"
-    module_spec = importlib.util.spec_from_file_location("predict_fifty", script)
+    script = Path(__file__).resolve().parents[1] / "scripts" / name
+    module_spec = importlib.util.spec_from_file_location(name.replace("-", "_")[:-3], script)
     module = importlib.util.module_from_spec(module_spec)
     module_spec.loader.exec_module(module)
     return module
+
+
+def _predict_fifty():
+    return _script("predict-fifty.py")
 
 
 def test_the_fifty_task_predictions_read_each_rewards_own_row_and_the_recommendation(tmp_path):
