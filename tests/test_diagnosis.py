@@ -266,7 +266,7 @@ def test_the_heatmap_has_a_colour_bar_a_highlighted_recommendation_and_no_cut_la
     assert any("(not ranked)" in t.get_text() for t in heat.get_xticklabels())
 
 
-def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_not():
+def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_not(tmp_path):
     """The still demo of the newcomer's report: 38 of 50 frames nearly still (1e-4 steps) among
     unit steps; its median step falls ~10^4-fold, and the warning says so."""
     from seqreward.diagnosis.core import demo_warnings
@@ -275,6 +275,8 @@ def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_n
     assert demo_warnings(walk, euclidean_distance) == []
     (transposed,) = demo_warnings(walk.T, euclidean_distance)
     assert "3 frames of 50 values each" in transposed and "pass demo.T" in transposed
+    embeddings = np.cumsum(np.random.default_rng(1).normal(size=(20, 64)), axis=0)
+    assert demo_warnings(embeddings, euclidean_distance) == []  # 20 frames of 64-d: no warning
     steps = np.zeros((50, 3))
     steps[1:13, 0] = 1.0  # 12 moving steps, then 37 nearly still ones
     steps[13:, 0] = 1e-4
@@ -282,6 +284,12 @@ def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_n
     assert "holds (nearly) still for 37 of its 49 steps" in still
     diagnosis = diagnose(np.cumsum(steps, axis=0), euclidean_distance, episode_length=60)
     assert diagnosis.warnings == [still]
+    from seqreward.diagnosis.output import write_diagnosis
+
+    written = write_diagnosis(diagnosis, tmp_path)
+    assert (tmp_path / "warnings.txt").read_text() == still + "\n" and written[-1].name == (
+        "warnings.txt"
+    )
 
 
 def test_near_demo_references_are_the_true_episode_a_step_or_half_a_step_off():

@@ -217,15 +217,30 @@ def config_rewards(
 STILL_FRACTION = 0.05  # a demo step below this share of a typical moving step barely moves
 
 
+def _roughness(rows: np.ndarray) -> float:
+    """(N, K) rows: the median distance between consecutive rows over the median distance
+    between any two (about 1 for unordered rows, well below 1 along a trajectory)."""
+    gaps = np.linalg.norm(np.diff(rows, axis=0), axis=1)
+    i, j = np.triu_indices(len(rows), k=1)
+    spread = float(np.median(np.linalg.norm(rows[i] - rows[j], axis=1)))
+    return float(np.median(gaps)) / spread if spread > 0 else 1.0
+
+
 def demo_warnings(demo: np.ndarray, distance: Distance) -> list[str]:
     """What about ``demo`` (M, ...) makes the diagnosis's temperatures suspect, one line each:
-    fewer frames than values per frame (a transposed (D, M) array?), and a demo that holds
-    (nearly) still for most of its steps, whose median step cost, the cost scale every
-    temperature is a multiple of, is then set by the still steps."""
+    a (D, M) array passed transposed (fewer frames than values per frame, and smoother along
+    its columns than along its rows: a 50-frame demo of 512-d embeddings is not warned about),
+    and a demo that holds (nearly) still for most of its steps, whose median step cost, the
+    cost scale every temperature is a multiple of, is then set by the still steps."""
     demo = np.asarray(demo)
     found = []
     values = int(np.prod(demo.shape[1:]))
-    if demo.ndim == 2 and len(demo) < values:
+    flat = demo.astype(np.float64)
+    if (
+        demo.ndim == 2
+        and 3 <= len(demo) < values
+        and _roughness(flat.T) < _roughness(flat)  # its columns are the trajectory
+    ):
         found.append(
             f"the demo has {len(demo)} frames of {values} values each, fewer frames than values: "
             f"if it is a transposed (D, M) array, pass demo.T ({values} frames of {len(demo)})."

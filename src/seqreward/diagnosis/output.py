@@ -10,7 +10,7 @@ import numpy as np
 
 from seqreward.diagnosis.calibration import Calibration
 from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis
-from seqreward.io import save_figure, write_csv
+from seqreward.io import save_figure, write_csv, write_text
 
 __all__ = ["format_table", "plot_diagnosis", "verdict_lines", "write_diagnosis"]
 
@@ -178,13 +178,19 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
 
 
 def write_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> list[Path]:
-    """``diagnosis.csv`` (every reward x reference), ``summary.csv`` (every reward) and
-    ``diagnosis.png`` into ``out``, each written atomically; returns their paths."""
+    """``diagnosis.csv`` (every reward x reference), ``summary.csv`` (every reward),
+    ``diagnosis.png`` and, where the demo was warned about, ``warnings.txt`` (one line each)
+    into ``out``, each written atomically; returns their paths."""
     out = Path(out)
     write_csv(out / "diagnosis.csv", diagnosis.rows, ROW_FIELDS)
     write_csv(out / "summary.csv", diagnosis.summary, SUMMARY_FIELDS)
-    return [
+    paths = [
         out / "diagnosis.csv",
         out / "summary.csv",
         plot_diagnosis(diagnosis, out / "diagnosis.png", title),
     ]
+    if diagnosis.warnings:
+        paths.append(
+            write_text(out / "warnings.txt", "".join(f"{w}\n" for w in diagnosis.warnings))
+        )
+    return paths
