@@ -430,3 +430,26 @@ def test_diagnose_env_refuses_flags_given_before_env_and_takes_no_reward_options
     assert "--factors, --methods given before nav" in err and "put them after nav" in err
     assert main(["diagnose", "nav", "--reward-options", "tau=1"]) == 2
     assert "has no flag --reward-options" in capsys.readouterr().err
+
+
+def test_the_demo_command_refuses_what_its_distances_cannot_compare(tmp_path, capsys):
+    """`diagnose --demo`: an (M, H, W) demo is refused with the reshape that fixes it; an
+    integer demo is read as continuous frames (float64), not as nav's grid cells, which would
+    drop the near-demo references; an infinite factor and a misspelt method name the flag."""
+    from seqreward.cli import main
+    from seqreward.experiments.diagnose import load_demo_array
+
+    images = tmp_path / "images.npy"
+    np.save(images, np.zeros((6, 4, 4)))
+    assert main(["diagnose", "--demo", str(images), "--episode-length", "8"]) == 2
+    assert "demo.reshape(len(demo), -1)" in capsys.readouterr().err
+    counts = tmp_path / "counts.npy"
+    np.save(counts, np.arange(12).reshape(6, 2))
+    assert load_demo_array(counts).dtype == np.float64
+    demo = tmp_path / "walk.npy"
+    np.save(demo, np.cumsum(np.ones((6, 2)), axis=0))
+    command = ["diagnose", "--demo", str(demo), "--episode-length", "8"]
+    assert main([*command, "--factors", "inf"]) == 2
+    assert "--factors must be finite positive" in capsys.readouterr().err
+    assert main([*command, "--methods", "orcaa"]) == 2
+    assert "did you mean 'orca'" in capsys.readouterr().err

@@ -38,8 +38,7 @@ class DemoDiagnosisConfig:
     """A demo-only diagnosis.
 
     Attributes:
-        demo: path of the demonstration: an ``.npy`` array of (M, D) frames (or (M, ...) for a
-            distance that takes them), M >= 2.
+        demo: path of the demonstration: an ``.npy`` array of (M, D) frames, M >= 2.
         episode_length: the learner's steps per episode, T.
         distance: ``euclidean``, ``squared-euclidean`` or ``cosine`` between frames.
         methods: the rewards to diagnose (default: every method).
@@ -66,13 +65,17 @@ class DemoDiagnosisConfig:
 
 def check_arguments(methods: list[str] | None, factors: list[float], discount: float) -> None:
     """A diagnosis's methods, temperature factors and discount, checked before any work."""
+    import math
+
     from seqreward.rewards import METHODS
+    from seqreward.training.common import check_reward_name
 
     for method in methods or []:
-        if method not in METHODS:
-            raise UsageError(f"unknown method {method!r}; valid methods are {', '.join(METHODS)}.")
-    if not factors or any(not f > 0 for f in factors):
-        raise UsageError(f"factors must be positive multiples of the cost scale, got {factors}.")
+        check_reward_name(method, list(METHODS), field="--methods name")
+    if not factors or any(not (f > 0 and math.isfinite(f)) for f in factors):
+        raise UsageError(
+            f"--factors must be finite positive multiples of the cost scale, got {factors}."
+        )
     if not 0 < discount <= 1:
         raise UsageError(f"discount must be in (0, 1], got {discount}.")
 
@@ -88,7 +91,8 @@ def _distance(name: str):
 
 
 def load_demo_array(path: str | Path):
-    """An (M, ...) demonstration from an ``.npy`` file, checked: finite, M >= 2."""
+    """An (M, D) demonstration from an ``.npy`` file, checked (numbers, finite, M >= 2) and
+    as float64: every distance of ``diagnose --demo`` compares (M, D) frames."""
     import numpy as np
 
     path = Path(path)
@@ -103,10 +107,15 @@ def load_demo_array(path: str | Path):
         demo = np.load(path, allow_pickle=False)
     except (ValueError, OSError) as error:
         raise UsageError(f"--demo: {path} is not a .npy array ({error}).") from None
-    if demo.ndim < 2 or len(demo) < 2:
+    if demo.ndim != 2 or len(demo) < 2:
+        hint = " (flatten each frame: demo.reshape(len(demo), -1))" if demo.ndim > 2 else ""
         raise UsageError(
-            f"--demo: {path} holds shape {demo.shape}; a demo is (M, D) frames with M >= 2."
+            f"--demo: {path} holds shape {demo.shape}; a demo is (M, D) frames with M >= 2"
+            f"{hint}."
         )
+    if not np.issubdtype(demo.dtype, np.number) and demo.dtype != bool:
+        raise UsageError(f"--demo: {path} holds {demo.dtype} values; a demo holds numbers.")
+    demo = demo.astype(np.float64)  # the distances here are continuous: no grid-cell mode
     bad = np.nonzero(~np.isfinite(demo.reshape(len(demo), -1)).all(axis=1))[0]
     if bad.size:
         raise UsageError(
