@@ -44,7 +44,7 @@ class DemoDiagnosisConfig:
         methods: the rewards to diagnose (default: every method).
         factors: temperatures, as multiples of the demo's cost scale.
         discount: the learner's discount of the returns.
-        seed: draws the misaligned references.
+        seed: draws the misaligned references and the near-demo references' noise.
     """
 
     demo: str
@@ -238,7 +238,8 @@ def add_diagnose_command(sub) -> None:
         "Which reward, at which temperature, for a demonstration: score reference episodes "
         "(the demo replayed, stopped, reversed, stalled; or an env's policies) with every "
         "method x temperature, rank the one that does the task, flag pays-stopping, "
-        "order-blind, pays-stalling and vanishing-return, and recommend a reward. No training."
+        "order-blind, pays-stalling, vanishing-return and pays-only-exact, and recommend a "
+        "reward. No training."
     )
     p = sub.add_parser(
         "diagnose", help="which reward for this demo? (before training)", description=description
@@ -255,8 +256,8 @@ def add_diagnose_command(sub) -> None:
         q = env_sub.add_parser(
             name,
             help=f"{name}'s own reference episodes",
-            description=f"{description} References: {name}'s "
-            "(:func:`diagnosis` of its registry entry).",
+            description=f"{description} References: {name}'s own (the diagnosis hook of "
+            "its registry entry).",
         )
         title = f"{spec.config_class.__name__} fields (the task and its demo)"
         exclude = ("reward", "reward_options")  # every method is scored, each at its own
