@@ -110,8 +110,7 @@ def load_demo_array(path: str | Path):
     if demo.ndim != 2 or len(demo) < 2:
         hint = " (flatten each frame: demo.reshape(len(demo), -1))" if demo.ndim > 2 else ""
         raise UsageError(
-            f"--demo: {path} holds shape {demo.shape}; a demo is (M, D) frames with M >= 2"
-            f"{hint}."
+            f"--demo: {path} holds shape {demo.shape}; a demo is (M, D) frames with M >= 2{hint}."
         )
     if not np.issubdtype(demo.dtype, np.number) and demo.dtype != bool:
         raise UsageError(f"--demo: {path} holds {demo.dtype} values; a demo holds numbers.")
