@@ -104,7 +104,7 @@ def test_auto_refuses_options_it_would_drop_and_a_visual_humanoid_run(tmp_path, 
         chosen_reward(NavRun(config, tmp_path / "run", progress=False), resume=False)
     from seqreward.envs.humanoid.run import HumanoidConfig
 
-    with pytest.raises(UsageError, match="--reward auto diagnoses the state distance"):
+    with pytest.raises(UsageError, match="--reward auto: the diagnosis scores the state distance"):
         HumanoidConfig(reward="auto", distance="visual")
     assert main(["diagnose", "humanoid", "--distance", "visual", "--no-progress"]) == 2
     assert "scores the state distance" in capsys.readouterr().err

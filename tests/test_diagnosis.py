@@ -453,3 +453,25 @@ def test_the_demo_command_refuses_what_its_distances_cannot_compare(tmp_path, ca
     assert "--factors must be finite positive" in capsys.readouterr().err
     assert main([*command, "--methods", "orcaa"]) == 2
     assert "did you mean 'orca'" in capsys.readouterr().err
+
+
+def test_references_and_distances_of_the_wrong_shape_are_refused_by_name():
+    """A reference of (T, D) frames (one episode without its batch axis), a distance that
+    returns (T, M) instead of (S, T, M), and progress outside [0, 1] (frame indices passed by
+    mistake) each get an error naming what is wrong, not an IndexError deep inside."""
+    from seqreward.diagnosis.references import Reference, time_warp
+
+    demo = np.cumsum(np.ones((6, 2)), axis=0)
+    true = Reference("true", demo[None], "true")
+    flat = Reference("flat", demo, "fails")  # (6, 2): read as 6 episodes of 2-d "frames"
+    with pytest.raises(ValueError, match="reference 'flat': frames of shape \\(6, 2\\)"):
+        diagnose(demo, euclidean_distance, references=[true, flat])
+
+    def unbatched(frames, demo):
+        return euclidean_distance(frames, demo)[0]
+
+    with pytest.raises(ValueError, match="distance returned shape \\(6, 6\\)"):
+        diagnose(demo, unbatched, references=[true])
+    with pytest.raises(ValueError, match="progress must lie in \\[0, 1\\]"):
+        time_warp(demo, np.array([0.0, 2.0, 5.0]))
+    assert time_warp(demo, np.array([0.0, 0.5, 1.0]))[1].tolist() == [3.5, 3.5]

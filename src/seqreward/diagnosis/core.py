@@ -403,13 +403,28 @@ def diagnose(
             f"references must hold exactly one with role 'true' (the episode that does the "
             f"task), got {len(trues)}: {[refs[i].name for i in trues]}."
         )
+    for ref in refs:  # (S, T, ...) episodes of the demo's frames
+        shape = np.shape(ref.frames)
+        if len(shape) != demo.ndim + 1 or shape[2:] != demo.shape[1:]:
+            raise ValueError(
+                f"reference {ref.name!r}: frames of shape {shape} are not (S, T, "
+                f"{', '.join(map(str, demo.shape[1:]))}) episodes of the demo's "
+                f"{demo.shape[1:]} frames; one episode of (T, ...) frames is frames[None]."
+            )
     true = trues[0]
     if near and not any(r.kind == "near" for r in refs):
         refs += near_demo_references(refs[true], demo_step(demo), seed)
+    costs = [np.asarray(distance(np.asarray(r.frames), demo), dtype=np.float64) for r in refs]
+    for ref, cost in zip(refs, costs, strict=True):
+        want = (len(ref.frames), np.shape(ref.frames)[1], len(demo))
+        if cost.shape != want:
+            raise ValueError(
+                f"distance returned shape {cost.shape} for reference {ref.name!r}; a distance "
+                f"maps (S, T, ...) episodes and (M, ...) demo frames to (S, T, M) costs, {want}."
+            )
     scale = demo_cost_scale(demo, distance)
     if variants is None:
         variants = temperature_grid(methods or list(METHODS), scale, factors, options)
-    costs = [np.asarray(distance(np.asarray(r.frames), demo), dtype=np.float64) for r in refs]
     # one batched call per reward for all references of the same length (they usually are)
     lengths = {c.shape[1] for c in costs}
     batches = {t: [i for i, c in enumerate(costs) if c.shape[1] == t] for t in lengths}

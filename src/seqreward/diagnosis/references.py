@@ -102,7 +102,13 @@ def time_warp(demo: np.ndarray, progress: np.ndarray) -> np.ndarray:
         frames, the nearest demo frame for integer or boolean ones.
     """
     demo = np.asarray(demo)
-    position = np.clip(np.asarray(progress, dtype=float), 0.0, 1.0) * (len(demo) - 1)
+    progress = np.asarray(progress, dtype=float)
+    if progress.size and not (np.all(progress >= 0.0) and np.all(progress <= 1.0)):
+        raise ValueError(
+            f"progress must lie in [0, 1] (0: the demo's first frame, 1: its last), got values "
+            f"in [{progress.min():g}, {progress.max():g}]; frame indices k are k / (M - 1)."
+        )
+    position = progress * (len(demo) - 1)
     if not np.issubdtype(demo.dtype, np.floating):
         return demo[np.rint(position).astype(int)]
     low = np.floor(position).astype(int)

@@ -28,6 +28,11 @@ ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames
 # The standing control: the env's stability reward alone, through the same training code.
 CONTROL_REWARDS = ("none",)
+STATE_ONLY = (  # why the diagnosis and --reward auto refuse --distance visual
+    "the diagnosis scores the state distance, whose temperatures (in metres) do not carry over "
+    "to --distance visual: drop it, or name the reward the diagnosis recommends and tune its "
+    "temperature on the encoder's costs."
+)
 
 # The scores a run's summary gives final_, best_ and last3_ values of.
 SUMMARY_SCORES = ("success", "standing_success", "varied_success", "varied_standing_success")
@@ -141,12 +146,7 @@ class HumanoidConfig(OffPolicyConfig):
         if self.distance not in ("state", "visual"):
             raise UsageError(f"distance must be 'state' or 'visual', got {self.distance!r}.")
         if self.reward == AUTO_REWARD and self.distance == "visual":
-            raise UsageError(
-                "--reward auto diagnoses the state distance, whose temperatures (in metres) do "
-                "not carry over to the encoder's --distance visual: name the reward `seqreward "
-                "diagnose humanoid` recommends, with a visual temperature, or drop --distance "
-                "visual."
-            )
+            raise UsageError(f"--reward auto: {STATE_ONLY}")
         if self.reward in VIDEO_REWARDS and self.distance != "visual":
             raise UsageError(f"--reward {self.reward} compares videos: add --distance visual.")
         if self.distance == "visual":
@@ -478,8 +478,7 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
     the demo-only references (:func:`~seqreward.diagnosis.demo_references`: the demo's geom
     poses replayed at the learner's ``episode_length``, stopped, reversed, stalled, ...) under
     the run's state distance and reward options. ``seeds`` draws the misaligned references
-    (its first entry); trained policies are not scored here. The state distance only: a
-    visual config is refused, since its temperatures would be the state distance's."""
+    (its first entry); trained policies are not scored here, nor a visual config (STATE_ONLY)."""
     import dataclasses
 
     from seqreward.diagnosis import EnvDiagnosis, demo_references
@@ -487,14 +486,8 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
     from seqreward.rewards import METHODS
 
     if config.distance != "state":
-        raise UsageError(
-            "seqreward diagnose humanoid scores the state distance, in metres: its temperatures "
-            "do not carry over to --distance visual. Drop --distance visual (the reward it "
-            "recommends carries over; tune the visual temperature on the encoder's costs)."
-        )
-    state = config
-    if state.reward not in METHODS:
-        state = dataclasses.replace(state, reward="sdtw+")
+        raise UsageError(f"seqreward diagnose humanoid: {STATE_ONLY}")
+    state = config if config.reward in METHODS else dataclasses.replace(config, reward="sdtw+")
     reward = sequence_reward_fn(state)
     options, variants = config_rewards(state, sequence_reward_fn)
     return EnvDiagnosis(
