@@ -441,6 +441,30 @@ def test_a_run_faster_than_the_clock_is_read_and_an_old_record_gets_its_speed(tm
     assert [r.steps_per_second for r in runs] == [1e4, 4000 / 8.0]
 
 
+def test_a_truncated_or_incomplete_summary_is_named_not_a_bare_traceback(tmp_path, capsys):
+    """``seqreward report`` on a run whose summary.json a killed process cut short, or one
+    without its final_success, stops with one line naming that file (before: a bare
+    JSONDecodeError, a KeyError). Mutations tried: read_run reading summary.json with
+    json.loads again; records' require_keys call dropped: each fails here."""
+    from seqreward.cli import main
+
+    humanoid_tree(tmp_path, seeds=[0])
+    summary = tmp_path / "runs" / "left-arm-out" / "ot" / "sac-seed0" / "summary.json"
+    whole = json.loads(summary.read_text())
+    incomplete = {k: v for k, v in whole.items() if k != "final_success"}
+    for text, message in (
+        (json.dumps(whole)[:40], "not valid JSON ("),  # cut short by a killed write
+        (json.dumps(incomplete), "no 'final_success' key"),
+    ):
+        summary.write_text(text)
+        assert main(["report", str(tmp_path), "--reps", "100"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"seqreward: error: {summary}: {message}"), err
+        assert err.endswith("; delete it or rerun the run.\n") and err.count("\n") == 1
+    summary.write_text(json.dumps(whole))
+    assert len(discover_runs(tmp_path)[0]) == 6  # the sound record: read
+
+
 def test_curve_band_interpolates_onto_shared_steps():
     a = (np.array([100, 200, 300]), np.array([0.0, 0.5, 1.0]))
     b = (np.array([150, 300, 450]), np.array([0.0, 1.0, 1.0]))

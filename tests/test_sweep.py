@@ -15,8 +15,11 @@ import pytest
 import yaml
 
 from seqreward.cli import main
+from seqreward.errors import UsageError
 from seqreward.experiments.sweep import (
+    FAILED_FILE,
     Sweep,
+    SweepFailed,
     load_sweep,
     plan_sweep,
     records_folder,
@@ -123,6 +126,59 @@ def test_per_reward_fields_set_one_rewards_runs_over_the_options(tmp_path):
     with pytest.raises(ValueError, match="both a grid field and a per_reward field"):
         no_option = {k: v for k, v in data.items() if k != "reward_scale"}
         sweep_from_mapping({**no_option, "grid": {"reward_scale": [0.1, 0.2]}})
+
+
+def test_bad_resources_and_bad_run_configs_name_the_key_the_file_and_the_run(tmp_path):
+    """cpus_per_run/gpus_per_run that are no number are refused naming the key (before: a bare
+    float() error without it, or a TypeError); a config a run's fields build wrongly names the
+    sweep file and the run; steps in a grid says to set the top-level key. Mutations tried:
+    float() back on cpus_per_run; the run's config built without its try/except; the old
+    "use 'steps' instead" message: each fails here."""
+    for key, value in (("cpus_per_run", "two"), ("cpus_per_run", [1]), ("gpus_per_run", True)):
+        with pytest.raises(ValueError) as error:
+            sweep_from_mapping({**TINY, key: value}, source="x.yaml")
+        unit = key[:3].upper()
+        assert str(error.value) == (
+            f"x.yaml: {key} must be a number (the {unit}s one run needs, e.g. {key}: 1 or 0.5), "
+            f"got {value!r}."
+        )
+    path = tmp_path / "lr.yaml"
+    path.write_text(yaml.safe_dump({**TINY, "per_reward": {"ot": {"learning_rate": -1.0}}}))
+    sweep = load_sweep(path)
+    with pytest.raises(UsageError) as error:
+        plan_sweep(sweep, tmp_path / "out")
+    assert str(error.value) == (
+        f"{path}: run (task=variable-pace, reward=ot, seed=3): learning_rate must be > 0, got -1.0."
+    )
+    with pytest.raises(ValueError) as error:
+        sweep_from_mapping({**TINY, "grid": {"steps": [320, 640]}}, source="x.yaml")
+    assert "set the top-level 'steps' key" in str(error.value)
+    assert "use 'steps'" not in str(error.value)
+
+
+def test_a_corrupt_or_incomplete_run_record_is_named_before_anything_starts(tmp_path):
+    """A truncated summary.json or config.json (a killed process, a full disk) and a config.json
+    without its config stop the sweep with one error naming the file (before: a bare
+    JSONDecodeError or KeyError). Mutations tried: run_status reading with json.loads again;
+    the required 'config' key dropped: each fails here."""
+    sweep = sweep_from_mapping({**TINY, "rewards": ["ot"]})
+    (run,) = sweep.runs(tmp_path)
+    run.path.mkdir(parents=True)
+    record = {"config": json.loads(json.dumps(dataclasses.asdict(run.config)))}
+    for name, text, message in (
+        ("summary.json", '{"steps": 3', "not valid JSON"),
+        ("config.json", '{"config": {"seed"', "not valid JSON"),
+        ("config.json", json.dumps({"env": "nav"}), "no 'config' key"),
+    ):
+        (run.path / "config.json").write_text(json.dumps(record))
+        (run.path / name).write_text(text)
+        with pytest.raises(UsageError) as error:
+            plan_sweep(sweep, tmp_path)
+        assert str(error.value).startswith(f"{run.path / name}: {message}"), error.value
+        assert str(error.value).endswith("; delete it or rerun the run.")
+        (run.path / "summary.json").unlink(missing_ok=True)
+    (run.path / "config.json").write_text(json.dumps(record))
+    assert [s for _, s in plan_sweep(sweep, tmp_path)] == ["new"]  # a sound record: read
 
 
 def test_shipped_experiment_files_are_valid(tmp_path):
@@ -321,6 +377,88 @@ def test_a_run_directory_with_another_config_is_refused(local_sweep):
     changed = Sweep(**{**sweep.__dict__, "options": {**sweep.options, "ent_coef": 0.05}})
     with pytest.raises(ValueError, match=r"ent_coef=0\.25, but the sweep asks for ent_coef=0\.05"):
         plan_sweep(changed, out)
+
+
+def toy_source_line(text: str) -> int:
+    """The line of tests/toy_env.py that holds ``text`` (once)."""
+    lines = (REPO / "tests" / "toy_env.py").read_text().splitlines()
+    (number,) = [k + 1 for k, line in enumerate(lines) if text in line]
+    return number
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failed_runs_whole_traceback_is_in_its_failed_txt(tmp_path, workers):
+    """A run that raises in setup (the toy env's broken task): its failed.txt holds the whole
+    traceback down to the raising line of toy_env.py, in this process (one worker) and from a
+    pool's worker (its traceback the error's __cause__), and the sweep's error names that
+    file. Mutations tried: failed.txt back to "Type: message" (both fail);
+    traceback.format_exception(..., chain=False) (the pool's case fails: its frames are the
+    worker's)."""
+    import toy_env  # noqa: F401 (registers the toy env)
+
+    sweep = Sweep(env="toy", tasks=("broken",), rewards=("ot",), seeds=(0,), steps=64)
+    with pytest.raises(SweepFailed) as failed:
+        run_sweep(sweep, tmp_path, workers=workers, progress=False)
+    path = tmp_path / "runs" / "broken" / "ot" / "seed0"
+    line = toy_source_line('raise RuntimeError("the broken task\'s run fails")')
+    text = (path / FAILED_FILE).read_text()
+    assert f'toy_env.py", line {line}, in setup' in text
+    assert text.endswith("RuntimeError: the broken task's run fails\n")
+    if workers == 1:
+        assert text.startswith("Traceback (most recent call last):\n")
+    else:  # the worker's traceback, then the error the pool re-raised here
+        assert text.startswith('concurrent.futures.process._RemoteTraceback: \n"""\nTraceback')
+        assert "The above exception was the direct cause of the following exception" in text
+    (result,) = failed.value.results
+    assert result.error + "\n" == text
+    assert (
+        f"  {path}: RuntimeError: the broken task's run fails (traceback: {path / FAILED_FILE})"
+        in str(failed.value).splitlines()
+    )
+
+
+def test_a_relative_out_is_made_absolute_before_the_runs_are_planned(tmp_path):
+    """A cluster's workers resolve a relative path against their own working directory: every
+    run's path (what a worker is sent) is absolute, under this directory's ``rel``. (Mutation
+    tried: ``Path(out)`` as before: the run's path is relative and this fails.)"""
+    import toy_env  # noqa: F401 (registers the toy env)
+
+    sweep = Sweep(env="toy", tasks=("broken",), rewards=("ot",), seeds=(0,), steps=64)
+    with pytest.raises(SweepFailed) as failed:  # broken fails in setup: nothing to train
+        run_sweep(sweep, "rel", workers=1, progress=False)
+    (result,) = failed.value.results
+    assert result.run.path == Path.cwd() / "rel" / "runs" / "broken" / "ot" / "seed0"
+    assert (Path.cwd() / "rel" / "sweep.json").is_file()
+
+
+def test_a_run_killed_between_the_checkpoint_swaps_renames_resumes(tmp_path):
+    """Killed after ``checkpoint -> .checkpoint.old`` and before ``.checkpoint.tmp ->
+    checkpoint``, a run holds only ``.checkpoint.old``; Run.run(resume=True) takes it back, so
+    the sweep resumes the run from it (its first evaluation row kept byte for byte, wall time
+    included) rather than training it from 0 and then deleting that checkpoint. (Mutation
+    tried: run_status looking at checkpoint/ alone: the run is "new", trained again, and this
+    fails.)"""
+    import toy_env  # noqa: F401 (registers the toy env)
+
+    sweep = Sweep(
+        env="toy",
+        tasks=("fail-once",),  # raises after its first checkpoint (64 steps), once
+        rewards=("ot",),
+        seeds=(0,),
+        steps=128,
+        options={"eval_every": 64, "checkpoint_every": 64},
+    )
+    with pytest.raises(SweepFailed):
+        run_sweep(sweep, tmp_path, workers=1, progress=False)
+    path = tmp_path / "runs" / "fail-once" / "ot" / "seed0"
+    first_row = (path / "metrics.csv").read_text().splitlines()[1]
+    (path / "checkpoint").rename(path / ".checkpoint.old")  # the swap's first rename alone
+    assert [s for _, s in plan_sweep(sweep, tmp_path)] == ["resume"]
+    (result,) = run_sweep(sweep, tmp_path, workers=1, progress=False)
+    assert result.status == "resumed" and result.summary["steps"] == 128
+    rows = (path / "metrics.csv").read_text().splitlines()
+    assert rows[1] == first_row and [r.split(",")[0] for r in rows[1:]] == ["64", "128"]
+    assert not (path / ".checkpoint.old").exists()
 
 
 KILLED = {**TINY, "steps": 960, "eval_every": 320, "checkpoint_every": 320}  # 15 rollouts

@@ -128,8 +128,10 @@ def test_failed_runs_through_the_sweep_command_a_rerun_and_the_report(tmp_path, 
     assert "seqreward: error: 2 of 3 runs failed:" in err
     assert f"{runs['broken']}: {broken}" in err and f"{runs['fail-once']}: {once}" in err
     assert "Fix the cause and rerun the same command" in err
-    assert (runs["broken"] / FAILED_FILE).read_text() == broken + "\n"
-    assert (runs["fail-once"] / FAILED_FILE).read_text() == once + "\n"
+    for task, error in (("broken", broken), ("fail-once", once)):  # each its whole traceback
+        text = (runs[task] / FAILED_FILE).read_text()
+        assert text.startswith("Traceback (most recent call last):\n")
+        assert text.endswith(error + "\n")
     assert (runs["fail-once"] / "failed-once").read_text() == "64"  # after its checkpoint
     first_row = (runs["fail-once"] / "metrics.csv").read_text().splitlines()[1]
     assert not (runs["walk"] / FAILED_FILE).exists()
@@ -137,7 +139,8 @@ def test_failed_runs_through_the_sweep_command_a_rerun_and_the_report(tmp_path, 
     assert main([*argv, "--no-progress"]) == 1
     err = capsys.readouterr().err
     assert "1 of 3 runs failed:" in err and "fail-once" not in err
-    assert (runs["broken"] / FAILED_FILE).read_text() == broken + "\n"  # one error, the new one
+    text = (runs["broken"] / FAILED_FILE).read_text()  # one error, the new one
+    assert text.count("Traceback (most recent call last)") == 1 and text.endswith(broken + "\n")
     assert not (runs["fail-once"] / FAILED_FILE).exists()
     lines = (runs["fail-once"] / "metrics.csv").read_text().splitlines()
     assert lines[1] == first_row  # kept from the checkpoint, not trained again

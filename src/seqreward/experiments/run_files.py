@@ -1,10 +1,11 @@
 """Reading run directories: :func:`read_run` is the one reader (``config.json``,
-``summary.json``, ``metrics.csv``) for reports, media and the command line."""
+``summary.json``, ``metrics.csv``) for reports, media and the command line, and
+:func:`read_json_record` the one reader of a record (a sweep's too)."""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,11 +57,43 @@ def read_metrics(run_dir: str | Path) -> dict[str, list[float]]:
     return metric_columns(read_csv_rows(Path(run_dir) / "metrics.csv"))
 
 
+def read_json_record(path: str | Path, required: Sequence[str] = ()) -> dict[str, Any] | None:
+    """The JSON object in the record ``path`` (a run's ``config.json`` or ``summary.json``), or
+    None when there is no such file.
+
+    Raises:
+        UsageError: ``path`` is not valid JSON, not an object, or lacks a ``required`` key (a
+            record half-written by a killed process, or edited by hand), naming the file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise UsageError(f"{path}: not valid JSON ({error}); delete it or rerun the run.") from None
+    if not isinstance(data, dict):
+        raise UsageError(
+            f"{path}: not a JSON object (a {type(data).__name__}); delete it or rerun the run."
+        )
+    require_keys(path, data, required)
+    return data
+
+
+def require_keys(path: str | Path, data: Mapping[str, Any], keys: Sequence[str]) -> None:
+    """Raise a UsageError naming ``path`` and the first of ``keys`` its record ``data`` lacks."""
+    missing = [key for key in keys if key not in data]
+    if missing:
+        raise UsageError(
+            f"{path}: no {missing[0]!r} key (an incomplete record); delete it or rerun the run."
+        )
+
+
 def read_run(path: str | Path) -> RunFiles:
     """Read a run directory (``config.json``, ``summary.json``, ``metrics.csv``).
 
     Raises:
-        UsageError: ``path`` has no readable ``config.json``.
+        UsageError: ``path`` has no readable ``config.json``, or a record that is not valid JSON.
     """
     path = Path(path)
     config_path = path / "config.json"
@@ -69,14 +102,10 @@ def read_run(path: str | Path) -> RunFiles:
             f"{path} is not a run directory (no config.json); runs are written by "
             "`seqreward train ENV --out DIR` or `seqreward sweep`."
         )
-    try:
-        record = json.loads(config_path.read_text())
-        if not isinstance(record["config"], dict):
-            raise TypeError("its 'config' is not a mapping")
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise UsageError(f"{config_path} is not a run's config ({error}).") from error
-    summary_path = path / "summary.json"
-    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else None
+    record = read_json_record(config_path, required=("config",))
+    if not isinstance(record["config"], dict):
+        raise UsageError(f"{config_path} is not a run's config (its 'config' is not a mapping).")
+    summary = read_json_record(path / "summary.json")
     if summary is not None and "task" not in summary:
         spec = find_env_for_config(record)
         if spec is not None and spec.task_field in record["config"]:

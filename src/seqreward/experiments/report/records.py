@@ -22,7 +22,7 @@ import numpy as np
 from seqreward.errors import UsageError
 from seqreward.experiments.report.cells import csv_count, csv_number
 from seqreward.experiments.report.scores import score_table
-from seqreward.experiments.run_files import read_metrics, read_run
+from seqreward.experiments.run_files import read_metrics, read_run, require_keys
 from seqreward.experiments.sweep import nearest_sweep_file, sweep_from_mapping
 from seqreward.registry import find_env_for_config, get_env
 
@@ -124,12 +124,14 @@ def _walk_runs(root: Path) -> tuple[list[Path], list[Path]]:
 
 def _read_run(path: Path) -> dict[str, Any] | None:
     """The fields of a :class:`RunRecord` (all but ``setting``) of the finished run at ``path``;
-    None for a run of no registered env or without a summary."""
+    None for a run of no registered env or without a summary. A summary without its
+    ``final_success`` is a UsageError naming it."""
     files = read_run(path)
     record, config, summary = files.record, files.config, files.summary
     kind = find_env_for_config(record)  # an env whose module is not importable: UsageError
     if kind is None or summary is None:
         return None
+    require_keys(path / "summary.json", summary, ("final_success",))
     env, task = kind.name, config[kind.task_field]
     algo = kind.algo_of(config)
     defaults = kind.config_defaults()  # fields a config file predates take their defaults;

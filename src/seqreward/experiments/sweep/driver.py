@@ -1,28 +1,31 @@
 """The sweep driver: :func:`run_sweep` trains every unfinished run of a sweep on a backend,
-records each failed run's error in its directory, and reports every run's result."""
+records each failed run's traceback in its directory, and reports every run's result."""
 
 from __future__ import annotations
 
 import os
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from seqreward.errors import UsageError
+from seqreward.experiments.run_files import read_json_record
 from seqreward.experiments.sweep.backends import BACKENDS, local_backend, ray_backend
 from seqreward.experiments.sweep.locking import sweep_lock
 from seqreward.experiments.sweep.schema import RunSpec, Sweep
-from seqreward.experiments.sweep.status import plan_sweep, read_json_if_present
+from seqreward.experiments.sweep.status import plan_sweep
 from seqreward.io import remove_partial_writes, write_json, write_text
 
-# A failed run's directory holds its error here until a rerun finishes it.
+# A failed run's directory holds its error's traceback here until a rerun finishes it.
 FAILED_FILE = "failed.txt"
 
 
 @dataclass(frozen=True)
 class RunResult:
     """What a sweep did with one run: ``skipped`` (already finished), ``trained``, ``resumed``
-    (continued from a checkpoint) or ``failed`` (``error`` says why)."""
+    (continued from a checkpoint) or ``failed`` (``error``: its traceback, as in its
+    ``failed.txt``)."""
 
     run: RunSpec
     status: str
@@ -36,7 +39,11 @@ class SweepFailed(RuntimeError):
     def __init__(self, results: list[RunResult]) -> None:
         self.results = results
         failed = [r for r in results if r.status == "failed"]
-        lines = [f"  {r.run.path}: {r.error.strip().splitlines()[-1]}" for r in failed]
+        lines = [
+            f"  {r.run.path}: {r.error.strip().splitlines()[-1]} (traceback: "
+            f"{r.run.path / FAILED_FILE})"
+            for r in failed
+        ]
         super().__init__(
             f"{len(failed)} of {len(results)} runs failed:\n"
             + "\n".join(lines)
@@ -56,7 +63,8 @@ def run_sweep(
 
     Args:
         sweep: the validated sweep.
-        out: the sweep directory (created); ``out/sweep.json`` records the sweep.
+        out: the sweep directory (created; made absolute, as a cluster's workers get it);
+            ``out/sweep.json`` records the sweep.
         backend: ``local`` (spawn process pool) or ``ray``.
         workers: runs at once on the local backend (default ``cores // cpus_per_run``); with a
             new local Ray instance, its CPU count is ``workers * cpus_per_run``.
@@ -68,7 +76,8 @@ def run_sweep(
         ValueError: an invalid config, a run directory holding another config, or another sweep
             running on ``out`` -- before anything is trained.
         SweepFailed: after every other run finished, when some runs failed (each failed run's
-            error is also in its directory's ``failed.txt``, removed when a rerun finishes it).
+            traceback, a pool's or Ray worker's included, is in its directory's ``failed.txt``,
+            removed when a rerun finishes it).
     """
     from tqdm.auto import tqdm
 
@@ -78,15 +87,13 @@ def run_sweep(
         raise UsageError(f"workers must be >= 1, got {workers}.")
     if address and backend != "ray":
         raise UsageError("--address is for --backend ray; add --backend ray or drop --address.")
-    out = Path(out)
+    out = Path(os.path.abspath(out))  # a cluster's workers resolve a relative path elsewhere
     plan = plan_sweep(sweep, out)
     with sweep_lock(out):
         remove_partial_writes(out)  # a killed sweep's half-written sweep.json (runs: their own)
         write_json(out / "sweep.json", sweep.to_dict())
         results = {
-            run.path: RunResult(
-                run, "skipped", summary=read_json_if_present(run.path / "summary.json")
-            )
+            run.path: RunResult(run, "skipped", summary=read_json_record(run.path / "summary.json"))
             for run, status in plan
             if status == "done"
         }
@@ -113,7 +120,8 @@ def run_sweep(
             )
             for run, status, value in submit(todo):
                 if isinstance(value, BaseException):
-                    message = f"{type(value).__name__}: {value}"
+                    # the whole chain: a pool's worker's traceback is the error's __cause__
+                    message = "".join(traceback.format_exception(value)).rstrip("\n")
                     results[run.path] = RunResult(run, "failed", error=message)
                     run.path.mkdir(parents=True, exist_ok=True)
                     write_text(run.path / FAILED_FILE, message + "\n")  # the run's own record

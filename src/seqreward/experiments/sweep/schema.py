@@ -72,6 +72,7 @@ class Sweep:
         cpus_per_run, gpus_per_run: resources one run needs (declared to Ray; the local
             backend runs ``cores // cpus_per_run`` at once).
         description: free text.
+        source: where the sweep was read from (its errors name it; not part of the sweep).
     """
 
     env: str
@@ -86,6 +87,7 @@ class Sweep:
     cpus_per_run: float = 1.0
     gpus_per_run: float = 0.0
     description: str = ""
+    source: str = field(default="sweep", compare=False)
 
     def __post_init__(self) -> None:
         kind = get_env(self.env)
@@ -112,6 +114,14 @@ class Sweep:
                 )
         if not isinstance(self.steps, int) or isinstance(self.steps, bool) or self.steps < 1:
             raise ValueError(f"steps must be a positive integer, got {self.steps!r}.")
+        for name in ("cpus_per_run", "gpus_per_run"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(
+                    f"{name} must be a number (the {name[:3].upper()}s one run needs, e.g. "
+                    f"{name}: 1 or 0.5), got {value!r}."
+                )
+            object.__setattr__(self, name, float(value))
         if self.cpus_per_run <= 0 or self.gpus_per_run < 0:
             raise ValueError(
                 f"cpus_per_run must be > 0 and gpus_per_run >= 0, got {self.cpus_per_run} "
@@ -175,7 +185,14 @@ class Sweep:
             }
             if kind.algo_field:
                 fields[kind.algo_field] = algo
-            config = config_class(**fields)
+            try:
+                config = config_class(**fields)
+            except ValueError as error:  # which run of which file: its fields come from several
+                where = f"task={task}, reward={reward}, seed={seed}"
+                where += f", algo={algo}" if len(self.algos) > 1 else ""
+                where += "".join(f", {n}={v}" for n, v in zip(names, point, strict=True))
+                kind_of = UsageError if isinstance(error, UsageError) else ValueError
+                raise kind_of(f"{self.source}: run ({where}): {error}") from None
             path = run_path(out, self.env, task, reward, algo, seed)
             label = "-".join(f"{n}={v}" for n, v in zip(names, point, strict=True))
             if names:
@@ -223,8 +240,18 @@ class Sweep:
 
 def _unknown_key_message(key: str, env: str) -> str:
     kind = get_env(env)
+    if key == "steps":  # a grid or per_reward field: the top-level key is the only one
+        return (
+            "sweep key 'steps' is set by the sweep itself, one budget for every run: set the "
+            "top-level 'steps' key (several budgets: one sweep file each, each its own --out)."
+        )
+    if key == kind.algo_field:
+        return (
+            f"sweep key {key!r} is set by the sweep itself: list the algorithms in the top-level "
+            "'algo' key (e.g. algo: [sac, crossq]), crossed with the rest."
+        )
     if key in kind.fixed_fields:
-        plural = {kind.task_field: "tasks", "reward": "rewards", "seed": "seeds"}.get(key, key)
+        plural = {kind.task_field: "tasks", "reward": "rewards", "seed": "seeds"}[key]
         return f"sweep key {key!r} is set by the sweep itself; use {plural!r} instead."
     valid = [*SWEEP_KEYS, *sorted(kind.option_fields())]
     hint = difflib.get_close_matches(key.replace("-", "_"), valid, n=1)
@@ -300,9 +327,10 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
             options=options,
             grid=_grid(data.get("grid")),
             per_reward=_per_reward(data.get("per_reward")),
-            cpus_per_run=float(data.get("cpus_per_run", 1)),
-            gpus_per_run=float(data.get("gpus_per_run", 0)),
+            cpus_per_run=data.get("cpus_per_run", 1),
+            gpus_per_run=data.get("gpus_per_run", 0),
             description=str(data.get("description", "")),
+            source=source,
         )
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None

@@ -7,21 +7,19 @@ import dataclasses
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 from seqreward.errors import UsageError
+from seqreward.experiments.run_files import read_json_record
 from seqreward.experiments.sweep.schema import RunSpec, Sweep
 
 
-def read_json_if_present(path: Path) -> dict[str, Any] | None:
-    """The JSON object in ``path``, or None when there is no such file."""
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
 def run_status(run: RunSpec) -> str:
-    """``done`` (summary reaches the steps), ``resume`` (a checkpoint to continue from) or
-    ``new`` (train from scratch). Raises ValueError when the directory holds another config."""
-    saved = read_json_if_present(run.path / "config.json")
+    """``done`` (summary reaches the steps), ``resume`` (a checkpoint to continue from, or the
+    previous one a run killed between a checkpoint swap's two renames left in
+    ``.checkpoint.old``, which :class:`~seqreward.training.run.Run` resumes from) or ``new``
+    (train from scratch). Raises ValueError when the directory holds another config, and a
+    UsageError naming a record that is not valid JSON."""
+    saved = read_json_record(run.path / "config.json", required=("config",))
     if saved is not None:
         wanted = json.loads(json.dumps(dataclasses.asdict(run.config), default=str))
         requested = saved.get("requested_reward")  # auto: the config holds what it chose
@@ -40,10 +38,13 @@ def run_status(run: RunSpec) -> str:
                     f"{run.path} holds a run with {key}={saved['config'][key]!r}, but the sweep "
                     f"asks for {key}={value!r}; give the sweep another --out or delete that run."
                 )
-    summary = read_json_if_present(run.path / "summary.json")
+    summary = read_json_record(run.path / "summary.json")
     if summary is not None and summary.get("steps", 0) >= run.config.steps:
         return "done"
-    if (run.path / "checkpoint" / "state.pkl").is_file():
+    checkpoint, old = run.path / "checkpoint", run.path / ".checkpoint.old"
+    if (checkpoint / "state.pkl").is_file():
+        return "resume"
+    if not checkpoint.is_dir() and (old / "state.pkl").is_file():  # Run.run renames it back
         return "resume"
     return "new"
 
