@@ -37,9 +37,17 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
     spec = get_env(args.env)
     if args.resume:
-        steps = given_fields(spec.config_class, args).get("steps")
-        if steps is None:  # continue to the budget the run was started with
-            steps = _saved_steps(args.resume)
+        given = given_fields(spec.config_class, args)
+        steps = given.pop("steps", None)  # None: the budget the run was started with
+        flags = [f"--{name.replace('_', '-')}" for name in given] + ["--preset"] * bool(args.preset)
+        if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
+            flags.append("--out")
+        if flags:
+            raise UsageError(
+                f"a resumed run keeps its config and directory; these flags were given: "
+                f"{', '.join(flags)}. Resume with --steps alone, or train a new run with them "
+                "(--out NEW_DIR)."
+            )
         config = resume_config(spec.run_class, args.resume, steps)
         out = args.resume
     else:
@@ -68,13 +76,6 @@ def _train_config(spec: Any, args: argparse.Namespace) -> Any:
     preset = spec.presets.get(args.preset, {}) if args.preset else {}
     defaults = spec.train_defaults(given_fields(spec.config_class, args).get("reward"), preset)
     return config_from_args(spec.config_class, args, defaults=defaults)
-
-
-def _saved_steps(run_dir: str) -> int:
-    """The step budget a run directory was started with (``--resume`` without ``--steps``)."""
-    from seqreward.experiments.run_files import read_run
-
-    return int(read_run(run_dir).config.get("steps", 0))
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:

@@ -1,10 +1,12 @@
-"""What every training run shares: thread settings and what its ``config.json`` records."""
+"""What every training run shares: thread settings, its config's shared checks, its logger and
+what its ``config.json`` records."""
 
 from __future__ import annotations
 
 import dataclasses
 import sys
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 
@@ -15,6 +17,45 @@ def configure_threads(threads: int) -> None:
 
     torch.set_num_threads(threads)
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+def check_config_fields(config: Any) -> None:
+    """The checks every run's config shares: each field its class's ``POSITIVE`` names >= 1 and
+    each of its ``NON_NEGATIVE`` >= 0, and where the config has them ``learning_rate`` > 0 and
+    ``first_episode_scale`` None or > 0. Raises a UsageError naming the field."""
+    from seqreward.errors import UsageError
+
+    for name in config.POSITIVE:
+        if int(getattr(config, name)) < 1:
+            raise UsageError(f"{name} must be >= 1, got {getattr(config, name)}.")
+    for name in config.NON_NEGATIVE:
+        if not getattr(config, name) >= 0:
+            raise UsageError(f"{name} must be >= 0, got {getattr(config, name)}.")
+    if hasattr(config, "learning_rate") and not config.learning_rate > 0:
+        raise UsageError(f"learning_rate must be > 0, got {config.learning_rate}.")
+    scale = getattr(config, "first_episode_scale", None)
+    if scale is not None and not scale > 0:
+        raise UsageError(
+            "first_episode_scale must be None (off) or a positive target (10 in the "
+            f"releases), got {scale!r}."
+        )
+
+
+def run_logger(model: Any, tb_dir: Path, algo: str, resumed: bool) -> Any:
+    """The one SB3 logger of a run, set on ``model`` (``learn`` builds a new one, with its own
+    TensorBoard writer thread and event file, on every call that finds none set); the caller
+    closes it. It writes ``tb_dir/<algo>_N``: N the latest there for a resumed run, the next
+    for a new one, as SB3 numbers them; ``tb_dir`` is the run's directory now, not the one a
+    checkpoint's model recorded."""
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import get_latest_run_id
+
+    latest = get_latest_run_id(str(tb_dir), algo)
+    number = max(latest, 1) if resumed else latest + 1
+    formats = ["stdout", "tensorboard"] if model.verbose >= 1 else ["tensorboard"]
+    logger = configure(str(tb_dir / f"{algo}_{number}"), formats)
+    model.set_logger(logger)
+    return logger
 
 
 def source_commit() -> str | None:
@@ -163,7 +204,9 @@ DEFAULT_UPDATES_PER_STEP = 0.125
 
 
 def check_updates_per_step(updates_per_step: float, rollout_steps: int) -> None:
-    """Raise a UsageError unless ``updates_per_step`` is a number > 0 (0.125, 0.5, 1, ...)."""
+    """Raise a UsageError unless ``updates_per_step`` is a finite number > 0 (0.125, 0.5, 1)."""
+    import math
+
     from seqreward.errors import UsageError
 
     if isinstance(updates_per_step, bool) or not isinstance(updates_per_step, int | float):
@@ -171,10 +214,10 @@ def check_updates_per_step(updates_per_step: float, rollout_steps: int) -> None:
             f"updates_per_step must be a number (gradient updates per agent step, e.g. 0.125, "
             f"0.5 or 1), got {updates_per_step!r}."
         )
-    if not updates_per_step > 0:
+    if not (updates_per_step > 0 and math.isfinite(updates_per_step)):
         raise UsageError(
-            f"updates_per_step must be > 0 (gradient updates per agent step), got "
-            f"{updates_per_step!r}."
+            f"updates_per_step must be a finite number > 0 (gradient updates per agent step), "
+            f"got {updates_per_step!r}."
         )
     if updates_per_rollout(updates_per_step, rollout_steps) < 1:
         raise UsageError(

@@ -64,15 +64,18 @@ class OffPolicyConfig(RunConfig):
     ALGOS: ClassVar[tuple[str, ...]] = ("sac", "crossq")
     #: Config fields that must be >= 1 (a subclass adds its own).
     POSITIVE: ClassVar[tuple[str, ...]] = (
-        "steps",
+        *RunConfig.POSITIVE,
         "n_envs",
-        "eval_every",
         "eval_episodes",
         "batch_size",
         "crossq_critic_width",
     )
     #: Config fields that must be >= 0 (a subclass adds its own).
-    NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("learning_starts", "late_evals", "env_reward_weight")
+    NON_NEGATIVE: ClassVar[tuple[str, ...]] = (
+        *RunConfig.NON_NEGATIVE,
+        "learning_starts",
+        "late_evals",
+    )
 
     algo: str = "sac"
     crossq_critic_width: int = 256
@@ -105,20 +108,7 @@ class OffPolicyConfig(RunConfig):
             raise UsageError(f"algo must be one of {', '.join(self.ALGOS)}, got {self.algo!r}.")
         if not re.fullmatch(r"cpu|auto|mps|cuda(:\d+)?", str(self.device)):
             raise UsageError(f"device must be cpu, cuda, cuda:N, mps or auto, got {self.device!r}.")
-        for name in self.POSITIVE:
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        for name in self.NON_NEGATIVE:
-            if not getattr(self, name) >= 0:
-                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
-        for name in ("learning_rate",):
-            if not getattr(self, name) > 0:
-                raise UsageError(f"{name} must be > 0, got {getattr(self, name)}.")
-        if self.first_episode_scale is not None and not self.first_episode_scale > 0:
-            raise UsageError(
-                "first_episode_scale must be None (off) or a positive target (10 in the "
-                f"releases), got {self.first_episode_scale!r}."
-            )
+        super().__post_init__()  # POSITIVE, NON_NEGATIVE, learning_rate, first_episode_scale
         check_updates_per_step(self.updates_per_step, self.rollout_steps)
         if self.replay_capacity < self.rollout_steps:
             raise UsageError(

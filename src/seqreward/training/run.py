@@ -39,8 +39,10 @@ from seqreward.io import remove_partial_writes, write_csv, write_json
 from seqreward.training.auto_reward import chosen_reward
 from seqreward.training.common import (
     AUTO_REWARD,
+    check_config_fields,
     configure_threads,
     gradient_updates,
+    run_logger,
     run_record,
 )
 from seqreward.training.contract import apply_env_reward, check_metrics_row, check_model, check_venv
@@ -113,7 +115,9 @@ CONFIG_FIELDS = ("reward", "seed", "steps", "eval_every", "checkpoint_every", "t
 class RunConfig:
     """The fields every run's config needs; an env's config subclasses it (or has them itself)
     and adds its task field and its own settings. ``__post_init__`` is where a config checks
-    itself (raise :class:`~seqreward.errors.UsageError` or ValueError naming the field).
+    itself (raise :class:`~seqreward.errors.UsageError` or ValueError naming the field); this
+    one checks the fields :attr:`POSITIVE` and :attr:`NON_NEGATIVE` name (a subclass extends
+    them and calls it).
 
     Attributes:
         reward: a :data:`seqreward.METHODS` name.
@@ -133,6 +137,14 @@ class RunConfig:
     checkpoint_every: int = 10_000
     threads: int = 1
     env_reward_weight: float = 0.0
+
+    #: Fields that must be >= 1 (a subclass adds its own: ``(*RunConfig.POSITIVE, ...)``).
+    POSITIVE: ClassVar[tuple[str, ...]] = ("steps", "eval_every", "checkpoint_every", "threads")
+    #: Fields that must be >= 0 (a subclass adds its own).
+    NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("env_reward_weight",)
+
+    def __post_init__(self) -> None:
+        check_config_fields(self)
 
     @property
     def rollout_steps(self) -> int:
@@ -170,7 +182,8 @@ class Run(abc.ABC):
       the frames and scores each finished episode; the run reads its ``ledger``.
     * :meth:`new_model`: a fresh SB3 / SBX model on that venv, seeded with ``config.seed``,
       with the sequence buffer (``SequenceReplayBuffer`` or ``SequenceRolloutBuffer``) on
-      ``venv.ledger``, ``tensorboard_log=self.out / "tb"``.
+      ``venv.ledger``, ``tensorboard_log=self.out / "tb"`` (the run sets one logger there for
+      all its ``learn`` calls: :func:`~seqreward.training.common.run_logger`).
     * :meth:`algorithm`: the model's class, to load checkpoints with (``SAC``, ``PPO``, ...).
     * :meth:`evaluate`: one evaluation of the current policy, a metrics row: a dict with
       ``step`` (the given step) and ``success`` (a float, the env's own success measure that
@@ -378,11 +391,14 @@ class Run(abc.ABC):
         old = self.out / ".checkpoint.old"
         if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
             old.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
-        if resume and self.checkpoint_dir.is_dir():
+        resumed = resume and self.checkpoint_dir.is_dir()
+        if resumed:
             check_resume_versions(self.out)
             model = self.load_checkpoint(venv)
             self._reseed(model, venv)
         else:
+            if resume:  # stopped before its first checkpoint: nothing trained is lost
+                note(f"{self.out} has no checkpoint to resume from yet: training from step 0.")
             set_random_seed(c.seed)
             venv.seed(c.seed)
             model = self.new_model(venv)
@@ -400,6 +416,7 @@ class Run(abc.ABC):
             return next((s for s in schedule if s > step), c.steps + 1)
 
         next_eval = after(model.num_timesteps)
+        logger = run_logger(model, self.out / "tb", self.algo, resumed)  # every learn()'s
         bar = tqdm(
             total=c.steps,
             initial=model.num_timesteps,
@@ -407,34 +424,36 @@ class Run(abc.ABC):
             desc=f"{self.task} {c.reward} s{c.seed}",
             unit="step",
         )
-        callbacks = [_pinned_budget(c.steps), *self.callbacks()]
-        switch = self.switch_step()
-        while model.num_timesteps < c.steps:
-            target = min(c.steps, model.num_timesteps + chunk)
-            if switch is not None and model.num_timesteps < switch:
-                target = min(target, switch)
-            while model.num_timesteps < target:
-                before = model.num_timesteps
-                model.learn(
-                    total_timesteps=min(target, next_eval) - model.num_timesteps,
-                    reset_num_timesteps=model.num_timesteps == 0,  # tb/<algo>_1, then kept
-                    tb_log_name=self.algo,
-                    callback=callbacks,
-                )
-                bar.update(model.num_timesteps - before)
-                if model.num_timesteps >= next_eval:
-                    row = self._record(self.evaluate(model, model.num_timesteps))
-                    for key in ("success", *self.summary_scores):
-                        if row.get(key, "") != "":
-                            model.logger.record(f"eval/{key}", row[key])
-                    model.logger.dump(model.num_timesteps)
-                    bar.set_postfix(success=f"{row['success']:.2f}")
-                    next_eval = after(model.num_timesteps)
-            if model.num_timesteps == switch:
-                self._switch_reward(model, venv)  # before the checkpoint: a resume starts there
-            self.save_checkpoint(model)
-            self._reseed(model, venv)  # as a resumed run does: the two go on identically
-        bar.close()
+        try:
+            callbacks = [_pinned_budget(c.steps), *self.callbacks()]
+            switch = self.switch_step()
+            while model.num_timesteps < c.steps:
+                target = min(c.steps, model.num_timesteps + chunk)
+                if switch is not None and model.num_timesteps < switch:
+                    target = min(target, switch)
+                while model.num_timesteps < target:
+                    before = model.num_timesteps
+                    model.learn(
+                        total_timesteps=min(target, next_eval) - model.num_timesteps,
+                        reset_num_timesteps=model.num_timesteps == 0,  # episode counters
+                        callback=callbacks,
+                    )
+                    bar.update(model.num_timesteps - before)
+                    if model.num_timesteps >= next_eval:
+                        row = self._record(self.evaluate(model, model.num_timesteps))
+                        for key in ("success", *self.summary_scores):
+                            if row.get(key, "") != "":
+                                model.logger.record(f"eval/{key}", row[key])
+                        model.logger.dump(model.num_timesteps)
+                        bar.set_postfix(success=f"{row['success']:.2f}")
+                        next_eval = after(model.num_timesteps)
+                if model.num_timesteps == switch:
+                    self._switch_reward(model, venv)  # before the checkpoint: a resume starts there
+                self.save_checkpoint(model)
+                self._reseed(model, venv)  # as a resumed run does: the two go on identically
+        finally:  # a failed run leaves no progress bar or TensorBoard writer behind
+            bar.close()
+            logger.close()
         if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
             self._record(self.evaluate(model, model.num_timesteps))
         model.save(self.out / "model.zip")

@@ -19,14 +19,14 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from seqreward.errors import UsageError
 from seqreward.io import atomic_write, save_figure
-from seqreward.training.common import AUTO_REWARD
-from seqreward.training.run import Run
+from seqreward.training.common import AUTO_REWARD, check_config_fields
+from seqreward.training.run import Run, RunConfig
 
 METRIC_FIELDS = ["step", "success", "sequence_return", "cells"]
 
@@ -111,6 +111,23 @@ class NavConfig:
     threads: int = 1
     env_reward_weight: float = 0.0
 
+    #: Fields that must be >= 1 (POSITIVE) and >= 0 (NON_NEGATIVE), every run's among them:
+    #: :func:`~seqreward.training.common.check_config_fields` checks them.
+    POSITIVE: ClassVar[tuple[str, ...]] = (
+        *RunConfig.POSITIVE,
+        "episode_length",
+        "n_envs",
+        "n_epochs",
+        "batch_size",
+        "rollout_episodes",
+    )
+    NON_NEGATIVE: ClassVar[tuple[str, ...]] = (
+        *RunConfig.NON_NEGATIVE,
+        "ent_coef",
+        "vf_coef",
+        "late_evals",
+    )
+
     @classmethod
     def valid_rewards(cls) -> tuple[str, ...]:
         """The names ``reward`` takes."""
@@ -130,20 +147,7 @@ class NavConfig:
         if self.algo not in ("ppo", "dqn"):
             raise UsageError(f"algo must be ppo or dqn, got {self.algo!r}.")
         check_reward_name(self.reward, self.valid_rewards())
-        names = ("steps", "episode_length", "n_envs", "n_epochs", "batch_size", "eval_every")
-        for name in (*names, "rollout_episodes"):
-            if int(getattr(self, name)) < 1:
-                raise UsageError(f"{name} must be >= 1, got {getattr(self, name)}.")
-        if not self.learning_rate > 0:
-            raise UsageError(f"learning_rate must be > 0, got {self.learning_rate}.")
-        for name in ("ent_coef", "vf_coef"):
-            if not getattr(self, name) >= 0:
-                raise UsageError(f"{name} must be >= 0, got {getattr(self, name)}.")
-        if self.first_episode_scale is not None and not self.first_episode_scale > 0:
-            raise UsageError(
-                "first_episode_scale must be None (off) or a positive target (10 in the "
-                f"releases), got {self.first_episode_scale!r}."
-            )
+        check_config_fields(self)  # POSITIVE, NON_NEGATIVE, learning_rate, first_episode_scale
         if self.ent_coef_schedule is not None:
             schedule = [tuple(map(float, point)) for point in self.ent_coef_schedule]
             pairs = all(len(point) == 2 for point in schedule)
@@ -160,8 +164,6 @@ class NavConfig:
                     f"increasing from 0 and ent_coef >= 0, e.g. [[0, 0.1], [0.6, 0.02]]; got "
                     f"{self.ent_coef_schedule!r}."
                 )
-        if self.late_evals < 0:
-            raise UsageError(f"late_evals must be >= 0, got {self.late_evals}.")
         if self.steps < self.episode_length * self.n_envs:
             raise UsageError(
                 f"steps={self.steps} is less than one rollout "
