@@ -430,6 +430,9 @@ def test_diagnose_env_refuses_flags_given_before_env_and_takes_no_reward_options
     assert "--factors, --methods given before nav" in err and "put them after nav" in err
     assert main(["diagnose", "nav", "--reward-options", "tau=1"]) == 2
     assert "has no flag --reward-options" in capsys.readouterr().err
+    for env in ("nav", "humanoid"):  # no trained-policy references: refused, not ignored
+        assert main(["diagnose", env, "--policy-runs", "some/run", "--no-progress"]) == 2
+        assert "scores no trained policies" in capsys.readouterr().err
 
 
 def test_the_demo_command_refuses_what_its_distances_cannot_compare(tmp_path, capsys):

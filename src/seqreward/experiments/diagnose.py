@@ -266,15 +266,17 @@ def add_diagnose_command(sub) -> None:
             type=int,
             nargs="+",
             default=[1, 2, 3, 4, 5],
-            help="placement seeds, one episode of every reference policy each (1 2 3 4 5)",
+            help="Meta-World: placement seeds, one episode of every reference policy each; the "
+            "humanoid: the first draws the misaligned references; nav: unused (1 2 3 4 5)",
         )
         q.add_argument(
             "--policy-runs",
             nargs="+",
             default=[],
             metavar="RUN_DIR",
-            help="finished runs whose final policies join the references (ranked as failing "
-            "when they never succeed: is your learner's failure paid more than the expert?)",
+            help="Meta-World: finished runs whose final policies join the references (ranked "
+            "as failing when they never succeed: is your learner's failure paid more than the "
+            "expert?)",
         )
         q.add_argument("--methods", nargs="+", default=None, help="rewards (default: all)")
         q.add_argument(

@@ -485,8 +485,9 @@ def diagnosis_setup(config: HumanoidConfig, seeds=(), policy_runs=(), progress: 
     from seqreward.diagnosis.core import config_rewards
     from seqreward.rewards import METHODS
 
-    if config.distance != "state":
-        raise UsageError(f"seqreward diagnose humanoid: {STATE_ONLY}")
+    if config.distance != "state" or policy_runs:
+        why = STATE_ONLY if not policy_runs else "it scores no trained policies (--policy-runs)."
+        raise UsageError(f"seqreward diagnose humanoid: {why}")
     state = config if config.reward in METHODS else dataclasses.replace(config, reward="sdtw+")
     reward = sequence_reward_fn(state)
     options, variants = config_rewards(state, sequence_reward_fn)

@@ -419,6 +419,12 @@ def diagnosis_setup(config: NavConfig, seeds=(), policy_runs=(), progress: bool 
     from seqreward.diagnosis.core import config_rewards
     from seqreward.envs.nav.env import START
 
+    if policy_runs:
+        raise UsageError(
+            "seqreward diagnose nav scores no trained policies (--policy-runs is Meta-World's); "
+            "drop it, or hold a trained run's episodes against the demo with seqreward inspect."
+        )
+
     reward = sequence_reward_fn(config)
     demo = [tuple(int(v) for v in cell) for cell in reward.demo]
     steps = config.episode_length
