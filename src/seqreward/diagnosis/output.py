@@ -4,6 +4,7 @@ the heatmap ``diagnosis.png``."""
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from seqreward.diagnosis.calibration import Calibration
 from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis
 from seqreward.io import save_figure, write_csv, write_text
 
-__all__ = ["format_table", "plot_diagnosis", "verdict_lines", "write_diagnosis"]
+__all__ = ["format_table", "plot_diagnosis", "rank_heatmap", "verdict_lines", "write_diagnosis"]
 
 ROW_FIELDS = [
     "method",
@@ -119,11 +120,6 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
     column outlined in red, the recommended reward's row outlined and its label in bold, each
     reward's flags beside its name, and the unranked references (probes, and policies shown
     for comparison) marked as such in their column labels and a note."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     labels = [f"{s['method']} ({s['temperature']})" for s in diagnosis.summary]
     refs = list(dict.fromkeys(r["reference"] for r in diagnosis.rows))
     roles = {r["reference"]: r["role"] for r in diagnosis.rows}
@@ -149,29 +145,65 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
     columns = [
         f"{name} (not ranked)" if off else name for name, off in zip(refs, unranked, strict=True)
     ]
-    width = 0.9 * n_refs + 0.06 * max(len(label) for label in labels) + 3.0
-    fig, ax = plt.subplots(figsize=(width, 0.3 * len(labels) + 2.6))
-    image = ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
-    for i, j in itertools.product(range(len(labels)), range(n_refs)):
-        color = "black" if scaled[i, j] > 0.6 else "white"
-        ax.text(j, i, ranks[i][j], ha="center", va="center", fontsize=7, color=color)
-    ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, len(labels), fill=False, lw=2, ec="red"))
-    ax.set_xticks(range(n_refs), columns, rotation=30, ha="right", fontsize=7)
-    ax.set_yticks(range(len(labels)), labels, fontsize=7)
-    if recommended is not None:
-        ax.add_patch(
-            plt.Rectangle((-0.5, recommended - 0.5), n_refs, 1, fill=False, lw=2, ec="orange")
-        )
-        ax.get_yticklabels()[recommended].set_fontweight("bold")
-    bar = fig.colorbar(image, ax=ax, fraction=0.04, pad=0.02)
-    bar.set_label("return, scaled per reward (0: its lowest reference, 1: its highest)", fontsize=7)
-    bar.ax.tick_params(labelsize=7)
-    ax.set_title(title or "Which reward?", fontsize=9)
     notes = "numbers: the reward's rank of each ranked reference (red: the true one)"
     if any(unranked):
         notes += "; not ranked: probes and policies shown for comparison, not scored"
-    fig.text(0.01, 0.01, notes, fontsize=7, ha="left", va="bottom")
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return rank_heatmap(
+        scaled,
+        ranks,
+        labels,
+        columns,
+        out,
+        title=title or "Which reward?",
+        highlight_row=recommended,
+        colorbar="return, scaled per reward (0: its lowest reference, 1: its highest)",
+        note=notes,
+    )
+
+
+def rank_heatmap(
+    scaled: np.ndarray,
+    ranks: Sequence[Sequence[object]],
+    row_labels: Sequence[str],
+    column_labels: Sequence[str],
+    out: str | Path,
+    title: str,
+    highlight_row: int | None = None,
+    colorbar: str | None = None,
+    note: str | None = None,
+) -> Path:
+    """Rewards x episodes, the diagnosis's and the Meta-World audit's figure: ``scaled`` (R, E)
+    returns in [0, 1] as colours, ``ranks`` (R, E) written in the cells, the first column (the
+    true episode) outlined in red, ``highlight_row`` outlined in orange with its label in bold,
+    an optional colour bar label and a note under the axes; saved to ``out`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n_rows, n_cols = np.shape(scaled)
+    width = 0.9 * n_cols + 0.06 * max(len(label) for label in row_labels) + 3.0
+    fig, ax = plt.subplots(figsize=(width, 0.3 * n_rows + 2.6))
+    image = ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+    for i, j in itertools.product(range(n_rows), range(n_cols)):
+        color = "black" if scaled[i, j] > 0.6 else "white"
+        ax.text(j, i, str(ranks[i][j]), ha="center", va="center", fontsize=7, color=color)
+    ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, n_rows, fill=False, lw=2, ec="red"))
+    ax.set_xticks(range(n_cols), column_labels, rotation=30, ha="right", fontsize=7)
+    ax.set_yticks(range(n_rows), row_labels, fontsize=7)
+    if highlight_row is not None:
+        ax.add_patch(
+            plt.Rectangle((-0.5, highlight_row - 0.5), n_cols, 1, fill=False, lw=2, ec="orange")
+        )
+        ax.get_yticklabels()[highlight_row].set_fontweight("bold")
+    if colorbar is not None:
+        bar = fig.colorbar(image, ax=ax, fraction=0.04, pad=0.02)
+        bar.set_label(colorbar, fontsize=7)
+        bar.ax.tick_params(labelsize=7)
+    ax.set_title(title, fontsize=9)
+    if note:
+        fig.text(0.01, 0.01, note, fontsize=7, ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.04 if note else 0, 1, 1))
     save_figure(out, fig, dpi=110)
     plt.close(fig)
     return Path(out)

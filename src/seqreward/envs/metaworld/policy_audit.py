@@ -28,7 +28,7 @@ import numpy as np
 
 from seqreward.envs.metaworld.demos import EXPERT
 from seqreward.evaluation.audit import PolicyReturnRow, rank_policies
-from seqreward.io import save_figure, write_csv
+from seqreward.io import write_csv
 from seqreward.training.common import check_reward_name
 
 
@@ -149,10 +149,7 @@ def write_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = "
 def plot_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = "") -> Path:
     """Rewards x policies: each reward's returns scaled to [0, 1] (its lowest to its highest
     policy), the rank written in each cell and the expert's column outlined."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from seqreward.diagnosis.output import rank_heatmap
 
     labels = list(dict.fromkeys(r.reward for r in rows))
     policies = list(dict.fromkeys(r.policy for r in rows if r.reward == labels[0]))
@@ -164,16 +161,5 @@ def plot_audit(rows: Sequence[PolicyReturnRow], out: str | Path, title: str = ""
         by_policy = scaled_returns({p: mine[p].mean_return for p in policies})
         scaled[i] = [by_policy[p] for p in policies]
         ranks[i] = [mine[p].rank for p in policies]
-    fig, ax = plt.subplots(figsize=(1.3 * len(policies) + 2.5, 0.42 * len(labels) + 1.6))
-    ax.imshow(scaled, cmap="viridis", vmin=0, vmax=1, aspect="auto")
-    for i, j in itertools.product(range(len(labels)), range(len(policies))):
-        color = "black" if scaled[i, j] > 0.6 else "white"
-        ax.text(j, i, str(ranks[i, j]), ha="center", va="center", fontsize=9, color=color)
-    ax.add_patch(plt.Rectangle((-0.5, -0.5), 1, len(labels), fill=False, lw=2, ec="red"))
-    ax.set_xticks(range(len(policies)), policies, rotation=25, ha="right", fontsize=8)
-    ax.set_yticks(range(len(labels)), labels, fontsize=8)
-    ax.set_title(title or "return per policy (scaled per reward; number: rank)", fontsize=9)
-    fig.tight_layout()
-    save_figure(out, fig, dpi=110)
-    plt.close(fig)
-    return Path(out)
+    title = title or "return per policy (scaled per reward; number: rank)"
+    return rank_heatmap(scaled, ranks.tolist(), labels, policies, out, title=title)
