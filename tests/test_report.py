@@ -518,6 +518,30 @@ def test_one_seed_half_done_sweep_and_mixed_settings(tmp_path):
     assert float(sac["iqm"]) == pytest.approx(hand_iqm(kept), abs=1e-4)
 
 
+def test_a_run_short_of_its_sweeps_budget_is_unfinished_not_pooled(tmp_path):
+    """A sweep whose budget was raised to 8000 steps after its runs trained 4000: the report
+    pools none of the short runs with the finished ones. One run continued to 8000 is the only
+    record; every other run is listed as not finished."""
+    humanoid_tree(tmp_path, seeds=[0, 1])
+    sweep = {"env": "humanoid", "tasks": TASKS, "rewards": ["sdtw+", "ot"]}
+    sweep |= {"seeds": [0, 1], "steps": 8000, "algo": ["sac"]}
+    (tmp_path / "sweep.json").write_text(json.dumps(sweep))
+    continued = tmp_path / "runs" / TASKS[0] / "sdtw+" / "sac-seed0"
+    shutil.rmtree(continued)
+    config = HumanoidConfig(task=TASKS[0], reward="sdtw+", seed=0, steps=8000)
+    fake_run(continued, config, 0.9, steps=8000)
+    write_report(tmp_path, reps=200)
+    [row] = read_csv(tmp_path / "summary.csv")
+    assert (row["task"], row["seed"], row["steps"]) == (TASKS[0], "0", "8000")
+    md = (tmp_path / "report.md").read_text()
+    assert f"runs/{TASKS[1]}/ot/sac-seed1" in md.split("Not finished yet")[1]
+    shutil.rmtree(continued)  # every run short: nothing to report, and the fix said
+    from seqreward.errors import UsageError
+
+    with pytest.raises(UsageError, match=r"no run under .* has reached the steps"):
+        write_report(tmp_path, reps=200)
+
+
 def test_a_field_tuned_per_reward_is_part_of_the_method_not_a_setting(tmp_path):
     """A sweep's per_reward field (each reward's tuned temperature) leaves one setting whose
     statistics are those of the same runs with the field equal, and the report names it; the

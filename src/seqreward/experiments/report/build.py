@@ -94,9 +94,18 @@ def write_report(
         raise UsageError(
             f"no finished runs under {root} (a run directory holds summary.json and config.json)."
         )
-    expected = expected_runs(root)
+    expected = {path.resolve(): steps for path, steps in expected_runs(root).items()}
+    # a run trained to a smaller budget than its sweep asks for (the sweep's budget was raised,
+    # or the run is its earlier, shorter record) is not finished: it is left out, not pooled
+    short = [r for r in records if r.steps < expected.get(r.path.resolve(), 0)]
+    records = [r for r in records if all(r is not s for s in short)]
+    if not records:
+        raise UsageError(
+            f"no run under {root} has reached the steps its sweep.json asks for; "
+            f"{len(short)} trained fewer: continue them with the same sweep command."
+        )
     found = {r.path.resolve() for r in records}
-    missing = [p for p in expected if p.resolve() not in found]
+    missing = [p for p in expected if p not in found]
 
     written: dict[str, Path] = {}
     written["summary.csv"] = write_csv(
@@ -125,7 +134,7 @@ def write_report(
                 f"{root} (e.g. {shown}); each counts as a run.",
             )
         )
-    not_done = sorted({*missing, *unfinished})
+    not_done = sorted({*missing, *unfinished, *(r.path for r in short)})
     if not_done:
         listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
         more = f" and {len(not_done) - 12} more" if len(not_done) > 12 else ""

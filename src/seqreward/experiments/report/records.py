@@ -268,17 +268,18 @@ def method_order(names: Sequence[str]) -> list[str]:
     return known + sorted(set(names) - set(known))
 
 
-def expected_runs(root: Path) -> list[Path]:
-    """The run directories ``root/sweep.json`` asks for (empty without a sweep file)."""
+def expected_runs(root: Path) -> dict[Path, int]:
+    """``{run directory: its step budget}`` of the runs ``root/sweep.json`` asks for (empty
+    without a sweep file)."""
     path = root / "sweep.json"
     if not path.is_file():
-        return []
+        return {}
     try:
         sweep = sweep_from_mapping(json.loads(path.read_text()), source=str(path))
-        return [run.path for run in sweep.runs(root)]
+        return {run.path: run.config.steps for run in sweep.runs(root)}
     except ValueError as error:
         warnings.warn(f"ignoring {path}: {error}", stacklevel=2)
-        return []
+        return {}
 
 
 def runs_by_cell(records: Sequence[RunRecord]) -> dict[tuple[str, str], list[RunRecord]]:
