@@ -135,3 +135,22 @@ def test_updates_per_step_must_be_finite(value):
 
     with pytest.raises(UsageError, match=r"^updates_per_step must be a finite number > 0"):
         MetaWorldConfig(updates_per_step=value)
+
+
+def test_train_refuses_a_directory_that_holds_a_run(tmp_path, capsys):
+    """Rerunning a train command into its own directory would overwrite what it trained (the
+    default --out is the same for the same task, reward and seed): refused, naming what the
+    directory holds and the three ways on; an empty or missing directory trains."""
+    from seqreward.cli import main
+
+    done = tmp_path / "done"
+    done.mkdir()
+    (done / "summary.json").write_text("{}")
+    (done / "checkpoint").mkdir()
+    command = ["train", "nav", "--demo", "variable-pace", "--reward", "ot", "--steps", "64"]
+    assert main([*command, "--out", str(done), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert f"{done} holds a run already (summary.json, checkpoint)" in err
+    assert f"--resume {done}" in err
+    fresh = ["--eval-every", "64", "--out", str(tmp_path / "new"), "--no-progress"]
+    assert main([*command, *fresh]) == 0

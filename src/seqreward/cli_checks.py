@@ -5,6 +5,7 @@ flag the command does not have (with its nearest flag)."""
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 from seqreward.errors import UsageError
@@ -84,3 +85,15 @@ def check_flags(parser: argparse.ArgumentParser, argv: list[str]) -> None:
             continue
         if action.nargs in (None, 1):
             next(tokens, None)
+
+
+def check_new_run_dir(out: str | Path) -> None:
+    """Refuse to train a new run into ``out`` when it holds a run already (a summary or a
+    checkpoint): rerunning a command would overwrite what it trained."""
+    out = Path(out)
+    held = [name for name in ("summary.json", "checkpoint") if (out / name).exists()]
+    if held:
+        raise UsageError(
+            f"{out} holds a run already ({', '.join(held)}): continue it with --resume {out}, "
+            "train into another --out, or delete the directory to start it over."
+        )
