@@ -733,3 +733,12 @@ def test_a_run_being_trained_elsewhere_is_waited_for_then_read(tmp_path):
     worker.join(timeout=60)
     assert results == [finished]
     assert not (run.path / "metrics.csv").exists()  # read, not retrained
+
+
+def test_a_one_worker_sweep_shows_each_runs_progress_under_its_own(tmp_path, capsys):
+    """With one worker the runs train in the sweep's process, so each shows its own step bar
+    under the sweep's run bar (a pool's workers show none: their bars would interleave)."""
+    sweep = sweep_from_mapping({**TINY, "rewards": ["ot"]})
+    run_sweep(sweep, tmp_path, workers=1, progress=True)
+    err = capsys.readouterr().err
+    assert f"sweep {tmp_path.name}" in err and "variable-pace ot s3" in err

@@ -423,6 +423,7 @@ class Run(abc.ABC):
             disable=not self.progress,
             desc=f"{self.task} {c.reward} s{c.seed}",
             unit="step",
+            leave=None,  # kept alone (train), gone when nested under a sweep's bar
         )
         try:
             callbacks = [_pinned_budget(c.steps), *self.callbacks()]

@@ -20,16 +20,17 @@ BACKENDS = ("local", "ray")
 Submit = Callable[[list[tuple[RunSpec, str]]], Iterator[tuple[RunSpec, str, Any]]]
 
 
-def local_backend(workers: int) -> Submit:
+def local_backend(workers: int, progress: bool = False) -> Submit:
     """A spawn-started pool of ``workers`` processes on this machine (fewer for fewer runs),
     each killed with the driver (:func:`~seqreward.experiments.sweep.worker.die_with_driver`).
     One worker is no pool: the runs train one after another in this process, as ``train``
-    trains one (a debugger and a traceback see the run itself; no process start per sweep)."""
+    trains one (a debugger and a traceback see the run itself; no process start per sweep;
+    with ``progress``, each run's own bar under the sweep's)."""
 
     def in_process(todo: list[tuple[RunSpec, str]]) -> Iterator[tuple[RunSpec, str, Any]]:
         for run, status in todo:
             try:
-                summary = execute_run(run)
+                summary = execute_run(run, progress=progress)
             except Exception as error:  # the sweep goes on, as a pool's worker would
                 yield run, status, error
             else:

@@ -108,7 +108,7 @@ def run_sweep(
             cores = os.cpu_count() or 1
             n_workers = workers or max(1, int(cores // sweep.cpus_per_run))
             if backend == "local":
-                submit = local_backend(n_workers)
+                submit = local_backend(n_workers, progress=progress)
             else:
                 submit = ray_backend(address, workers, sweep.cpus_per_run, sweep.gpus_per_run)
             bar = tqdm(

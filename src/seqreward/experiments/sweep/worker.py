@@ -19,9 +19,10 @@ from seqreward.experiments.sweep.status import run_status
 from seqreward.registry import get_env
 
 
-def execute_run(run: RunSpec) -> dict[str, Any]:
+def execute_run(run: RunSpec, progress: bool = False) -> dict[str, Any]:
     """Train, continue or (already finished) just read one run in this process; returns its
-    summary. The status is taken again here, so a retried task (Ray retries a task whose worker
+    summary (``progress``: the run's own bar; a pool's workers show none, their bars would
+    interleave). The status is taken again here, so a retried task (Ray retries a task whose worker
     died) continues from the checkpoint its first attempt wrote.
 
     The run's directory is locked while it trains (``.run.lock``): a worker that outlived its
@@ -36,7 +37,7 @@ def execute_run(run: RunSpec) -> dict[str, Any]:
         if status == "new":
             shutil.rmtree(run.path / "tb", ignore_errors=True)  # a killed attempt's events
         spec = get_env(run.env, module=type(run.config).__module__)
-        return spec.train(run.config, run.path, resume=status == "resume", progress=False)
+        return spec.train(run.config, run.path, resume=status == "resume", progress=progress)
 
 
 def die_with_driver(driver: int) -> None:
