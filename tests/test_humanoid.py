@@ -183,7 +183,7 @@ def test_standing_aware_scores_of_replays_that_end_standing_or_fallen():
 
 def test_tail_mean_and_the_run_summary_of_evaluations():
     from seqreward.evaluation.ordered import tail_mean
-    from seqreward.training.run import score_summary
+    from seqreward.training.schedule import score_summary
 
     assert tail_mean([0.2, 0.4, 1.0, 0.5]) == pytest.approx((0.4 + 1.0 + 0.5) / 3)
     assert tail_mean([0.3]) == 0.3 and np.isnan(tail_mean([]))

@@ -788,7 +788,7 @@ def test_a_score_declared_lower_is_better_is_reported_and_compared_that_way(tmp_
 
     from seqreward.experiments.report import declared_scores, write_report
     from seqreward.registry import EnvSpec, register, unregister
-    from seqreward.training.run import score_summary
+    from seqreward.training.schedule import score_summary
     from toy_env import ToyConfig, ToyRun
 
     rows = [{"distance": 0.5}, {"distance": 0.2}, {"distance": 0.3}]

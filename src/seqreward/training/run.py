@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from seqreward.errors import note
-from seqreward.io import remove_partial_writes, write_csv, write_json
+from seqreward.io import atomic_write, remove_partial_writes, write_csv, write_json
 from seqreward.training.auto_reward import chosen_reward
 from seqreward.training.common import (
     AUTO_REWARD,
@@ -47,64 +47,12 @@ from seqreward.training.common import (
 )
 from seqreward.training.contract import apply_env_reward, check_metrics_row, check_model, check_venv
 from seqreward.training.resume import check_resume_versions, restore_rng_state, rng_state
-
-
-def evaluation_schedule(steps: int, eval_every: int, late_evals: int = 0) -> list[int]:
-    """The env steps after which a run evaluates (each at the next rollout boundary): every
-    ``eval_every``, ``late_evals`` more spread evenly over the last ``eval_every``, and the end."""
-    regular = range(eval_every, steps + 1, eval_every)
-    span = min(eval_every, steps)
-    late = (steps - span * j // (late_evals + 1) for j in range(1, late_evals + 1))
-    return sorted({*regular, *(s for s in late if s > 0), steps})
-
-
-def rounding_note(config: Any) -> str | None:
-    """What a run of ``config`` trains when its ``steps`` is not a whole number of rollouts
-    (``learn`` collects whole rollouts), or None when it is."""
-    rollout = config.rollout_steps
-    rounded = -(-config.steps // rollout) * rollout
-    if rounded == config.steps:
-        return None
-    near = " and ".join(str(b) for b in (rounded - rollout, rounded) if b > 0)
-    return (
-        f"steps={config.steps} is not a whole number of rollouts ({rollout} env steps each, "
-        f"every env's episode); the run trains {rounded} steps (whole-rollout budgets near "
-        f"it: {near})."
-    )
-
-
-def score_summary(
-    rows: Sequence[dict[str, Any]], scores: Sequence[str], lower_is_better: Sequence[str] = ()
-) -> dict[str, float]:
-    """``final_<s>``, ``best_<s>`` and ``last3_<s>`` (the mean of the last three evaluations) of
-    each score column ``s`` of a run's metrics rows; a column with no value is left out. The
-    best of a column in ``lower_is_better`` (a final distance) is its minimum."""
-    from seqreward.evaluation.ordered import LAST_EVALUATIONS, tail_mean
-
-    summary = {}
-    for name in scores:
-        values = [float(r[name]) for r in rows if r.get(name, "") != ""]
-        if values:
-            summary[f"final_{name}"] = values[-1]
-            summary[f"best_{name}"] = min(values) if name in lower_is_better else max(values)
-            summary[f"last{LAST_EVALUATIONS}_{name}"] = tail_mean(values)
-    return summary
-
-
-def _pinned_budget(total: int):
-    """An SB3 callback that makes the model's schedules (learning rate, DQN's exploration)
-    run over the whole budget ``total`` although ``learn`` is called in chunks."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class PinnedBudget(BaseCallback):
-        def _on_training_start(self) -> None:
-            self.model._total_timesteps = total
-
-        def _on_step(self) -> bool:
-            return True
-
-    return PinnedBudget()
-
+from seqreward.training.schedule import (
+    evaluation_schedule,
+    pinned_budget,
+    rounding_note,
+    score_summary,
+)
 
 REQUIRED_HOOKS = ("setup", "make_venv", "new_model", "algorithm", "evaluate")
 # The config fields every run reads (``RunConfig`` has them); an env adds its task field.
@@ -380,35 +328,50 @@ class Run(abc.ABC):
             venv.close()
 
     def _train(self, venv, resume: bool) -> dict[str, Any]:
-        """:meth:`run`'s training, evaluations, checkpoints and records on ``venv``."""
+        """:meth:`run`'s work on ``venv``: start or resume the model, train it to the budget
+        (evaluations and checkpoints on the way), then write the final records."""
+        check_venv(type(self), venv)
+        apply_env_reward(self.config, venv)
+        self.ledger = venv.ledger
+        model, resumed = self._start_or_resume(venv, resume)
+        self.started = time.perf_counter()
+        rounding = rounding_note(self.config)
+        if rounding is not None:  # learn() collects whole rollouts: say what the run will train
+            note(rounding)
+        self._train_to_budget(model, venv, resumed)
+        return self._finish(model, venv)
+
+    def _start_or_resume(self, venv, resume: bool) -> tuple[Any, bool]:
+        """``(model, resumed)``: the last checkpoint's model when ``resume`` finds one, else a
+        new one, seeded, with ``config.json`` written."""
         from stable_baselines3.common.utils import set_random_seed
-        from tqdm.auto import tqdm
 
         c = self.config
-        check_venv(type(self), venv)
-        apply_env_reward(c, venv)
-        self.ledger = venv.ledger
         old = self.out / ".checkpoint.old"
         if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
             old.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
-        resumed = resume and self.checkpoint_dir.is_dir()
-        if resumed:
+        if resume and self.checkpoint_dir.is_dir():
             check_resume_versions(self.out)
             model = self.load_checkpoint(venv)
             self._reseed(model, venv)
-        else:
-            if resume:  # stopped before its first checkpoint: nothing trained is lost
-                note(f"{self.out} has no checkpoint to resume from yet: training from step 0.")
-            set_random_seed(c.seed)
-            venv.seed(c.seed)
-            model = self.new_model(venv)
-            check_model(type(self), model)
-            write_json(self.out / "config.json", run_record(self.env, c, self.requested_reward))
-        self.started = time.perf_counter()
+            return model, True
+        if resume:  # stopped before its first checkpoint: nothing trained is lost
+            note(f"{self.out} has no checkpoint to resume from yet: training from step 0.")
+        set_random_seed(c.seed)
+        venv.seed(c.seed)
+        model = self.new_model(venv)
+        check_model(type(self), model)
+        write_json(self.out / "config.json", run_record(self.env, c, self.requested_reward))
+        return model, False
+
+    def _train_to_budget(self, model: Any, venv, resumed: bool) -> None:
+        """``learn`` in chunks to ``config.steps``: an evaluation at each scheduled step (a
+        metrics row and its TensorBoard scalars), the reward switch where there is one, and a
+        checkpoint after each chunk; one TensorBoard logger and one progress bar throughout."""
+        from tqdm.auto import tqdm
+
+        c = self.config
         rollout = c.rollout_steps
-        rounding = rounding_note(c)
-        if rounding is not None:  # learn() collects whole rollouts: say what the run will train
-            note(rounding)
         chunk = max(rollout, -(-c.checkpoint_every // rollout) * rollout)
         schedule = evaluation_schedule(c.steps, c.eval_every, getattr(c, "late_evals", 0))
 
@@ -426,7 +389,7 @@ class Run(abc.ABC):
             leave=None,  # kept alone (train), gone when nested under a sweep's bar
         )
         try:
-            callbacks = [_pinned_budget(c.steps), *self.callbacks()]
+            callbacks = [pinned_budget(c.steps), *self.callbacks()]
             switch = self.switch_step()
             while model.num_timesteps < c.steps:
                 target = min(c.steps, model.num_timesteps + chunk)
@@ -455,9 +418,14 @@ class Run(abc.ABC):
         finally:  # a failed run leaves no progress bar or TensorBoard writer behind
             bar.close()
             logger.close()
+
+    def _finish(self, model: Any, venv) -> dict[str, Any]:
+        """The final evaluation (unless the last scheduled one was it), ``model.zip``, the
+        media and ``summary.json``; returns the summary."""
+        c = self.config
         if not self.rows or self.rows[-1]["step"] != model.num_timesteps:
             self._record(self.evaluate(model, model.num_timesteps))
-        model.save(self.out / "model.zip")
+        atomic_write(self.out / "model.zip", model.save)  # a killed save leaves no half zip
         wall = self.elapsed_before + time.perf_counter() - self.started
         self.write_media(model)
         summary = {

@@ -22,7 +22,7 @@ from seqreward.io import atomic_write
 from seqreward.training.common import AUTO_REWARD, configure_threads
 from seqreward.training.off_policy import OffPolicyConfig, OffPolicyRun, play_episodes
 from seqreward.training.resume import resume_config
-from seqreward.training.run import evaluation_schedule
+from seqreward.training.schedule import evaluation_schedule
 
 ALGOS = ("sac", "crossq")
 VIDEO_REWARDS = ("roboclip",)  # whole-video rewards, not a matching of frames

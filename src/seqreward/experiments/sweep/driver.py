@@ -99,7 +99,7 @@ def run_sweep(
         }
         todo = [(run, status) for run, status in plan if status != "done"]
         from seqreward.errors import note
-        from seqreward.training.run import rounding_note
+        from seqreward.training.schedule import rounding_note
 
         for message in dict.fromkeys(rounding_note(run.config) for run, _ in todo):
             if message is not None:  # here once, not in each worker
