@@ -277,6 +277,11 @@ def test_a_transposed_or_mostly_still_demo_is_warned_about_and_a_moving_one_is_n
     assert "3 frames of 50 values each" in transposed and "pass demo.T" in transposed
     embeddings = np.cumsum(np.random.default_rng(1).normal(size=(20, 64)), axis=0)
     assert demo_warnings(embeddings, euclidean_distance) == []  # 20 frames of 64-d: no warning
+    images = np.cumsum(np.random.default_rng(2).normal(size=(20, 12288)), axis=0)  # 64x64x3
+    assert demo_warnings(images, euclidean_distance) == []  # a sample of pairs: no GBs of them
+    long_walk = np.cumsum(np.random.default_rng(3).normal(size=(5000, 3)), axis=0)
+    (flipped,) = demo_warnings(long_walk.T, euclidean_distance)  # its 5000 columns: sampled
+    assert "3 frames of 5000 values each" in flipped
     steps = np.zeros((50, 3))
     steps[1:13, 0] = 1.0  # 12 moving steps, then 37 nearly still ones
     steps[13:, 0] = 1e-4
@@ -425,6 +430,9 @@ def test_diagnose_env_refuses_flags_given_before_env_and_takes_no_reward_options
     no --reward-options (they went to a placeholder method only)."""
     from seqreward.cli import main
 
+    with pytest.raises(SystemExit) as printed_help:  # help before ENV is diagnose's own help
+        main(["diagnose", "--help", "nav"])
+    assert printed_help.value.code == 0 and "usage: seqreward diagnose" in capsys.readouterr().out
     assert main(["diagnose", "--factors", "1", "--methods", "orca", "nav"]) == 2
     err = capsys.readouterr().err
     assert "--factors, --methods given before nav" in err and "put them after nav" in err

@@ -542,6 +542,24 @@ def test_a_run_short_of_its_sweeps_budget_is_unfinished_not_pooled(tmp_path):
         write_report(tmp_path, reps=200)
 
 
+def test_a_started_run_is_listed_once_from_a_relative_root(tmp_path, monkeypatch):
+    """An expected run that has started (config.json, no summary) is both missing and
+    unfinished; from a relative report root (as budget-sync.sh calls it) it is listed once."""
+    humanoid_tree(tmp_path / "sweep", seeds=[0])
+    sweep = {"env": "humanoid", "tasks": TASKS, "rewards": ["sdtw+", "ot"]}
+    sweep |= {"seeds": [0, 1], "steps": 4000, "algo": ["sac"]}
+    (tmp_path / "sweep" / "sweep.json").write_text(json.dumps(sweep))
+    started = tmp_path / "sweep" / "runs" / TASKS[0] / "ot" / "sac-seed1"
+    started.mkdir(parents=True)
+    config = HumanoidConfig(task=TASKS[0], reward="ot", seed=1, steps=4000)
+    (started / "config.json").write_text(json.dumps({"config": dataclasses.asdict(config)}))
+    monkeypatch.chdir(tmp_path)
+    write_report(Path("sweep"), reps=200)
+    listed = (tmp_path / "sweep" / "report.md").read_text().split("Not finished yet")[1]
+    assert listed.count(f"runs/{TASKS[0]}/ot/sac-seed1") == 1
+    assert " and 0 more" not in listed and listed.count("sac-seed1") == len(TASKS) * 2
+
+
 def test_a_field_tuned_per_reward_is_part_of_the_method_not_a_setting(tmp_path):
     """A sweep's per_reward field (each reward's tuned temperature) leaves one setting whose
     statistics are those of the same runs with the field equal, and the report names it; the

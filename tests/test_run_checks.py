@@ -152,5 +152,9 @@ def test_train_refuses_a_directory_that_holds_a_run(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{done} holds a run already (summary.json, checkpoint)" in err
     assert f"--resume {done}" in err
+    killed = tmp_path / "killed"  # between the checkpoint swap's two renames: still resumable
+    (killed / ".checkpoint.old").mkdir(parents=True)
+    assert main([*command, "--out", str(killed), "--no-progress"]) == 2
+    assert "holds a run already (.checkpoint.old)" in capsys.readouterr().err
     fresh = ["--eval-every", "64", "--out", str(tmp_path / "new"), "--no-progress"]
     assert main([*command, *fresh]) == 0

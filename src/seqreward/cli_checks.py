@@ -71,7 +71,8 @@ def check_flags(parser: argparse.ArgumentParser, argv: list[str]) -> None:
                 given = []
             continue
         flag = token.split("=", 1)[0]
-        given.append(flag)
+        if flag not in ("-h", "--help"):  # `train -h nav` prints train's help, as argparse does
+            given.append(flag)
         action = parser._option_string_actions.get(flag)
         if action is None:
             known = [f for f in parser._option_string_actions if f.startswith("--")]
@@ -91,7 +92,7 @@ def check_new_run_dir(out: str | Path) -> None:
     """Refuse to train a new run into ``out`` when it holds a run already (a summary or a
     checkpoint): rerunning a command would overwrite what it trained."""
     out = Path(out)
-    held = [name for name in ("summary.json", "checkpoint") if (out / name).exists()]
+    held = [n for n in ("summary.json", "checkpoint", ".checkpoint.old") if (out / n).exists()]
     if held:
         raise UsageError(
             f"{out} holds a run already ({', '.join(held)}): continue it with --resume {out}, "

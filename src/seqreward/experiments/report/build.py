@@ -105,6 +105,7 @@ def write_report(
             f"{len(short)} trained fewer: continue them with the same sweep command."
         )
     found = {r.path.resolve() for r in records}
+    unfinished = [p.resolve() for p in unfinished]  # one form of each path, merged below
     missing = [p for p in expected if p not in found]
 
     written: dict[str, Path] = {}
@@ -134,7 +135,7 @@ def write_report(
                 f"{root} (e.g. {shown}); each counts as a run.",
             )
         )
-    not_done = sorted({*missing, *unfinished, *(r.path for r in short)})
+    not_done = sorted({*missing, *unfinished, *(r.path.resolve() for r in short)})
     if not_done:
         listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
         more = f" and {len(not_done) - 12} more" if len(not_done) > 12 else ""
