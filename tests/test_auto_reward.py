@@ -88,6 +88,33 @@ def test_a_sweep_of_auto_runs_skips_them_when_rerun_and_reports_them_as_auto(tmp
         run_status(by_name)
     records, _ = discover_runs(tmp_path)
     assert [r.reward for r in records] == ["auto"]
+    import shutil
+
+    from seqreward.cli import main
+
+    # killed before its first checkpoint, resumed by train: trained again, still an auto run
+    shutil.rmtree(run.path / "checkpoint")
+    (run.path / "summary.json").unlink()
+    assert main(["train", "nav", "--resume", str(run.path), "--no-progress"]) == 0
+    assert json.loads((run.path / "config.json").read_text())["requested_reward"] == "auto"
+
+    # a second auto run that chose other options, and a named reward's run beside them: one
+    # setting (what auto chose is not a setting that splits its runs' tables)
+    for reward, seed, options in (("auto", 4, {"tau": 9.0}), ("ot", 3, {})):
+        copy = run.path.parent.parent / reward / f"seed{seed}"
+        shutil.copytree(run.path, copy)
+        saved = json.loads((copy / "config.json").read_text())
+        saved["config"] |= {"seed": seed, "reward_options": options}
+        if reward != "auto":
+            saved["config"]["reward"] = reward
+            del saved["requested_reward"]
+        (copy / "config.json").write_text(json.dumps(saved))
+    records, _ = discover_runs(tmp_path)
+    assert sorted((r.reward, r.seed, r.setting) for r in records) == [
+        ("auto", 3, "ppo"),
+        ("auto", 4, "ppo"),
+        ("ot", 3, "ppo"),
+    ]
 
 
 def test_auto_refuses_options_it_would_drop_and_a_visual_humanoid_run(tmp_path, capsys):

@@ -70,8 +70,13 @@ def test_a_run_keeps_one_tensorboard_writer_and_a_resume_logs_where_the_run_is_n
     argv = ["train", "nav", "--resume", str(moved), "--out", str(first), "--steps", "48"]
     assert main(argv) == 2
     assert "these flags were given: --out." in capsys.readouterr().err
-    # a directory with a config.json and no checkpoint trains from step 0, and says so
-    assert main(["train", "nav", "--resume", str(first), "--steps", "8", "--no-progress"]) == 0
+    # a finished record without its checkpoint (a committed one) is not trained over
+    resume_first = ["train", "nav", "--resume", str(first), "--steps", "8", "--no-progress"]
+    assert main(resume_first) == 2
+    assert "is a finished run with no checkpoint to continue from" in capsys.readouterr().err
+    # a run killed before its first checkpoint (no summary) trains from step 0, and says so
+    (first / "summary.json").unlink()
+    assert main(resume_first) == 0
     assert f"{first} has no checkpoint to resume from yet: training from step 0." in (
         capsys.readouterr().err
     )

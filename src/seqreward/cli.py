@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from seqreward.cli_checks import CommandParser, check_env_argument, check_flags, check_new_run_dir
+from seqreward.cli_checks import CommandParser, check_env_argument, check_flags, check_run_dir
 from seqreward.errors import UsageError, user_input
 
 
@@ -48,6 +48,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
                 f"{', '.join(flags)}. Resume with --steps alone, or train a new run with them "
                 "(--out NEW_DIR)."
             )
+        check_run_dir(args.resume, resuming=True)
         config = resume_config(spec.run_class, args.resume, steps)
         out = args.resume
     else:
@@ -57,7 +58,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         task, algo = spec.task_of(config), spec.algo_of(config)
         name = run_name(spec.name, task, config.reward, algo, config.seed)
         out = args.out or str(Path("runs") / spec.name / name)  # a sweep's layout, root runs/ENV
-        check_new_run_dir(out)
+        check_run_dir(out, resuming=False)
     summary = spec.train(config, out, resume=bool(args.resume), progress=not args.no_progress)
     print(
         f"{summary['reward']} on {summary['task']} ({summary['algo']}), seed {summary['seed']}: "

@@ -88,12 +88,20 @@ def check_flags(parser: argparse.ArgumentParser, argv: list[str]) -> None:
             next(tokens, None)
 
 
-def check_new_run_dir(out: str | Path) -> None:
+def check_run_dir(out: str | Path, resuming: bool) -> None:
     """Refuse to train a new run into ``out`` when it holds a run already (a summary or a
-    checkpoint): rerunning a command would overwrite what it trained."""
+    checkpoint): rerunning a command would overwrite what it trained. ``resuming``: refuse a
+    finished record that has no checkpoint to continue from (committed records have none), as
+    it would be trained again from step 0 over itself."""
     out = Path(out)
     held = [n for n in ("summary.json", "checkpoint", ".checkpoint.old") if (out / n).exists()]
-    if held:
+    if resuming and held == ["summary.json"]:
+        raise UsageError(
+            f"{out} is a finished run with no checkpoint to continue from (a copied or committed "
+            "record keeps none): --resume would train it again from step 0 over itself; train "
+            "a new run into another --out."
+        )
+    if held and not resuming:
         raise UsageError(
             f"{out} holds a run already ({', '.join(held)}): continue it with --resume {out}, "
             "train into another --out, or delete the directory to start it over."

@@ -26,6 +26,7 @@ The checks of an env's hooks are in :mod:`seqreward.training.contract`, resuming
 from __future__ import annotations
 
 import abc
+import json
 import pickle
 import shutil
 import time
@@ -357,6 +358,10 @@ class Run(abc.ABC):
             return model, True
         if resume:  # stopped before its first checkpoint: nothing trained is lost
             note(f"{self.out} has no checkpoint to resume from yet: training from step 0.")
+            saved = self.out / "config.json"
+            if saved.is_file():  # an auto run resumed by its chosen reward stays an auto run
+                requested = json.loads(saved.read_text()).get("requested_reward")
+                self.requested_reward = requested or self.requested_reward
         set_random_seed(c.seed)
         venv.seed(c.seed)
         model = self.new_model(venv)

@@ -136,6 +136,8 @@ def _read_run(path: Path) -> dict[str, Any] | None:
     algo = kind.algo_of(config)
     defaults = kind.config_defaults()  # fields a config file predates take their defaults;
     config = {**defaults, **{k: v for k, v in config.items() if k in defaults}}  # renamed: gone
+    if "requested_reward" in record:  # auto: its own method; what it chose is no setting
+        config |= {"reward": record["requested_reward"], "reward_options": {}}
     best = summary.get("best_success")
     if best is None and (path / "metrics.csv").is_file():
         best = max(read_metrics(path).get("success", [np.nan]))
@@ -152,7 +154,7 @@ def _read_run(path: Path) -> dict[str, Any] | None:
         "env": env,
         "algo": algo,
         "task": str(task),
-        "reward": str(record.get("requested_reward", config["reward"])),  # auto: its own method
+        "reward": str(config["reward"]),
         "seed": int(config["seed"]),
         "steps": steps,
         "updates": float(updates) if updates is not None else np.nan,
