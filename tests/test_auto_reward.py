@@ -122,13 +122,19 @@ def test_auto_refuses_options_it_would_drop_and_a_visual_humanoid_run(tmp_path, 
     the humanoid's diagnosis is on the state distance (temperatures in metres), so auto with
     --distance visual is refused, and so is `diagnose humanoid --distance visual`."""
     from seqreward.cli import main
-    from seqreward.envs.nav import NavConfig, NavRun
+    from seqreward.envs.nav import NavConfig
     from seqreward.errors import UsageError
-    from seqreward.training.auto_reward import chosen_reward
 
-    config = NavConfig(demo="variable-pace", reward="auto", reward_options={"tau": 0.5}, steps=64)
     with pytest.raises(UsageError, match="--reward auto chooses the reward and its options"):
-        chosen_reward(NavRun(config, tmp_path / "run", progress=False), resume=False)
+        NavConfig(demo="variable-pace", reward="auto", reward_options={"tau": 0.5}, steps=64)
+    from seqreward.experiments.sweep import sweep_from_mapping
+
+    sweep = sweep_from_mapping(  # refused before the sweep starts, not in the middle of it
+        {"env": "nav", "tasks": ["variable-pace"], "rewards": ["auto", "ot"], "seeds": [0]}
+        | {"steps": 64, "reward_options": {"tau": 0.5}}
+    )
+    with pytest.raises(UsageError, match="set them per_reward"):
+        sweep.runs(tmp_path)
     from seqreward.envs.humanoid.run import HumanoidConfig
 
     with pytest.raises(UsageError, match="--reward auto: the diagnosis scores the state distance"):

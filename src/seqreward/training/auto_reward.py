@@ -23,16 +23,9 @@ def chosen_reward(run: Any, resume: bool) -> Any:
     ``gamma`` where its config has one.
 
     Raises:
-        UsageError: options given for ``auto`` (it chooses them), the env has no diagnosis
-            hook, or no reward is recommended.
+        UsageError: the env has no diagnosis hook, or no reward is recommended (options given
+            with ``auto`` are refused by the config itself).
     """
-    given = getattr(run.config, "reward_options", None)
-    if given:
-        raise UsageError(
-            "--reward auto chooses the reward and its options (the temperature among them), so "
-            f"--reward-options {given} would be dropped: remove them, or "
-            "name the reward instead of auto."
-        )
     saved = run.out / "config.json"
     if resume and saved.is_file():
         chosen = json.loads(saved.read_text())["config"]

@@ -21,8 +21,9 @@ def configure_threads(threads: int) -> None:
 
 def check_config_fields(config: Any) -> None:
     """The checks every run's config shares: each field its class's ``POSITIVE`` names >= 1 and
-    each of its ``NON_NEGATIVE`` >= 0, and where the config has them ``learning_rate`` > 0 and
-    ``first_episode_scale`` None or > 0. Raises a UsageError naming the field."""
+    each of its ``NON_NEGATIVE`` >= 0, and where the config has them ``learning_rate`` > 0,
+    ``first_episode_scale`` None or > 0, and no ``reward_options`` for ``reward="auto"`` (it
+    chooses them). Raises a UsageError naming the field."""
     from seqreward.errors import UsageError
 
     for name in config.POSITIVE:
@@ -33,6 +34,12 @@ def check_config_fields(config: Any) -> None:
             raise UsageError(f"{name} must be >= 0, got {getattr(config, name)}.")
     if hasattr(config, "learning_rate") and not config.learning_rate > 0:
         raise UsageError(f"learning_rate must be > 0, got {config.learning_rate}.")
+    if getattr(config, "reward", None) == AUTO_REWARD and getattr(config, "reward_options", None):
+        raise UsageError(
+            "--reward auto chooses the reward and its options (the temperature among them), so "
+            f"reward_options {config.reward_options} would be dropped: remove them (a sweep: "
+            "set them per_reward for the named rewards), or name the reward instead of auto."
+        )
     scale = getattr(config, "first_episode_scale", None)
     if scale is not None and not scale > 0:
         raise UsageError(
