@@ -64,6 +64,7 @@ REWARDS = ("orca", "sdtw+", "temporal-ot")
 DEMO_FLAGS = ["--misalign", "fast", "--sections", "3", "--misalign-seed", "0"]
 LEARNS_AT = 0.5
 SCORE = "final_success_steps"  # a run's summary.json score, success steps per episode
+SEEDS = (0, 1)  # each row's runs
 FIELDS = [
     "task",
     "reward",
@@ -177,39 +178,50 @@ def seed_scores(folder: Path) -> dict[int, float]:
     return found
 
 
-def learned(scores: dict[int, float], seeds: int) -> str:
-    """``yes`` / ``no`` once all ``seeds`` are recorded (above 0 on a majority), else ``""``."""
-    if len(scores) < seeds:
+def learned(scores: dict[int, float], seeds: tuple[int, ...]) -> str:
+    """``yes`` / ``no`` once every one of ``seeds`` is recorded (above 0 on a majority of
+    them), else ``""``; a seed beyond them does not count."""
+    if any(seed not in scores for seed in seeds):
         return ""
-    return "yes" if sum(v > 0 for v in scores.values()) > seeds / 2 else "no"
+    return "yes" if sum(scores[seed] > 0 for seed in seeds) > len(seeds) / 2 else "no"
 
 
-def check_auto_choice(folder: Path, row: dict[str, str]) -> None:
-    """Raise unless every ``auto`` run in ``folder`` trained the predicted row's reward and
-    options (the diagnosis is deterministic: a run that chose otherwise tests another row)."""
+def check_trained_options(folder: Path, row: dict[str, str]) -> None:
+    """Raise unless every run in ``folder`` trained the predicted row's reward at its options:
+    an ``auto`` run what its diagnosis chose, any other the options its config gives the
+    reward (a sweep file without the tuned ``per_reward`` values tests another row)."""
+    import dataclasses
     import json
 
     from seqreward.diagnosis.core import RewardVariant
+    from seqreward.envs.metaworld.run import MetaWorldConfig, reward_options
 
+    fields = {f.name for f in dataclasses.fields(MetaWorldConfig)}
     for saved in sorted(folder.glob("*seed*/config.json")):
         config = json.loads(saved.read_text())["config"]
-        chose = RewardVariant(config["reward"], config["reward_options"])
+        if row["trained_as"] == "auto":
+            options = config["reward_options"]
+        else:
+            run = MetaWorldConfig(**{k: v for k, v in config.items() if k in fields})
+            options = reward_options(run, run.reward)
+        chose = RewardVariant(config["reward"], options)
         if (chose.method, chose.described_options) != (row["reward"], row["options"]):
             raise SystemExit(
-                f"{saved}: --reward auto trained {chose.method} ({chose.described_options}), "
-                f"not the predicted {row['reward']} ({row['options']}); its runs test another row"
+                f"{saved}: trained {chose.method} ({chose.described_options}), not the "
+                f"predicted {row['reward']} ({row['options']}); its runs test another row"
             )
 
 
-def score_rows(predictions: list[dict[str, str]], records: Path, seeds: int) -> list[dict]:
+def score_rows(
+    predictions: list[dict[str, str]], records: Path, seeds: tuple[int, ...] = SEEDS
+) -> list[dict]:
     """Each prediction beside its runs (``records/runs/<task>/<trained_as>/``): every seed's
     score, the outcome (their mean), ``learned``, the verdict, ``env``'s outcome on the task and
     a miss's kind; empty where a run is missing."""
     rows = []
     for p in predictions:
         folder = records / "runs" / p["task"] / p["trained_as"]
-        if p["trained_as"] == "auto":
-            check_auto_choice(folder, p)
+        check_trained_options(folder, p)
         scores = seed_scores(folder)
         outcome = learned(scores, seeds)
         env = learned(seed_scores(records / "runs" / p["task"] / "env"), seeds)
@@ -234,13 +246,11 @@ def score_rows(predictions: list[dict[str, str]], records: Path, seeds: int) -> 
                 "chance": p["chance"],
                 "base_rate": p["base_rate"],
                 "call": p["call"],
-                "seeds": f"{len(scores)} of {seeds}",
-                "per_seed": ", ".join(
-                    f"{scores[k]:.1f}" if k in scores else "-" for k in range(seeds)
-                ),
-                "outcome": f"{sum(scores.values()) / len(scores):.3f}" if outcome else "",
-                "low": f"{min(scores.values()):.3f}" if outcome else "",
-                "high": f"{max(scores.values()):.3f}" if outcome else "",
+                "seeds": f"{sum(k in scores for k in seeds)} of {len(seeds)}",
+                "per_seed": ", ".join(f"{scores[k]:.1f}" if k in scores else "-" for k in seeds),
+                "outcome": f"{sum(scores[k] for k in seeds) / len(seeds):.3f}" if outcome else "",
+                "low": f"{min(scores[k] for k in seeds):.3f}" if outcome else "",
+                "high": f"{max(scores[k] for k in seeds):.3f}" if outcome else "",
                 "learned": outcome,
                 "env_learned": env,
                 "verdict": verdict,
@@ -257,6 +267,9 @@ def score_summary(rows: list[dict]) -> list[dict]:
     reaches the best row's lowest seed, and names each miss."""
     done = [r for r in rows if r["verdict"]]
     truth = [float(r["learned"] == "yes") for r in done]
+    calls = {  # the calibrated call as committed (made on the unrounded chance)
+        "calibrated": [float(r["call"] == "learns") for r in done],
+    }
     chances = {
         "calibrated": [float(r["chance"]) for r in done],
         "all-no": [0.0 for _ in done],
@@ -265,7 +278,8 @@ def score_summary(rows: list[dict]) -> list[dict]:
     }
     out = []
     for name, chance in chances.items():
-        hits = sum((c >= LEARNS_AT) == bool(t) for c, t in zip(chance, truth, strict=True))
+        called = calls.get(name, [float(c >= LEARNS_AT) for c in chance])
+        hits = sum(c == t for c, t in zip(called, truth, strict=True))
         brier = sum((c - t) ** 2 for c, t in zip(chance, truth, strict=True))
         out.append(
             {
@@ -308,7 +322,7 @@ def score_summary(rows: list[dict]) -> list[dict]:
     return out
 
 
-def score(check: bool, seeds: int = 2) -> int:
+def score(check: bool) -> int:
     """Write (or, with ``check``, compare) the scored predictions and their summary."""
     import tempfile
 
@@ -316,7 +330,7 @@ def score(check: bool, seeds: int = 2) -> int:
 
     if not PREDICTIONS.is_file():
         raise SystemExit(f"no {PREDICTIONS.relative_to(REPO)}: run `predict-fifty.py predict`")
-    rows = score_rows(read_csv_rows(PREDICTIONS), RECORDS, seeds)
+    rows = score_rows(read_csv_rows(PREDICTIONS), RECORDS)
     outputs = {SCORED: rows, SCORED_SUMMARY: score_summary(rows)}
     stale = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -1,6 +1,7 @@
 """The calibrated "will it train" chance: bins, shrinkage, leave-one-task-out and the
 comparison with trivial predictors, each against a hand-computed case."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -341,7 +342,7 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
         _record(runs / "a" / "auto", seed, auto, {"reward": "dtw", "reward_options": {"tau": 0.5}})
         _record(runs / "a" / "env", seed, env)
     _record(runs / "b" / "orca", 0, 7.0)
-    rows = module.score_rows(predictions, tmp_path, seeds=2)
+    rows = module.score_rows(predictions, tmp_path)
     got = [(r["reward"], r["learned"], r["verdict"], r["kind"]) for r in rows]
     assert got == [
         ("orca", "no", "miss", "the reward fails (env learns the task)"),
@@ -368,5 +369,39 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
     _record(
         other / "runs" / "a" / "auto", 0, 1.0, {"reward": "dtw", "reward_options": {"tau": 5.0}}
     )
-    with pytest.raises(SystemExit, match="not the predicted dtw"):
-        module.score_rows(predictions[3:4], other, seeds=2)
+    with pytest.raises(SystemExit, match="trained dtw \\(tau=5\\), not the predicted dtw"):
+        module.score_rows(predictions[3:4], other)
+
+
+def test_the_fifty_task_score_checks_each_rows_options_ties_and_the_committed_call(tmp_path):
+    """A run of a reward at other options than its predicted row (a sweep without the tuned
+    per_reward: ORCA at the config's tau 0.1, predicted at 0.3) is refused, at them it is
+    scored; a recommendation whose best seed reaches the best row's lowest is a tie, counted;
+    the calibrated hits count the committed call (made on the unrounded chance, 0.496 shown
+    as 0.50 and called "does not learn"), not the rounded chance."""
+    from seqreward.envs.metaworld.run import MetaWorldConfig
+
+    module = _predict_fifty()
+    task = "button-press"
+    rows = [
+        {"task": task, "reward": "orca", "trained_as": "orca", "options": "tau=0.3"},
+        {"task": task, "reward": "sdtw+", "trained_as": "sdtw+", "options": "gamma=0.1"},
+    ]
+    for row, call in zip(rows, ("does not learn", "learns"), strict=True):
+        row |= {"recommended": "yes" if row["reward"] == "orca" else "", "call": call}
+        row |= {"chance": "0.50", "base_rate": "0.30"}
+    runs = tmp_path / "runs" / task
+    for seed, (orca, sdtw) in enumerate([(4.0, 3.0), (1.0, 6.0)]):
+        config = dataclasses.asdict(MetaWorldConfig(task=task, reward="orca", tau_reward=0.3))
+        _record(runs / "orca", seed, orca, config)
+        _record(runs / "sdtw+", seed, sdtw)
+    scored = module.score_rows(rows, tmp_path)
+    assert [(r["learned"], r["verdict"]) for r in scored] == [("yes", "miss"), ("yes", "hit")]
+    summary = {r["predictor"]: r for r in module.score_summary(scored)}
+    assert (summary["calibrated"]["hits"], summary["calibrated"]["decided"]) == (1, 2)
+    assert summary["recommendation"]["hits"] == 1  # ORCA's best 4.0 reaches SDTW+'s lowest 3.0
+    untuned = tmp_path / "untuned"
+    config = dataclasses.asdict(MetaWorldConfig(task=task, reward="orca"))  # tau_reward 0.1
+    _record(untuned / "runs" / task / "orca", 0, 4.0, config)
+    with pytest.raises(SystemExit, match=r"trained orca \(tau=0.1\), not the predicted orca"):
+        module.score_rows(rows[:1], untuned)
