@@ -26,7 +26,9 @@ has no row. ``predict`` refuses to write once a run is recorded under
 names the runs that test it: the reward itself for its own row, ``auto`` (``train --reward
 auto``, which trains the recommendation) for the recommended row that is none of them.
 
-``score`` reads the runs under ``results/metaworld-fifty/runs/<task>/<trained_as>/`` and writes
+``score`` reads the runs under ``results/metaworld-fifty/runs/<task>/<trained_as>/`` (the
+``auto`` rows': ``results/metaworld-fifty/auto/runs/<task>/auto/``, a second sweep's folder,
+which pools into the report's cells as a sweep of more seeds does) and writes
 ``docs/diagnosis/prospective-fifty.csv`` (per prediction: each seed's final success steps, the
 outcome, the verdict, and a miss's kind) and ``prospective-fifty-summary.csv`` (the calibrated
 chance against the trivial predictors on the decided rows: hit rate and Brier score; the
@@ -65,6 +67,7 @@ DEMO_FLAGS = ["--misalign", "fast", "--sections", "3", "--misalign-seed", "0"]
 LEARNS_AT = 0.5
 SCORE = "final_success_steps"  # a run's summary.json score, success steps per episode
 SEEDS = (0, 1)  # each row's runs
+AUTO_FOLDER = "auto"  # the --reward auto sweep's own folder (and sweep.json) inside RECORDS
 FIELDS = [
     "task",
     "reward",
@@ -215,12 +218,14 @@ def check_trained_options(folder: Path, row: dict[str, str]) -> None:
 def score_rows(
     predictions: list[dict[str, str]], records: Path, seeds: tuple[int, ...] = SEEDS
 ) -> list[dict]:
-    """Each prediction beside its runs (``records/runs/<task>/<trained_as>/``): every seed's
+    """Each prediction beside its runs (``records/runs/<task>/<trained_as>/``, ``auto`` rows'
+    under ``records/auto/``): every seed's
     score, the outcome (their mean), ``learned``, the verdict, ``env``'s outcome on the task and
     a miss's kind; empty where a run is missing."""
     rows = []
     for p in predictions:
-        folder = records / "runs" / p["task"] / p["trained_as"]
+        root = records / AUTO_FOLDER if p["trained_as"] == "auto" else records
+        folder = root / "runs" / p["task"] / p["trained_as"]
         check_trained_options(folder, p)
         scores = seed_scores(folder)
         outcome = learned(scores, seeds)

@@ -339,7 +339,8 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
         _record(runs / "a" / "orca", seed, orca)
         _record(runs / "a" / "sdtw+", seed, sdtw)
         _record(runs / "a" / "temporal-ot", seed, tot)
-        _record(runs / "a" / "auto", seed, auto, {"reward": "dtw", "reward_options": {"tau": 0.5}})
+        choice = {"reward": "dtw", "reward_options": {"tau": 0.5}}
+        _record(tmp_path / "auto" / "runs" / "a" / "auto", seed, auto, choice)
         _record(runs / "a" / "env", seed, env)
     _record(runs / "b" / "orca", 0, 7.0)
     rows = module.score_rows(predictions, tmp_path)
@@ -366,9 +367,8 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
     assert "a orca (tau=0.3; called learns at 0.80" in summary["recommendation"]["detail"]
     # an auto run that chose another reward tests another row: refused, not scored
     other = tmp_path / "other"
-    _record(
-        other / "runs" / "a" / "auto", 0, 1.0, {"reward": "dtw", "reward_options": {"tau": 5.0}}
-    )
+    elsewhere = choice | {"reward_options": {"tau": 5.0}}
+    _record(other / "auto" / "runs" / "a" / "auto", 0, 1.0, elsewhere)
     with pytest.raises(SystemExit, match="trained dtw \\(tau=5\\), not the predicted dtw"):
         module.score_rows(predictions[3:4], other)
 
