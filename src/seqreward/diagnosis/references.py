@@ -117,7 +117,7 @@ def time_warp(demo: np.ndarray, progress: np.ndarray) -> np.ndarray:
     return (1.0 - weight) * demo[low] + weight * demo[high]
 
 
-def progress_curves(n_steps: int, n_frames: int) -> dict[str, tuple[np.ndarray, str, str]]:
+def progress_curves(n_steps: int) -> dict[str, tuple[np.ndarray, str, str]]:
     """Name -> (progress (T,), role, kind) of every demo-only reference."""
     even = np.linspace(0.0, 1.0, n_steps)
     third = max(1, round(n_steps / 3))
@@ -169,7 +169,7 @@ def demo_references(
     n_steps = int(episode_length)
     refs = [
         Reference(name, time_warp(demo, progress)[None], role, kind)
-        for name, (progress, role, kind) in progress_curves(n_steps, len(demo)).items()
+        for name, (progress, role, kind) in progress_curves(n_steps).items()
     ]
     rng = np.random.default_rng(seed)
     even = np.linspace(0.0, 1.0, n_steps)

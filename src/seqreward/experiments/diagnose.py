@@ -14,12 +14,18 @@ experts, random actions, trained policies).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from seqreward.diagnosis.core import FACTORS
 from seqreward.errors import UsageError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from seqreward.diagnosis.core import Diagnosis
 
 DISTANCES = ("euclidean", "squared-euclidean", "cosine")
 #: ``seqreward audit ENV``: the env's exhaustive detail, then this command's diagnosis.
@@ -90,7 +96,7 @@ def _distance(name: str):
     }[name]
 
 
-def load_demo_array(path: str | Path):
+def load_demo_array(path: str | Path) -> np.ndarray:
     """An (M, D) demonstration from an ``.npy`` file, checked (numbers, finite, M >= 2) and
     as float64: every distance of ``diagnose --demo`` compares (M, D) frames."""
     import numpy as np
@@ -153,14 +159,14 @@ def _cmd_diagnose(args: argparse.Namespace) -> int:
 
 def diagnose_env(
     env: str,
-    config,
-    seeds=(1, 2, 3, 4, 5),
-    policy_runs=(),
+    config: Any,
+    seeds: Sequence[int] = (1, 2, 3, 4, 5),
+    policy_runs: Sequence[str | Path] = (),
     methods: list[str] | None = None,
-    factors=FACTORS,
+    factors: Sequence[float] = FACTORS,
     discount: float = 0.99,
     progress: bool = False,
-):
+) -> tuple[Diagnosis, str]:
     """``seqreward diagnose ENV``'s work, shared with ``seqreward audit ENV``: the env's
     reference episodes (its registry entry's ``diagnosis`` hook) scored by the env's own
     rewards of ``config``, then every method at ``factors`` x the demo's cost scale. The
@@ -193,7 +199,9 @@ def diagnose_env(
     return diagnosis, title
 
 
-def print_diagnosis(diagnosis, title: str, out: str | None, env: str | None = None) -> None:
+def print_diagnosis(
+    diagnosis: Diagnosis, title: str, out: str | None, env: str | None = None
+) -> None:
     """The ranked table and the recommendation, with the chance of training of the
     calibration shipped for ``env`` (None: a demo alone; the pooled one) where there is one;
     with ``out``, also ``diagnosis.csv``, ``summary.csv`` and ``diagnosis.png`` there."""
