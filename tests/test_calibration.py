@@ -95,7 +95,8 @@ def test_a_saved_calibration_loads_per_env_else_pooled_and_none_is_none(tmp_path
     path = save_calibrations({"metaworld": metaworld, POOLED: pooled}, tmp_path / "c.json")
     assert load_calibration("metaworld", path) == metaworld
     assert load_calibration("reacher", path) == pooled  # a user's env: the pooled fit
-    assert load_calibration("metaworld", tmp_path / "missing.json") is None
+    with pytest.raises(FileNotFoundError, match="no calibration file"):  # a typo is said
+        load_calibration("metaworld", tmp_path / "missing.json")
 
 
 def test_the_diagnosis_table_prints_each_rewards_chance_and_the_recommendations_in_words():
@@ -228,6 +229,9 @@ def test_evidence_that_never_varies_gives_the_logistic_model_the_base_rate():
     cells = [cell(f"t{k}", k < 3) for k in range(10)]
     calibration = fit(cells, model="logistic")
     assert calibration.chance(1, 0.8, [])[0] == pytest.approx(0.3, abs=1e-6)
+    # a model's output, not a share of the bin's cells: said so
+    expected = "a chance of ~0.30 (a logistic fit on 10 cells; 10 in this bin; base rate 0.30)"
+    assert calibration.describe(1, 0.8, []) == expected
 
 
 def test_the_model_shipped_is_the_one_with_the_better_out_of_sample_brier():

@@ -154,10 +154,17 @@ class Calibration:
         return float(entry["chance"]), int(entry["cells"])
 
     def describe(self, rank: int, margin: float, flags: Sequence[str]) -> str:
-        """``"trains in ~p of such cells (n cells; base rate b)"``, and a warning where the
-        calibration did not beat the trivial predictors."""
+        """``"trains in ~p of such cells (n cells; base rate b)"`` for the binned model (p is
+        the bin's shrunk share), ``"a chance of ~p (a logistic fit on N cells; n in this
+        bin; base rate b)"`` for the logistic one, and a warning where the calibration did
+        not beat the trivial predictors."""
         chance, n = self.chance(rank, margin, flags)
-        line = f"trains in ~{chance:.2f} of such cells ({n} cells; base rate {self.base_rate:.2f})"
+        rate = f"base rate {self.base_rate:.2f}"
+        if self.model == "logistic":
+            fitted = f"a logistic fit on {self.cells} cells; {n} in this bin"
+            line = f"a chance of ~{chance:.2f} ({fitted}; {rate})"
+        else:
+            line = f"trains in ~{chance:.2f} of such cells ({n} cells; {rate})"
         if self.beats_trivial is False:
             line += "; this chance did not beat the trivial predictors out of sample"
         return line
@@ -177,6 +184,8 @@ def save_calibrations(calibrations: dict[str, Calibration], path: str | Path) ->
 def load_calibration(env: str | None = None, path: str | Path | None = None) -> Calibration | None:
     """``env``'s calibration, else the pooled one, from ``path`` (default: the file shipped
     with the package); None where there is none."""
+    if path is not None and not Path(path).is_file():
+        raise FileNotFoundError(f"no calibration file {path}; fit one with calibrate-diagnosis.py.")
     path = Path(path) if path is not None else SHIPPED
     if not path.is_file():
         return None
