@@ -264,7 +264,8 @@ def off_policy_class(algo: str) -> type:
             raise UsageError("--algo crossq needs SBX: pip install sbx-rl") from error
         return CrossQ
     if algo != "sac":
-        raise UsageError(f"algo must be one of {', '.join(OFF_POLICY_ALGOS)}, got {algo!r}.")
+        valid = ", ".join((*OFF_POLICY_ALGOS, DDPG_ALGO))
+        raise UsageError(f"algo must be one of {valid}, got {algo!r}.")
     from stable_baselines3 import SAC
 
     return SAC
