@@ -486,3 +486,19 @@ def test_references_and_distances_of_the_wrong_shape_are_refused_by_name():
     with pytest.raises(ValueError, match="progress must lie in \\[0, 1\\]"):
         time_warp(demo, np.array([0.0, 2.0, 5.0]))
     assert time_warp(demo, np.array([0.0, 0.5, 1.0]))[1].tolist() == [3.5, 3.5]
+
+
+def test_a_default_temperature_is_printed_as_its_value():
+    """A reward diagnosed at its method's default temperature printed ``default``; the output
+    says the value a run of it would use (the CSVs keep ``default``)."""
+    from seqreward.diagnosis.core import RewardVariant
+    from seqreward.diagnosis.output import format_table
+    from seqreward.rewards.methods import METHODS
+
+    walk = np.cumsum(np.random.default_rng(0).normal(size=(12, 2)), axis=0)
+    diagnosis = diagnose(
+        walk, euclidean_distance, episode_length=16, variants=[RewardVariant("orca")]
+    )
+    assert diagnosis.summary[0]["temperature"] == "default"
+    shown = f"tau={METHODS['orca'].options['tau']:.3g} (default)"
+    assert shown in format_table(diagnosis).splitlines()[1]

@@ -48,6 +48,27 @@ def _ranked(diagnosis: Diagnosis) -> list[dict]:
     return sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
 
 
+def shown_temperature(method: str, temperature: str) -> str:
+    """A summary row's ``temperature`` as printed: ``default`` becomes the method's default
+    value (``tau=1 (default)``), so the output says what a run of it would use."""
+    if temperature != "default":
+        return temperature
+    from seqreward.rewards.methods import METHODS, temperature_name
+
+    name = temperature_name(method)
+    value = METHODS[method].options.get(name)
+    return f"{name}={value:.3g} (default)" if isinstance(value, int | float) else temperature
+
+
+def _options_text(s: dict) -> str:
+    """A summary row's options as printed, its default temperature among them."""
+    text = s.get("options") or ""
+    if s["temperature"] == "default":
+        shown = shown_temperature(s["method"], s["temperature"])
+        text = f"{text}, {shown}" if text else shown
+    return text or s["temperature"]
+
+
 def _evidence(s: dict) -> tuple[int, float, list[str]]:
     return s["rank"], s["margin"], [f for f in s["flags"].split(";") if f]
 
@@ -61,7 +82,7 @@ def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -
     lines = [
         [
             s["method"],
-            s.get("options") or s["temperature"],
+            _options_text(s),
             "" if s["factor"] == "" else f"{s['factor']:g}",
             f"{s['rank']} of {s['ranked']}",
             f"{s['margin']:+.2f}",
@@ -94,7 +115,8 @@ def verdict_lines(diagnosis: Diagnosis, calibration: Calibration | None = None) 
         )
     else:
         text.append(
-            f"recommendation: {best['method']} at {best['temperature']} (the true episode first "
+            f"recommendation: {best['method']} at "
+            f"{shown_temperature(best['method'], best['temperature'])} (the true episode first "
             f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
             f"{diagnosis.cost_scale:.3g}"
         )
@@ -120,7 +142,10 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
     column outlined in red, the recommended reward's row outlined and its label in bold, each
     reward's flags beside its name, and the unranked references (probes, and policies shown
     for comparison) marked as such in their column labels and a note."""
-    labels = [f"{s['method']} ({s['temperature']})" for s in diagnosis.summary]
+    labels = [
+        f"{s['method']} ({shown_temperature(s['method'], s['temperature'])})"
+        for s in diagnosis.summary
+    ]
     refs = list(dict.fromkeys(r["reference"] for r in diagnosis.rows))
     roles = {r["reference"]: r["role"] for r in diagnosis.rows}
     true = next(r["reference"] for r in diagnosis.rows if r["role"] == "true")
