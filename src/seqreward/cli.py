@@ -209,7 +209,7 @@ def _add_env_commands(sub) -> None:
                 help="start from a named group of settings; flags given explicitly still win",
             )
         p.add_argument(
-            "--out", default=None, help="run directory (default runs/ENV/TASK/REWARD/ALGO-seedK)"
+            "--out", default=None, help="run directory (default runs/ENV/TASK/REWARD/[ALGO-]seedK)"
         )
         p.add_argument(
             "--resume", default=None, metavar="RUN_DIR", help="continue RUN_DIR to --steps"
