@@ -190,7 +190,8 @@ def learned(scores: dict[int, float], seeds: tuple[int, ...]) -> str:
 
 
 def check_trained_options(folder: Path, row: dict[str, str]) -> None:
-    """Raise unless every run in ``folder`` trained the predicted row's reward at its options:
+    """Raise unless every recorded run in ``folder`` (its config.json beside its summary)
+    trained the predicted row's reward at its options:
     an ``auto`` run what its diagnosis chose, any other the options its config gives the
     reward (a sweep file without the tuned ``per_reward`` values tests another row)."""
     import dataclasses
@@ -200,7 +201,10 @@ def check_trained_options(folder: Path, row: dict[str, str]) -> None:
     from seqreward.envs.metaworld.run import MetaWorldConfig, reward_options
 
     fields = {f.name for f in dataclasses.fields(MetaWorldConfig)}
-    for saved in sorted(folder.glob("*seed*/config.json")):
+    for summary in sorted(folder.glob("*seed*/summary.json")):
+        saved = summary.with_name("config.json")
+        if not saved.is_file():
+            raise SystemExit(f"{summary.parent}: a run without its config.json is not scored")
         config = json.loads(saved.read_text())["config"]
         if row["trained_as"] == "auto":
             options = config["reward_options"]

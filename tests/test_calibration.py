@@ -95,7 +95,9 @@ def test_a_saved_calibration_loads_per_env_else_pooled_and_none_is_none(tmp_path
     path = save_calibrations({"metaworld": metaworld, POOLED: pooled}, tmp_path / "c.json")
     assert load_calibration("metaworld", path) == metaworld
     assert load_calibration("reacher", path) == pooled  # a user's env: the pooled fit
-    with pytest.raises(FileNotFoundError, match="no calibration file"):  # a typo is said
+    from seqreward.errors import UsageError
+
+    with pytest.raises(UsageError, match="no calibration file"):  # a typo is said
         load_calibration("metaworld", tmp_path / "missing.json")
 
 
@@ -310,7 +312,8 @@ def _record(folder, seed, score, config=None):
 def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivial_predictors(
     tmp_path,
 ):
-    """scripts/predict-fifty.py's score, by hand on two tasks. Task a is decided: ORCA (called
+    """scripts/predict-fifty.py's score, by hand on two tasks, each run at its row's options.
+    Task a is decided: ORCA (called
     learns) is above 0 on one seed of two, not a majority, and env learns the task, so the
     reward fails; SDTW+ (called not) learns: under-called; TemporalOT a hit; the recommended
     DTW, trained by --reward auto, a hit and the trained best. Task b has one seed: pending.
@@ -331,22 +334,35 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
             "call": call,
         }
 
+    from seqreward.diagnosis.core import RewardVariant
+    from seqreward.envs.metaworld.run import MetaWorldConfig, reward_options, trained_config
+
+    def trained(task, reward):  # a run's config as `train metaworld --reward R` makes it
+        config = trained_config(MetaWorldConfig(task=task), reward)
+        described = RewardVariant(reward, reward_options(config, reward)).described_options
+        return dataclasses.asdict(config), described
+
+    a, b = "button-press", "door-open"
+    (orca, orca_options), (sdtw, sdtw_options), (tot, tot_options) = (
+        trained(a, r) for r in ("orca", "sdtw+", "temporal-ot")
+    )
     predictions = [
-        prediction("a", "orca", "orca", "tau=0.3", 0.8),
-        prediction("a", "sdtw+", "sdtw+", "gamma=0.1", 0.1),
-        prediction("a", "temporal-ot", "temporal-ot", "eps=0.03", 0.3),
-        prediction("a", "dtw", "auto", "tau=0.5", 0.8, recommended="yes"),
-        prediction("b", "orca", "orca", "tau=0.3", 0.8, recommended="yes"),
+        prediction(a, "orca", "orca", orca_options, 0.8),
+        prediction(a, "sdtw+", "sdtw+", sdtw_options, 0.1),
+        prediction(a, "temporal-ot", "temporal-ot", tot_options, 0.3),
+        prediction(a, "dtw", "auto", "tau=0.5", 0.8, recommended="yes"),
+        prediction(b, "orca", "orca", orca_options, 0.8, recommended="yes"),
     ]
     runs = tmp_path / "runs"
-    for seed, (orca, sdtw, tot, auto, env) in enumerate([(5, 1, 0, 4, 3), (0, 2, 0, 6, 2)]):
-        _record(runs / "a" / "orca", seed, orca)
-        _record(runs / "a" / "sdtw+", seed, sdtw)
-        _record(runs / "a" / "temporal-ot", seed, tot)
+    scores = [(5, 1, 0, 4, 3), (0, 2, 0, 6, 2)]
+    for seed, (orca_score, sdtw_score, tot_score, auto_score, env_score) in enumerate(scores):
+        _record(runs / a / "orca", seed, orca_score, orca)
+        _record(runs / a / "sdtw+", seed, sdtw_score, sdtw)
+        _record(runs / a / "temporal-ot", seed, tot_score, tot)
         choice = {"reward": "dtw", "reward_options": {"tau": 0.5}}
-        _record(tmp_path / "auto" / "runs" / "a" / "auto", seed, auto, choice)
-        _record(runs / "a" / "env", seed, env)
-    _record(runs / "b" / "orca", 0, 7.0)
+        _record(tmp_path / "auto" / "runs" / a / "auto", seed, auto_score, choice)
+        _record(runs / a / "env", seed, env_score)
+    _record(runs / b / "orca", 0, 7.0, trained(b, "orca")[0])
     rows = module.score_rows(predictions, tmp_path)
     got = [(r["reward"], r["learned"], r["verdict"], r["kind"]) for r in rows]
     assert got == [
@@ -368,11 +384,12 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
     briers = {k: float(summary[k]["brier"]) for k in ("calibrated", "all-no", "ORCA-only")}
     assert briers == pytest.approx({"calibrated": 0.395, "all-no": 0.5, "ORCA-only": 0.75})
     assert float(summary["base rate"]["brier"]) == pytest.approx(0.2525, abs=1e-4)
-    assert "a orca (tau=0.3; called learns at 0.80" in summary["recommendation"]["detail"]
+    assert f"{a} orca (tau=0.3; called learns at 0.80" in summary["recommendation"]["detail"]
+    assert sdtw_options == "gamma=0.1, tau=0.1, transform=exp"  # SDTW+'s tuned row, by hand
     # an auto run that chose another reward tests another row: refused, not scored
     other = tmp_path / "other"
     elsewhere = choice | {"reward_options": {"tau": 5.0}}
-    _record(other / "auto" / "runs" / "a" / "auto", 0, 1.0, elsewhere)
+    _record(other / "auto" / "runs" / a / "auto", 0, 1.0, elsewhere)
     with pytest.raises(SystemExit, match="trained dtw \\(tau=5\\), not the predicted dtw"):
         module.score_rows(predictions[3:4], other)
 
@@ -387,18 +404,21 @@ def test_the_fifty_task_score_checks_each_rows_options_ties_and_the_committed_ca
 
     module = _predict_fifty()
     task = "button-press"
+    sdtw_row = "gamma=0.2, tau=0.1, transform=exp"  # by hand: the config's tau and transform too
     rows = [
         {"task": task, "reward": "orca", "trained_as": "orca", "options": "tau=0.3"},
-        {"task": task, "reward": "sdtw+", "trained_as": "sdtw+", "options": "gamma=0.1"},
+        {"task": task, "reward": "sdtw+", "trained_as": "sdtw+", "options": sdtw_row},
     ]
     for row, call in zip(rows, ("does not learn", "learns"), strict=True):
         row |= {"recommended": "yes" if row["reward"] == "orca" else "", "call": call}
         row |= {"chance": "0.50", "base_rate": "0.30"}
     runs = tmp_path / "runs" / task
+    sdtw_config = MetaWorldConfig(task=task, reward="sdtw+", reward_options={"gamma": 0.2})
+    sdtw_config = dataclasses.asdict(sdtw_config)  # its options as the diagnosis describes them
     for seed, (orca, sdtw) in enumerate([(4.0, 3.0), (1.0, 6.0)]):
         config = dataclasses.asdict(MetaWorldConfig(task=task, reward="orca", tau_reward=0.3))
         _record(runs / "orca", seed, orca, config)
-        _record(runs / "sdtw+", seed, sdtw)
+        _record(runs / "sdtw+", seed, sdtw, sdtw_config)
     scored = module.score_rows(rows, tmp_path)
     assert [(r["learned"], r["verdict"]) for r in scored] == [("yes", "miss"), ("yes", "hit")]
     summary = {r["predictor"]: r for r in module.score_summary(scored)}

@@ -490,15 +490,22 @@ def test_references_and_distances_of_the_wrong_shape_are_refused_by_name():
 
 def test_a_default_temperature_is_printed_as_its_value():
     """A reward diagnosed at its method's default temperature printed ``default``; the output
-    says the value a run of it would use (the CSVs keep ``default``)."""
+    says the value a run of it would use (the CSVs keep ``default``), and only where it
+    applies: not tau under a linear transform, not a temperature set to ``auto``."""
     from seqreward.diagnosis.core import RewardVariant
     from seqreward.diagnosis.output import format_table
     from seqreward.rewards.methods import METHODS
 
     walk = np.cumsum(np.random.default_rng(0).normal(size=(12, 2)), axis=0)
-    diagnosis = diagnose(
-        walk, euclidean_distance, episode_length=16, variants=[RewardVariant("orca")]
-    )
+    variants = [
+        RewardVariant("orca"),
+        RewardVariant("dtw", {"transform": "linear", "max_cost": 100.0}),  # tau does nothing
+        RewardVariant("sdtw+", {"gamma": "auto", "cost_scale": 1.0}),  # set, not a default
+    ]
+    diagnosis = diagnose(walk, euclidean_distance, episode_length=16, variants=variants)
     assert diagnosis.summary[0]["temperature"] == "default"
-    shown = f"tau={METHODS['orca'].options['tau']:.3g} (default)"
-    assert shown in format_table(diagnosis).splitlines()[1]
+    table = format_table(diagnosis)
+    line = {row.split()[0]: row for row in table.splitlines()[1:4]}
+    assert f"tau={METHODS['orca'].options['tau']:.3g} (default)" in line["orca"]
+    assert "(default)" not in line["dtw"] and "(default)" not in line["sdtw+"]
+    assert "gamma=auto" in line["sdtw+"]

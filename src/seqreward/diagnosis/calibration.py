@@ -183,9 +183,12 @@ def save_calibrations(calibrations: dict[str, Calibration], path: str | Path) ->
 
 def load_calibration(env: str | None = None, path: str | Path | None = None) -> Calibration | None:
     """``env``'s calibration, else the pooled one, from ``path`` (default: the file shipped
-    with the package); None where there is none."""
+    with the package); None where the package ships none. A ``path`` that does not exist is
+    a UsageError (a typo is not "no calibration")."""
     if path is not None and not Path(path).is_file():
-        raise FileNotFoundError(f"no calibration file {path}; fit one with calibrate-diagnosis.py.")
+        from seqreward.errors import UsageError
+
+        raise UsageError(f"no calibration file {path}; fit one with calibrate-diagnosis.py.")
     path = Path(path) if path is not None else SHIPPED
     if not path.is_file():
         return None

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from seqreward.diagnosis.calibration import Calibration
-from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis
+from seqreward.diagnosis.core import MARGIN_TIE, Diagnosis, RewardVariant
 from seqreward.io import save_figure, write_csv, write_text
 
 __all__ = ["format_table", "plot_diagnosis", "rank_heatmap", "verdict_lines", "write_diagnosis"]
@@ -48,25 +48,31 @@ def _ranked(diagnosis: Diagnosis) -> list[dict]:
     return sorted(diagnosis.summary, key=lambda s: (bool(s["flags"]), s["rank"], -s["margin"]))
 
 
-def shown_temperature(method: str, temperature: str) -> str:
-    """A summary row's ``temperature`` as printed: ``default`` becomes the method's default
-    value (``tau=1 (default)``), so the output says what a run of it would use."""
-    if temperature != "default":
-        return temperature
+def default_temperature(variant: RewardVariant) -> str:
+    """``name=value (default)`` where ``variant`` leaves its temperature at its method's
+    default and that temperature applies (``tau`` shapes ORCA's similarity and the exp
+    transform, nothing under ``transform=linear``); ``""`` otherwise (set, ``auto``, or none)."""
     from seqreward.rewards.methods import METHODS, temperature_name
 
-    name = temperature_name(method)
-    value = METHODS[method].options.get(name)
-    return f"{name}={value:.3g} (default)" if isinstance(value, int | float) else temperature
+    name = temperature_name(variant.method)
+    spec = METHODS[variant.method]
+    transform = variant.options.get("transform", spec.options.get("transform"))
+    if name in variant.options or (
+        name == "tau" and variant.method != "orca" and transform != "exp"
+    ):
+        return ""
+    value = spec.options.get(name)
+    return f"{name}={value:.3g} (default)" if isinstance(value, int | float) else ""
 
 
-def _options_text(s: dict) -> str:
-    """A summary row's options as printed, its default temperature among them."""
-    text = s.get("options") or ""
-    if s["temperature"] == "default":
-        shown = shown_temperature(s["method"], s["temperature"])
-        text = f"{text}, {shown}" if text else shown
-    return text or s["temperature"]
+def _shown(diagnosis: Diagnosis) -> dict[int, str]:
+    """``{id(summary row): its options as printed}``: every option, and a default temperature
+    that applies (:func:`default_temperature`) by its value."""
+    shown = {}
+    for row, variant in zip(diagnosis.summary, diagnosis.variants, strict=False):
+        parts = [p for p in (row.get("options") or "", default_temperature(variant)) if p]
+        shown[id(row)] = ", ".join(parts) or row["temperature"]
+    return shown
 
 
 def _evidence(s: dict) -> tuple[int, float, list[str]]:
@@ -78,11 +84,12 @@ def format_table(diagnosis: Diagnosis, calibration: Calibration | None = None) -
     rank and margin), one line each, and the verdict (:func:`verdict_lines`); with a
     ``calibration``, each reward's chance of training (column ``trains``)."""
     order = _ranked(diagnosis)
+    shown = _shown(diagnosis)
     header = ["method", "options", "x scale", "rank", "margin", "near", "best other", "flags"]
     lines = [
         [
             s["method"],
-            _options_text(s),
+            shown.get(id(s), s["temperature"]),
             "" if s["factor"] == "" else f"{s['factor']:g}",
             f"{s['rank']} of {s['ranked']}",
             f"{s['margin']:+.2f}",
@@ -116,7 +123,7 @@ def verdict_lines(diagnosis: Diagnosis, calibration: Calibration | None = None) 
     else:
         text.append(
             f"recommendation: {best['method']} at "
-            f"{shown_temperature(best['method'], best['temperature'])} (the true episode first "
+            f"{_shown(diagnosis).get(id(best), best['temperature'])} (the true episode first "
             f"by {best['margin']:+.2f} of the spread, no flag); demo cost scale "
             f"{diagnosis.cost_scale:.3g}"
         )
@@ -142,10 +149,8 @@ def plot_diagnosis(diagnosis: Diagnosis, out: str | Path, title: str = "") -> Pa
     column outlined in red, the recommended reward's row outlined and its label in bold, each
     reward's flags beside its name, and the unranked references (probes, and policies shown
     for comparison) marked as such in their column labels and a note."""
-    labels = [
-        f"{s['method']} ({shown_temperature(s['method'], s['temperature'])})"
-        for s in diagnosis.summary
-    ]
+    shown = _shown(diagnosis)
+    labels = [f"{s['method']} ({shown.get(id(s), s['temperature'])})" for s in diagnosis.summary]
     refs = list(dict.fromkeys(r["reference"] for r in diagnosis.rows))
     roles = {r["reference"]: r["role"] for r in diagnosis.rows}
     true = next(r["reference"] for r in diagnosis.rows if r["role"] == "true")

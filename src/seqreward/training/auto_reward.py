@@ -23,9 +23,12 @@ def chosen_reward(run: Any, resume: bool) -> Any:
     ``gamma`` where its config has one.
 
     Raises:
-        UsageError: the env has no diagnosis hook, or no reward is recommended (options given
-            with ``auto`` are refused by the config itself).
+        UsageError: options given with ``auto`` (the config refuses them too), the env has no
+            diagnosis hook, or no reward is recommended.
     """
+    from seqreward.training.common import check_auto_options
+
+    check_auto_options(run.config)  # a config class whose own checks skip it
     saved = run.out / "config.json"
     if resume and saved.is_file():
         chosen = json.loads(saved.read_text())["config"]

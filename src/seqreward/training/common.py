@@ -34,17 +34,25 @@ def check_config_fields(config: Any) -> None:
             raise UsageError(f"{name} must be >= 0, got {getattr(config, name)}.")
     if hasattr(config, "learning_rate") and not config.learning_rate > 0:
         raise UsageError(f"learning_rate must be > 0, got {config.learning_rate}.")
-    if getattr(config, "reward", None) == AUTO_REWARD and getattr(config, "reward_options", None):
-        raise UsageError(
-            "--reward auto chooses the reward and its options (the temperature among them), so "
-            f"reward_options {config.reward_options} would be dropped: remove them (a sweep: "
-            "set them per_reward for the named rewards), or name the reward instead of auto."
-        )
+    check_auto_options(config)
     scale = getattr(config, "first_episode_scale", None)
     if scale is not None and not scale > 0:
         raise UsageError(
             "first_episode_scale must be None (off) or a positive target (10 in the "
             f"releases), got {scale!r}."
+        )
+
+
+def check_auto_options(config: Any) -> None:
+    """Refuse ``reward_options`` on a ``reward="auto"`` config (auto chooses them; they would
+    be dropped), naming the fix."""
+    from seqreward.errors import UsageError
+
+    if getattr(config, "reward", None) == AUTO_REWARD and getattr(config, "reward_options", None):
+        raise UsageError(
+            "--reward auto chooses the reward and its options (the temperature among them), so "
+            f"reward_options {config.reward_options} would be dropped: remove them (a sweep: "
+            "set them per_reward for the named rewards), or name the reward instead of auto."
         )
 
 
