@@ -217,21 +217,20 @@ def config_rewards(
 STILL_FRACTION = 0.05  # a demo step below this share of a typical moving step barely moves
 
 
-ROUGHNESS_PAIRS = 2000  # pairs that estimate the spread (all pairs of 12k-d rows is GBs)
-
-
-def _roughness(rows: np.ndarray) -> float:
+def _roughness(rows: np.ndarray, most: int = 2000) -> float:
     """(N, K) rows: the median distance between consecutive rows over the median distance
     between two rows (about 1 for unordered rows, well below 1 along a trajectory); the
-    spread from at most :data:`ROUGHNESS_PAIRS` pairs, drawn with a fixed seed."""
+    spread from at most ``most`` pairs (a fixed draw), 200 at a time (12k-d rows fit)."""
     gaps = np.linalg.norm(np.diff(rows, axis=0), axis=1)
     n = len(rows)
-    if n * (n - 1) // 2 <= ROUGHNESS_PAIRS:
+    if n * (n - 1) // 2 <= most:
         i, j = np.triu_indices(n, k=1)
     else:
-        draw = np.random.default_rng(0).integers(0, n, size=(2, 2 * ROUGHNESS_PAIRS))
-        i, j = draw[:, draw[0] != draw[1]][:, :ROUGHNESS_PAIRS]
-    spread = float(np.median(np.linalg.norm(rows[i] - rows[j], axis=1)))
+        draw = np.random.default_rng(0).integers(0, n, size=(2, 2 * most))
+        i, j = draw[:, draw[0] != draw[1]][:, :most]
+    chunks = range(0, len(i), 200)
+    pairs = [np.linalg.norm(rows[i[k : k + 200]] - rows[j[k : k + 200]], axis=1) for k in chunks]
+    spread = float(np.median(np.concatenate(pairs)))
     return float(np.median(gaps)) / spread if spread > 0 else 1.0
 
 
