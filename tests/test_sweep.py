@@ -83,6 +83,9 @@ def test_unknown_key_names_the_key_and_the_valid_ones():
         sweep_from_mapping({**TINY, "ent_coef": "high"})
     with pytest.raises(ValueError, match="algo 'sac' is not available for env nav"):
         sweep_from_mapping({**TINY, "algo": "sac"})
+    with pytest.raises(ValueError, match=r"grid: \{algo: \[dqn\]\}"):  # nav's DQN: the way
+        sweep_from_mapping({**TINY, "algo": "dqn"})
+    assert sweep_from_mapping({**TINY, "grid": {"algo": ["dqn"]}}).grid == {"algo": ["dqn"]}
     humanoid = {**TINY, "env": "humanoid", "tasks": ["left-arm-out"], "algo": ["sac", "crossq"]}
     sweep = sweep_from_mapping({**humanoid, "crossq_critic_width": 128})
     assert sweep.algos == ("sac", "crossq") and sweep.options["crossq_critic_width"] == 128

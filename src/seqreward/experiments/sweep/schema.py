@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import difflib
 import itertools
 import types
@@ -108,9 +109,12 @@ class Sweep:
                 raise ValueError(f"seeds must be integers, got {seed!r}.")
         for algo in self.algos:
             if algo not in kind.algos:
+                fields = {f.name for f in dataclasses.fields(kind.config_class)}
+                option = kind.algo_field is None and "algo" in fields  # nav: DQN is an option
+                hint = f" (other learners are its config's algo: grid: {{algo: [{algo}]}})"
                 raise ValueError(
                     f"algo {algo!r} is not available for env {self.env}; "
-                    f"valid algos are {', '.join(kind.algos)}."
+                    f"valid algos are {', '.join(kind.algos)}{hint if option else ''}."
                 )
         if not isinstance(self.steps, int) or isinstance(self.steps, bool) or self.steps < 1:
             raise ValueError(f"steps must be a positive integer, got {self.steps!r}.")
