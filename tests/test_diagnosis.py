@@ -438,6 +438,9 @@ def test_diagnose_env_refuses_flags_given_before_env_and_takes_no_reward_options
     assert "--factors, --methods given before nav" in err and "put them after nav" in err
     assert main(["diagnose", "nav", "--reward-options", "tau=1"]) == 2
     assert "has no flag --reward-options" in capsys.readouterr().err
+    for env, flag in (("nav", "--learning-rate"), ("metaworld", "--steps")):  # nothing trains
+        assert main(["diagnose", env, flag, "1"]) == 2
+        assert f"has no flag {flag}" in capsys.readouterr().err
     for env in ("nav", "humanoid"):  # no trained-policy references: refused, not ignored
         assert main(["diagnose", env, "--policy-runs", "some/run", "--no-progress"]) == 2
         assert "scores no trained policies" in capsys.readouterr().err

@@ -117,7 +117,8 @@ class EnvSpec:
             :class:`~seqreward.training.run.RunConfig`, the task field and a ``rollout_steps``
             property; its ``__post_init__`` validates a config (raising
             :class:`~seqreward.errors.UsageError`); its docstring's ``Attributes:`` section is
-            the CLI help of its fields.
+            the CLI help of its fields; an optional class tuple ``LEARNER_FIELDS`` names the
+            fields that set the learner only (``seqreward diagnose NAME`` has no flag for them).
         run_class: the :class:`~seqreward.training.run.Run` subclass that trains a config.
         task_field: the config field a task id goes to (``task``; nav: ``demo``).
         algos: the algorithms the env trains with; the first is the default.

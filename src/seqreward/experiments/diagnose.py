@@ -267,7 +267,8 @@ def add_diagnose_command(sub) -> None:
             "its registry entry).",
         )
         title = f"{spec.config_class.__name__} fields (the task and its demo)"
-        exclude = ("reward", "reward_options")  # every method is scored, each at its own
+        # every method is scored, each at its own options; nothing is trained
+        exclude = ("reward", "reward_options", *getattr(spec.config_class, "LEARNER_FIELDS", ()))
         add_config_arguments(q, spec.config_class, exclude=exclude, group_title=title)
         q.add_argument(
             "--seeds",

@@ -76,6 +76,13 @@ class OffPolicyConfig(RunConfig):
         "learning_starts",
         "late_evals",
     )
+    #: Fields that set the learner and its schedule only: `seqreward diagnose NAME`, which
+    #: trains nothing, has no flag for them (a subclass adds its own).
+    LEARNER_FIELDS: ClassVar[tuple[str, ...]] = (
+        *("algo", "batch_size", "buffer_size", "checkpoint_every", "crossq_critic_width"),
+        *("device", "eval_episodes", "eval_every", "gamma", "late_evals", "learning_rate"),
+        *("learning_starts", "n_envs", "net_arch", "steps", "tau", "threads", "updates_per_step"),
+    )
 
     algo: str = "sac"
     crossq_critic_width: int = 256

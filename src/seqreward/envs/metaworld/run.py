@@ -146,6 +146,12 @@ class MetaWorldConfig(OffPolicyConfig):
 
     ALGOS = ALGOS
     POSITIVE = (*OffPolicyConfig.POSITIVE, "n_step_returns")
+    LEARNER_FIELDS = (
+        *OffPolicyConfig.LEARNER_FIELDS,
+        *("exploration_noise", "exploration_noise_final", "n_step_returns", "pretrain_reward"),
+        *("pretrain_steps", "switch_critic_updates", "target_noise", "target_noise_clip"),
+        "trunk_width",
+    )
     NON_NEGATIVE = (
         *OffPolicyConfig.NON_NEGATIVE,
         "exploration_noise",

@@ -127,6 +127,13 @@ class NavConfig:
         "vf_coef",
         "late_evals",
     )
+    #: The learner's fields: `seqreward diagnose nav`, which trains nothing, has no flag for them.
+    LEARNER_FIELDS: ClassVar[tuple[str, ...]] = (
+        *("algo", "batch_size", "checkpoint_every", "dqn_exploration_fraction", "dqn_final_eps"),
+        *("dqn_learning_starts", "dqn_target_update", "ent_coef", "ent_coef_schedule"),
+        *("eval_every", "gae_lambda", "gamma", "late_evals", "learning_rate", "n_envs"),
+        *("n_epochs", "normalize_advantage", "rollout_episodes", "steps", "threads", "vf_coef"),
+    )
 
     @classmethod
     def valid_rewards(cls) -> tuple[str, ...]:
