@@ -18,6 +18,18 @@ from seqreward.io import write_json
 from seqreward.training.common import versions
 
 
+def checkpoint_to_resume(run_dir: str | Path) -> Path | None:
+    """The checkpoint directory a resume of ``run_dir`` starts from: ``checkpoint/``, or the
+    previous one a run killed between the checkpoint swap's two renames left in
+    ``.checkpoint.old/`` (the run renames it back); None: nothing to resume."""
+    checkpoint, old = Path(run_dir) / "checkpoint", Path(run_dir) / ".checkpoint.old"
+    if (checkpoint / "state.pkl").is_file():
+        return checkpoint
+    if not checkpoint.is_dir() and (old / "state.pkl").is_file():
+        return old
+    return None
+
+
 def rng_state(model) -> dict[str, Any]:
     import torch
 

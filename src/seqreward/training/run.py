@@ -47,7 +47,12 @@ from seqreward.training.common import (
     run_record,
 )
 from seqreward.training.contract import apply_env_reward, check_metrics_row, check_model, check_venv
-from seqreward.training.resume import check_resume_versions, restore_rng_state, rng_state
+from seqreward.training.resume import (
+    check_resume_versions,
+    checkpoint_to_resume,
+    restore_rng_state,
+    rng_state,
+)
 from seqreward.training.schedule import (
     evaluation_schedule,
     pinned_budget,
@@ -348,10 +353,10 @@ class Run(abc.ABC):
         from stable_baselines3.common.utils import set_random_seed
 
         c = self.config
-        old = self.out / ".checkpoint.old"
-        if resume and not self.checkpoint_dir.is_dir() and old.is_dir():
-            old.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
-        if resume and self.checkpoint_dir.is_dir():
+        found = checkpoint_to_resume(self.out) if resume else None
+        if found is not None and found != self.checkpoint_dir:
+            found.rename(self.checkpoint_dir)  # killed between the swap's two renames: the last one
+        if found is not None:
             check_resume_versions(self.out)
             model = self.load_checkpoint(venv)
             self._reseed(model, venv)

@@ -11,6 +11,7 @@ from pathlib import Path
 from seqreward.errors import UsageError
 from seqreward.experiments.run_files import read_json_record
 from seqreward.experiments.sweep.schema import RunSpec, Sweep
+from seqreward.training.resume import checkpoint_to_resume
 
 
 def run_status(run: RunSpec) -> str:
@@ -41,12 +42,7 @@ def run_status(run: RunSpec) -> str:
     summary = read_json_record(run.path / "summary.json")
     if summary is not None and summary.get("steps", 0) >= run.config.steps:
         return "done"
-    checkpoint, old = run.path / "checkpoint", run.path / ".checkpoint.old"
-    if (checkpoint / "state.pkl").is_file():
-        return "resume"
-    if not checkpoint.is_dir() and (old / "state.pkl").is_file():  # Run.run renames it back
-        return "resume"
-    return "new"
+    return "resume" if checkpoint_to_resume(run.path) is not None else "new"
 
 
 def plan_sweep(sweep: Sweep, out: str | Path) -> list[tuple[RunSpec, str]]:
