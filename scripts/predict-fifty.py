@@ -189,32 +189,40 @@ def learned(scores: dict[int, float], seeds: tuple[int, ...]) -> str:
     return "yes" if sum(scores[seed] > 0 for seed in seeds) > len(seeds) / 2 else "no"
 
 
-def check_trained_options(folder: Path, row: dict[str, str]) -> None:
-    """Raise unless every recorded run in ``folder`` (its config.json beside its summary)
-    trained the predicted row's reward at its options:
-    an ``auto`` run what its diagnosis chose, any other the options its config gives the
-    reward (a sweep file without the tuned ``per_reward`` values tests another row)."""
+def trained_variant(config: dict[str, Any], auto: bool) -> tuple[str, str]:
+    """The reward and options (``RewardVariant``'s method and described options) a run of
+    ``config`` (a config.json's ``config``) trains: an ``auto`` run what its diagnosis chose,
+    any other the options its config gives the reward (a sweep file without the tuned
+    ``per_reward`` values trains another row than the CLI's)."""
     import dataclasses
-    import json
 
     from seqreward.diagnosis.core import RewardVariant
     from seqreward.envs.metaworld.run import MetaWorldConfig, reward_options
 
-    fields = {f.name for f in dataclasses.fields(MetaWorldConfig)}
+    if auto:
+        options = config["reward_options"]
+    else:
+        fields = {f.name for f in dataclasses.fields(MetaWorldConfig)}
+        run = MetaWorldConfig(**{k: v for k, v in config.items() if k in fields})
+        options = reward_options(run, run.reward)
+    chose = RewardVariant(config["reward"], options)
+    return chose.method, chose.described_options
+
+
+def check_trained_options(folder: Path, row: dict[str, str]) -> None:
+    """Raise unless every recorded run in ``folder`` (its config.json beside its summary)
+    trained the predicted row's reward at its options (:func:`trained_variant`)."""
+    import json
+
     for summary in sorted(folder.glob("*seed*/summary.json")):
         saved = summary.with_name("config.json")
         if not saved.is_file():
             raise SystemExit(f"{summary.parent}: a run without its config.json is not scored")
         config = json.loads(saved.read_text())["config"]
-        if row["trained_as"] == "auto":
-            options = config["reward_options"]
-        else:
-            run = MetaWorldConfig(**{k: v for k, v in config.items() if k in fields})
-            options = reward_options(run, run.reward)
-        chose = RewardVariant(config["reward"], options)
-        if (chose.method, chose.described_options) != (row["reward"], row["options"]):
+        method, options = trained_variant(config, row["trained_as"] == "auto")
+        if (method, options) != (row["reward"], row["options"]):
             raise SystemExit(
-                f"{saved}: trained {chose.method} ({chose.described_options}), not the "
+                f"{saved}: trained {method} ({options}), not the "
                 f"predicted {row['reward']} ({row['options']}); its runs test another row"
             )
 

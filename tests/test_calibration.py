@@ -429,3 +429,50 @@ def test_the_fifty_task_score_checks_each_rows_options_ties_and_the_committed_ca
     _record(untuned / "runs" / task / "orca", 0, 4.0, config)
     with pytest.raises(SystemExit, match=r"trained orca \(tau=0.1\), not the predicted orca"):
         module.score_rows(rows[:1], untuned)
+
+
+def test_the_fifty_task_sweeps_train_the_committed_predictions_rows(tmp_path):
+    """experiments/metaworld-fifty.yaml trains each predicted reward row (ORCA, SDTW+ and
+    TemporalOT) at the options its row scored, on the predictions' tasks, beside env; the auto
+    sweep runs --reward auto on exactly the tasks whose recommended row is none of them."""
+    import csv
+    import dataclasses
+
+    from seqreward.experiments.sweep.schema import load_sweep
+
+    module = _predict_fifty()
+    rows = list(csv.DictReader(module.PREDICTIONS.open()))
+    assert {r["task"] for r in rows} == set(module.TASKS)
+    experiments = module.REPO / "experiments"
+    runs = load_sweep(experiments / "metaworld-fifty.yaml").runs(tmp_path)
+    trains = {
+        (run.task, run.reward): module.trained_variant(dataclasses.asdict(run.config), auto=False)
+        for run in runs
+        if run.reward != "env"
+    }
+    own = {
+        (r["task"], r["reward"]): (r["reward"], r["options"])
+        for r in rows
+        if r["trained_as"] != "auto"
+    }
+    assert trains == own
+    assert {run.reward for run in runs} == {*module.REWARDS, "env"}
+    assert {run.seed for run in runs} == set(module.SEEDS)
+    auto = load_sweep(experiments / "metaworld-fifty-auto.yaml").runs(tmp_path / "auto")
+    assert {run.reward for run in auto} == {"auto"}
+    assert {run.task for run in auto} == {r["task"] for r in rows if r["trained_as"] == "auto"}
+    assert {run.seed for run in auto} == set(module.SEEDS)
+    learner = {"steps", "updates_per_step", "algo", "misalign", "sections", "misalign_seed"}
+    assert {
+        json.dumps({k: v for k, v in dataclasses.asdict(r.config).items() if k in learner})
+        for r in runs + auto
+    } == {json.dumps({k: v for k, v in dataclasses.asdict(runs[0].config).items() if k in learner})}
+
+
+def test_the_shipped_calibration_and_the_fifty_predictions_are_what_the_scripts_make():
+    """The committed calibration (docs/diagnosis/calibration.csv, the package's
+    calibration.json) is the fit of the committed validation cells, and
+    docs/diagnosis/predictions-fifty.csv is what the committed diagnoses and that calibration
+    give (``--check`` of both scripts)."""
+    assert _script("calibrate-diagnosis.py").main(["--check"]) == 0
+    assert _predict_fifty().predict(check=True) == 0

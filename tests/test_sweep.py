@@ -214,6 +214,8 @@ def test_shipped_experiment_files_are_valid(tmp_path):
         "metaworld-budget-1.0.yaml": 12,
         "metaworld-budget-tot.yaml": 6,
         "metaworld-budget-aligned.yaml": 12,
+        "metaworld-fifty.yaml": 64,
+        "metaworld-fifty-auto.yaml": 10,
     }
     shipped = {path.name for path in (REPO / "experiments").glob("*.yaml")}
     assert shipped == set(sizes), "a sweep file is missing here: add it with its run count"
