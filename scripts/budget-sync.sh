@@ -5,15 +5,8 @@
 #   bash scripts/budget-sync.sh [WORKTREE]
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-worktree="$(cd "${1:-$repo/../budget}" && pwd)"
 cd "$repo"
-for sweep in "$worktree"/results/metaworld-budget/*/; do
-  name="$(basename "$sweep")"
-  .venv/bin/python scripts/copy-records.py "$sweep" "results/metaworld-budget/$name" | tail -1
-  if [ -f "results/metaworld-budget/$name/sweep.json" ]; then
-    .venv/bin/seqreward report "results/metaworld-budget/$name" > /dev/null
-  fi
-done
+bash scripts/sync-records.sh "${1:-$repo/../budget}" results/metaworld-budget
 .venv/bin/python scripts/render-results.py > /dev/null
 .venv/bin/python scripts/budget-curves.py
 n="$(find results/metaworld-budget -name summary.json | wc -l)"

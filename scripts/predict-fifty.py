@@ -333,7 +333,7 @@ def score_summary(rows: list[dict]) -> list[dict]:
             "hits": best_or_tied,
             "hit_rate": f"{best_or_tied / decided_tasks:.3f}" if decided_tasks else "",
             "brier": "",
-            "detail": "misses: " + ("; ".join(misses) or "none"),
+            "detail": "misses: " + ("; ".join(misses) or "none") if done else "none decided yet",
         }
     )
     return out
