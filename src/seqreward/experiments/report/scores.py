@@ -7,6 +7,8 @@ or, naming none, gets the final and last-3 values of its run class's ``summary_s
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from seqreward.registry import get_env
 
 # The scores every run has: summary.json key -> (table column, label); an env names them in its
@@ -23,15 +25,7 @@ CURVES = {"success": "success"}
 def score_table(env: str | None = None) -> dict[str, tuple[str, str]]:
     """:data:`SCORES` and the scores every registered env adds (``EnvSpec.report.scores``); an
     env's own names for the shared scores apply to that ``env`` only."""
-    from seqreward.registry import env_names
-
-    table = dict(SCORES)
-    for name in env_names():
-        extra = declared_scores(name)
-        table.update((k, v) for k, v in extra.items() if k not in SCORES)
-    if env is not None:
-        table.update(declared_scores(env))
-    return table
+    return _shared_and_declared(SCORES, declared_scores, env)
 
 
 def declared_scores(env: str) -> dict[str, tuple[str, str]]:
@@ -66,12 +60,17 @@ def lower_is_better(env: str | None) -> set[str]:
 def curve_table(env: str | None = None) -> dict[str, str]:
     """:data:`CURVES` and the curves every registered env adds (``EnvSpec.report.curves``); an
     env's own names for the shared curves apply to that ``env`` only."""
+    return _shared_and_declared(CURVES, lambda name: get_env(name).report.curves, env)
+
+
+def _shared_and_declared(shared: dict, declared: Callable[[str], dict], env: str | None) -> dict:
+    """``shared`` with every registered env's ``declared(name)`` entries that ``shared`` lacks,
+    then ``env``'s own entries over all of them (its names for the shared ones)."""
     from seqreward.registry import env_names
 
-    table = dict(CURVES)
+    table = dict(shared)
     for name in env_names():
-        extra = get_env(name).report.curves
-        table.update((k, v) for k, v in extra.items() if k not in CURVES)
+        table.update((k, v) for k, v in declared(name).items() if k not in shared)
     if env is not None:
-        table.update(get_env(env).report.curves)
+        table.update(declared(env))
     return table

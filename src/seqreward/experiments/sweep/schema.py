@@ -329,8 +329,10 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
             steps=data["steps"],
             algos=tuple(_as_list(algos)),
             options=options,
-            grid=_grid(data.get("grid")),
-            per_reward=_per_reward(data.get("per_reward")),
+            grid=_mapping(data.get("grid"), "grid", "config fields to lists of values"),
+            per_reward=_mapping(
+                data.get("per_reward"), "per_reward", "rewards to {field: value} mappings"
+            ),
             cpus_per_run=data.get("cpus_per_run", 1),
             gpus_per_run=data.get("gpus_per_run", 0),
             description=str(data.get("description", "")),
@@ -340,21 +342,13 @@ def sweep_from_mapping(data: Mapping[str, Any], source: str = "sweep") -> Sweep:
         raise ValueError(f"{source}: {error}") from None
 
 
-def _grid(value: Any) -> dict[str, Any]:
+def _mapping(value: Any, key: str, maps: str) -> dict[str, Any]:
+    """The sweep file's ``key`` (None: absent) as a dict with string keys; ``maps`` says what
+    it must map, for the error."""
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise ValueError(f"grid must map config fields to lists of values, got {value!r}.")
-    return {str(k): v for k, v in value.items()}
-
-
-def _per_reward(value: Any) -> dict[str, Any]:
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping):
-        raise ValueError(
-            f"per_reward must map rewards to {{field: value}} mappings, got {value!r}."
-        )
+        raise ValueError(f"{key} must map {maps}, got {value!r}.")
     return {str(k): v for k, v in value.items()}
 
 
