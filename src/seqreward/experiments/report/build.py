@@ -89,57 +89,12 @@ def write_report(
     out = Path(out) if out is not None else root
     if reps < 10:
         raise UsageError(f"reps must be >= 10 bootstrap resamples, got {reps}.")
-    records, unfinished = discover_runs(root)
-    if not records:
-        raise UsageError(
-            f"no finished runs under {root} (a run directory holds summary.json and config.json)."
-        )
-    expected = {path.resolve(): steps for path, steps in expected_runs(root).items()}
-    # a run trained to a smaller budget than its sweep asks for (the sweep's budget was raised,
-    # or the run is its earlier, shorter record) is not finished: it is left out, not pooled
-    short = [r for r in records if r.steps < expected.get(r.path.resolve(), 0)]
-    records = [r for r in records if all(r is not s for s in short)]
-    if not records:
-        raise UsageError(
-            f"no run under {root} has reached the steps its sweep.json asks for; "
-            f"{len(short)} trained fewer: continue them with the same sweep command."
-        )
-    found = {r.path.resolve() for r in records}
-    unfinished = [p.resolve() for p in unfinished]  # one form of each path, merged below
-    missing = [p for p in expected if p not in found]
-
+    records, expected, started, not_done = _finished_runs(root)
     written: dict[str, Path] = {}
     written["summary.csv"] = write_csv(
         out / "summary.csv", [r.row(root) for r in records], summary_fields(records)
     )
-    header: list[Block] = [
-        ("h1", f"seqreward report: {root.name or root}"),
-        (
-            "p",
-            f"{len(records)} finished run(s) under {root}"
-            + (f", of the {len(expected)} its sweep.json asks for" if expected else "")
-            + f"; {len(unfinished)} started but unfinished.",
-        ),
-    ]
-    seen: dict[tuple[str, str, str, int], int] = {}
-    for r in records:
-        key = (r.setting, r.task, r.reward, r.seed)
-        seen[key] = seen.get(key, 0) + 1
-    twice = [k for k, n in seen.items() if n > 1]
-    if twice:
-        shown = ", ".join(f"{t} {m} seed {s}" for _, t, m, s in twice[:6])
-        header.append(
-            (
-                "p",
-                f"Warning: {len(twice)} (task, method, seed) have more than one run under "
-                f"{root} (e.g. {shown}); each counts as a run.",
-            )
-        )
-    not_done = sorted({*missing, *unfinished, *(r.path.resolve() for r in short)})
-    if not_done:
-        listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
-        more = f" and {len(not_done) - 12} more" if len(not_done) > 12 else ""
-        header.append(("p", f"Not finished yet (left out below): {listed}{more}."))
+    header = _header(root, records, expected, len(started), not_done)
 
     sections, task_rows, aggregate_rows = [], [], []
     gif_budget = [int(max_gif_megabytes * 1e6)]
@@ -168,3 +123,65 @@ def write_report(
         out / "report.html", html_page(blocks, root.name or "report")
     )
     return written
+
+
+def _finished_runs(root: Path) -> tuple[list[Any], dict[Path, int], list[Path], list[Path]]:
+    """The runs under ``root`` the report pools: the finished runs at their sweep's steps, the
+    runs their ``sweep.json`` files ask for (``{path: steps}``), the runs started but
+    unfinished, and every run not pooled (missing, started but unfinished, or short of its
+    sweep's steps), sorted."""
+    records, unfinished = discover_runs(root)
+    if not records:
+        raise UsageError(
+            f"no finished runs under {root} (a run directory holds summary.json and config.json)."
+        )
+    expected = {path.resolve(): steps for path, steps in expected_runs(root).items()}
+    # a run trained to a smaller budget than its sweep asks for (the sweep's budget was raised,
+    # or the run is its earlier, shorter record) is not finished: it is left out, not pooled
+    short = [r for r in records if r.steps < expected.get(r.path.resolve(), 0)]
+    records = [r for r in records if all(r is not s for s in short)]
+    if not records:
+        raise UsageError(
+            f"no run under {root} has reached the steps its sweep.json asks for; "
+            f"{len(short)} trained fewer: continue them with the same sweep command."
+        )
+    found = {r.path.resolve() for r in records}
+    missing = [p for p in expected if p not in found]
+    started = [p.resolve() for p in unfinished]  # one form of each path, merged here
+    not_done = sorted({*missing, *started, *(r.path.resolve() for r in short)})
+    return records, expected, started, not_done
+
+
+def _header(
+    root: Path, records: list[Any], expected: dict[Path, int], started: int, not_done: list[Path]
+) -> list[Block]:
+    """The report's title and what it holds: the runs pooled, a warning for a (task, method,
+    seed) with two runs, and the runs not finished yet."""
+    header: list[Block] = [
+        ("h1", f"seqreward report: {root.name or root}"),
+        (
+            "p",
+            f"{len(records)} finished run(s) under {root}"
+            + (f", of the {len(expected)} its sweep.json asks for" if expected else "")
+            + f"; {started} started but unfinished.",
+        ),
+    ]
+    seen: dict[tuple[str, str, str, int], int] = {}
+    for r in records:
+        key = (r.setting, r.task, r.reward, r.seed)
+        seen[key] = seen.get(key, 0) + 1
+    twice = [k for k, n in seen.items() if n > 1]
+    if twice:
+        shown = ", ".join(f"{t} {m} seed {s}" for _, t, m, s in twice[:6])
+        header.append(
+            (
+                "p",
+                f"Warning: {len(twice)} (task, method, seed) have more than one run under "
+                f"{root} (e.g. {shown}); each counts as a run.",
+            )
+        )
+    if not_done:
+        listed = ", ".join(os.path.relpath(p, root) for p in not_done[:12])
+        more = f" and {len(not_done) - 12} more" if len(not_done) > 12 else ""
+        header.append(("p", f"Not finished yet (left out below): {listed}{more}."))
+    return header

@@ -81,12 +81,10 @@ def run_sweep(
     """
     from tqdm.auto import tqdm
 
-    if backend not in BACKENDS:
-        raise UsageError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
-    if workers is not None and workers < 1:
-        raise UsageError(f"workers must be >= 1, got {workers}.")
-    if address and backend != "ray":
-        raise UsageError("--address is for --backend ray; add --backend ray or drop --address.")
+    from seqreward.errors import note
+    from seqreward.training.schedule import rounding_note
+
+    _check_arguments(backend, workers, address)
     out = Path(os.path.abspath(out))  # a cluster's workers resolve a relative path elsewhere
     plan = plan_sweep(sweep, out)
     with sweep_lock(out):
@@ -98,16 +96,13 @@ def run_sweep(
             if status == "done"
         }
         todo = [(run, status) for run, status in plan if status != "done"]
-        from seqreward.errors import note
-        from seqreward.training.schedule import rounding_note
-
         for message in dict.fromkeys(rounding_note(run.config) for run, _ in todo):
             if message is not None:  # here once, not in each worker
                 note(message)
         if todo:
-            cores = os.cpu_count() or 1
-            n_workers = workers or max(1, int(cores // sweep.cpus_per_run))
             if backend == "local":
+                cores = os.cpu_count() or 1
+                n_workers = workers or max(1, int(cores // sweep.cpus_per_run))
                 submit = local_backend(n_workers, progress=progress)
             else:
                 submit = ray_backend(address, workers, sweep.cpus_per_run, sweep.gpus_per_run)
@@ -119,21 +114,34 @@ def run_sweep(
                 disable=not progress,
             )
             for run, status, value in submit(todo):
-                if isinstance(value, BaseException):
-                    # the whole chain: a pool's worker's traceback is the error's __cause__
-                    message = "".join(traceback.format_exception(value)).rstrip("\n")
-                    results[run.path] = RunResult(run, "failed", error=message)
-                    run.path.mkdir(parents=True, exist_ok=True)
-                    write_text(run.path / FAILED_FILE, message + "\n")  # the run's own record
-                    bar.set_postfix_str(f"{run.label}: FAILED")
-                else:
-                    (run.path / FAILED_FILE).unlink(missing_ok=True)
-                    done = "resumed" if status == "resume" else "trained"
-                    results[run.path] = RunResult(run, done, summary=value)
-                    bar.set_postfix_str(f"{run.label}: {value['final_success']:.2f}")
+                result = results[run.path] = _record_result(run, status, value)
+                shown = "FAILED" if result.status == "failed" else f"{value['final_success']:.2f}"
+                bar.set_postfix_str(f"{run.label}: {shown}")
                 bar.update()
             bar.close()
     ordered = [results[run.path] for run, _ in plan]
     if any(r.status == "failed" for r in ordered):
         raise SweepFailed(ordered)
     return ordered
+
+
+def _check_arguments(backend: str, workers: int | None, address: str | None) -> None:
+    if backend not in BACKENDS:
+        raise UsageError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}.")
+    if workers is not None and workers < 1:
+        raise UsageError(f"workers must be >= 1, got {workers}.")
+    if address and backend != "ray":
+        raise UsageError("--address is for --backend ray; add --backend ray or drop --address.")
+
+
+def _record_result(run: RunSpec, status: str, value: Any) -> RunResult:
+    """One finished submission as its result: a failure's whole traceback into the run's
+    ``failed.txt`` (its own record), a success clears an earlier one."""
+    if isinstance(value, BaseException):
+        # the whole chain: a pool's worker's traceback is the error's __cause__
+        message = "".join(traceback.format_exception(value)).rstrip("\n")
+        run.path.mkdir(parents=True, exist_ok=True)
+        write_text(run.path / FAILED_FILE, message + "\n")
+        return RunResult(run, "failed", error=message)
+    (run.path / FAILED_FILE).unlink(missing_ok=True)
+    return RunResult(run, "resumed" if status == "resume" else "trained", summary=value)
