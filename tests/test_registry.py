@@ -221,6 +221,35 @@ def test_a_resumed_run_removes_the_half_written_files_of_the_killed_one(tmp_path
     assert remove_partial_writes(out) == []
 
 
+def test_an_atomic_write_reaches_the_disk_before_its_rename_and_the_rename_after(
+    tmp_path, monkeypatch
+):
+    """atomic_write fsyncs the complete temporary file, then renames it, then fsyncs the
+    folder: a power loss leaves the old file or the new one, never an empty one. Each fsync is
+    read back by what its descriptor names (Linux's /proc/self/fd)."""
+    import sys
+
+    from seqreward import io
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads descriptors' paths from /proc")
+    synced = []
+    real_fsync = os.fsync
+
+    def fsync(fd):
+        name = os.readlink(f"/proc/self/fd/{fd}")
+        synced.append((name, Path(name).read_text() if Path(name).is_file() else None))
+        real_fsync(fd)
+
+    monkeypatch.setattr(io.os, "fsync", fsync)
+    target = tmp_path / "summary.json"
+    io.write_json(target, {"final_success": 0.5})
+    (tmp, content), (folder, _) = synced
+    assert Path(tmp).parent == tmp_path and Path(tmp).name.startswith(".summary.json.")
+    assert content == target.read_text() and '"final_success": 0.5' in content
+    assert Path(folder) == tmp_path and not Path(tmp).exists()
+
+
 def test_retraining_a_runs_prefix_reproduces_its_evaluations_and_names_a_changed_one(
     tmp_path, capsys
 ):

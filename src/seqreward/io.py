@@ -13,7 +13,9 @@ from typing import Any
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
-    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it into place."""
+    """Call ``write(tmp_path)`` on a temporary file beside ``path``, flush it to disk, then
+    rename it into place (and flush the rename): complete or absent after a kill or a power
+    loss."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
@@ -23,11 +25,26 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make results private
     try:
         write(Path(tmp))
+        _sync(tmp)
         os.replace(tmp, path)
+        _sync(path.parent)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _sync(path: str | os.PathLike) -> None:
+    """fsync a file, or a directory (its entries: a rename); a platform that cannot open a
+    directory (Windows) skips that part."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except (IsADirectoryError, PermissionError):
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 # what atomic_write's mkstemp names a temporary file: ".<name>.<8 of [a-z0-9_]><name's suffix>"
