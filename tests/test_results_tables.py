@@ -1592,7 +1592,9 @@ def test_the_budget_decision_applies_the_rule_written_before_the_study(tmp_path)
         reps=200,
     )
     by_ratio = {r["updates per step"]: r for r in rows}
-    assert by_ratio["1.0"] == {
+    assert by_ratio["0.5"]["qualifies"] == "no"  # decided beside a pending ratio: one header
+    assert len({tuple(r) for r in rows}) == 1
+    assert {k: v for k, v in by_ratio["1.0"].items() if v} == {
         "updates per step": "1.0",
         "tasks": ", ".join(tasks),
         "qualifies": "pending",

@@ -331,6 +331,14 @@ def budget_decision_rows(
     def fmt(value: tuple[float, float, float]) -> str:
         return f"{value[0]:.2f} [{value[1]:.2f}, {value[2]:.2f}]"
 
+    columns = [
+        *("updates per step", "tasks", f"{reward} IQM [95% CI]", f"{baseline} on the same tasks"),
+        *("qualifies", "IQM on the four", "median wall s", "note"),
+    ]
+
+    def table(rows: list[Row]) -> list[Row]:  # one header for pending and decided rows alike
+        return [{k: row.get(k, "") for k in columns} for row in rows]
+
     rows, decided = [], {}
     for ratio in sorted((r for r in tasks_of if r != baseline), key=float):
         tasks = tasks_of[ratio]
@@ -361,7 +369,7 @@ def budget_decision_rows(
         decided[ratio] = (qualifies, on_four, statistics.median(walls))
     if any(v is None for v in decided.values()) or not decided:
         rows.append({"updates per step": "decision", "qualifies": "pending"})
-        return rows
+        return table(rows)
     qualifying = {r: v for r, v in decided.items() if v[0]}
     if not qualifying:
         chosen, why = baseline, "no ratio qualifies: the misses are not the learner's budget"
@@ -382,7 +390,7 @@ def budget_decision_rows(
             "note": f"rerunning the comparison: {rerun_runs} runs, ~{hours:.0f} h with {workers}",
         }
     )
-    return rows
+    return table(rows)
 
 
 __all__ = ["budget_decision_rows", "budget_rows", "budget_study_rows", "learner_budget_rows"]
