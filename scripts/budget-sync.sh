@@ -5,8 +5,9 @@
 #   bash scripts/budget-sync.sh [WORKTREE]
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+worktree="$(cd "${1:-$repo/../budget}" && pwd)"  # before the cd: a relative path is the caller's
 cd "$repo"
-bash scripts/sync-records.sh "${1:-$repo/../budget}" results/metaworld-budget
+bash scripts/sync-records.sh "$worktree" results/metaworld-budget
 .venv/bin/python scripts/render-results.py > /dev/null
 .venv/bin/python scripts/budget-curves.py
 n="$(find results/metaworld-budget -name summary.json | wc -l)"

@@ -4,8 +4,9 @@
 #   bash scripts/fifty-sync.sh [WORKTREE]
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+worktree="$(cd "${1:-$repo/../fifty}" && pwd)"  # before the cd: a relative path is the caller's
 cd "$repo"
-bash scripts/sync-records.sh "${1:-$repo/../fifty}" results/metaworld-fifty
+bash scripts/sync-records.sh "$worktree" results/metaworld-fifty
 .venv/bin/python scripts/predict-fifty.py score > /dev/null
 .venv/bin/python scripts/render-results.py > /dev/null
 n="$(find results/metaworld-fifty -name summary.json | wc -l)"

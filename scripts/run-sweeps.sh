@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A study's sweep files one after the other, two runs side by side, each into the records folder
 # its header names (`#   seqreward sweep FILE --out DIR`). Recorded runs are skipped, so the same
-# command continues a stopped study. Run it from a worktree of a committed revision:
+# command continues a stopped study; a sweep with a failed run stops the files after it (its
+# runs' failed.txt says why). Run it from a worktree of a committed revision:
 #   bash scripts/run-sweeps.sh experiments/a.yaml [experiments/b.yaml ...]   # WORKERS=2
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

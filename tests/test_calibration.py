@@ -463,6 +463,7 @@ def test_the_fifty_task_sweeps_train_the_committed_predictions_rows(tmp_path):
     assert {run.task for run in auto} == {r["task"] for r in rows if r["trained_as"] == "auto"}
     assert {run.seed for run in auto} == set(module.SEEDS)
     learner = {"steps", "updates_per_step", "algo", "misalign", "sections", "misalign_seed"}
+    learner |= {"eval_every", "eval_episodes", "late_evals", "threads", "n_envs"}
     assert {
         json.dumps({k: v for k, v in dataclasses.asdict(r.config).items() if k in learner})
         for r in runs + auto

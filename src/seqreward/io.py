@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import errno
 import json
 import os
 import re
@@ -25,24 +26,37 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> Path
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make results private
     try:
         write(Path(tmp))
-        _sync(tmp)
+        _sync_file(tmp)
         os.replace(tmp, path)
-        _sync(path.parent)
+        _sync_folder(path.parent)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
 
 
-def _sync(path: str | os.PathLike) -> None:
-    """fsync a file, or a directory (its entries: a rename); a platform that cannot open a
-    directory (Windows) skips that part."""
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except (IsADirectoryError, PermissionError):
-        return
+def _sync_file(path: str | os.PathLike) -> None:
+    """fsync a file (opened for writing: Windows' flush needs write access)."""
+    fd = os.open(path, os.O_RDWR)
     try:
         os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _sync_folder(path: str | os.PathLike) -> None:
+    """fsync a folder's entries (a rename in it). Windows cannot open a folder, and some
+    filesystems (network, FUSE) cannot sync one: both skip it. macOS's fsync is not a full
+    flush to the platter (F_FULLFSYNC), so there the rename survives a kill, not every power
+    loss."""
+    if os.name == "nt":
+        return
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        os.fsync(fd)
+    except OSError as error:
+        if error.errno not in (errno.EINVAL, errno.ENOTSUP, errno.ENOSYS, errno.EBADF):
+            raise
     finally:
         os.close(fd)
 
