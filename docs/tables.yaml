@@ -720,6 +720,28 @@ tables:
       basketball: {orca: 3.17, temporal-ot: 0.37}
       stick-push: {orca: 12.43, temporal-ot: 9.77}
 
+  docs/metaworld/ceiling.csv:
+    # Issue 44: each reward of the comparison beside the learner's ceiling at the same budget
+    # (0.125 updates per step, 150k steps): the task's own reward (--reward env, 3 seeds); a
+    # reward that does not learn a task the ceiling learns fails there, one that does not
+    # learn a task the ceiling does not learn either meets a task beyond the learner. env does
+    # not read the demo, so its ten tasks' runs are the ceiling of the aligned demos too
+    rows: ceiling
+    methods: [orca, sdtw+, temporal-ot, ot, dtw]
+    sources:
+      - {sweep: results/metaworld-cpu, demo: medium, ceiling: results/metaworld-budget/env-0.125}
+      - {sweep: results/metaworld-aligned, demo: none,
+         ceiling: results/metaworld-budget/env-0.125}
+
+  docs/diagnosis/ceiling-fifty.csv:
+    # Issue 45's eight tasks the same way (2 seeds, a majority is both; env in the same sweep;
+    # auto: the recommendation where it is none of the three rows, pooled from its own sweep)
+    rows: ceiling
+    methods: [orca, sdtw+, temporal-ot, auto]
+    seeds: 2
+    sources:
+      - {sweep: results/metaworld-fifty, demo: fast}
+
   docs/metaworld/budget_decision.csv:
     # Issue 44's decision rule (docs/metaworld/budget-study.md), applied to the records: per
     # ratio, ORCA's IQM [95% CI] of the final success steps on the tasks it ran, 0.125's on the

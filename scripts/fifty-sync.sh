@@ -11,5 +11,5 @@ bash scripts/sync-records.sh "$worktree" results/metaworld-fifty
 .venv/bin/python scripts/render-results.py > /dev/null
 n="$(find results/metaworld-fifty -name summary.json | wc -l)"
 git add results/metaworld-fifty docs/diagnosis/prospective-fifty.csv \
-  docs/diagnosis/prospective-fifty-summary.csv docs/diagnosis.md
+  docs/diagnosis/prospective-fifty-summary.csv docs/diagnosis/ceiling-fifty.csv docs/diagnosis.md
 git commit -qm "Meta-World prospective test: $n runs recorded" && echo "committed $n runs" || true

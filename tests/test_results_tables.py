@@ -1538,6 +1538,54 @@ def test_a_budget_study_cell_learns_on_two_of_three_seeds_above_zero(tmp_path):
     assert rows["orca"]["learns"] == "pending" and rows["env"]["learns"] == "no"
 
 
+def test_a_reward_that_misses_a_task_the_ceiling_learns_fails_and_otherwise_meets_its_limit(
+    tmp_path,
+):
+    """Per task, each reward beside the env reward at the same budget: a majority of seeds
+    above 0 learns; a reward that does not, on a task env learns, fails; on one env does not
+    learn, it meets a task beyond the learner; undecided seeds read pending."""
+    from results_tables.budget import ceiling_rows
+
+    def runs(values: dict[tuple[str, str], list[float]]) -> list[dict]:
+        return [
+            {"task": t, "reward": r, "seed": k, "final_success_steps": v}
+            for (t, r), vs in values.items()
+            for k, v in enumerate(vs)
+        ]
+
+    env = {("push", "env"): [3.0, 0.0, 5.0], ("reach", "env"): [0.0, 0.0, 1.0]}
+    cells = [
+        {"score": "final_success_steps", "task": t, "method": "env", "mean": sum(vs) / 3}
+        | {"ci_low": "0.0", "ci_high": str(max(vs))}
+        for (t, _), vs in env.items()
+    ]
+    ceiling = _fake_sweep(tmp_path / "env", runs(env), cells)
+    rewards = {
+        ("push", "orca"): [1.0, 2.0, 0.0],  # learns
+        ("push", "ot"): [0.0, 0.0, 4.0],  # 1 of 3: fails, env learns push
+        ("reach", "orca"): [0.0, 0.0, 0.0],  # beyond: env 1 of 3
+        ("reach", "ot"): [2.0],  # 1 of 1, two seeds to come: pending
+    }
+    sweep = _fake_sweep(tmp_path / "cpu", runs(rewards), [{"score": "x"}])
+    sources = [{"sweep": sweep, "demo": "medium", "ceiling": ceiling}]
+    push, reach, total = ceiling_rows(sources, methods=["orca", "ot", "dtw"])
+    assert push["env learns"] == "yes" and push["env seeds above 0"] == "2 of 3"
+    assert push["env [95% CI]"] == "2.67 [0.00, 5.00]"
+    assert (push["orca"], push["ot"], push["dtw"]) == ("yes (2 of 3)", "fails (1 of 3)", "-")
+    assert reach["env learns"] == "no"
+    assert (reach["orca"], reach["ot"]) == ("beyond (0 of 3)", "pending (1 of 1)")
+    assert total["task"] == "2 tasks" and total["env learns"] == "1 of 2"
+    assert (total["orca"], total["ot"], total["dtw"]) == (
+        "yes 1, beyond 1",
+        "fails 1, pending 1",
+        "",
+    )
+    # one seed a cell: env's one success on reach learns it, so orca's zeros there fail
+    _, reach, _ = ceiling_rows(sources, methods=["orca", "ot"], seeds=1)
+    assert reach["env learns"] == "yes"
+    assert (reach["orca"], reach["ot"]) == ("fails (0 of 3)", "yes (1 of 1)")
+
+
 def test_the_budget_decision_applies_the_rule_written_before_the_study(tmp_path):
     """docs/metaworld/budget-study.md's rule on hand-made records: a ratio qualifies when its
     ORCA IQM's CI lies above 0.125's; of those whose CI on the four tasks overlaps the best's,

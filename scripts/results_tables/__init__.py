@@ -53,7 +53,13 @@ import yaml
 from seqreward.io import write_text
 
 from .audits import inspect_return_rows, miss_kind_rows, policy_audit_rows, policy_return_rows
-from .budget import budget_decision_rows, budget_rows, budget_study_rows, learner_budget_rows
+from .budget import (
+    budget_decision_rows,
+    budget_rows,
+    budget_study_rows,
+    ceiling_rows,
+    learner_budget_rows,
+)
 from .claims import claim_rows
 from .records import (
     encoder_rows,
@@ -109,6 +115,7 @@ BUILDERS: dict[str, Builder] = {
     "learner-budget": Builder(learner_budget_rows, frozenset({"sweep", "records"})),
     "budget-study": Builder(budget_study_rows, frozenset({"sweep"})),
     "budget-decision": Builder(budget_decision_rows, frozenset({"sweep"}), bootstraps=True),
+    "ceiling": Builder(ceiling_rows, frozenset({"sweep", "ceiling"})),
 }
 
 

@@ -48,6 +48,16 @@ def _wall_cell(walls: Sequence[float]) -> str:
     return f"{statistics.median(minutes):.1f} [{minutes[0]:.1f}-{minutes[-1]:.1f}]"
 
 
+def _majority(values: Sequence[float], seeds: int) -> str:
+    """``yes`` when the values above 0 are a majority of ``seeds``, ``no`` when the seeds still
+    to come cannot make them one, else ``pending``."""
+    needed = seeds // 2 + 1
+    above = sum(v > 0 for v in values)
+    if above >= needed:
+        return "yes"
+    return "pending" if above + seeds - len(values) >= needed else "no"
+
+
 def _sweep_budget(
     sweep: Path, algo: str | None
 ) -> tuple[int, list[float], list[float], list[float]]:
@@ -156,11 +166,7 @@ def budget_study_rows(
                 continue
             group = [r for r in runs if (r["task"], r["reward"]) == (task, reward)]
             values = [float(r[score]) for r in group]
-            learned = sum(v > 0 for v in values)
-            if learned >= 2:
-                learns = "yes"
-            else:  # undecided while a seed that could make it 2 of 3 is still running
-                learns = "pending" if learned + seeds - len(values) >= 2 else "no"
+            learned, learns = sum(v > 0 for v in values), _majority(values, seeds)
             updates = [float(r["updates"]) for r in group if r.get("updates", "") != ""]
             authors: Any = "-"
             if source["demo"] == published_demo:
@@ -393,4 +399,83 @@ def budget_decision_rows(
     return table(rows)
 
 
-__all__ = ["budget_decision_rows", "budget_rows", "budget_study_rows", "learner_budget_rows"]
+def ceiling_rows(
+    sources: Sequence[Mapping[str, Any]],
+    methods: Sequence[str],
+    ceiling: str = "env",
+    score: str = "final_success_steps",
+    seeds: int = 3,
+) -> list[Row]:
+    """Each reward beside the learner's ceiling at the same budget: one row per (demo, task)
+    with the ``ceiling`` reward's mean ``score`` [95% CI] and seeds above 0, then per method of
+    ``methods`` whether it learns (above 0 on a majority of ``seeds``) and, where it does not,
+    whether **the reward fails** (the ceiling learns the task: the learner can solve it at this
+    budget) or the task is **beyond** the learner (the ceiling does not learn it either); a last
+    row per demo counts the tasks of each kind.
+
+    ``sources``: ``{"sweep": the rewards' reported folder, "demo": its label, "ceiling": the
+    ceiling's reported folder}`` (``ceiling`` optional: by default the rewards' own folder).
+    A method without runs on a task reads ``-``; a cell whose seeds could still decide it,
+    ``pending``.
+    """
+    rows = []
+    for source in sources:
+        sweep = Path(source["sweep"])
+        top = Path(source.get("ceiling", sweep))
+        if not (sweep / "summary.csv").is_file() or not (top / "summary.csv").is_file():
+            continue
+
+        def scores(folder: Path, reward: str) -> dict[str, list[float]]:
+            found: dict[str, list[float]] = {}
+            for run in read_csv_rows(folder / "summary.csv"):
+                if run["reward"] == reward:
+                    found.setdefault(run["task"], []).append(float(run[score]))
+            return found
+
+        tops = scores(top, ceiling)
+        cells = {
+            r["task"]: r
+            for r in read_csv_rows(top / "per_task.csv")
+            if r["score"] == score and r["method"] == ceiling
+        }
+        by_method = {m: scores(sweep, m) for m in methods}
+        tasks = sorted(t for t in tops if any(t in by_method[m] for m in methods))
+        counts = {m: dict.fromkeys(("yes", "fails", "beyond", "pending"), 0) for m in methods}
+        for task in tasks:
+            top_learns, cell = _majority(tops[task], seeds), cells[task]
+            top_above = sum(v > 0 for v in tops[task])
+            row = {
+                "demo": source["demo"],
+                "task": task,
+                f"{ceiling} [95% CI]": interval(cell["mean"], cell["ci_low"], cell["ci_high"]),
+                f"{ceiling} seeds above 0": f"{top_above} of {len(tops[task])}",
+                f"{ceiling} learns": top_learns,
+            }
+            for method in methods:
+                values = by_method[method].get(task)
+                if values is None:
+                    row[method] = "-"
+                    continue
+                kind = _majority(values, seeds)
+                if kind == "no":
+                    kind = {"yes": "fails", "no": "beyond"}.get(top_learns, "pending")
+                counts[method][kind] += 1
+                row[method] = f"{kind} ({sum(v > 0 for v in values)} of {len(values)})"
+            rows.append(row)
+        learned = sum(_majority(tops[t], seeds) == "yes" for t in tasks)
+        total = {"demo": source["demo"], "task": f"{len(tasks)} tasks"}
+        total[f"{ceiling} learns"] = f"{learned} of {len(tasks)}"
+        for method in methods:
+            total[method] = ", ".join(f"{k} {n}" for k, n in counts[method].items() if n)
+        rows.append(total)
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    return [{k: row.get(k, "") for k in columns} for row in rows]
+
+
+__all__ = [
+    "budget_decision_rows",
+    "budget_rows",
+    "budget_study_rows",
+    "ceiling_rows",
+    "learner_budget_rows",
+]
