@@ -1447,28 +1447,31 @@ def test_a_learner_missed_is_replaced_by_what_the_budget_study_measured():
     more updates is a starved learner (whatever env did, and while another ratio is pending);
     not learning anywhere while env learns is the reward's failure; neither is the task beyond
     the learner; any cell the answer still depends on being pending keeps it open; a reward
-    the study never reran keeps its class. Mutations that fail here: "yes" at 1.0 only
+    the study never reran fails where env solves the task at 0.125 and otherwise keeps its
+    class. Mutations that fail here: "yes" at 1.0 only
     ignored, a pending env read as "no" (beyond instead of pending)."""
     from results_tables.audits import LEARNER_MISSED, measured_kind
 
-    def cells(**learns):  # ratio "0_5" -> "0.5"
-        return {k.replace("_", "."): {"learns": v} for k, v in learns.items()}
+    def cells(**learns):  # ratio "r0_5" -> "0.5"
+        return {k[1:].replace("_", "."): {"learns": v} for k, v in learns.items()}
 
     assert measured_kind(cells(r0_5="no", r1_0="yes"), {}).startswith("starved learner")
-    assert "at r1.0 updates" in measured_kind(cells(r0_5="no", r1_0="yes"), {})
+    assert "at 1.0 updates" in measured_kind(cells(r0_5="no", r1_0="yes"), {})
     assert measured_kind(cells(r0_5="yes", r1_0="pending"), {}).startswith("starved learner")
     assert measured_kind(cells(r0_5="no", r1_0="pending"), cells(r0_125="yes")).startswith(
         "pending: the reward's"
     )
     fails = measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="yes"))
-    assert fails == "the reward fails: env learns the task (at r0.5), the reward at no ratio"
+    assert fails == "the reward fails: env learns the task (at 0.5), the reward at no ratio"
     assert measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="pending")).startswith(
         "pending: the env reward's"
     )
     assert measured_kind(cells(r0_5="no"), cells(r0_125="no", r0_5="no")).startswith(
         "the task is beyond this learner at this budget"
     )
-    kept = measured_kind({}, cells(r0_125="yes"))
+    # not rerun: fails where env solves the task at the miss's own budget, else kept
+    assert measured_kind({}, cells(r0_125="yes")).startswith("the reward fails at 0.125")
+    kept = measured_kind({}, cells(r0_125="no", r0_5="yes"))
     assert kept.startswith(LEARNER_MISSED) and "kept" in kept
 
 

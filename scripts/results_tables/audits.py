@@ -215,10 +215,17 @@ def measured_kind(more: Mapping[str, Row], env: Mapping[str, Row]) -> str:
     (``more``) and the ``env`` reward's cells at every ratio (``{ratio: row}``, ``learns``
     ``yes``, ``no`` or ``pending``): *starved learner* when the reward learns the task with more
     updates; else *the reward fails* when ``env`` learns it at some ratio; else *beyond this
-    learner at this budget*. Undecided while a cell the answer depends on is pending; kept, and
-    said so, where the study did not run the reward with more updates."""
+    learner at this budget*. Undecided while a cell the answer depends on is pending. Where the
+    study did not run the reward with more updates: *the reward fails at 0.125* when ``env``
+    learns the task at the miss's own ratio (the learner solves it at that budget), else the
+    audit's class, kept and said so."""
     learns = {ratio: cell["learns"] for ratio, cell in more.items()}
     env_learns = {ratio: cell["learns"] for ratio, cell in env.items()}
+    if not learns and env_learns.get(BASE) == "yes":
+        return (
+            f"the reward fails at {BASE}: env learns the task at this budget "
+            "(the study did not run this reward with more updates)"
+        )
     if not learns:
         return f"{LEARNER_MISSED} (kept: the study did not run this reward with more updates)"
     if "yes" in learns.values():
