@@ -399,6 +399,19 @@ def budget_decision_rows(
     return table(rows)
 
 
+def _seed_scores(folder: Path, score: str) -> dict[tuple[str, str], list[float]]:
+    """``{(task, reward): each run's score}`` from a reported folder's ``summary.csv``."""
+    found: dict[tuple[str, str], list[float]] = {}
+    for run in read_csv_rows(folder / "summary.csv"):
+        found.setdefault((run["task"], run["reward"]), []).append(float(run[score]))
+    return found
+
+
+def _above(values: Sequence[float]) -> str:
+    """``2 of 3``: the runs above 0 of those recorded."""
+    return f"{sum(v > 0 for v in values)} of {len(values)}"
+
+
 def ceiling_rows(
     sources: Sequence[Mapping[str, Any]],
     methods: Sequence[str],
@@ -424,35 +437,34 @@ def ceiling_rows(
         top = Path(source.get("ceiling", sweep))
         if not (sweep / "summary.csv").is_file() or not (top / "summary.csv").is_file():
             continue
-
-        def scores(folder: Path, reward: str) -> dict[str, list[float]]:
-            found: dict[str, list[float]] = {}
-            for run in read_csv_rows(folder / "summary.csv"):
-                if run["reward"] == reward:
-                    found.setdefault(run["task"], []).append(float(run[score]))
-            return found
-
-        tops = scores(top, ceiling)
+        found = _seed_scores(sweep, score)
+        tops = {
+            task: values
+            for (task, reward), values in (
+                found if top == sweep else _seed_scores(top, score)
+            ).items()
+            if reward == ceiling
+        }
         cells = {
             r["task"]: r
             for r in read_csv_rows(top / "per_task.csv")
             if r["score"] == score and r["method"] == ceiling
         }
-        by_method = {m: scores(sweep, m) for m in methods}
-        tasks = sorted(t for t in tops if any(t in by_method[m] for m in methods))
+        tasks = sorted(t for t in tops if any((t, m) in found for m in methods))
         counts = {m: dict.fromkeys(("yes", "fails", "beyond", "pending"), 0) for m in methods}
+        learned = 0
         for task in tasks:
             top_learns, cell = _majority(tops[task], seeds), cells[task]
-            top_above = sum(v > 0 for v in tops[task])
+            learned += top_learns == "yes"
             row = {
                 "demo": source["demo"],
                 "task": task,
                 f"{ceiling} [95% CI]": interval(cell["mean"], cell["ci_low"], cell["ci_high"]),
-                f"{ceiling} seeds above 0": f"{top_above} of {len(tops[task])}",
+                f"{ceiling} seeds above 0": _above(tops[task]),
                 f"{ceiling} learns": top_learns,
             }
             for method in methods:
-                values = by_method[method].get(task)
+                values = found.get((task, method))
                 if values is None:
                     row[method] = "-"
                     continue
@@ -460,9 +472,8 @@ def ceiling_rows(
                 if kind == "no":
                     kind = {"yes": "fails", "no": "beyond"}.get(top_learns, "pending")
                 counts[method][kind] += 1
-                row[method] = f"{kind} ({sum(v > 0 for v in values)} of {len(values)})"
+                row[method] = f"{kind} ({_above(values)})"
             rows.append(row)
-        learned = sum(_majority(tops[t], seeds) == "yes" for t in tasks)
         total = {"demo": source["demo"], "task": f"{len(tasks)} tasks"}
         total[f"{ceiling} learns"] = f"{learned} of {len(tasks)}"
         for method in methods:
