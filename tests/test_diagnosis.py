@@ -512,3 +512,22 @@ def test_a_default_temperature_is_printed_as_its_value():
     assert f"tau={METHODS['orca'].options['tau']:.3g} (default)" in line["orca"]
     assert "(default)" not in line["dtw"] and "(default)" not in line["sdtw+"]
     assert "gamma=auto" in line["sdtw+"]
+
+
+def test_every_option_of_a_grid_row_is_printed():
+    """SDTW+'s grid rows vary gamma and hold its exp tau at the auto factor x the cost scale:
+    the printed table shows both, so a user can rerun the row exactly (the issue's reader saw
+    only gamma)."""
+    from seqreward.diagnosis.core import AUTO_FACTORS, temperature_grid
+    from seqreward.diagnosis.output import format_table
+
+    walk = np.cumsum(np.random.default_rng(1).normal(size=(12, 2)), axis=0)
+    scale = 2.0
+    variants = temperature_grid(["sdtw+"], scale, factors=(0.1, 1.0))
+    diagnosis = diagnose(walk, euclidean_distance, episode_length=16, variants=variants)
+    lines = [row for row in format_table(diagnosis).splitlines() if row.startswith("sdtw+")]
+    assert len(lines) == 2
+    tau = f"tau={AUTO_FACTORS['tau'] * scale:.3g}"
+    for factor in (0.1, 1.0):
+        gamma = f"gamma={factor * scale:.3g}"
+        assert [line for line in lines if gamma in line and tau in line], (gamma, tau, lines)
