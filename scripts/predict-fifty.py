@@ -280,8 +280,9 @@ def score_rows(
 def score_summary(rows: list[dict]) -> list[dict]:
     """One row per predictor on the decided rows (the calibrated chance, all-no, ORCA-only and
     the calibration's base rate): hit rate (a chance of 0.5 or more read as "learns") and
-    Brier score; the last row counts the tasks whose recommendation is the trained best or
-    reaches the best row's lowest seed, and names each miss."""
+    Brier score, the calibrated row naming each of its misses; the last row counts the tasks
+    whose recommendation is the trained best or reaches the best row's lowest seed, and names
+    each decided task's recommendation beside its best row."""
     done = [r for r in rows if r["verdict"]]
     truth = [float(r["learned"] == "yes") for r in done]
     calls = {  # the calibrated call as committed (made on the unrounded chance)
@@ -293,6 +294,12 @@ def score_summary(rows: list[dict]) -> list[dict]:
         "ORCA-only": [float(r["reward"] == "orca") for r in done],
         "base rate": [float(r["base_rate"]) for r in done],
     }
+    misses = [
+        f"{r['task']} {r['reward']} ({r['options']}; called {r['call']} at {r['chance']}, "
+        f"outcome {r['outcome']}: {r['kind']})"
+        for r in done
+        if r["verdict"] == "miss"
+    ]
     out = []
     for name, chance in chances.items():
         called = calls.get(name, [float(c >= LEARNS_AT) for c in chance])
@@ -306,11 +313,13 @@ def score_summary(rows: list[dict]) -> list[dict]:
                 "hits": hits,
                 "hit_rate": f"{hits / len(done):.3f}" if done else "",
                 "brier": f"{brier / len(done):.4f}" if done else "",
-                "detail": "",
+                "detail": "misses: " + ("; ".join(misses) or "none")
+                if name == "calibrated" and done
+                else "",
             }
         )
     tasks = sorted({r["task"] for r in rows})
-    decided_tasks, best_or_tied = 0, 0
+    decided_tasks, best_or_tied, verdicts = 0, 0, []
     for task in tasks:
         mine = [r for r in rows if r["task"] == task]
         chosen = [r for r in mine if r["recommended"] == "yes"]
@@ -318,13 +327,18 @@ def score_summary(rows: list[dict]) -> list[dict]:
             continue
         decided_tasks += 1
         best = max(mine, key=lambda r: float(r["outcome"]))
-        best_or_tied += float(chosen[0]["high"]) >= float(best["low"])
-    misses = [
-        f"{r['task']} {r['reward']} ({r['options']}; called {r['call']} at {r['chance']}, "
-        f"outcome {r['outcome']}: {r['kind']})"
-        for r in done
-        if r["verdict"] == "miss"
-    ]
+        tied = float(chosen[0]["high"]) >= float(best["low"])
+        best_or_tied += tied
+        verdict = "the best" if chosen[0] is best else "tied" if tied else "behind"
+        verdicts.append(
+            f"{task} {chosen[0]['reward']} ({chosen[0]['options']}) {chosen[0]['outcome']} "
+            f"[{chosen[0]['low']}, {chosen[0]['high']}]: {verdict}"
+            + (
+                ""
+                if chosen[0] is best
+                else f" (best {best['reward']} {best['outcome']} [{best['low']}, {best['high']}])"
+            )
+        )
     out.append(
         {
             "predictor": "recommendation",
@@ -333,7 +347,7 @@ def score_summary(rows: list[dict]) -> list[dict]:
             "hits": best_or_tied,
             "hit_rate": f"{best_or_tied / decided_tasks:.3f}" if decided_tasks else "",
             "brier": "",
-            "detail": "misses: " + ("; ".join(misses) or "none") if done else "none decided yet",
+            "detail": "; ".join(verdicts) or "none decided yet",
         }
     )
     return out

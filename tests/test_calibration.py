@@ -384,7 +384,11 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
     briers = {k: float(summary[k]["brier"]) for k in ("calibrated", "all-no", "ORCA-only")}
     assert briers == pytest.approx({"calibrated": 0.395, "all-no": 0.5, "ORCA-only": 0.75})
     assert float(summary["base rate"]["brier"]) == pytest.approx(0.2525, abs=1e-4)
-    assert f"{a} orca (tau=0.3; called learns at 0.80" in summary["recommendation"]["detail"]
+    assert f"{a} orca (tau=0.3; called learns at 0.80" in summary["calibrated"]["detail"]
+    # the recommendation beside the task's best row: here it is the best (DTW 5.000 [4, 6])
+    assert (
+        summary["recommendation"]["detail"] == f"{a} dtw (tau=0.5) 5.000 [4.000, 6.000]: the best"
+    )
     assert sdtw_options == "gamma=0.1, tau=0.1, transform=exp"  # SDTW+'s tuned row, by hand
     # an auto run that chose another reward tests another row: refused, not scored
     other = tmp_path / "other"
@@ -424,6 +428,13 @@ def test_the_fifty_task_score_checks_each_rows_options_ties_and_the_committed_ca
     summary = {r["predictor"]: r for r in module.score_summary(scored)}
     assert (summary["calibrated"]["hits"], summary["calibrated"]["decided"]) == (1, 2)
     assert summary["recommendation"]["hits"] == 1  # ORCA's best 4.0 reaches SDTW+'s lowest 3.0
+    tie = "orca (tau=0.3) 2.500 [1.000, 4.000]: tied (best sdtw+ 4.500 [3.000, 6.000])"
+    assert summary["recommendation"]["detail"] == f"{task} {tie}"
+    below = [scored[0] | {"high": "2.900"}, scored[1]]  # ORCA's best seed under SDTW+'s lowest
+    behind = {r["predictor"]: r for r in module.score_summary(below)}["recommendation"]
+    assert behind["hits"] == 0 and behind["detail"].endswith(
+        ": behind (best sdtw+ 4.500 [3.000, 6.000])"
+    )
     untuned = tmp_path / "untuned"
     config = dataclasses.asdict(MetaWorldConfig(task=task, reward="orca"))  # tau_reward 0.1
     _record(untuned / "runs" / task / "orca", 0, 4.0, config)
