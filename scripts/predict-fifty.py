@@ -277,9 +277,11 @@ def score_rows(
     return rows
 
 
-def score_summary(rows: list[dict]) -> list[dict]:
-    """One row per predictor on the decided rows (the calibrated chance, all-no, ORCA-only and
-    the calibration's base rate): hit rate (a chance of 0.5 or more read as "learns") and
+def score_summary(rows: list[dict], predictions: list[dict] | None = None) -> list[dict]:
+    """One row per predictor on the decided rows (the calibrated chance, all-no, ORCA-only,
+    the calibration's base rate and, given the ``predictions`` the rows were scored from, the
+    binary verdict the chance replaced: learns when the reward ranks the true reference first
+    with no flag, its call as its chance): hit rate (a chance of 0.5 or more read as "learns") and
     Brier score, the calibrated row naming each of its misses; the last row counts the tasks
     whose recommendation is the trained best or reaches the best row's lowest seed, and names
     each decided task's recommendation beside its best row."""
@@ -294,6 +296,10 @@ def score_summary(rows: list[dict]) -> list[dict]:
         "ORCA-only": [float(r["reward"] == "orca") for r in done],
         "base rate": [float(r["base_rate"]) for r in done],
     }
+    if predictions is not None:
+        evidence = {(p["task"], p["reward"], p["trained_as"]): p for p in predictions}
+        binary = (evidence[r["task"], r["reward"], r["trained_as"]] for r in done)
+        chances["binary verdict"] = [float(p["rank"] == "1" and not p["flags"]) for p in binary]
     misses = [
         f"{r['task']} {r['reward']} ({r['options']}; called {r['call']} at {r['chance']}, "
         f"outcome {r['outcome']}: {r['kind']})"
@@ -361,8 +367,9 @@ def score(check: bool) -> int:
 
     if not PREDICTIONS.is_file():
         raise SystemExit(f"no {PREDICTIONS.relative_to(REPO)}: run `predict-fifty.py predict`")
-    rows = score_rows(read_csv_rows(PREDICTIONS), RECORDS)
-    outputs = {SCORED: rows, SCORED_SUMMARY: score_summary(rows)}
+    predictions = read_csv_rows(PREDICTIONS)
+    rows = score_rows(predictions, RECORDS)
+    outputs = {SCORED: rows, SCORED_SUMMARY: score_summary(rows, predictions)}
     stale = []
     with tempfile.TemporaryDirectory() as tmp:
         for path, table in outputs.items():

@@ -332,6 +332,8 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
             "chance": f"{chance:.2f}",
             "base_rate": "0.45",
             "call": call,
+            "rank": "1",
+            "flags": "",
         }
 
     from seqreward.diagnosis.core import RewardVariant
@@ -390,6 +392,11 @@ def test_the_fifty_task_predictions_are_scored_against_their_runs_and_the_trivia
         summary["recommendation"]["detail"] == f"{a} dtw (tau=0.5) 5.000 [4.000, 6.000]: the best"
     )
     assert sdtw_options == "gamma=0.1, tau=0.1, transform=exp"  # SDTW+'s tuned row, by hand
+    # the binary verdict (rank 1, no flag) from the predictions' evidence: TemporalOT flagged
+    predictions[2] |= {"flags": "pays-stopping"}
+    binary = {r["predictor"]: r for r in module.score_summary(rows, predictions)}
+    binary = binary["binary verdict"]  # calls ORCA, SDTW+, DTW learn, TemporalOT not: 3 of 4
+    assert (binary["hits"], binary["decided"], float(binary["brier"])) == (3, 4, 0.25)
     # an auto run that chose another reward tests another row: refused, not scored
     other = tmp_path / "other"
     elsewhere = choice | {"reward_options": {"tau": 5.0}}
