@@ -277,6 +277,11 @@ def score_rows(
     return rows
 
 
+def _seed_range(row: dict) -> str:
+    """``5.000 [4.000, 6.000]``: a scored row's outcome and its seeds' range."""
+    return f"{row['outcome']} [{row['low']}, {row['high']}]"
+
+
 def score_summary(rows: list[dict], predictions: list[dict] | None = None) -> list[dict]:
     """One row per predictor on the decided rows (the calibrated chance, all-no, ORCA-only,
     the calibration's base rate and, given the ``predictions`` the rows were scored from, the
@@ -333,18 +338,14 @@ def score_summary(rows: list[dict], predictions: list[dict] | None = None) -> li
             continue
         decided_tasks += 1
         best = max(mine, key=lambda r: float(r["outcome"]))
-        tied = float(chosen[0]["high"]) >= float(best["low"])
+        pick = chosen[0]
+        tied = float(pick["high"]) >= float(best["low"])
         best_or_tied += tied
-        verdict = "the best" if chosen[0] is best else "tied" if tied else "behind"
-        verdicts.append(
-            f"{task} {chosen[0]['reward']} ({chosen[0]['options']}) {chosen[0]['outcome']} "
-            f"[{chosen[0]['low']}, {chosen[0]['high']}]: {verdict}"
-            + (
-                ""
-                if chosen[0] is best
-                else f" (best {best['reward']} {best['outcome']} [{best['low']}, {best['high']}])"
-            )
-        )
+        verdict = "the best" if pick is best else "tied" if tied else "behind"
+        line = f"{task} {pick['reward']} ({pick['options']}) {_seed_range(pick)}: {verdict}"
+        if pick is not best:
+            line += f" (best {best['reward']} {_seed_range(best)})"
+        verdicts.append(line)
     out.append(
         {
             "predictor": "recommendation",

@@ -438,13 +438,8 @@ def ceiling_rows(
         if not (sweep / "summary.csv").is_file() or not (top / "summary.csv").is_file():
             continue
         found = _seed_scores(sweep, score)
-        tops = {
-            task: values
-            for (task, reward), values in (
-                found if top == sweep else _seed_scores(top, score)
-            ).items()
-            if reward == ceiling
-        }
+        ceiling_found = found if top == sweep else _seed_scores(top, score)
+        tops = {task: v for (task, reward), v in ceiling_found.items() if reward == ceiling}
         cells = {
             r["task"]: r
             for r in read_csv_rows(top / "per_task.csv")
